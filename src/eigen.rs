@@ -1,0 +1,580 @@
+//! The smallest non-zero eigenpairs of L u = λ M u for one connected component (L a weighted
+//! graph Laplacian, M a positive diagonal mass): the Fiedler pair and the next few, which tell
+//! whether λ2 is repeated.
+//!
+//! Large meshes: Krylov–Schur (thick-restart Lanczos) on the pseudo-inverse T = L⁺M in the
+//! M-inner product. L is singular with the constants as kernel, so instead of a shift we ground
+//! it: the first vertex is pinned to zero, the remaining block of L is SPD and factorised once
+//! by faer's supernodal Cholesky; T y = (solution of the grounded system with right-hand side
+//! M y) minus its M-mean. The eigenvalues of T are 1/λ, so λ2, λ3, … are its largest, and they
+//! converge in a few dozen solves. Small meshes: a dense symmetric eigendecomposition.
+//!
+//! Everything runs with `Par::Seq` and a fixed start vector, so results are bit-for-bit the
+//! same whatever the thread count.
+
+use crate::error::{Error, Result, try_vec};
+use crate::laplacian::LocalLaplacian;
+use crate::progress::Progress;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
+use faer::linalg::matmul::matmul;
+use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Accum, Conj, Mat, Par, Side};
+
+/// Components up to this many vertices use the dense solver.
+pub const DENSE_MAX_VERTICES: usize = 400;
+/// Relative residual ‖T v − θ v‖_M / θ below which a Ritz pair has converged.
+const RESIDUAL_TOLERANCE: f64 = 1e-10;
+const MAX_RESTARTS: usize = 100;
+
+#[derive(Clone, Debug)]
+pub struct Eigenpairs {
+    /// Ascending λ2 ≤ λ3 ≤ … (the zero eigenvalue of the constants is excluded).
+    pub values: Vec<f64>,
+    /// One M-normalised vector per value, each of length n.
+    pub vectors: Vec<Vec<f64>>,
+}
+
+/// Memory the sparse solver will need, known after the symbolic analysis.
+pub struct SolverPlan {
+    pub factor_bytes: usize,
+    pub basis_bytes: usize,
+}
+
+/// Computes the `count` smallest non-zero eigenpairs (fewer if n − 1 < count).
+/// `memory_limit` bounds the factor plus the Krylov basis, in bytes.
+pub fn smallest_nonzero_eigenpairs(
+    lap: &LocalLaplacian,
+    count: usize,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Eigenpairs> {
+    let count = count.min(lap.n.saturating_sub(1));
+    if count == 0 {
+        return Ok(Eigenpairs {
+            values: vec![],
+            vectors: vec![],
+        });
+    }
+    if lap.n <= DENSE_MAX_VERTICES {
+        let bytes = 3 * lap.n * lap.n * 8;
+        if bytes > memory_limit {
+            return Err(Error::too_large(format!(
+                "the dense eigen solver for a {}-vertex component needs {bytes} bytes, over the memory limit of {memory_limit} bytes",
+                lap.n
+            )));
+        }
+        dense_eigenpairs(lap, count)
+    } else {
+        lanczos_eigenpairs(lap, count, memory_limit, progress)
+    }
+}
+
+/// Dense reference: eigendecomposition of M^{-1/2} L M^{-1/2}.
+pub fn dense_eigenpairs(lap: &LocalLaplacian, count: usize) -> Result<Eigenpairs> {
+    let n = lap.n;
+    let count = count.min(n.saturating_sub(1));
+    let dense = lap.dense();
+    let scale: Vec<f64> = lap.mass.iter().map(|m| 1.0 / m.sqrt()).collect();
+    let a = Mat::<f64>::from_fn(n, n, |i, j| dense[i * n + j] * scale[i] * scale[j]);
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let par = Par::Seq;
+    let mut mem = MemBuffer::try_new(self_adjoint_evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    ))
+    .map_err(|_| Error::too_large("cannot allocate the dense eigen solver's workspace"))?;
+    self_adjoint_evd(
+        a.as_ref(),
+        s.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| Error::numerical(format!("dense eigen solver did not converge: {e:?}")))?;
+    let mut pairs = Eigenpairs {
+        values: vec![],
+        vectors: vec![],
+    };
+    for c in 1..=count {
+        pairs.values.push(s[c].max(0.0));
+        pairs
+            .vectors
+            .push((0..n).map(|i| u[(i, c)] * scale[i]).collect());
+    }
+    finish(lap, &mut pairs);
+    Ok(pairs)
+}
+
+/// Makes each vector M-orthogonal to the constants, M-normalised, with a deterministic sign:
+/// the vertex of smallest index where the vector is not (nearly) zero gets a negative value,
+/// so segment 0 tends to hold the first vertices of the input.
+fn finish(lap: &LocalLaplacian, pairs: &mut Eigenpairs) {
+    for v in &mut pairs.vectors {
+        remove_mean(v, &lap.mass);
+        let norm = m_dot(v, v, &lap.mass).sqrt();
+        if norm > 0.0 {
+            v.iter_mut().for_each(|x| *x /= norm);
+        }
+        let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if let Some(first) = v.iter().find(|x| x.abs() > 1e-3 * max) {
+            if *first > 0.0 {
+                v.iter_mut().for_each(|x| *x = -*x);
+            }
+        }
+    }
+}
+
+fn m_dot(a: &[f64], b: &[f64], m: &[f64]) -> f64 {
+    a.iter().zip(b).zip(m).map(|((x, y), w)| x * y * w).sum()
+}
+
+fn remove_mean(v: &mut [f64], m: &[f64]) {
+    let total: f64 = m.iter().sum();
+    let weighted: f64 = v.iter().zip(m).map(|(x, w)| x * w).sum();
+    let mean = weighted / total;
+    v.iter_mut().for_each(|x| *x -= mean);
+}
+
+/// The grounded Laplacian (vertex 0 removed) in lower-triangular CSC, factorised.
+struct GroundedCholesky {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    n: usize,
+    stack: MemBuffer,
+}
+
+impl GroundedCholesky {
+    fn new(lap: &LocalLaplacian, memory_limit: usize, basis_bytes: usize) -> Result<Self> {
+        let n = lap.n - 1; // vertex 0 is grounded
+        let degrees = lap.degrees();
+        // Columns of the lower triangle: for each column j, the diagonal then rows i > j.
+        let mut counts = vec![1usize; n];
+        for &(i, j, _) in &lap.edges {
+            if i > 0 && j > 0 && i != j {
+                counts[(i.min(j) - 1) as usize] += 1;
+            }
+        }
+        let mut col_ptr = vec![0usize; n + 1];
+        for j in 0..n {
+            col_ptr[j + 1] = col_ptr[j] + counts[j];
+        }
+        let nnz = col_ptr[n];
+        let mut row_idx = try_vec(nnz, 0usize, "Laplacian indices")?;
+        let mut values = try_vec(nnz, 0.0f64, "Laplacian values")?;
+        let mut fill: Vec<usize> = col_ptr[..n].to_vec();
+        for j in 0..n {
+            row_idx[fill[j]] = j;
+            values[fill[j]] = degrees[j + 1];
+            fill[j] += 1;
+        }
+        // Edges come sorted by (i, j) with i < j, so rows within each column come ascending.
+        for &(i, j, w) in &lap.edges {
+            if i == 0 || j == 0 || i == j {
+                continue;
+            }
+            let (c, r) = ((i.min(j) - 1) as usize, (i.max(j) - 1) as usize);
+            row_idx[fill[c]] = r;
+            values[fill[c]] = -w;
+            fill[c] += 1;
+        }
+        let symbolic_view = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let a = SparseColMatRef::new(symbolic_view, &values);
+        let symbolic = factorize_symbolic_cholesky(
+            symbolic_view,
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| Error::too_large(format!("symbolic Cholesky analysis failed: {e:?}")))?;
+        let factor_bytes = symbolic.len_val().saturating_mul(8);
+        if factor_bytes.saturating_add(basis_bytes) > memory_limit {
+            return Err(Error::too_large(format!(
+                "the Cholesky factor of a {}-vertex component needs {} MB (plus {} MB of Krylov basis), over the memory limit of {} MB",
+                lap.n,
+                factor_bytes >> 20,
+                basis_bytes >> 20,
+                memory_limit >> 20
+            )));
+        }
+        let mut l_values = try_vec(symbolic.len_val(), 0.0f64, "Cholesky factor")?;
+        let par = Par::Seq;
+        let req = symbolic
+            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(BLOCK, par));
+        let mut stack = MemBuffer::try_new(req)
+            .map_err(|_| Error::too_large("cannot allocate the Cholesky workspace"))?;
+        symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut l_values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                MemStack::new(&mut stack),
+                Default::default(),
+            )
+            .map_err(|e| {
+                Error::numerical(format!(
+                    "the grounded Laplacian is not positive definite ({e:?}): the weights are not those of a connected graph"
+                ))
+            })?;
+        Ok(GroundedCholesky {
+            symbolic,
+            values: l_values,
+            n,
+            stack,
+        })
+    }
+
+    /// Each column x of `rhs` (summing to zero) becomes a solution of L x = rhs with
+    /// x[0] = 0: row 0 is the grounded vertex (the caller removes the mean).
+    fn solve_block(&mut self, rhs: &mut Mat<f64>) {
+        let llt = LltRef::new(&self.symbolic, &self.values);
+        for c in 0..rhs.ncols() {
+            rhs[(0, c)] = 0.0;
+        }
+        let n = self.n;
+        let view = rhs.as_mut().subrows_mut(1, n);
+        llt.solve_in_place_with_conj(Conj::No, view, Par::Seq, MemStack::new(&mut self.stack));
+    }
+}
+
+thread_local! { static SOLVE_NS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) }; }
+/// Deterministic pseudo-random vector (splitmix64 of index and seed).
+fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
+    (0..n as u64)
+        .map(|i| {
+            let mut z = i
+                .wrapping_add(seed.wrapping_mul(0xD1B5_4A32_D192_ED03))
+                .wrapping_add(0x9E37_79B9_7F4A_7C15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect()
+}
+
+/// Vectors solved for at once: a multi-right-hand-side solve reads the Cholesky factor once
+/// for all of them, and the solve is memory-bound, so a block costs little more than one.
+const BLOCK: usize = 4;
+
+/// Krylov basis V (M-orthonormal columns) with M∘V kept beside it, so that M-inner products
+/// are plain matrix products (GEMM) rather than loops of dot products.
+struct Basis {
+    v: Mat<f64>,
+    mv: Mat<f64>,
+    mass: Vec<f64>,
+}
+
+impl Basis {
+    fn set(&mut self, j: usize, x: &[f64]) {
+        for i in 0..x.len() {
+            self.v[(i, j)] = x[i];
+            self.mv[(i, j)] = x[i] * self.mass[i];
+        }
+    }
+
+    /// Removes from the columns of `w` their components along basis columns 0..k (classical
+    /// Gram–Schmidt, twice), returning the coefficients (k × w.ncols()).
+    fn orthogonalise(&self, w: &mut Mat<f64>, k: usize) -> Mat<f64> {
+        let mut total = Mat::<f64>::zeros(k, w.ncols());
+        if k == 0 {
+            return total;
+        }
+        for _ in 0..2 {
+            let mut c = Mat::<f64>::zeros(k, w.ncols());
+            matmul(
+                c.as_mut(),
+                Accum::Replace,
+                self.mv.subcols(0, k).transpose(),
+                w.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            matmul(
+                w.as_mut(),
+                Accum::Add,
+                self.v.subcols(0, k),
+                c.as_ref(),
+                -1.0,
+                Par::Seq,
+            );
+            total += &c;
+        }
+        total
+    }
+
+    fn m_norm(&self, w: &Mat<f64>, c: usize) -> f64 {
+        (0..w.nrows())
+            .map(|i| w[(i, c)] * w[(i, c)] * self.mass[i])
+            .sum::<f64>()
+            .sqrt()
+    }
+}
+
+/// Orthonormalises the block `w` against the basis columns 0..k and within itself, stores it
+/// as columns k..k+b, and returns the b × b upper-triangular coupling R (zero columns where a
+/// direction was lost and replaced by a fresh pseudo-random one).
+fn append_block(basis: &mut Basis, w: &mut Mat<f64>, k: usize, seed: &mut u64) -> Mat<f64> {
+    let b = w.ncols();
+    let n = w.nrows();
+    let mut r = Mat::<f64>::zeros(b, b);
+    for c in 0..b {
+        let before = basis.m_norm(w, c);
+        for _ in 0..2 {
+            for p in 0..c {
+                let dot: f64 = (0..n).map(|i| basis.mv[(i, k + p)] * w[(i, c)]).sum();
+                r[(p, c)] += dot;
+                for i in 0..n {
+                    w[(i, c)] -= dot * basis.v[(i, k + p)];
+                }
+            }
+        }
+        let mut norm = basis.m_norm(w, c);
+        if norm <= 1e-10 * before.max(f64::MIN_POSITIVE) || norm == 0.0 {
+            // The block lost rank (an invariant subspace): continue with a fresh direction.
+            for p in 0..c {
+                r[(p, c)] = 0.0;
+            }
+            *seed += 1;
+            let mut x = Mat::<f64>::from_fn(n, 1, |i, _| 0.0 * i as f64);
+            let fresh = pseudo_random_vector(n, *seed);
+            for i in 0..n {
+                x[(i, 0)] = fresh[i];
+            }
+            remove_mean_col(&mut x, &basis.mass);
+            basis.orthogonalise(&mut x, k + c);
+            norm = basis.m_norm(&x, 0);
+            for i in 0..n {
+                w[(i, c)] = x[(i, 0)];
+            }
+            r[(c, c)] = 0.0;
+        } else {
+            r[(c, c)] = norm;
+        }
+        let col: Vec<f64> = (0..n).map(|i| w[(i, c)] / norm).collect();
+        basis.set(k + c, &col);
+    }
+    r
+}
+
+fn remove_mean_col(x: &mut Mat<f64>, mass: &[f64]) {
+    let total: f64 = mass.iter().sum();
+    for c in 0..x.ncols() {
+        let mean = (0..x.nrows()).map(|i| x[(i, c)] * mass[i]).sum::<f64>() / total;
+        for i in 0..x.nrows() {
+            x[(i, c)] -= mean;
+        }
+    }
+}
+
+/// Dimension of the projected problem for `count` wanted pairs (a multiple of the block).
+fn subspace_size(count: usize) -> usize {
+    if let Some(m) = std::env::var("GCFSEG_M")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        return m;
+    }
+    (2 * count + 12).div_ceil(BLOCK) * BLOCK
+}
+
+fn lanczos_eigenpairs(
+    lap: &LocalLaplacian,
+    count: usize,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Eigenpairs> {
+    let n = lap.n;
+    let b = BLOCK;
+    let m = subspace_size(count);
+    if m + b >= n {
+        return dense_eigenpairs(lap, count);
+    }
+    let basis_bytes = n.saturating_mul(2 * (m + b) + 2 * b).saturating_mul(8);
+    progress.report(0.0, "factorize")?;
+    let t0 = std::time::Instant::now();
+    let mut chol = GroundedCholesky::new(lap, memory_limit, basis_bytes)?;
+    if std::env::var_os("GCFSEG_DEBUG").is_some() {
+        eprintln!("factor {:?}", t0.elapsed());
+    }
+    let mass = &lap.mass;
+    let total_mass: f64 = mass.iter().sum();
+
+    // T Y = L⁺ (M Y), each column with its M-mean removed: self-adjoint in the M-inner product.
+    let mut apply = |basis: &Basis, first: usize, out: &mut Mat<f64>| {
+        for c in 0..b {
+            let mut sum = 0.0;
+            for i in 0..n {
+                let r = basis.mv[(i, first + c)];
+                out[(i, c)] = r;
+                sum += r;
+            }
+            // Round-off leaves a tiny non-zero sum; fold it into the grounded row.
+            out[(0, c)] -= sum;
+        }
+        let ts = std::time::Instant::now();
+        chol.solve_block(out);
+        SOLVE_NS.with(|c| c.set(c.get() + ts.elapsed().as_nanos() as u64));
+        for c in 0..b {
+            let mean = (0..n).map(|i| out[(i, c)] * mass[i]).sum::<f64>() / total_mass;
+            for i in 0..n {
+                out[(i, c)] -= mean;
+            }
+        }
+    };
+
+    let mut basis = Basis {
+        v: Mat::zeros(n, m + b),
+        mv: Mat::zeros(n, m + b),
+        mass: mass.clone(),
+    };
+    debug_assert!(m % b == 0);
+    let mut seed = 0u64;
+    let mut start = Mat::<f64>::zeros(n, b);
+    for c in 0..b {
+        seed += 1;
+        let x = pseudo_random_vector(n, seed);
+        for i in 0..n {
+            start[(i, c)] = x[i];
+        }
+    }
+    remove_mean_col(&mut start, mass);
+    append_block(&mut basis, &mut start, 0, &mut seed);
+
+    // Projected matrix H = Vᵀ M T V; only its upper triangle (Gram–Schmidt coefficients of
+    // column j against basis vectors i ≤ j) is read, then mirrored.
+    let mut h = Mat::<f64>::zeros(m + b, m);
+    let mut w = Mat::<f64>::zeros(n, b);
+    let mut k = 0usize; // columns of V whose images T v are in H
+    let mut solves = 0usize;
+    let mut restarts = 0usize;
+    loop {
+        apply(&basis, k, &mut w);
+        solves += b;
+        let c = basis.orthogonalise(&mut w, k + b);
+        for i in 0..k + b {
+            for j in 0..b {
+                h[(i, k + j)] = c[(i, j)];
+            }
+        }
+        let r = append_block(&mut basis, &mut w, k + b, &mut seed);
+        k += b;
+        progress.report(
+            (solves as f32 / (solves as f32 + 2.0 * m as f32)).min(0.95),
+            "lanczos",
+        )?;
+        if k < count + b {
+            continue;
+        }
+
+        let hk = Mat::<f64>::from_fn(k, k, |i, j| if i <= j { h[(i, j)] } else { h[(j, i)] });
+        let (theta, s) = symmetric_eigen(&hk)?;
+        // Residual of Ritz pair (θ, V s): ‖R s_last‖ with s_last the last block of s.
+        let residual = |col: usize| -> f64 {
+            (0..b)
+                .map(|row| {
+                    (row..b)
+                        .map(|q| r[(row, q)] * s[(k - b + q, col)])
+                        .sum::<f64>()
+                        .powi(2)
+                })
+                .sum::<f64>()
+                .sqrt()
+        };
+        let wanted: Vec<usize> = (0..k).rev().take(count).collect(); // largest θ first
+        let converged = wanted
+            .iter()
+            .all(|&col| residual(col) <= RESIDUAL_TOLERANCE * theta[col].abs());
+        if converged {
+            let mut pairs = Eigenpairs {
+                values: vec![],
+                vectors: vec![],
+            };
+            for &col in &wanted {
+                pairs.values.push(1.0 / theta[col]);
+                pairs.vectors.push(ritz_vector(&basis, k, &s, col));
+            }
+            finish(lap, &mut pairs);
+            if std::env::var_os("GCFSEG_DEBUG").is_some() {
+                eprintln!(
+                    "lanczos solves {solves} restarts {restarts} solve ms {}",
+                    SOLVE_NS.with(|c| c.replace(0)) / 1000000
+                );
+            }
+            return Ok(pairs);
+        }
+        if k + b <= m {
+            continue;
+        }
+        if restarts == MAX_RESTARTS {
+            return Err(Error::numerical(format!(
+                "the eigen solver did not converge in {solves} solves on a {n}-vertex component"
+            )));
+        }
+        // Thick restart (Krylov–Schur): keep the best Ritz vectors, then the residual block.
+        restarts += 1;
+        let keep = (count + (m - count) / 2).min(m - b);
+        let order: Vec<usize> = (0..k).rev().take(keep).collect();
+        let kept: Vec<Vec<f64>> = order
+            .iter()
+            .map(|&col| ritz_vector(&basis, k, &s, col))
+            .collect();
+        let residual_block: Vec<Vec<f64>> = (0..b)
+            .map(|c| (0..n).map(|i| basis.v[(i, k + c)]).collect())
+            .collect();
+        h.fill(0.0);
+        for (q, &col) in order.iter().enumerate() {
+            h[(q, q)] = theta[col];
+            basis.set(q, &kept[q]);
+        }
+        for (c, x) in residual_block.iter().enumerate() {
+            basis.set(keep + c, x);
+        }
+        k = keep;
+    }
+}
+
+fn ritz_vector(basis: &Basis, k: usize, s: &Mat<f64>, col: usize) -> Vec<f64> {
+    let mut out = Mat::<f64>::zeros(basis.v.nrows(), 1);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        basis.v.subcols(0, k),
+        s.subcols(col, 1),
+        1.0,
+        Par::Seq,
+    );
+    (0..out.nrows()).map(|i| out[(i, 0)]).collect()
+}
+
+/// Ascending eigenvalues and eigenvectors (columns) of a small dense symmetric matrix.
+fn symmetric_eigen(a: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = a.nrows();
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let mut mem = MemBuffer::new(self_adjoint_evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::Yes,
+        Par::Seq,
+        Default::default(),
+    ));
+    self_adjoint_evd(
+        a.as_ref(),
+        s.as_mut(),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| Error::numerical(format!("projected eigenproblem did not converge: {e:?}")))?;
+    Ok(((0..n).map(|i| s[i]).collect(), u))
+}

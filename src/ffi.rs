@@ -1,0 +1,873 @@
+//! The C boundary, and the only place that touches raw pointers: it checks and converts the
+//! caller's arguments, calls the core, and turns every outcome — including a panic — into a
+//! `gcfseg_status` plus a thread-local message. Nothing here computes.
+#![allow(non_camel_case_types)]
+#![allow(clippy::missing_safety_doc)]
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::fiedler_segmentation::{
+    FiedlerParams, Segmentation, SpectrumCache, fiedler_segment, refine_segment,
+};
+use crate::laplacian::Weights;
+use crate::mesh::{Mesh, MeshInfo};
+use crate::progress::Progress;
+use glam::DVec3;
+use std::cell::RefCell;
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
+/// Major version of the library (semantic versioning), equal to Cargo.toml's.
+pub const GCFSEG_VERSION_MAJOR: u32 = 0;
+/// Minor version of the library.
+pub const GCFSEG_VERSION_MINOR: u32 = 1;
+/// Patch version of the library.
+pub const GCFSEG_VERSION_PATCH: u32 = 0;
+/// Version of the binary interface: bumped only when an existing function or struct layout
+/// changes incompatibly. Compare `gcfseg_abi_version()` with this macro at start-up.
+pub const GCFSEG_ABI_VERSION: u32 = 1;
+/// Label of vertices that belong to no segment (unreferenced vertices).
+pub const GCFSEG_NO_LABEL: u32 = u32::MAX;
+/// Memory limit of a new handle: 4 GiB.
+pub const GCFSEG_DEFAULT_MEMORY_LIMIT: u64 = 4_294_967_296;
+
+const fn parse_u32(s: &str) -> u32 {
+    let b = s.as_bytes();
+    let mut i = 0;
+    let mut v = 0u32;
+    while i < b.len() {
+        v = v * 10 + (b[i] - b'0') as u32;
+        i += 1;
+    }
+    v
+}
+const _: () = assert!(GCFSEG_VERSION_MAJOR == parse_u32(env!("CARGO_PKG_VERSION_MAJOR")));
+const _: () = assert!(GCFSEG_VERSION_MINOR == parse_u32(env!("CARGO_PKG_VERSION_MINOR")));
+const _: () = assert!(GCFSEG_VERSION_PATCH == parse_u32(env!("CARGO_PKG_VERSION_PATCH")));
+
+/// Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
+/// and `gcfseg_last_error_message` says which element or argument caused it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_status {
+    GCFSEG_OK = 0,
+    /// A required pointer argument was NULL.
+    GCFSEG_NULL_POINTER = 1,
+    /// The mesh arrays are unusable: empty, non-finite coordinate, index out of range.
+    GCFSEG_INVALID_MESH = 2,
+    /// A parameter is out of its documented range.
+    GCFSEG_INVALID_ARGUMENT = 3,
+    /// Results were asked for before they were computed.
+    GCFSEG_NOT_READY = 4,
+    /// An output buffer is shorter than the result; the message gives the needed length.
+    GCFSEG_BUFFER_TOO_SMALL = 5,
+    /// The computation would need more memory than the handle's limit (or than is available).
+    GCFSEG_TOO_LARGE = 6,
+    /// A solver failed to converge or met a non-positive-definite matrix.
+    GCFSEG_NUMERICAL_FAILURE = 7,
+    /// The progress callback returned false; the handle stays usable.
+    GCFSEG_CANCELLED = 8,
+    /// Another call on the same handle is running (in another thread).
+    GCFSEG_BUSY = 9,
+    /// A bug in gcfseg (a caught panic); please report it with the message.
+    GCFSEG_INTERNAL_ERROR = 10,
+}
+use gcfseg_status::*;
+
+/// Values of `gcfseg_fiedler_params.weights`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_weights {
+    /// w_ij = 1 on every edge: the paper's topology-only Laplacian.
+    GCFSEG_WEIGHTS_UNIT = 0,
+    /// Cotangent weights with lumped (barycentric) mass: the paper's "mixed approach".
+    GCFSEG_WEIGHTS_COTANGENT = 1,
+    /// Reserved for the affinity of the GCF metric; rejected by this version.
+    GCFSEG_WEIGHTS_GCF = 2,
+}
+
+/// Which elements `gcfseg_get_labels` returns labels for.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_element {
+    GCFSEG_VERTEX = 1,
+    GCFSEG_FACE = 2,
+}
+
+/// Called during long work with the fraction done (0..1) and the stage's name. Return true
+/// to continue, false to cancel: the running call then returns `GCFSEG_CANCELLED` after at
+/// most one more linear solve. It is called on the thread that made the call, and must not
+/// throw or unwind.
+pub type gcfseg_progress_fn = Option<
+    unsafe extern "C" fn(user_data: *mut c_void, fraction: f32, stage: *const c_char) -> bool,
+>;
+
+/// What a mesh is made of, as counted when the handle was created.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct gcfseg_mesh_info {
+    /// Set by the caller to sizeof(gcfseg_mesh_info); only that many bytes are written.
+    pub struct_size: usize,
+    pub n_vertices: usize,
+    pub n_faces: usize,
+    /// Unique undirected edges (edges of repeated-index faces excluded).
+    pub n_edges: usize,
+    /// Connected components of the referenced vertices.
+    pub n_components: usize,
+    /// Edges with exactly one incident face.
+    pub n_boundary_edges: usize,
+    /// Edges with three or more incident faces.
+    pub n_nonmanifold_edges: usize,
+    /// Vertices whose incident faces form more than one fan.
+    pub n_nonmanifold_vertices: usize,
+    /// Faces with a repeated index or (numerically) zero area.
+    pub n_degenerate_faces: usize,
+    /// Faces with the same vertex set as an earlier face.
+    pub n_duplicate_faces: usize,
+    /// Vertices no face references; they get `GCFSEG_NO_LABEL`.
+    pub n_unreferenced_vertices: usize,
+    pub surface_area: f64,
+    /// Diagonal of the bounding box of the referenced vertices.
+    pub bbox_diagonal: f64,
+}
+
+/// Parameters of `gcfseg_fiedler_segment` and `gcfseg_fiedler_refine`. Fill with
+/// `gcfseg_fiedler_params_default`, then change fields.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_fiedler_params {
+    /// sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
+    pub struct_size: usize,
+    /// Segments per connected component (the paper's k), >= 1. Default 3.
+    pub k: u32,
+    /// A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
+    pub weights: u32,
+    /// Moving-average window as a fraction of the component's vertex count, in (0, 1);
+    /// also the least number of vertices (as a fraction) per band. Default 0.05.
+    pub window: f64,
+    /// Interactive mode: when `n_thresholds` > 0, cut at these strictly increasing Fiedler
+    /// values instead of choosing k - 1 cuts; applied to every component. Default NULL, 0.
+    pub thresholds: *const f64,
+    pub n_thresholds: usize,
+    /// Non-zero: split every segment into edge-connected pieces. Default 0.
+    pub split_connected: u32,
+}
+
+/// The Fiedler profile of one component of the last segmentation (the paper's Fig. 8).
+/// Scalars are filled on every call; the arrays are filled where the pointer is non-NULL,
+/// and then need `capacity >= n_vertices` (`cut_capacity >= n_cuts`): call once with NULL
+/// arrays to learn the sizes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_fiedler_profile {
+    /// Set by the caller to sizeof(gcfseg_fiedler_profile).
+    pub struct_size: usize,
+    /// Out: vertices of the component (length of the arrays below).
+    pub n_vertices: usize,
+    /// Out: moving-average window, in vertices.
+    pub window: usize,
+    /// Out: number of cuts (segments of the component minus one).
+    pub n_cuts: usize,
+    /// Out: λ2 (the Fiedler value, algebraic connectivity) and λ3 (NaN if not computed).
+    pub lambda2: f64,
+    pub lambda3: f64,
+    /// Out: how many computed eigenvalues equal λ2 within a relative 1e-6 (1 = simple).
+    pub multiplicity: u32,
+    /// In: capacity of the four per-vertex arrays.
+    pub capacity: usize,
+    /// Out: global vertex ids in increasing Fiedler value (the paper's re-labelling V).
+    pub vertices: *mut u32,
+    /// Out: the sorted Fiedler values u'_2.
+    pub sorted: *mut f64,
+    /// Out: absolute second differences d.
+    pub second_diff: *mut f64,
+    /// Out: filtered second differences d'.
+    pub filtered: *mut f64,
+    /// In: capacity of the two cut arrays.
+    pub cut_capacity: usize,
+    /// Out: cut positions (indices into the sorted arrays) and the thresholds there.
+    pub cut_positions: *mut u32,
+    pub thresholds: *mut f64,
+}
+
+/// An opaque mesh handle: a copy of the caller's mesh plus the results computed on it.
+pub struct gcfseg_mesh {
+    state: Mutex<HandleState>,
+}
+
+struct ProgressHook {
+    callback: gcfseg_progress_fn,
+    user_data: *mut c_void,
+}
+
+struct HandleState {
+    mesh: Mesh,
+    memory_limit: usize,
+    progress: ProgressHook,
+    cache: SpectrumCache,
+    segmentation: Option<Segmentation>,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+fn set_last_error(message: &str) {
+    LAST_ERROR.with(|e| {
+        let mut e = e.borrow_mut();
+        e.clear();
+        e.push_str(message);
+    });
+}
+
+fn status_of(kind: ErrorKind) -> gcfseg_status {
+    match kind {
+        ErrorKind::NullPointer => GCFSEG_NULL_POINTER,
+        ErrorKind::InvalidMesh => GCFSEG_INVALID_MESH,
+        ErrorKind::InvalidArgument => GCFSEG_INVALID_ARGUMENT,
+        ErrorKind::NotReady => GCFSEG_NOT_READY,
+        ErrorKind::BufferTooSmall => GCFSEG_BUFFER_TOO_SMALL,
+        ErrorKind::TooLarge => GCFSEG_TOO_LARGE,
+        ErrorKind::NumericalFailure => GCFSEG_NUMERICAL_FAILURE,
+        ErrorKind::Cancelled => GCFSEG_CANCELLED,
+        ErrorKind::Busy => GCFSEG_BUSY,
+        ErrorKind::Internal => GCFSEG_INTERNAL_ERROR,
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// The panic boundary around every exported function: a panic becomes
+/// `GCFSEG_INTERNAL_ERROR`, an error its status; the message goes to the thread-local slot.
+fn boundary(work: impl FnOnce() -> Result<()>) -> gcfseg_status {
+    match catch_unwind(AssertUnwindSafe(work)) {
+        Ok(Ok(())) => {
+            set_last_error("");
+            GCFSEG_OK
+        }
+        Ok(Err(e)) => {
+            set_last_error(&e.message);
+            status_of(e.kind)
+        }
+        Err(payload) => {
+            set_last_error(&format!(
+                "internal error (a bug in gcfseg): {}",
+                panic_message(&*payload)
+            ));
+            GCFSEG_INTERNAL_ERROR
+        }
+    }
+}
+
+fn null(name: &str) -> Error {
+    Error::new(ErrorKind::NullPointer, format!("{name} is NULL"))
+}
+
+/// A slice from the caller: NULL is allowed only for a zero length.
+unsafe fn input_slice<'a, T>(p: *const T, len: usize, name: &str) -> Result<&'a [T]> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(Error::new(
+            ErrorKind::NullPointer,
+            format!("{name} is NULL but its length is {len}"),
+        ));
+    }
+    if len
+        .checked_mul(std::mem::size_of::<T>())
+        .is_none_or(|b| b > isize::MAX as usize)
+    {
+        return Err(Error::invalid_argument(format!(
+            "{name}: length {len} overflows the address space"
+        )));
+    }
+    Ok(unsafe { std::slice::from_raw_parts(p, len) })
+}
+
+fn check_capacity(needed: usize, len: usize, what: &str) -> Result<()> {
+    if len < needed {
+        Err(Error::new(
+            ErrorKind::BufferTooSmall,
+            format!("{what} needs {needed} entries but the buffer holds {len}"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+unsafe fn output_slice<'a, T>(
+    p: *mut T,
+    len: usize,
+    needed: usize,
+    name: &str,
+) -> Result<&'a mut [T]> {
+    if p.is_null() {
+        return Err(null(name));
+    }
+    check_capacity(needed, len, name)?;
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, needed) })
+}
+
+/// Locks a handle for one call; a second concurrent call gets `GCFSEG_BUSY`. A handle whose
+/// previous call panicked loses its results (they may be half-written) but stays usable.
+fn lock(mesh: *const gcfseg_mesh) -> Result<MutexGuard<'static, HandleState>> {
+    let handle: &'static gcfseg_mesh = unsafe { mesh.as_ref() }.ok_or_else(|| null("mesh"))?;
+    match handle.state.try_lock() {
+        Ok(g) => Ok(g),
+        Err(TryLockError::WouldBlock) => Err(Error::new(
+            ErrorKind::Busy,
+            "another call is running on this mesh handle",
+        )),
+        Err(TryLockError::Poisoned(p)) => {
+            handle.state.clear_poison();
+            let mut g = p.into_inner();
+            g.cache = SpectrumCache::default();
+            g.segmentation = None;
+            Ok(g)
+        }
+    }
+}
+
+/// Reads a versioned parameter struct: `struct_size` bytes of the caller's struct over the
+/// defaults, so that a caller built against an older header (a shorter struct) still works.
+unsafe fn read_versioned<T: Copy>(p: *const T, defaults: T, name: &str) -> Result<T> {
+    let size = unsafe { *(p as *const usize) };
+    let full = std::mem::size_of::<T>();
+    if size < std::mem::size_of::<usize>() || size > full {
+        return Err(Error::invalid_argument(format!(
+            "{name}.struct_size is {size}; this version of gcfseg expects at most {full}: fill the struct with its _default function"
+        )));
+    }
+    let mut out = defaults;
+    unsafe { std::ptr::copy_nonoverlapping(p as *const u8, &mut out as *mut T as *mut u8, size) };
+    Ok(out)
+}
+
+/// Writes `struct_size` bytes of `value` into the caller's struct.
+unsafe fn write_versioned<T: Copy>(p: *mut T, value: T, name: &str) -> Result<()> {
+    let size = unsafe { *(p as *const usize) };
+    let full = std::mem::size_of::<T>();
+    if size < std::mem::size_of::<usize>() {
+        return Err(Error::invalid_argument(format!(
+            "{name}.struct_size is {size}: set it to sizeof({name})"
+        )));
+    }
+    let n = size.min(full);
+    unsafe {
+        std::ptr::copy_nonoverlapping(&value as *const T as *const u8, p as *mut u8, n);
+        *(p as *mut usize) = size;
+    }
+    Ok(())
+}
+
+/// The library's version, "MAJOR.MINOR.PATCH", a static string.
+#[unsafe(no_mangle)]
+pub extern "C" fn gcfseg_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr() as *const c_char
+}
+
+/// The ABI version the library was built with; equal to `GCFSEG_ABI_VERSION` when the header
+/// and the library match.
+#[unsafe(no_mangle)]
+pub extern "C" fn gcfseg_abi_version() -> u32 {
+    GCFSEG_ABI_VERSION
+}
+
+/// A static English name for a status code ("unknown status" for values not in the enum).
+#[unsafe(no_mangle)]
+pub extern "C" fn gcfseg_status_str(status: c_int) -> *const c_char {
+    let s: &'static str = match status {
+        0 => "ok\0",
+        1 => "null pointer\0",
+        2 => "invalid mesh\0",
+        3 => "invalid argument\0",
+        4 => "not ready: results asked for before they were computed\0",
+        5 => "buffer too small\0",
+        6 => "too large for the memory limit\0",
+        7 => "numerical failure\0",
+        8 => "cancelled\0",
+        9 => "busy: another call is running on this handle\0",
+        10 => "internal error\0",
+        _ => "unknown status\0",
+    };
+    s.as_ptr() as *const c_char
+}
+
+/// Copies the message of the last failed call on this thread (empty after a success) into
+/// `buf` (NUL-terminated, truncated to `len - 1` bytes; `buf` may be NULL when `len` is 0).
+/// Returns the message's full length in bytes, without the NUL, like snprintf.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_last_error_message(buf: *mut c_char, len: usize) -> usize {
+    catch_unwind(|| {
+        LAST_ERROR.with(|e| {
+            let e = e.borrow();
+            if !buf.is_null() && len > 0 {
+                let n = e.len().min(len - 1);
+                unsafe {
+                    std::ptr::copy_nonoverlapping(e.as_ptr(), buf as *mut u8, n);
+                    *buf.add(n) = 0;
+                }
+            }
+            e.len()
+        })
+    })
+    .unwrap_or(0)
+}
+
+fn new_handle(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<*mut gcfseg_mesh> {
+    let mesh = Mesh::new(positions, triangles)?;
+    let state = HandleState {
+        mesh,
+        memory_limit: GCFSEG_DEFAULT_MEMORY_LIMIT as usize,
+        progress: ProgressHook {
+            callback: None,
+            user_data: std::ptr::null_mut(),
+        },
+        cache: SpectrumCache::default(),
+        segmentation: None,
+    };
+    Ok(Box::into_raw(Box::new(gcfseg_mesh {
+        state: Mutex::new(state),
+    })))
+}
+
+unsafe fn mesh_new_impl<F: Copy + Into<f64>>(
+    positions: *const F,
+    n_vertices: usize,
+    triangles: *const u32,
+    n_triangles: usize,
+    out: *mut *mut gcfseg_mesh,
+) -> Result<()> {
+    if out.is_null() {
+        return Err(null("out"));
+    }
+    unsafe { *out = std::ptr::null_mut() };
+    let n_coords = n_vertices.checked_mul(3).ok_or_else(|| {
+        Error::invalid_argument(format!(
+            "n_vertices = {n_vertices}: 3 * n_vertices overflows"
+        ))
+    })?;
+    let n_indices = n_triangles.checked_mul(3).ok_or_else(|| {
+        Error::invalid_argument(format!(
+            "n_triangles = {n_triangles}: 3 * n_triangles overflows"
+        ))
+    })?;
+    let coords = unsafe { input_slice(positions, n_coords, "positions") }?;
+    let indices = unsafe { input_slice(triangles, n_indices, "triangles") }?;
+    let mut p = Vec::new();
+    p.try_reserve_exact(n_vertices)
+        .map_err(|_| Error::too_large("cannot allocate the vertex copy"))?;
+    p.extend(
+        coords
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0].into(), c[1].into(), c[2].into())),
+    );
+    let mut t = Vec::new();
+    t.try_reserve_exact(n_triangles)
+        .map_err(|_| Error::too_large("cannot allocate the triangle copy"))?;
+    t.extend(indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
+    let handle = new_handle(p, t)?;
+    unsafe { *out = handle };
+    Ok(())
+}
+
+/// Creates a handle from `n_vertices` xyz triples (doubles) and `n_triangles` index triples.
+/// The arrays are copied and never kept. On failure `*out` is set to NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_new(
+    positions: *const f64,
+    n_vertices: usize,
+    triangles: *const u32,
+    n_triangles: usize,
+    out: *mut *mut gcfseg_mesh,
+) -> gcfseg_status {
+    boundary(|| unsafe { mesh_new_impl(positions, n_vertices, triangles, n_triangles, out) })
+}
+
+/// As `gcfseg_mesh_new`, with float coordinates (MeshLab's storage).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_new_float(
+    positions: *const f32,
+    n_vertices: usize,
+    triangles: *const u32,
+    n_triangles: usize,
+    out: *mut *mut gcfseg_mesh,
+) -> gcfseg_status {
+    boundary(|| unsafe { mesh_new_impl(positions, n_vertices, triangles, n_triangles, out) })
+}
+
+/// Frees a handle; NULL is ignored. The handle must not be in use by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_free(mesh: *mut gcfseg_mesh) {
+    if !mesh.is_null() {
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(mesh) })));
+    }
+}
+
+/// Fills `*out` (whose `struct_size` the caller sets) with counts of the mesh's elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_info(
+    mesh: *const gcfseg_mesh,
+    out: *mut gcfseg_mesh_info,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let state = lock(mesh)?;
+        let i: MeshInfo = state.mesh.topology.info;
+        let info = gcfseg_mesh_info {
+            struct_size: std::mem::size_of::<gcfseg_mesh_info>(),
+            n_vertices: i.n_vertices,
+            n_faces: i.n_faces,
+            n_edges: i.n_edges,
+            n_components: i.n_components,
+            n_boundary_edges: i.n_boundary_edges,
+            n_nonmanifold_edges: i.n_nonmanifold_edges,
+            n_nonmanifold_vertices: i.n_nonmanifold_vertices,
+            n_degenerate_faces: i.n_degenerate_faces,
+            n_duplicate_faces: i.n_duplicate_faces,
+            n_unreferenced_vertices: i.n_unreferenced_vertices,
+            surface_area: i.surface_area,
+            bbox_diagonal: i.bbox_diagonal,
+        };
+        unsafe { write_versioned(out, info, "gcfseg_mesh_info") }
+    })
+}
+
+/// Sets (or, with NULL, removes) the progress callback used by later calls on this handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_set_progress(
+    mesh: *mut gcfseg_mesh,
+    callback: gcfseg_progress_fn,
+    user_data: *mut c_void,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut state = lock(mesh)?;
+        state.progress = ProgressHook {
+            callback,
+            user_data,
+        };
+        Ok(())
+    })
+}
+
+/// Bounds the memory of one computation on this handle (factor, bases, dense matrices), in
+/// bytes; work that would need more fails with `GCFSEG_TOO_LARGE`. 0 restores the default
+/// (`GCFSEG_DEFAULT_MEMORY_LIMIT`).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_set_memory_limit(
+    mesh: *mut gcfseg_mesh,
+    bytes: u64,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut state = lock(mesh)?;
+        let bytes = if bytes == 0 {
+            GCFSEG_DEFAULT_MEMORY_LIMIT
+        } else {
+            bytes
+        };
+        state.memory_limit = usize::try_from(bytes).unwrap_or(usize::MAX);
+        Ok(())
+    })
+}
+
+fn default_fiedler_params() -> gcfseg_fiedler_params {
+    let d = FiedlerParams::default();
+    gcfseg_fiedler_params {
+        struct_size: std::mem::size_of::<gcfseg_fiedler_params>(),
+        k: d.k as u32,
+        weights: gcfseg_weights::GCFSEG_WEIGHTS_UNIT as u32,
+        window: d.window,
+        thresholds: std::ptr::null(),
+        n_thresholds: 0,
+        split_connected: 0,
+    }
+}
+
+/// Fills `*params` with the defaults, `struct_size` included.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_params_default(
+    params: *mut gcfseg_fiedler_params,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        unsafe { params.write(default_fiedler_params()) };
+        Ok(())
+    })
+}
+
+unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<FiedlerParams> {
+    let p = if params.is_null() {
+        default_fiedler_params()
+    } else {
+        unsafe { read_versioned(params, default_fiedler_params(), "gcfseg_fiedler_params") }?
+    };
+    let weights = match p.weights {
+        0 => Weights::Unit,
+        1 => Weights::Cotangent,
+        2 => {
+            return Err(Error::invalid_argument(
+                "weights = GCFSEG_WEIGHTS_GCF needs the GCF metric, which this version of gcfseg does not provide",
+            ));
+        }
+        w => {
+            return Err(Error::invalid_argument(format!(
+                "weights = {w} is not a gcfseg_weights value"
+            )));
+        }
+    };
+    let thresholds = if p.n_thresholds > 0 {
+        Some(unsafe { input_slice(p.thresholds, p.n_thresholds, "params.thresholds") }?.to_vec())
+    } else {
+        None
+    };
+    Ok(FiedlerParams {
+        k: p.k as usize,
+        window: p.window,
+        weights,
+        thresholds,
+        split_connected: p.split_connected != 0,
+    })
+}
+
+/// Runs `work` with the handle's progress callback wired in.
+fn with_progress<T>(
+    hook: &ProgressHook,
+    work: impl FnOnce(&mut Progress) -> Result<T>,
+) -> Result<T> {
+    match hook.callback {
+        None => work(&mut Progress::none()),
+        Some(cb) => {
+            let user_data = hook.user_data;
+            let mut call = |fraction: f32, stage: &str| {
+                let stage = CString::new(stage).unwrap_or_default();
+                unsafe { cb(user_data, fraction, stage.as_ptr()) }
+            };
+            work(&mut Progress::new(&mut call))
+        }
+    }
+}
+
+/// Segments the mesh by its Fiedler vector (NULL params: the defaults). The labels replace
+/// those of any earlier call; on failure the earlier results are kept.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_segment(
+    mesh: *mut gcfseg_mesh,
+    params: *const gcfseg_fiedler_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let params = unsafe { fiedler_params(params) }?;
+        let mut guard = lock(mesh)?;
+        let state = &mut *guard;
+        let seg = with_progress(&state.progress, |p| {
+            fiedler_segment(
+                &state.mesh,
+                &params,
+                &mut state.cache,
+                state.memory_limit,
+                p,
+            )
+        })?;
+        state.segmentation = Some(seg);
+        Ok(())
+    })
+}
+
+/// Divide and conquer: cuts segment `segment` of the current segmentation into k pieces (or
+/// at `params.thresholds`) with the Fiedler vector of that segment's faces alone. Piece 0
+/// keeps the id `segment`, the others are appended after the existing ids; all other labels
+/// stay. The profile and Fiedler vector getters then describe the refined segment.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_refine(
+    mesh: *mut gcfseg_mesh,
+    segment: u32,
+    params: *const gcfseg_fiedler_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let params = unsafe { fiedler_params(params) }?;
+        let mut guard = lock(mesh)?;
+        let state = &mut *guard;
+        let current = state.segmentation.as_ref().ok_or_else(|| {
+            Error::not_ready("refining needs a segmentation: call gcfseg_fiedler_segment first")
+        })?;
+        let seg = with_progress(&state.progress, |p| {
+            refine_segment(
+                &state.mesh,
+                current,
+                segment as usize,
+                &params,
+                state.memory_limit,
+                p,
+            )
+        })?;
+        state.segmentation = Some(seg);
+        Ok(())
+    })
+}
+
+fn segmentation(state: &HandleState) -> Result<&Segmentation> {
+    state
+        .segmentation
+        .as_ref()
+        .ok_or_else(|| Error::not_ready("no segmentation yet: call gcfseg_fiedler_segment first"))
+}
+
+/// Number of segments of the last segmentation; labels run from 0 to count - 1.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_segment_count(
+    mesh: *const gcfseg_mesh,
+    out: *mut usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let state = lock(mesh)?;
+        unsafe { *out = segmentation(&state)?.count };
+        Ok(())
+    })
+}
+
+/// Copies the labels of every vertex (`GCFSEG_VERTEX`, `len` >= n_vertices) or face
+/// (`GCFSEG_FACE`, `len` >= n_faces) into `out`. Unreferenced vertices get `GCFSEG_NO_LABEL`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_labels(
+    mesh: *const gcfseg_mesh,
+    element: u32,
+    out: *mut u32,
+    len: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        let state = lock(mesh)?;
+        let seg = segmentation(&state)?;
+        let labels = match element {
+            1 => &seg.vertex_labels,
+            2 => &seg.face_labels,
+            e => {
+                return Err(Error::invalid_argument(format!(
+                    "element = {e}: use GCFSEG_VERTEX (1) or GCFSEG_FACE (2)"
+                )));
+            }
+        };
+        unsafe { output_slice(out, len, labels.len(), "labels") }?.copy_from_slice(labels);
+        Ok(())
+    })
+}
+
+/// Copies the Fiedler value of every vertex (`len` >= n_vertices) from the last segmentation:
+/// per component, M-normalised; NaN for vertices it did not cover (unreferenced vertices, and
+/// after a refinement every vertex outside the refined segment).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_fiedler_vector(
+    mesh: *const gcfseg_mesh,
+    out: *mut f64,
+    len: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        let state = lock(mesh)?;
+        let seg = segmentation(&state)?;
+        unsafe { output_slice(out, len, seg.fiedler.len(), "fiedler vector") }?
+            .copy_from_slice(&seg.fiedler);
+        Ok(())
+    })
+}
+
+/// Number of connected components the last segmentation (or refinement) worked on: the
+/// valid `component` arguments of `gcfseg_get_fiedler_profile`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_component_count(
+    mesh: *const gcfseg_mesh,
+    out: *mut usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let state = lock(mesh)?;
+        unsafe { *out = segmentation(&state)?.components.len() };
+        Ok(())
+    })
+}
+
+/// Fills `*profile` with the Fiedler profile of `component` of the last segmentation.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
+    mesh: *const gcfseg_mesh,
+    component: usize,
+    profile: *mut gcfseg_fiedler_profile,
+) -> gcfseg_status {
+    boundary(|| {
+        if profile.is_null() {
+            return Err(null("profile"));
+        }
+        let state = lock(mesh)?;
+        let seg = segmentation(&state)?;
+        let c = seg.components.get(component).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "component {component} does not exist: the last segmentation has {} components",
+                seg.components.len()
+            ))
+        })?;
+        let mut p = unsafe { read_versioned(profile, *profile, "gcfseg_fiedler_profile") }?;
+        let n = c.profile.sorted.len();
+        let n_cuts = c.cuts.positions.len();
+        p.n_vertices = n;
+        p.window = c.profile.window;
+        p.n_cuts = n_cuts;
+        p.lambda2 = c.spectrum.eigenvalues.first().copied().unwrap_or(f64::NAN);
+        p.lambda3 = c.spectrum.eigenvalues.get(1).copied().unwrap_or(f64::NAN);
+        p.multiplicity = c.spectrum.multiplicity as u32;
+        unsafe { write_versioned(profile, p, "gcfseg_fiedler_profile") }?;
+        let per_vertex = !(p.vertices.is_null()
+            && p.sorted.is_null()
+            && p.second_diff.is_null()
+            && p.filtered.is_null());
+        if per_vertex {
+            check_capacity(n, p.capacity, "profile.capacity")?;
+        }
+        let per_cut = !(p.cut_positions.is_null() && p.thresholds.is_null());
+        if per_cut {
+            check_capacity(n_cuts, p.cut_capacity, "profile.cut_capacity")?;
+        }
+        unsafe {
+            if !p.vertices.is_null() {
+                let out = std::slice::from_raw_parts_mut(p.vertices, n);
+                for (o, &l) in out.iter_mut().zip(&c.profile.order) {
+                    *o = c.spectrum.vertices[l as usize];
+                }
+            }
+            for (ptr, src) in [
+                (p.sorted, &c.profile.sorted),
+                (p.second_diff, &c.profile.second_diff),
+                (p.filtered, &c.profile.filtered),
+            ] {
+                if !ptr.is_null() {
+                    std::slice::from_raw_parts_mut(ptr, n).copy_from_slice(src);
+                }
+            }
+            if !p.cut_positions.is_null() {
+                let out = std::slice::from_raw_parts_mut(p.cut_positions, n_cuts);
+                for (o, &pos) in out.iter_mut().zip(&c.cuts.positions) {
+                    *o = pos as u32;
+                }
+            }
+            if !p.thresholds.is_null() {
+                std::slice::from_raw_parts_mut(p.thresholds, n_cuts)
+                    .copy_from_slice(&c.cuts.thresholds);
+            }
+        }
+        Ok(())
+    })
+}

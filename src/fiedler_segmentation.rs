@@ -1,0 +1,421 @@
+//! The Fiedler-vector segmentation of the Fiedler paper, whole: per connected component build
+//! the Laplacian (step 1), compute the Fiedler vector (step 2), its profile and cuts
+//! (steps 3–8), then label vertices and faces; and the divide-and-conquer refinement of one
+//! segment that the paper's conclusion proposes (Fig. 1: the remaining mesh is the source of
+//! the next iteration).
+//!
+//! Several components: λ2 = 0 on a disconnected graph, so each component is segmented on its
+//! own; `k` is the number of bands per component, a component too small for `k` bands gets as
+//! many as its profile allows, and the call fails only when no component can take `k`.
+//! Labels are numbered by component (in order of their smallest vertex index), then by
+//! increasing Fiedler value. Unreferenced vertices get `NO_LABEL`.
+
+use crate::eigen::{Eigenpairs, smallest_nonzero_eigenpairs};
+use crate::error::{Error, Result};
+use crate::fiedler_profile::{self, Cuts, Profile, band};
+use crate::labels::{face_values, split_connected};
+use crate::laplacian::{Laplacian, LocalLaplacian, Weights, laplacian};
+use crate::mesh::{Mesh, NO_LABEL, sub_mesh};
+use crate::progress::Progress;
+use glam::{DMat3, DVec3};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Eigenpairs computed per component: λ2 and the next two, enough to see a repeated λ2.
+pub const EIGENPAIRS: usize = 3;
+/// Relative gap (λ3 − λ2)/λ2 under which λ2 counts as repeated: the eigenvector is then not
+/// determined by the matrix to the solver's accuracy, so one is chosen by a fixed rule.
+pub const REPEATED_GAP: f64 = 1e-6;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct FiedlerParams {
+    /// Bands per component (the paper's k); ignored when `thresholds` is given.
+    pub k: usize,
+    /// Moving-average window as a fraction of the component's vertex count (paper: 1–10 %).
+    pub window: f64,
+    pub weights: Weights,
+    /// The interactive mode: thresholds on the Fiedler value instead of automatic cuts.
+    pub thresholds: Option<Vec<f64>>,
+    /// Split every segment into edge-connected pieces.
+    pub split_connected: bool,
+}
+
+impl Default for FiedlerParams {
+    fn default() -> Self {
+        FiedlerParams {
+            k: 3,
+            window: 0.05,
+            weights: Weights::Unit,
+            thresholds: None,
+            split_connected: false,
+        }
+    }
+}
+
+impl FiedlerParams {
+    pub fn validate(&self, mesh: &Mesh) -> Result<()> {
+        if !(self.window > 0.0 && self.window < 1.0) {
+            return Err(Error::invalid_argument(format!(
+                "window must be a fraction of the vertex count in (0, 1), got {}",
+                self.window
+            )));
+        }
+        match &self.thresholds {
+            Some(t) => fiedler_profile::validate_thresholds(t),
+            None if self.k == 0 => Err(Error::invalid_argument("k must be at least 1")),
+            None if self.k > mesh.n_vertices() => Err(Error::invalid_argument(format!(
+                "k = {} is larger than the number of vertices ({})",
+                self.k,
+                mesh.n_vertices()
+            ))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The spectrum of one connected component.
+#[derive(Clone, Debug)]
+pub struct ComponentSpectrum {
+    /// Global vertex ids, ascending.
+    pub vertices: Vec<u32>,
+    /// λ2, λ3, … (as many as computed).
+    pub eigenvalues: Vec<f64>,
+    /// The Fiedler vector, M-normalised, in the order of `vertices`.
+    pub fiedler: Vec<f64>,
+    /// How many computed eigenvalues coincide with λ2 (1 = simple).
+    pub multiplicity: usize,
+}
+
+/// One component's part of a segmentation: what `gcfseg_get_fiedler_profile` reports.
+#[derive(Clone, Debug)]
+pub struct ComponentRun {
+    pub spectrum: Arc<ComponentSpectrum>,
+    pub profile: Profile,
+    pub cuts: Cuts,
+    /// Label of this component's first band.
+    pub first_label: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Segmentation {
+    pub vertex_labels: Vec<u32>,
+    pub face_labels: Vec<u32>,
+    pub count: usize,
+    pub components: Vec<ComponentRun>,
+    /// Fiedler value per vertex of the mesh (NaN for vertices the computation did not cover:
+    /// unreferenced ones, or those outside the refined segment).
+    pub fiedler: Vec<f64>,
+}
+
+/// Spectra already computed on a handle, per weight kind, so that a change of k, window or
+/// thresholds (the interactive loop) does not recompute eigenvectors.
+#[derive(Default)]
+pub struct SpectrumCache {
+    entries: HashMap<Weights, Vec<Arc<ComponentSpectrum>>>,
+}
+
+pub fn component_vertex_lists(mesh: &Mesh) -> Vec<Vec<u32>> {
+    let mut lists = vec![Vec::new(); mesh.topology.n_components];
+    for (v, &c) in mesh.topology.vertex_component.iter().enumerate() {
+        if c != NO_LABEL {
+            lists[c as usize].push(v as u32);
+        }
+    }
+    lists
+}
+
+/// Step 2: the Fiedler vector of one component, with a fixed choice when λ2 is repeated.
+pub fn component_spectrum(
+    mesh: &Mesh,
+    lap: &Laplacian,
+    vertices: Vec<u32>,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<ComponentSpectrum> {
+    let local = LocalLaplacian::restrict(mesh, lap, &vertices)?;
+    let pairs = smallest_nonzero_eigenpairs(&local, EIGENPAIRS, memory_limit, progress)?;
+    let (fiedler, multiplicity) = choose_fiedler_vector(mesh, &vertices, &local, &pairs);
+    Ok(ComponentSpectrum {
+        vertices,
+        eigenvalues: pairs.values,
+        fiedler,
+        multiplicity,
+    })
+}
+
+/// When λ2 is repeated (symmetric shapes), any vector of its eigenspace is a Fiedler vector.
+/// We take the one most aligned with the component's principal axis (the direction of largest
+/// spread), so the first cut goes across the longest dimension, deterministically.
+fn choose_fiedler_vector(
+    mesh: &Mesh,
+    vertices: &[u32],
+    local: &LocalLaplacian,
+    pairs: &Eigenpairs,
+) -> (Vec<f64>, usize) {
+    let n = vertices.len();
+    if pairs.values.is_empty() {
+        return (vec![0.0; n], 1);
+    }
+    let l2 = pairs.values[0];
+    let multiplicity = pairs
+        .values
+        .iter()
+        .take_while(|&&l| l - l2 <= REPEATED_GAP * l2.abs())
+        .count();
+    if multiplicity == 1 {
+        return (pairs.vectors[0].clone(), 1);
+    }
+    let points: Vec<DVec3> = vertices
+        .iter()
+        .map(|&v| mesh.positions[v as usize])
+        .collect();
+    let axis_coordinate: Vec<f64> = {
+        let axis = principal_axis(&points);
+        points.iter().map(|p| p.dot(axis)).collect()
+    };
+    let coefficients: Vec<f64> = pairs.vectors[..multiplicity]
+        .iter()
+        .map(|u| {
+            u.iter()
+                .zip(&axis_coordinate)
+                .zip(&local.mass)
+                .map(|((a, b), m)| a * b * m)
+                .sum()
+        })
+        .collect();
+    let norm = coefficients.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return (pairs.vectors[0].clone(), multiplicity);
+    }
+    let mut u = vec![0.0; n];
+    for (c, v) in coefficients.iter().zip(&pairs.vectors) {
+        u.iter_mut().zip(v).for_each(|(x, y)| *x += c / norm * y);
+    }
+    // The projection makes the Fiedler value grow along the principal axis.
+    (u, multiplicity)
+}
+
+/// Dominant eigenvector of the covariance of the points, by power iteration (deterministic).
+fn principal_axis(points: &[DVec3]) -> DVec3 {
+    let centre = points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64;
+    let mut cov = DMat3::ZERO;
+    for p in points {
+        let d = *p - centre;
+        cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let mut v = DVec3::new(1.0, 0.7, 0.3).normalize();
+    for _ in 0..200 {
+        let w = cov * v;
+        if w.length() == 0.0 {
+            return DVec3::X;
+        }
+        v = w.normalize();
+    }
+    v
+}
+
+fn spectra(
+    mesh: &Mesh,
+    weights: Weights,
+    cache: &mut SpectrumCache,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Vec<Arc<ComponentSpectrum>>> {
+    if let Some(s) = cache.entries.get(&weights) {
+        return Ok(s.clone());
+    }
+    progress.report(0.0, "laplacian")?;
+    let lap = laplacian(mesh, weights)?;
+    let lists = component_vertex_lists(mesh);
+    let total: usize = lists.iter().map(|l| l.len()).sum();
+    let mut done = 0usize;
+    let mut out = Vec::with_capacity(lists.len());
+    for vertices in lists {
+        let size = vertices.len();
+        let (a, b) = (
+            done as f32 / total as f32,
+            (done + size) as f32 / total as f32,
+        );
+        let s = progress.within(a, b, |p| {
+            component_spectrum(mesh, &lap, vertices, memory_limit, p)
+        })?;
+        out.push(Arc::new(s));
+        done += size;
+    }
+    cache.entries.insert(weights, out.clone());
+    Ok(out)
+}
+
+/// Segments the whole mesh.
+pub fn fiedler_segment(
+    mesh: &Mesh,
+    params: &FiedlerParams,
+    cache: &mut SpectrumCache,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Segmentation> {
+    params.validate(mesh)?;
+    let spectra = progress.within(0.0, 0.95, |p| {
+        spectra(mesh, params.weights, cache, memory_limit, p)
+    })?;
+    progress.report(0.95, "profile")?;
+    let seg = label_components(mesh, params, &spectra)?;
+    progress.report(1.0, "labels")?;
+    Ok(seg)
+}
+
+fn label_components(
+    mesh: &Mesh,
+    params: &FiedlerParams,
+    spectra: &[Arc<ComponentSpectrum>],
+) -> Result<Segmentation> {
+    let n = mesh.n_vertices();
+    let mut fiedler = vec![f64::NAN; n];
+    let mut components = Vec::with_capacity(spectra.len());
+    for (c, s) in spectra.iter().enumerate() {
+        for (&v, &u) in s.vertices.iter().zip(&s.fiedler) {
+            fiedler[v as usize] = u;
+        }
+        let window = fiedler_profile::window_vertices(s.vertices.len(), params.window);
+        let profile = fiedler_profile::profile(&s.fiedler, window);
+        let cuts = match &params.thresholds {
+            Some(t) => fiedler_profile::given_cuts(&profile, t, c)?,
+            None => fiedler_profile::automatic_cuts(&profile, params.k - 1),
+        };
+        components.push(ComponentRun {
+            spectrum: s.clone(),
+            profile,
+            cuts,
+            first_label: 0,
+        });
+    }
+    if params.thresholds.is_none() && params.k > 1 {
+        let best = components
+            .iter()
+            .map(|c| c.cuts.positions.len())
+            .max()
+            .unwrap_or(0);
+        if best + 1 < params.k {
+            let largest = components
+                .iter()
+                .max_by_key(|c| c.profile.sorted.len())
+                .expect("a mesh has a component");
+            return Err(Error::invalid_argument(format!(
+                "k = {} is more than the mesh allows: its largest component ({} vertices, window {} vertices) has only {} separated maxima in its filtered Fiedler profile, so at most k = {}; lower k or the window",
+                params.k,
+                largest.profile.sorted.len(),
+                largest.profile.window,
+                largest.cuts.positions.len(),
+                best + 1
+            )));
+        }
+    }
+    let mut next = 0u32;
+    for c in &mut components {
+        c.first_label = next;
+        next += c.cuts.thresholds.len() as u32 + 1;
+    }
+    let mut vertex_labels = vec![NO_LABEL; n];
+    let mut first_label_of_vertex = vec![0u32; n];
+    let mut thresholds_of_vertex: Vec<u32> = vec![u32::MAX; n];
+    for (ci, c) in components.iter().enumerate() {
+        for &v in &c.spectrum.vertices {
+            let u = fiedler[v as usize];
+            vertex_labels[v as usize] = c.first_label + band(&c.cuts.thresholds, u);
+            first_label_of_vertex[v as usize] = c.first_label;
+            thresholds_of_vertex[v as usize] = ci as u32;
+        }
+    }
+    let values = face_values(mesh, &fiedler);
+    let face_labels: Vec<u32> = mesh
+        .triangles
+        .iter()
+        .zip(&values)
+        .map(|(t, &u)| {
+            let v = t[0] as usize;
+            let c = &components[thresholds_of_vertex[v] as usize];
+            c.first_label + band(&c.cuts.thresholds, u)
+        })
+        .collect();
+    let mut seg = Segmentation {
+        vertex_labels,
+        face_labels,
+        count: next as usize,
+        components,
+        fiedler,
+    };
+    if params.split_connected {
+        seg.count = split_connected(
+            mesh,
+            &mut seg.vertex_labels,
+            &mut seg.face_labels,
+            seg.count,
+        )?;
+    }
+    Ok(seg)
+}
+
+/// Divide and conquer: cuts segment `target` of `current` (by its faces) into pieces with the
+/// Fiedler vector of that sub-mesh alone. Piece 0 keeps the id `target`, the others get ids
+/// `current.count`, `current.count + 1`, …; every other label stays. The result's components
+/// and Fiedler vector are those of the sub-mesh (NaN elsewhere), in global vertex ids.
+pub fn refine_segment(
+    mesh: &Mesh,
+    current: &Segmentation,
+    target: usize,
+    params: &FiedlerParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Segmentation> {
+    if target >= current.count {
+        return Err(Error::invalid_argument(format!(
+            "segment {target} does not exist: the current segmentation has {} segments",
+            current.count
+        )));
+    }
+    let faces: Vec<u32> = (0..mesh.triangles.len() as u32)
+        .filter(|&f| current.face_labels[f as usize] == target as u32)
+        .collect();
+    if faces.is_empty() {
+        return Err(Error::invalid_argument(format!(
+            "segment {target} has no faces to refine"
+        )));
+    }
+    let sub = sub_mesh(mesh, &faces)?;
+    let mut cache = SpectrumCache::default();
+    let local = fiedler_segment(&sub.mesh, params, &mut cache, memory_limit, progress)?;
+    let map_label = |l: u32| {
+        if l == 0 {
+            target as u32
+        } else {
+            current.count as u32 + l - 1
+        }
+    };
+
+    let mut out = current.clone();
+    for (lf, &gf) in sub.face_map.iter().enumerate() {
+        out.face_labels[gf as usize] = map_label(local.face_labels[lf]);
+    }
+    out.fiedler = vec![f64::NAN; mesh.n_vertices()];
+    for (lv, &gv) in sub.vertex_map.iter().enumerate() {
+        if current.vertex_labels[gv as usize] == target as u32 {
+            out.vertex_labels[gv as usize] = map_label(local.vertex_labels[lv]);
+        }
+        out.fiedler[gv as usize] = local.fiedler[lv];
+    }
+    out.count = current.count + local.count - 1;
+    out.components = local
+        .components
+        .into_iter()
+        .map(|mut c| {
+            let mut s = (*c.spectrum).clone();
+            s.vertices
+                .iter_mut()
+                .for_each(|v| *v = sub.vertex_map[*v as usize]);
+            c.spectrum = Arc::new(s);
+            c.first_label = map_label(c.first_label);
+            c
+        })
+        .collect();
+    Ok(out)
+}

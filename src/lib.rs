@@ -1,0 +1,25 @@
+//! gcfseg: segmentation of triangle meshes into meaningful parts by spectral methods.
+//!
+//! The pipeline, one module per stage: [`mesh`] (validation, topology), [`laplacian`]
+//! (unit and cotangent operators), [`eigen`] (Fiedler pairs), [`fiedler_profile`] (sorted
+//! vector, second differences, cuts), [`labels`] (vertex/face labels, connected pieces) and
+//! [`fiedler_segmentation`] (the whole method per component, and divide-and-conquer
+//! refinement). [`ffi`] is the C boundary and nothing else.
+
+pub mod eigen;
+pub mod error;
+pub mod ffi;
+pub mod fiedler_profile;
+pub mod fiedler_segmentation;
+pub mod labels;
+pub mod laplacian;
+pub mod mesh;
+pub mod progress;
+
+pub use error::{Error, ErrorKind, Result};
+pub use fiedler_segmentation::{
+    FiedlerParams, Segmentation, SpectrumCache, fiedler_segment, refine_segment,
+};
+pub use laplacian::Weights;
+pub use mesh::{Mesh, MeshInfo, NO_LABEL};
+pub use progress::Progress;

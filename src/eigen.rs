@@ -26,7 +26,7 @@ use faer::{Accum, Conj, Mat, Par, Side};
 /// Components up to this many vertices use the dense solver.
 pub const DENSE_MAX_VERTICES: usize = 400;
 /// Relative residual ‖T v − θ v‖_M / θ below which a Ritz pair has converged.
-const RESIDUAL_TOLERANCE: f64 = 1e-10;
+const RESIDUAL_TOLERANCE: f64 = 1e-9;
 const MAX_RESTARTS: usize = 100;
 
 #[derive(Clone, Debug)]
@@ -148,6 +148,116 @@ struct GroundedCholesky {
     values: Vec<f64>,
     n: usize,
     stack: MemBuffer,
+    /// The supernodal layout, when faer chose it: our own single-vector triangular solves over
+    /// it read the factor once per sweep (faer's are tuned for many right-hand sides and were
+    /// 2.4× slower here for one).
+    supernodes: Option<Supernodes>,
+    work: Vec<f64>,
+}
+
+/// Per supernode: first column, column count, offset of its column-major value block (rows:
+/// the diagonal block, then `pattern`), and its below-diagonal row pattern.
+struct Supernodes {
+    start: Vec<usize>,
+    ncols: Vec<usize>,
+    value_offset: Vec<usize>,
+    pattern_offset: Vec<usize>,
+    pattern: Vec<u32>,
+    perm_fwd: Vec<usize>,
+}
+
+impl Supernodes {
+    fn extract(symbolic: &SymbolicCholesky<usize>) -> Option<Supernodes> {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            return None;
+        };
+        let ns = sn.n_supernodes();
+        let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
+        let mut out = Supernodes {
+            start: Vec::with_capacity(ns),
+            ncols: Vec::with_capacity(ns),
+            value_offset: Vec::with_capacity(ns),
+            pattern_offset: Vec::with_capacity(ns + 1),
+            pattern: Vec::new(),
+            perm_fwd: match symbolic.perm() {
+                Some(p) => p.arrays().0.to_vec(),
+                None => (0..symbolic.nrows()).collect(),
+            },
+        };
+        for s in 0..ns {
+            out.start.push(begin[s]);
+            out.ncols.push(end[s] - begin[s]);
+            out.value_offset.push(sn.col_ptr_for_val()[s]);
+            out.pattern_offset.push(out.pattern.len());
+            out.pattern
+                .extend(sn.supernode(s).pattern().iter().map(|&r| r as u32));
+        }
+        out.pattern_offset.push(out.pattern.len());
+        Some(out)
+    }
+
+    /// Solves L Lᵀ y = P x in place on the permuted vector `y` (y = P x on entry).
+    fn solve(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
+        let ns = self.start.len();
+        // Forward: L z = y.
+        for s in 0..ns {
+            let (start, nc) = (self.start[s], self.ncols[s]);
+            let pat = &self.pattern[self.pattern_offset[s]..self.pattern_offset[s + 1]];
+            let nr = nc + pat.len();
+            let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
+            tmp.clear();
+            tmp.resize(pat.len(), 0.0);
+            for j in 0..nc {
+                let col = &block[j * nr..(j + 1) * nr];
+                let xj = y[start + j] / col[j];
+                y[start + j] = xj;
+                for i in j + 1..nc {
+                    y[start + i] -= col[i] * xj;
+                }
+                for (t, l) in tmp.iter_mut().zip(&col[nc..]) {
+                    *t += l * xj;
+                }
+            }
+            for (&r, t) in pat.iter().zip(tmp.iter()) {
+                y[r as usize] -= t;
+            }
+        }
+        // Backward: Lᵀ y = z.
+        for s in (0..ns).rev() {
+            let (start, nc) = (self.start[s], self.ncols[s]);
+            let pat = &self.pattern[self.pattern_offset[s]..self.pattern_offset[s + 1]];
+            let nr = nc + pat.len();
+            let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
+            tmp.clear();
+            tmp.extend(pat.iter().map(|&r| y[r as usize]));
+            for j in (0..nc).rev() {
+                let col = &block[j * nr..(j + 1) * nr];
+                let mut sum = y[start + j] - dot4(&col[nc..], tmp);
+                for i in j + 1..nc {
+                    sum -= col[i] * y[start + i];
+                }
+                y[start + j] = sum / col[j];
+            }
+        }
+    }
+}
+
+/// Dot product with four fixed accumulators: vectorisable, and the same order on every run.
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 impl GroundedCholesky {
@@ -207,7 +317,7 @@ impl GroundedCholesky {
         let par = Par::Seq;
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(BLOCK, par));
+            .or(symbolic.solve_in_place_scratch::<f64>(8, par));
         let mut stack = MemBuffer::try_new(req)
             .map_err(|_| Error::too_large("cannot allocate the Cholesky workspace"))?;
         symbolic
@@ -225,11 +335,14 @@ impl GroundedCholesky {
                     "the grounded Laplacian is not positive definite ({e:?}): the weights are not those of a connected graph"
                 ))
             })?;
+        let supernodes = Supernodes::extract(&symbolic);
         Ok(GroundedCholesky {
             symbolic,
             values: l_values,
             n,
             stack,
+            supernodes,
+            work: vec![0.0; n],
         })
     }
 
@@ -241,12 +354,24 @@ impl GroundedCholesky {
             rhs[(0, c)] = 0.0;
         }
         let n = self.n;
+        if let Some(sn) = &self.supernodes {
+            let mut y = vec![0.0; n];
+            for c in 0..rhs.ncols() {
+                for (i, &p) in sn.perm_fwd.iter().enumerate() {
+                    y[i] = rhs[(1 + p, c)];
+                }
+                sn.solve(&self.values, &mut y, &mut self.work);
+                for (i, &p) in sn.perm_fwd.iter().enumerate() {
+                    rhs[(1 + p, c)] = y[i];
+                }
+            }
+            return;
+        }
         let view = rhs.as_mut().subrows_mut(1, n);
         llt.solve_in_place_with_conj(Conj::No, view, Par::Seq, MemStack::new(&mut self.stack));
     }
 }
 
-thread_local! { static SOLVE_NS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) }; }
 /// Deterministic pseudo-random vector (splitmix64 of index and seed).
 fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
     (0..n as u64)
@@ -262,9 +387,10 @@ fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
         .collect()
 }
 
-/// Vectors solved for at once: a multi-right-hand-side solve reads the Cholesky factor once
-/// for all of them, and the solve is memory-bound, so a block costs little more than one.
-const BLOCK: usize = 4;
+/// Vectors solved for at once. The code handles blocks, but measured on 48k–107k-vertex
+/// meshes a block of 4 (one factor read per 4 solves) needed 44 solves where single vectors
+/// converge in 15–18, and faer's 4-column solve cost 2× a single one: 1 is fastest.
+const BLOCK: usize = 1;
 
 /// Krylov basis V (M-orthonormal columns) with M∘V kept beside it, so that M-inner products
 /// are plain matrix products (GEMM) rather than loops of dot products.
@@ -378,13 +504,7 @@ fn remove_mean_col(x: &mut Mat<f64>, mass: &[f64]) {
 
 /// Dimension of the projected problem for `count` wanted pairs (a multiple of the block).
 fn subspace_size(count: usize) -> usize {
-    if let Some(m) = std::env::var("GCFSEG_M")
-        .ok()
-        .and_then(|v| v.parse::<usize>().ok())
-    {
-        return m;
-    }
-    (2 * count + 12).div_ceil(BLOCK) * BLOCK
+    (4 * count + 12).div_ceil(BLOCK) * BLOCK
 }
 
 fn lanczos_eigenpairs(
@@ -396,16 +516,13 @@ fn lanczos_eigenpairs(
     let n = lap.n;
     let b = BLOCK;
     let m = subspace_size(count);
+    let tol = RESIDUAL_TOLERANCE;
     if m + b >= n {
         return dense_eigenpairs(lap, count);
     }
     let basis_bytes = n.saturating_mul(2 * (m + b) + 2 * b).saturating_mul(8);
     progress.report(0.0, "factorize")?;
-    let t0 = std::time::Instant::now();
     let mut chol = GroundedCholesky::new(lap, memory_limit, basis_bytes)?;
-    if std::env::var_os("GCFSEG_DEBUG").is_some() {
-        eprintln!("factor {:?}", t0.elapsed());
-    }
     let mass = &lap.mass;
     let total_mass: f64 = mass.iter().sum();
 
@@ -421,9 +538,7 @@ fn lanczos_eigenpairs(
             // Round-off leaves a tiny non-zero sum; fold it into the grounded row.
             out[(0, c)] -= sum;
         }
-        let ts = std::time::Instant::now();
         chol.solve_block(out);
-        SOLVE_NS.with(|c| c.set(c.get() + ts.elapsed().as_nanos() as u64));
         for c in 0..b {
             let mean = (0..n).map(|i| out[(i, c)] * mass[i]).sum::<f64>() / total_mass;
             for i in 0..n {
@@ -437,7 +552,6 @@ fn lanczos_eigenpairs(
         mv: Mat::zeros(n, m + b),
         mass: mass.clone(),
     };
-    debug_assert!(m % b == 0);
     let mut seed = 0u64;
     let mut start = Mat::<f64>::zeros(n, b);
     for c in 0..b {
@@ -493,7 +607,7 @@ fn lanczos_eigenpairs(
         let wanted: Vec<usize> = (0..k).rev().take(count).collect(); // largest θ first
         let converged = wanted
             .iter()
-            .all(|&col| residual(col) <= RESIDUAL_TOLERANCE * theta[col].abs());
+            .all(|&col| residual(col) <= tol * theta[col].abs());
         if converged {
             let mut pairs = Eigenpairs {
                 values: vec![],
@@ -504,12 +618,6 @@ fn lanczos_eigenpairs(
                 pairs.vectors.push(ritz_vector(&basis, k, &s, col));
             }
             finish(lap, &mut pairs);
-            if std::env::var_os("GCFSEG_DEBUG").is_some() {
-                eprintln!(
-                    "lanczos solves {solves} restarts {restarts} solve ms {}",
-                    SOLVE_NS.with(|c| c.replace(0)) / 1000000
-                );
-            }
             return Ok(pairs);
         }
         if k + b <= m {

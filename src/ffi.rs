@@ -871,3 +871,78 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn last_message() -> String {
+        let needed = unsafe { gcfseg_last_error_message(std::ptr::null_mut(), 0) };
+        let mut buf = vec![0 as c_char; needed + 1];
+        unsafe { gcfseg_last_error_message(buf.as_mut_ptr(), buf.len()) };
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    #[test]
+    fn a_panic_becomes_internal_error_with_its_message() {
+        let status = boundary(|| panic!("boom at triangle 3"));
+        assert_eq!(status, GCFSEG_INTERNAL_ERROR);
+        assert_eq!(
+            last_message(),
+            "internal error (a bug in gcfseg): boom at triangle 3"
+        );
+        assert_eq!(boundary(|| Ok(())), GCFSEG_OK);
+        assert_eq!(last_message(), "");
+    }
+
+    #[test]
+    fn a_handle_whose_call_panicked_stays_usable() {
+        let pos = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        let tri = [0u32, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+        let mut mesh = std::ptr::null_mut();
+        assert_eq!(
+            unsafe { gcfseg_mesh_new(pos.as_ptr(), 4, tri.as_ptr(), 4, &mut mesh) },
+            GCFSEG_OK
+        );
+        // Poison the handle's lock the way a panic inside a call would.
+        let handle = unsafe { &*mesh };
+        let _ = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            let _guard = handle.state.lock().unwrap();
+            panic!("inside a call");
+        }));
+        assert!(handle.state.is_poisoned());
+        assert_eq!(
+            unsafe { gcfseg_fiedler_segment(mesh, std::ptr::null()) },
+            GCFSEG_OK
+        );
+        let mut count = 0usize;
+        assert_eq!(unsafe { gcfseg_segment_count(mesh, &mut count) }, GCFSEG_OK);
+        assert!(count >= 1);
+        unsafe { gcfseg_mesh_free(mesh) };
+    }
+
+    #[test]
+    fn every_error_kind_has_its_own_status() {
+        use std::collections::BTreeSet;
+        let kinds = [
+            ErrorKind::NullPointer,
+            ErrorKind::InvalidMesh,
+            ErrorKind::InvalidArgument,
+            ErrorKind::NotReady,
+            ErrorKind::BufferTooSmall,
+            ErrorKind::TooLarge,
+            ErrorKind::NumericalFailure,
+            ErrorKind::Cancelled,
+            ErrorKind::Busy,
+            ErrorKind::Internal,
+        ];
+        let codes: BTreeSet<i32> = kinds.iter().map(|&k| status_of(k) as i32).collect();
+        assert_eq!(codes, (1..=10).collect());
+        for c in 0..=10 {
+            let s = unsafe { std::ffi::CStr::from_ptr(gcfseg_status_str(c)) };
+            assert_ne!(s.to_str().unwrap(), "unknown status");
+        }
+    }
+}

@@ -112,10 +112,36 @@ pub fn largest_separated_maxima(filtered: &[f64], window: usize, count: usize) -
     chosen
 }
 
-/// Step 8: thresholds at the sorted Fiedler values of the cut positions.
+/// Step 8: thresholds at the sorted Fiedler values of the cut positions. Each position is
+/// first moved to the largest jump of the sorted vector within a quarter window of the peak,
+/// and the threshold put in the middle of that jump: vertices with (nearly) equal Fiedler
+/// values — one isoline, e.g. a ring of a symmetric tube — then never straddle a cut, and
+/// round-off cannot move a vertex across it. A quarter window keeps cuts apart by at least
+/// half a window, so no band is empty.
 pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
-    let positions = largest_separated_maxima(&p.filtered, p.window, count);
-    let thresholds = positions.iter().map(|&i| p.sorted[i]).collect();
+    let peaks = largest_separated_maxima(&p.filtered, p.window, count);
+    let reach = p.window / 4;
+    let n = p.sorted.len();
+    let jump = |i: usize| p.sorted[i] - p.sorted[i - 1];
+    let positions: Vec<usize> = peaks
+        .iter()
+        .map(|&peak| {
+            let (lo, hi) = (peak.saturating_sub(reach).max(1), (peak + reach).min(n - 1));
+            // Largest jump; among equal jumps the one nearest the peak, then the earlier.
+            (lo..=hi)
+                .max_by(|&a, &b| {
+                    jump(a)
+                        .total_cmp(&jump(b))
+                        .then(b.abs_diff(peak).cmp(&a.abs_diff(peak)))
+                        .then(b.cmp(&a))
+                })
+                .unwrap_or(peak)
+        })
+        .collect();
+    let thresholds = positions
+        .iter()
+        .map(|&i| 0.5 * (p.sorted[i - 1] + p.sorted[i]))
+        .collect();
     Cuts {
         positions,
         thresholds,

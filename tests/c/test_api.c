@@ -1,0 +1,1965 @@
+/*
+ * C test suite of the gcfseg C API (include/gcfseg.h), linked against the cdylib.
+ *
+ * Every exported function is called and every gcfseg_status code is provoked at least once
+ * (GCFSEG_INTERNAL_ERROR excepted: it is the status of a caught panic, which valid C calls
+ * cannot cause; the panic boundary is covered by the Rust tests, and here only its
+ * gcfseg_status_str is checked). The end of main() verifies that each of the other codes was
+ * actually returned by some checked call.
+ *
+ * Meshes are generated here: a "dumbbell" (two unit spheres joined by a thin tube, a surface
+ * of revolution) with a few thousand vertices for the sparse solver path (> 400 vertices) and a
+ * small one for the dense path, an elliptical torus (whose middle Fiedler band is two arcs),
+ * two ellipsoids plus a lone triangle in one mesh (several components), and small meshes with
+ * known topology (open grid, non-manifold edge and vertex, duplicate, degenerate and
+ * unreferenced elements).
+ *
+ * Output: one line per failed check (file:line, expression, expected and actual status, the
+ * library's last error message), a heading per section, and finally "N passed, M failed".
+ * The exit status is non-zero when any check failed.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+/*
+ * WORKAROUND for a bug of include/gcfseg.h (from src/ffi.rs): it declares a typedef
+ * `gcfseg_mesh_info` (the struct) and a function `gcfseg_mesh_info` in the same scope, which
+ * C and C++ both reject ("redeclared as different kind of symbol"), so no C or C++ program
+ * can include the header as it is. tests/run_c_tests.sh checks the header on its own, without
+ * this workaround, and fails until the header is fixed.
+ *
+ * Here a function-like macro (expanded only where the name is followed by "(", so not at the
+ * typedef or the struct tag) renames the header's declaration of the function, and a GNU asm
+ * label binds the new name to the library's symbol "gcfseg_mesh_info". Calls written
+ * gcfseg_mesh_info(mesh, out) below then reach the real function. Build with
+ * -DGCFSEG_TEST_NO_MESH_INFO_WORKAROUND once the header compiles (and drop this block).
+ */
+#ifndef GCFSEG_TEST_NO_MESH_INFO_WORKAROUND
+#define gcfseg_mesh_info(mesh, out) gcfseg_mesh_info_fn_(mesh, out) __asm__("gcfseg_mesh_info")
+#include "gcfseg.h"
+#undef gcfseg_mesh_info
+#define gcfseg_mesh_info(mesh, out) gcfseg_mesh_info_fn_(mesh, out)
+#else
+#include "gcfseg.h"
+#endif
+
+#include <math.h>
+#include <pthread.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------------------------------------------------ */
+/* Checks                                                                                     */
+/* ------------------------------------------------------------------------------------------ */
+
+static int g_passed;
+static int g_failed;
+/* g_seen[s]: status s was returned by a call checked with CHECK_STATUS(s, ...). */
+static int g_seen[GCFSEG_INTERNAL_ERROR + 1];
+
+static const char *status_name(int s) {
+    switch (s) {
+    case GCFSEG_OK: return "GCFSEG_OK";
+    case GCFSEG_NULL_POINTER: return "GCFSEG_NULL_POINTER";
+    case GCFSEG_INVALID_MESH: return "GCFSEG_INVALID_MESH";
+    case GCFSEG_INVALID_ARGUMENT: return "GCFSEG_INVALID_ARGUMENT";
+    case GCFSEG_NOT_READY: return "GCFSEG_NOT_READY";
+    case GCFSEG_BUFFER_TOO_SMALL: return "GCFSEG_BUFFER_TOO_SMALL";
+    case GCFSEG_TOO_LARGE: return "GCFSEG_TOO_LARGE";
+    case GCFSEG_NUMERICAL_FAILURE: return "GCFSEG_NUMERICAL_FAILURE";
+    case GCFSEG_CANCELLED: return "GCFSEG_CANCELLED";
+    case GCFSEG_BUSY: return "GCFSEG_BUSY";
+    case GCFSEG_INTERNAL_ERROR: return "GCFSEG_INTERNAL_ERROR";
+    default: return "(not a gcfseg_status)";
+    }
+}
+
+static void last_error(char *buf, size_t len) {
+    size_t n = gcfseg_last_error_message(buf, len);
+    (void)n;
+}
+
+static int check_status_impl(const char *file, int line, const char *expr, int expected,
+                             int actual) {
+    if (expected == actual) {
+        g_passed++;
+        if (actual >= 0 && actual <= GCFSEG_INTERNAL_ERROR) {
+            g_seen[actual] = 1;
+        }
+        return 1;
+    }
+    char msg[512];
+    last_error(msg, sizeof msg);
+    g_failed++;
+    printf("FAIL %s:%d: %s\n    expected %s (%d), got %s (%d); last error: \"%s\"\n", file,
+           line, expr, status_name(expected), expected, status_name(actual), actual, msg);
+    fflush(stdout);
+    return 0;
+}
+
+static int check_impl(const char *file, int line, const char *expr, int ok) {
+    if (ok) {
+        g_passed++;
+        return 1;
+    }
+    char msg[512];
+    last_error(msg, sizeof msg);
+    g_failed++;
+    printf("FAIL %s:%d: %s\n    (last error: \"%s\")\n", file, line, expr, msg);
+    fflush(stdout);
+    return 0;
+}
+
+/* CHECK_STATUS(expected, call): the call's status must be `expected`. Evaluates to 1/0. */
+#define CHECK_STATUS(expected, call) \
+    check_status_impl(__FILE__, __LINE__, #call, (int)(expected), (int)(call))
+/* CHECK(cond): a condition that must hold. Evaluates to 1/0. */
+#define CHECK(cond) check_impl(__FILE__, __LINE__, #cond, (cond) ? 1 : 0)
+
+static void section(const char *name) {
+    printf("== %s\n", name);
+    fflush(stdout);
+}
+
+static void *xmalloc(size_t n) {
+    void *p = malloc(n ? n : 1);
+    if (!p) {
+        fprintf(stderr, "out of memory\n");
+        exit(2);
+    }
+    return p;
+}
+
+static void *xrealloc(void *p, size_t n) {
+    void *q = realloc(p, n ? n : 1);
+    if (!q) {
+        fprintf(stderr, "out of memory\n");
+        exit(2);
+    }
+    return q;
+}
+
+/* The current last error message, in a static buffer. */
+static const char *errmsg(void) {
+    static char buf[1024];
+    last_error(buf, sizeof buf);
+    return buf;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Mesh generation                                                                            */
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    double *pos;   /* 3 * nv */
+    uint32_t *tri; /* 3 * nt */
+    size_t nv, nt, cap_v, cap_t;
+} mesh_t;
+
+static uint32_t add_vertex(mesh_t *m, double x, double y, double z) {
+    if (m->nv == m->cap_v) {
+        m->cap_v = m->cap_v ? 2 * m->cap_v : 64;
+        m->pos = xrealloc(m->pos, 3 * m->cap_v * sizeof(double));
+    }
+    m->pos[3 * m->nv + 0] = x;
+    m->pos[3 * m->nv + 1] = y;
+    m->pos[3 * m->nv + 2] = z;
+    return (uint32_t)m->nv++;
+}
+
+static void add_tri(mesh_t *m, uint32_t a, uint32_t b, uint32_t c) {
+    if (m->nt == m->cap_t) {
+        m->cap_t = m->cap_t ? 2 * m->cap_t : 64;
+        m->tri = xrealloc(m->tri, 3 * m->cap_t * sizeof(uint32_t));
+    }
+    m->tri[3 * m->nt + 0] = a;
+    m->tri[3 * m->nt + 1] = b;
+    m->tri[3 * m->nt + 2] = c;
+    m->nt++;
+}
+
+static void mesh_clear(mesh_t *m) {
+    free(m->pos);
+    free(m->tri);
+    memset(m, 0, sizeof *m);
+}
+
+/*
+ * A closed surface of revolution around the vertical axis through (cx, cy): `rings` rings of
+ * `segs` vertices with radii r[i] > 0 at heights z[i] (bottom to top), closed by two poles.
+ * Faces are oriented counter-clockwise seen from outside. Returns the first vertex index.
+ */
+static uint32_t add_revolution(mesh_t *m, const double *r, const double *z, size_t rings,
+                               double z_bottom, double z_top, unsigned segs, double cx,
+                               double cy) {
+    uint32_t bottom = add_vertex(m, cx, cy, z_bottom);
+    uint32_t first_ring = bottom + 1;
+    for (size_t i = 0; i < rings; i++) {
+        for (unsigned j = 0; j < segs; j++) {
+            double a = 2.0 * M_PI * (double)j / (double)segs;
+            add_vertex(m, cx + r[i] * cos(a), cy + r[i] * sin(a), z[i]);
+        }
+    }
+    uint32_t top = add_vertex(m, cx, cy, z_top);
+#define RING(i, j) (first_ring + (uint32_t)(i) * segs + (uint32_t)((j) % segs))
+    for (unsigned j = 0; j < segs; j++) {
+        add_tri(m, bottom, RING(0, j + 1), RING(0, j));
+    }
+    for (size_t i = 0; i + 1 < rings; i++) {
+        for (unsigned j = 0; j < segs; j++) {
+            uint32_t a = RING(i, j), b = RING(i, j + 1), c = RING(i + 1, j + 1),
+                     d = RING(i + 1, j);
+            add_tri(m, a, b, c);
+            add_tri(m, a, c, d);
+        }
+    }
+    for (unsigned j = 0; j < segs; j++) {
+        add_tri(m, top, RING(rings - 1, j), RING(rings - 1, j + 1));
+    }
+#undef RING
+    return bottom;
+}
+
+/*
+ * Two unit spheres centred at z = -c and z = +c joined by a tube of radius rt: `na` rings per
+ * sphere (the last at the junction), `nt` tube intervals, `segs` vertices per ring.
+ */
+static uint32_t add_dumbbell(mesh_t *m, unsigned segs, unsigned na, unsigned nt, double c,
+                             double rt, double cx) {
+    size_t rings = 2 * (size_t)na + nt - 1;
+    double *r = xmalloc(rings * sizeof(double));
+    double *z = xmalloc(rings * sizeof(double));
+    double phi1 = M_PI - asin(rt);
+    double z1 = -c + sqrt(1.0 - rt * rt);
+    size_t k = 0;
+    for (unsigned i = 1; i <= na; i++) {
+        double phi = phi1 * (double)i / (double)na;
+        r[k] = sin(phi);
+        z[k] = -c - cos(phi);
+        k++;
+    }
+    for (unsigned i = 1; i < nt; i++) {
+        r[k] = rt;
+        z[k] = z1 + (-2.0 * z1) * (double)i / (double)nt;
+        k++;
+    }
+    for (unsigned i = na; i >= 1; i--) {
+        double phi = phi1 * (double)i / (double)na;
+        r[k] = sin(phi);
+        z[k] = c + cos(phi);
+        k++;
+    }
+    r[na - 1] = rt; /* exact junction radii */
+    r[rings - na] = rt;
+    uint32_t first = add_revolution(m, r, z, rings, -c - 1.0, c + 1.0, segs, cx, 0.0);
+    free(r);
+    free(z);
+    return first;
+}
+
+/* An ellipsoid of revolution with radii (rx, rx, rz) centred at (cx, 0, 0). */
+static uint32_t add_ellipsoid(mesh_t *m, unsigned segs, unsigned rings, double rx, double rz,
+                              double cx) {
+    double *r = xmalloc(rings * sizeof(double));
+    double *z = xmalloc(rings * sizeof(double));
+    for (unsigned i = 0; i < rings; i++) {
+        double phi = M_PI * (double)(i + 1) / (double)(rings + 1);
+        r[i] = rx * sin(phi);
+        z[i] = -rz * cos(phi);
+    }
+    uint32_t first = add_revolution(m, r, z, rings, -rz, rz, segs, cx, 0.0);
+    free(r);
+    free(z);
+    return first;
+}
+
+/* An elliptical torus: centre curve (a cos u, b sin u, 0), tube radius rt; nu x nv vertices. */
+static void add_torus(mesh_t *m, unsigned nu, unsigned nv, double a, double b, double rt) {
+    uint32_t first = (uint32_t)m->nv;
+    for (unsigned i = 0; i < nu; i++) {
+        double u = 2.0 * M_PI * (double)i / (double)nu;
+        for (unsigned j = 0; j < nv; j++) {
+            double v = 2.0 * M_PI * (double)j / (double)nv;
+            add_vertex(m, (a + rt * cos(v)) * cos(u), (b + rt * cos(v)) * sin(u), rt * sin(v));
+        }
+    }
+#define TV(i, j) (first + (uint32_t)(((i) % nu) * nv + ((j) % nv)))
+    for (unsigned i = 0; i < nu; i++) {
+        for (unsigned j = 0; j < nv; j++) {
+            add_tri(m, TV(i, j), TV(i + 1, j), TV(i + 1, j + 1));
+            add_tri(m, TV(i, j), TV(i + 1, j + 1), TV(i, j + 1));
+        }
+    }
+#undef TV
+}
+
+/* An open n x n grid of vertices in the plane z = 0. */
+static void add_grid(mesh_t *m, unsigned n) {
+    uint32_t first = (uint32_t)m->nv;
+    for (unsigned i = 0; i < n; i++) {
+        for (unsigned j = 0; j < n; j++) {
+            add_vertex(m, (double)j, (double)i, 0.0);
+        }
+    }
+    for (unsigned i = 0; i + 1 < n; i++) {
+        for (unsigned j = 0; j + 1 < n; j++) {
+            uint32_t a = first + i * n + j, b = a + 1, c = a + n + 1, d = a + n;
+            add_tri(m, a, b, c);
+            add_tri(m, a, c, d);
+        }
+    }
+}
+
+/* Big dumbbell: 32 x 67 ring vertices + 2 poles = 2146 vertices (sparse solver). */
+static void make_big_dumbbell(mesh_t *m) { add_dumbbell(m, 32, 24, 20, 2.0, 0.2, 0.0); }
+/* Small dumbbell: 12 x 27 + 2 = 326 vertices (dense solver). */
+static void make_small_dumbbell(mesh_t *m) { add_dumbbell(m, 12, 10, 8, 2.0, 0.25, 0.0); }
+
+static gcfseg_mesh *new_handle(const mesh_t *m) {
+    gcfseg_mesh *h = NULL;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(m->pos, m->nv, m->tri, m->nt, &h));
+    CHECK(h != NULL);
+    return h;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Helpers on results                                                                         */
+/* ------------------------------------------------------------------------------------------ */
+
+static gcfseg_fiedler_params params_k(uint32_t k, uint32_t weights, uint32_t split) {
+    gcfseg_fiedler_params p;
+    memset(&p, 0xA5, sizeof p); /* garbage: the default function must fill every field */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_params_default(&p));
+    p.k = k;
+    p.weights = weights;
+    p.split_connected = split;
+    return p;
+}
+
+static size_t segment_count(const gcfseg_mesh *h) {
+    size_t n = (size_t)-1;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_segment_count(h, &n));
+    return n;
+}
+
+static uint32_t *get_labels(const gcfseg_mesh *h, uint32_t element, size_t n) {
+    uint32_t *l = xmalloc(n * sizeof(uint32_t));
+    memset(l, 0xEE, n * sizeof(uint32_t));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_labels(h, element, l, n));
+    return l;
+}
+
+static double *get_fiedler(const gcfseg_mesh *h, size_t n) {
+    double *f = xmalloc(n * sizeof(double));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_vector(h, f, n));
+    return f;
+}
+
+/*
+ * Labels in 0..count-1 (or GCFSEG_NO_LABEL where `unreferenced` says so), and every label in
+ * 0..count-1 used by some element.
+ */
+static int labels_valid(const uint32_t *labels, size_t n, size_t count,
+                        const unsigned char *unreferenced) {
+    unsigned char *used = calloc(count ? count : 1, 1);
+    int ok = 1;
+    for (size_t i = 0; i < n; i++) {
+        if (unreferenced && unreferenced[i]) {
+            if (labels[i] != GCFSEG_NO_LABEL) ok = 0;
+            continue;
+        }
+        if (labels[i] >= count) {
+            ok = 0;
+            continue;
+        }
+        used[labels[i]] = 1;
+    }
+    for (size_t c = 0; c < count; c++) {
+        if (!used[c]) ok = 0;
+    }
+    free(used);
+    return ok;
+}
+
+/* The labels of vertices with z < -zc, resp. z > zc (cx-centred dumbbell), each uniform. */
+static int sphere_labels(const mesh_t *m, const uint32_t *vl, size_t first, size_t last,
+                         double zc, uint32_t *lo, uint32_t *hi) {
+    uint32_t a = GCFSEG_NO_LABEL, b = GCFSEG_NO_LABEL;
+    int ok = 1;
+    for (size_t v = first; v < last; v++) {
+        double z = m->pos[3 * v + 2];
+        if (z < -zc) {
+            if (a == GCFSEG_NO_LABEL) a = vl[v];
+            if (vl[v] != a) ok = 0;
+        } else if (z > zc) {
+            if (b == GCFSEG_NO_LABEL) b = vl[v];
+            if (vl[v] != b) ok = 0;
+        }
+    }
+    *lo = a;
+    *hi = b;
+    return ok && a != GCFSEG_NO_LABEL && b != GCFSEG_NO_LABEL;
+}
+
+/* Checks that both spheres of a dumbbell are each one segment, different ones, by vertex and
+ * by face labels. */
+static void check_dumbbell_parts(const mesh_t *m, const uint32_t *vl, const uint32_t *fl,
+                                 double zc) {
+    uint32_t lo = 0, hi = 0;
+    CHECK(sphere_labels(m, vl, 0, m->nv, zc, &lo, &hi));
+    CHECK(lo != hi);
+    int faces_ok = 1;
+    for (size_t f = 0; f < m->nt; f++) {
+        int below = 1, above = 1;
+        for (int k = 0; k < 3; k++) {
+            double z = m->pos[3 * m->tri[3 * f + k] + 2];
+            if (!(z < -zc)) below = 0;
+            if (!(z > zc)) above = 0;
+        }
+        if (below && fl[f] != lo) faces_ok = 0;
+        if (above && fl[f] != hi) faces_ok = 0;
+    }
+    CHECK(faces_ok);
+}
+
+/* Disjoint sets over faces. */
+static uint32_t ds_find(uint32_t *parent, uint32_t x) {
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+typedef struct {
+    uint32_t a, b, f;
+} edge_inc;
+
+static int cmp_edge_inc(const void *pa, const void *pb) {
+    const edge_inc *x = pa, *y = pb;
+    if (x->a != y->a) return x->a < y->a ? -1 : 1;
+    if (x->b != y->b) return x->b < y->b ? -1 : 1;
+    if (x->f != y->f) return x->f < y->f ? -1 : 1;
+    return 0;
+}
+
+/* 1 when the faces of every label are connected through shared edges. */
+static int segments_edge_connected(const mesh_t *m, const uint32_t *fl, size_t count) {
+    size_t ni = 0;
+    edge_inc *inc = xmalloc(3 * m->nt * sizeof(edge_inc));
+    for (size_t f = 0; f < m->nt; f++) {
+        for (int k = 0; k < 3; k++) {
+            uint32_t a = m->tri[3 * f + k], b = m->tri[3 * f + (k + 1) % 3];
+            if (a == b) continue;
+            inc[ni].a = a < b ? a : b;
+            inc[ni].b = a < b ? b : a;
+            inc[ni].f = (uint32_t)f;
+            ni++;
+        }
+    }
+    qsort(inc, ni, sizeof(edge_inc), cmp_edge_inc);
+    uint32_t *parent = xmalloc(m->nt * sizeof(uint32_t));
+    for (size_t f = 0; f < m->nt; f++) parent[f] = (uint32_t)f;
+    for (size_t i = 0; i < ni;) {
+        size_t j = i + 1;
+        while (j < ni && inc[j].a == inc[i].a && inc[j].b == inc[i].b) j++;
+        for (size_t p = i; p < j; p++) {
+            for (size_t q = p + 1; q < j; q++) {
+                if (fl[inc[p].f] == fl[inc[q].f]) {
+                    uint32_t rp = ds_find(parent, inc[p].f), rq = ds_find(parent, inc[q].f);
+                    if (rp != rq) parent[rp > rq ? rp : rq] = rp > rq ? rq : rp;
+                }
+            }
+        }
+        i = j;
+    }
+    uint32_t *root_of_label = xmalloc((count ? count : 1) * sizeof(uint32_t));
+    for (size_t c = 0; c < count; c++) root_of_label[c] = UINT32_MAX;
+    int ok = 1;
+    for (size_t f = 0; f < m->nt; f++) {
+        uint32_t l = fl[f];
+        if (l >= count) {
+            ok = 0;
+            continue;
+        }
+        uint32_t r = ds_find(parent, (uint32_t)f);
+        if (root_of_label[l] == UINT32_MAX) root_of_label[l] = r;
+        else if (root_of_label[l] != r) ok = 0;
+    }
+    free(root_of_label);
+    free(parent);
+    free(inc);
+    return ok;
+}
+
+/* A profile fetched in two calls (sizes, then arrays). */
+typedef struct {
+    gcfseg_fiedler_profile p;
+    uint32_t *vertices;
+    double *sorted, *second_diff, *filtered;
+    uint32_t *cut_positions;
+    double *thresholds;
+} profile_t;
+
+static void profile_free(profile_t *pr) {
+    free(pr->vertices);
+    free(pr->sorted);
+    free(pr->second_diff);
+    free(pr->filtered);
+    free(pr->cut_positions);
+    free(pr->thresholds);
+    memset(pr, 0, sizeof *pr);
+}
+
+static int get_profile(const gcfseg_mesh *h, size_t component, profile_t *pr) {
+    memset(pr, 0, sizeof *pr);
+    pr->p.struct_size = sizeof(gcfseg_fiedler_profile);
+    if (!CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, component, &pr->p))) return 0;
+    CHECK(pr->p.struct_size == sizeof(gcfseg_fiedler_profile));
+    size_t n = pr->p.n_vertices, nc = pr->p.n_cuts;
+    pr->vertices = xmalloc(n * sizeof(uint32_t));
+    pr->sorted = xmalloc(n * sizeof(double));
+    pr->second_diff = xmalloc(n * sizeof(double));
+    pr->filtered = xmalloc(n * sizeof(double));
+    pr->cut_positions = xmalloc(nc * sizeof(uint32_t));
+    pr->thresholds = xmalloc(nc * sizeof(double));
+    pr->p.capacity = n;
+    pr->p.vertices = pr->vertices;
+    pr->p.sorted = pr->sorted;
+    pr->p.second_diff = pr->second_diff;
+    pr->p.filtered = pr->filtered;
+    pr->p.cut_capacity = nc;
+    pr->p.cut_positions = pr->cut_positions;
+    pr->p.thresholds = pr->thresholds;
+    if (!CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, component, &pr->p))) return 0;
+    CHECK(pr->p.n_vertices == n && pr->p.n_cuts == nc);
+    return 1;
+}
+
+/*
+ * Consistency of a profile with the Fiedler vector: `vertices` is a permutation of the
+ * component's vertices (member[v] != 0), the sorted values are those of the vector at these
+ * vertices, non-decreasing; the differences are non-negative with zero ends; cuts ascending
+ * inside the array; thresholds ascending, inside the sorted range, and at their cut positions
+ * (exactly there for automatic cuts, between the neighbours for given thresholds).
+ */
+static void check_profile(const profile_t *pr, const double *fiedler, size_t nv,
+                          const unsigned char *member, int automatic) {
+    size_t n = pr->p.n_vertices, nc = pr->p.n_cuts;
+    size_t members = 0;
+    for (size_t v = 0; v < nv; v++) members += member[v] ? 1 : 0;
+    CHECK(n == members);
+    unsigned char *seen = calloc(nv ? nv : 1, 1);
+    int perm_ok = 1, values_ok = 1, sorted_ok = 1, diff_ok = 1;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t v = pr->vertices[i];
+        if (v >= nv || !member[v] || seen[v]) {
+            perm_ok = 0;
+            continue;
+        }
+        seen[v] = 1;
+        if (fiedler[v] != pr->sorted[i]) values_ok = 0;
+        if (i > 0 && !(pr->sorted[i] >= pr->sorted[i - 1])) sorted_ok = 0;
+        if (!(pr->second_diff[i] >= 0.0) || !(pr->filtered[i] >= 0.0)) diff_ok = 0;
+    }
+    free(seen);
+    CHECK(perm_ok);
+    CHECK(values_ok);
+    CHECK(sorted_ok);
+    CHECK(diff_ok);
+    if (n >= 2) CHECK(pr->second_diff[0] == 0.0 && pr->second_diff[n - 1] == 0.0);
+    int cuts_ok = 1;
+    for (size_t j = 0; j < nc; j++) {
+        uint32_t pos = pr->cut_positions[j];
+        double t = pr->thresholds[j];
+        if (pos == 0 || pos >= n) {
+            cuts_ok = 0;
+            continue;
+        }
+        if (j > 0 && !(pos > pr->cut_positions[j - 1] && t > pr->thresholds[j - 1])) cuts_ok = 0;
+        if (!(t > pr->sorted[0] && t <= pr->sorted[n - 1])) cuts_ok = 0;
+        if (automatic) {
+            if (t != pr->sorted[pos]) cuts_ok = 0;
+        } else {
+            if (!(pr->sorted[pos - 1] < t && t <= pr->sorted[pos])) cuts_ok = 0;
+        }
+    }
+    CHECK(cuts_ok);
+    CHECK(pr->p.window >= 1 && pr->p.window <= n);
+    CHECK(pr->p.lambda2 > 0.0 && isfinite(pr->p.lambda2));
+    CHECK(isnan(pr->p.lambda3) || pr->p.lambda3 >= pr->p.lambda2);
+    CHECK(pr->p.multiplicity >= 1);
+}
+
+static unsigned char *all_members(size_t nv) {
+    unsigned char *m = xmalloc(nv);
+    memset(m, 1, nv);
+    return m;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Progress callbacks                                                                         */
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    int calls;
+    float first, last;
+    int out_of_range, decreasing, null_stage, empty_stage;
+    int cancel_at; /* return false on this call number (1-based); 0: never */
+    /* probes into the running handle and into an idle one */
+    gcfseg_mesh *busy_handle;
+    gcfseg_mesh *idle_handle;
+    int probes;
+    int count_status, labels_status, info_status, progress_status, idle_status;
+    char stages[256];
+} progress_log;
+
+static bool progress_cb(void *user_data, float fraction, const char *stage) {
+    progress_log *log = user_data;
+    log->calls++;
+    if (log->calls == 1) log->first = fraction;
+    else if (fraction < log->last) log->decreasing++;
+    log->last = fraction;
+    if (!(fraction >= 0.0f && fraction <= 1.0f)) log->out_of_range++;
+    if (!stage) {
+        log->null_stage++;
+    } else {
+        if (!stage[0]) log->empty_stage++;
+        /* Remember each new stage name once, in order. */
+        const char *prev = strrchr(log->stages, ' ');
+        prev = prev ? prev + 1 : log->stages;
+        if (strcmp(prev, stage) != 0 &&
+            strlen(log->stages) + strlen(stage) + 2 < sizeof log->stages) {
+            strcat(log->stages, " ");
+            strcat(log->stages, stage);
+        }
+    }
+    if (log->busy_handle && log->probes == 0) {
+        size_t count = 0;
+        uint32_t label = 0;
+        gcfseg_mesh_info info;
+        info.struct_size = sizeof info;
+        log->probes++;
+        log->count_status = (int)gcfseg_segment_count(log->busy_handle, &count);
+        log->labels_status = (int)gcfseg_get_labels(log->busy_handle, GCFSEG_VERTEX, &label, 1);
+        log->info_status = (int)gcfseg_mesh_info(log->busy_handle, &info);
+        log->progress_status = (int)gcfseg_mesh_set_progress(log->busy_handle, NULL, NULL);
+        if (log->idle_handle) log->idle_status = (int)gcfseg_mesh_info(log->idle_handle, &info);
+    }
+    return !(log->cancel_at > 0 && log->calls >= log->cancel_at);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Sections                                                                                   */
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_versions_and_strings(void) {
+    section("versions and status strings");
+    char expected[64];
+    snprintf(expected, sizeof expected, "%d.%d.%d", GCFSEG_VERSION_MAJOR, GCFSEG_VERSION_MINOR,
+             GCFSEG_VERSION_PATCH);
+    const char *v = gcfseg_version();
+    CHECK(v != NULL);
+    CHECK(v && strcmp(v, expected) == 0);
+    CHECK(gcfseg_abi_version() == GCFSEG_ABI_VERSION);
+    CHECK(GCFSEG_NO_LABEL == UINT32_MAX);
+    CHECK((uint64_t)GCFSEG_DEFAULT_MEMORY_LIMIT == (uint64_t)4294967296ULL);
+
+    const char *names[GCFSEG_INTERNAL_ERROR + 1];
+    for (int s = GCFSEG_OK; s <= GCFSEG_INTERNAL_ERROR; s++) {
+        names[s] = gcfseg_status_str(s);
+        CHECK(names[s] != NULL && names[s][0] != '\0');
+        CHECK(names[s] && strcmp(names[s], "unknown status") != 0);
+        CHECK(gcfseg_status_str(s) == names[s]); /* static */
+    }
+    int distinct = 1;
+    for (int a = 0; a <= GCFSEG_INTERNAL_ERROR; a++) {
+        for (int b = a + 1; b <= GCFSEG_INTERNAL_ERROR; b++) {
+            if (names[a] && names[b] && strcmp(names[a], names[b]) == 0) distinct = 0;
+        }
+    }
+    CHECK(distinct);
+    CHECK(strstr(gcfseg_status_str(GCFSEG_OK), "ok") != NULL);
+    CHECK(strstr(gcfseg_status_str(GCFSEG_BUSY), "busy") != NULL);
+    /* GCFSEG_INTERNAL_ERROR (a caught panic) cannot be provoked through valid C calls: the
+     * panic boundary is covered by the Rust tests. Its name is checked here. */
+    CHECK(strstr(gcfseg_status_str(GCFSEG_INTERNAL_ERROR), "internal") != NULL);
+    CHECK(strcmp(gcfseg_status_str(-1), "unknown status") == 0);
+    CHECK(strcmp(gcfseg_status_str(GCFSEG_INTERNAL_ERROR + 1), "unknown status") == 0);
+    CHECK(strcmp(gcfseg_status_str(1000), "unknown status") == 0);
+    CHECK(strcmp(gcfseg_status_str(INT32_MIN), "unknown status") == 0);
+}
+
+static void test_last_error(void) {
+    section("last error message");
+    /* Provoke an error with a known message. */
+    gcfseg_mesh *h = (gcfseg_mesh *)&h; /* non-NULL garbage: must become NULL */
+    CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(NULL, 0, NULL, 0, &h));
+    CHECK(h == NULL);
+    size_t len = gcfseg_last_error_message(NULL, 0);
+    CHECK(len > 10);
+    char *full = xmalloc(len + 1);
+    memset(full, 'x', len + 1);
+    CHECK(gcfseg_last_error_message(full, len + 1) == len);
+    CHECK(full[len] == '\0' && strlen(full) == len);
+    CHECK(strstr(full, "no vertices") != NULL);
+    /* A large buffer: same message. */
+    char big[1024];
+    CHECK(gcfseg_last_error_message(big, sizeof big) == len);
+    CHECK(strcmp(big, full) == 0);
+    /* A short buffer: truncated to len - 1 bytes, NUL-terminated. */
+    char shortbuf[8];
+    memset(shortbuf, 'x', sizeof shortbuf);
+    CHECK(gcfseg_last_error_message(shortbuf, sizeof shortbuf) == len);
+    CHECK(shortbuf[7] == '\0' && strlen(shortbuf) == 7);
+    CHECK(strncmp(shortbuf, full, 7) == 0);
+    /* Length 1: only the NUL. Non-NULL buffer with length 0: untouched. */
+    char one[2] = {'x', 'y'};
+    CHECK(gcfseg_last_error_message(one, 1) == len);
+    CHECK(one[0] == '\0' && one[1] == 'y');
+    one[0] = 'x';
+    CHECK(gcfseg_last_error_message(one, 0) == len);
+    CHECK(one[0] == 'x');
+    /* Reading the message does not clear it. */
+    CHECK(gcfseg_last_error_message(NULL, 0) == len);
+    free(full);
+
+    /* Empty after a successful call. */
+    gcfseg_fiedler_params p;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_params_default(&p));
+    CHECK(gcfseg_last_error_message(NULL, 0) == 0);
+    memset(big, 'x', sizeof big);
+    CHECK(gcfseg_last_error_message(big, sizeof big) == 0);
+    CHECK(big[0] == '\0');
+}
+
+static void test_mesh_new(void) {
+    section("gcfseg_mesh_new / gcfseg_mesh_new_float / gcfseg_mesh_free");
+    const double tetra_pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const float tetra_posf[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const uint32_t tetra_tri[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+    gcfseg_mesh *h = NULL;
+    int dummy;
+    gcfseg_mesh *const garbage = (gcfseg_mesh *)(void *)&dummy;
+
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(tetra_pos, 4, tetra_tri, 4, &h));
+    CHECK(h != NULL);
+    gcfseg_mesh_free(h);
+    h = NULL;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new_float(tetra_posf, 4, tetra_tri, 4, &h));
+    CHECK(h != NULL);
+    gcfseg_mesh_free(h);
+    gcfseg_mesh_free(NULL); /* ignored */
+
+    /* NULL out */
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_new(tetra_pos, 4, tetra_tri, 4, NULL));
+    CHECK(strstr(errmsg(), "out") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_new_float(tetra_posf, 4, tetra_tri, 4, NULL));
+    /* NULL arrays with non-zero counts */
+    h = garbage;
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_new(NULL, 4, tetra_tri, 4, &h));
+    CHECK(h == NULL);
+    CHECK(strstr(errmsg(), "positions") != NULL);
+    h = garbage;
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_new(tetra_pos, 4, NULL, 4, &h));
+    CHECK(h == NULL);
+    CHECK(strstr(errmsg(), "triangles") != NULL);
+    h = garbage;
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_new_float(NULL, 4, tetra_tri, 4, &h));
+    CHECK(h == NULL);
+    /* zero vertices / zero triangles */
+    h = garbage;
+    CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(tetra_pos, 0, tetra_tri, 4, &h));
+    CHECK(h == NULL);
+    h = garbage;
+    CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(tetra_pos, 4, tetra_tri, 0, &h));
+    CHECK(h == NULL);
+    h = garbage;
+    CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(tetra_pos, 4, NULL, 0, &h));
+    CHECK(h == NULL);
+    h = garbage;
+    CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new_float(tetra_posf, 0, tetra_tri, 4, &h));
+    CHECK(h == NULL);
+    /* index out of range: the message names the triangle and the vertex */
+    {
+        const uint32_t bad[] = {0, 2, 1, 0, 1, 7, 0, 3, 2};
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(tetra_pos, 4, bad, 3, &h));
+        CHECK(h == NULL);
+        const char *m = errmsg();
+        CHECK(strstr(m, "triangle 1 ") != NULL);
+        CHECK(strstr(m, "vertex 7 ") != NULL);
+        const uint32_t bad2[] = {0, 2, 1, 0, 1, 3, 0, 3, 4};
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new_float(tetra_posf, 4, bad2, 3, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "triangle 2 ") != NULL && strstr(errmsg(), "vertex 4 ") != NULL);
+    }
+    /* non-finite coordinates */
+    {
+        double p[12];
+        float pf[12];
+        memcpy(p, tetra_pos, sizeof p);
+        memcpy(pf, tetra_posf, sizeof pf);
+        p[7] = NAN; /* vertex 2 */
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(p, 4, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "vertex 2") != NULL);
+        p[7] = 1.0;
+        p[9] = -INFINITY; /* vertex 3 */
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new(p, 4, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "vertex 3") != NULL);
+        pf[3] = NAN; /* vertex 1 */
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_MESH, gcfseg_mesh_new_float(pf, 4, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "vertex 1") != NULL);
+    }
+    /* counts whose 3 * n overflows size_t */
+    {
+        size_t huge = SIZE_MAX / 3 + 1;
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_mesh_new(tetra_pos, huge, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "n_vertices") != NULL);
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT,
+                     gcfseg_mesh_new_float(tetra_posf, SIZE_MAX, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_mesh_new(tetra_pos, 4, tetra_tri, huge, &h));
+        CHECK(h == NULL);
+        CHECK(strstr(errmsg(), "n_triangles") != NULL);
+        /* 3 * n fits but the byte size does not */
+        h = garbage;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT,
+                     gcfseg_mesh_new(tetra_pos, SIZE_MAX / 4, tetra_tri, 4, &h));
+        CHECK(h == NULL);
+    }
+    /* A later success clears the message. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(tetra_pos, 4, tetra_tri, 4, &h));
+    CHECK(gcfseg_last_error_message(NULL, 0) == 0);
+    /* The input arrays are copied: overwriting them does not change the handle. */
+    gcfseg_mesh_info info;
+    info.struct_size = sizeof info;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+    CHECK(info.n_vertices == 4 && info.n_faces == 4);
+    gcfseg_mesh_free(h);
+}
+
+static void test_mesh_info(void) {
+    section("gcfseg_mesh_info");
+    gcfseg_mesh_info info;
+    gcfseg_mesh *h;
+
+    /* Closed dumbbell: genus 0. */
+    {
+        mesh_t m = {0};
+        make_big_dumbbell(&m);
+        h = new_handle(&m);
+        memset(&info, 0xA5, sizeof info);
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.struct_size == sizeof info);
+        CHECK(info.n_vertices == m.nv && info.n_faces == m.nt);
+        CHECK(info.n_vertices == 2146 && info.n_faces == 4288);
+        CHECK(info.n_edges == m.nv + m.nt - 2); /* Euler: V - E + F = 2 */
+        CHECK(info.n_components == 1);
+        CHECK(info.n_boundary_edges == 0 && info.n_nonmanifold_edges == 0);
+        CHECK(info.n_nonmanifold_vertices == 0);
+        CHECK(info.n_degenerate_faces == 0 && info.n_duplicate_faces == 0);
+        CHECK(info.n_unreferenced_vertices == 0);
+        double area = 0, lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        for (size_t f = 0; f < m.nt; f++) {
+            const double *a = &m.pos[3 * m.tri[3 * f]], *b = &m.pos[3 * m.tri[3 * f + 1]],
+                         *c = &m.pos[3 * m.tri[3 * f + 2]];
+            double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
+                   z = u[0] * v[1] - u[1] * v[0];
+            area += 0.5 * sqrt(x * x + y * y + z * z);
+        }
+        for (size_t v = 0; v < m.nv; v++) {
+            for (int k = 0; k < 3; k++) {
+                if (m.pos[3 * v + k] < lo[k]) lo[k] = m.pos[3 * v + k];
+                if (m.pos[3 * v + k] > hi[k]) hi[k] = m.pos[3 * v + k];
+            }
+        }
+        double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                           (hi[2] - lo[2]) * (hi[2] - lo[2]));
+        CHECK(fabs(info.surface_area - area) <= 1e-9 * area);
+        CHECK(info.surface_area > 20.0 && info.surface_area < 2 * 4 * M_PI + 4.0);
+        CHECK(fabs(info.bbox_diagonal - diag) <= 1e-9 * diag);
+
+        /* struct_size: too small is rejected; an older, shorter struct gets only its fields. */
+        info.struct_size = 0;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_mesh_info(h, &info));
+        CHECK(strstr(errmsg(), "struct_size") != NULL);
+        info.struct_size = sizeof(size_t) - 1;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_mesh_info(h, &info));
+        memset(&info, 0xA5, sizeof info);
+        info.struct_size = offsetof(gcfseg_mesh_info, n_edges);
+        size_t sentinel = info.n_edges;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.struct_size == offsetof(gcfseg_mesh_info, n_edges));
+        CHECK(info.n_vertices == m.nv && info.n_faces == m.nt);
+        CHECK(info.n_edges == sentinel); /* not written */
+        /* NULL arguments */
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_info(h, NULL));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_info(NULL, &info));
+        CHECK(strstr(errmsg(), "mesh") != NULL);
+        gcfseg_mesh_free(h);
+        mesh_clear(&m);
+    }
+    /* Torus: genus 1. */
+    {
+        mesh_t m = {0};
+        add_torus(&m, 24, 8, 3.0, 2.0, 0.5);
+        h = new_handle(&m);
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_edges == m.nv + m.nt); /* V - E + F = 0 */
+        CHECK(info.n_components == 1 && info.n_boundary_edges == 0);
+        gcfseg_mesh_free(h);
+        mesh_clear(&m);
+    }
+    /* Open 5 x 5 grid. */
+    {
+        mesh_t m = {0};
+        add_grid(&m, 5);
+        h = new_handle(&m);
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_vertices == 25 && info.n_faces == 32);
+        CHECK(info.n_edges == 56);
+        CHECK(info.n_boundary_edges == 16);
+        CHECK(info.n_nonmanifold_edges == 0 && info.n_nonmanifold_vertices == 0);
+        CHECK(info.n_components == 1);
+        CHECK(fabs(info.surface_area - 16.0) < 1e-12);
+        CHECK(fabs(info.bbox_diagonal - sqrt(32.0)) < 1e-12);
+        gcfseg_mesh_free(h);
+        mesh_clear(&m);
+    }
+    /* Three triangles sharing the edge (0, 1). */
+    {
+        const double p[] = {0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0.5, -1, 0, 0.5, 0, 1};
+        const uint32_t t[] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(p, 5, t, 3, &h));
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_nonmanifold_edges == 1);
+        CHECK(info.n_boundary_edges == 6);
+        CHECK(info.n_edges == 7);
+        CHECK(info.n_nonmanifold_vertices == 2); /* 0 and 1: three fans each */
+        CHECK(info.n_components == 1);
+        gcfseg_mesh_free(h);
+    }
+    /* Two triangles touching at one vertex (a bow tie). */
+    {
+        const double p[] = {0, 0, 0, 1, 1, 0, 1, -1, 0, -1, 1, 0, -1, -1, 0};
+        const uint32_t t[] = {0, 1, 2, 0, 3, 4};
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(p, 5, t, 2, &h));
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_nonmanifold_vertices == 1);
+        CHECK(info.n_nonmanifold_edges == 0);
+        CHECK(info.n_components == 1);
+        gcfseg_mesh_free(h);
+    }
+    /* Duplicate, degenerate and unreferenced elements. */
+    {
+        const double pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, /* tetrahedron 0..3 */
+                            2, 0, 0, 3, 0, 0, 4, 0, 0,          /* collinear 4..6 */
+                            9, 9, 9, 8, 8, 8};                  /* unreferenced 7, 8 */
+        const uint32_t t[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3,
+                              1, 2, 0, /* duplicate of face 0 (other order) */
+                              4, 5, 6, /* zero area */
+                              0, 1, 1};/* repeated index */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(pos, 9, t, 7, &h));
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_vertices == 9 && info.n_faces == 7);
+        CHECK(info.n_duplicate_faces == 1);
+        CHECK(info.n_degenerate_faces == 2);
+        CHECK(info.n_unreferenced_vertices == 2);
+        CHECK(info.n_components == 2);
+        CHECK(fabs(info.bbox_diagonal - sqrt(16.0 + 1.0 + 1.0)) < 1e-12);
+        /* Such a mesh is accepted and segments. */
+        gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        p.weights = GCFSEG_WEIGHTS_COTANGENT;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        uint32_t vl[9];
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_labels(h, GCFSEG_VERTEX, vl, 9));
+        CHECK(vl[7] == GCFSEG_NO_LABEL && vl[8] == GCFSEG_NO_LABEL);
+        gcfseg_mesh_free(h);
+    }
+}
+
+static void test_params(void) {
+    section("gcfseg_fiedler_params_default");
+    gcfseg_fiedler_params p;
+    memset(&p, 0xA5, sizeof p);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_params_default(&p));
+    CHECK(p.struct_size == sizeof p);
+    CHECK(p.k == 3);
+    CHECK(p.weights == GCFSEG_WEIGHTS_UNIT);
+    CHECK(p.window == 0.05);
+    CHECK(p.thresholds == NULL && p.n_thresholds == 0);
+    CHECK(p.split_connected == 0);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_params_default(NULL));
+    CHECK(strstr(errmsg(), "params") != NULL);
+}
+
+/* Before any segmentation every result getter says NOT_READY. */
+static void test_not_ready(void) {
+    section("results before any segmentation: GCFSEG_NOT_READY");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    size_t n = 12345;
+    uint32_t *labels = xmalloc(m.nt * sizeof(uint32_t));
+    double *fv = xmalloc(m.nv * sizeof(double));
+    gcfseg_fiedler_profile prof;
+    memset(&prof, 0, sizeof prof);
+    prof.struct_size = sizeof prof;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
+    CHECK(n == 12345);
+    CHECK(strstr(errmsg(), "gcfseg_fiedler_segment") != NULL);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_labels(h, GCFSEG_VERTEX, labels, m.nv));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_labels(h, GCFSEG_FACE, labels, m.nt));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_vector(h, fv, m.nv));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_profile(h, 0, &prof));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_component_count(h, &n));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_refine(h, 0, NULL));
+    /* NULL handle */
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_segment_count(NULL, &n));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_labels(NULL, GCFSEG_VERTEX, labels, m.nv));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_vector(NULL, fv, m.nv));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_profile(NULL, 0, &prof));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_component_count(NULL, &n));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_segment(NULL, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_refine(NULL, 0, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_set_progress(NULL, NULL, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_set_memory_limit(NULL, 0));
+    /* NULL outputs */
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_segment_count(h, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_component_count(h, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_profile(h, 0, NULL));
+    free(labels);
+    free(fv);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/* Parameter validation of gcfseg_fiedler_segment (and the earlier results are kept). */
+static void test_segment_arguments(void) {
+    section("gcfseg_fiedler_segment: argument validation");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_fiedler_params p;
+
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL)); /* defaults: k = 3 */
+    size_t count = segment_count(h);
+    CHECK(count == 3);
+    uint32_t *before = get_labels(h, GCFSEG_FACE, m.nt);
+
+    p = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "k") != NULL);
+    p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+    p.window = 0.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "window") != NULL);
+    p.window = 1.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p.window = -0.1;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p.window = NAN;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p.window = INFINITY;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p = params_k(3, GCFSEG_WEIGHTS_GCF, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "GCF") != NULL);
+    p = params_k(3, 99, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "99") != NULL);
+    p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+    p.struct_size = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "struct_size") != NULL);
+    p.struct_size = sizeof p + 8;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p.struct_size = 4;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    /* k larger than the mesh allows: more than its vertices, or more than its profile's
+     * separated maxima */
+    p = params_k((uint32_t)m.nv + 1, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    p = params_k(200, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "k = 200") != NULL);
+    p = params_k(UINT32_MAX, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    /* thresholds: unsorted, repeated, NaN, infinite, NULL with a count */
+    {
+        const double unsorted[] = {0.01, -0.01};
+        const double repeated[] = {0.0, 0.0};
+        const double with_nan[] = {-0.01, NAN};
+        const double with_inf[] = {-INFINITY, 0.0};
+        p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+        p.thresholds = unsorted;
+        p.n_thresholds = 2;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        CHECK(strstr(errmsg(), "thresholds[1]") != NULL);
+        p.thresholds = repeated;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        p.thresholds = with_nan;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        CHECK(strstr(errmsg(), "thresholds[1]") != NULL);
+        p.thresholds = with_inf;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        p.thresholds = NULL;
+        p.n_thresholds = 2;
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_segment(h, &p));
+        CHECK(strstr(errmsg(), "thresholds") != NULL);
+        /* n_thresholds = 0: the pointer is not read */
+        p.thresholds = unsorted;
+        p.n_thresholds = 0;
+        p.k = 2;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 2);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    }
+    /* The failures kept the earlier results. */
+    CHECK(segment_count(h) == count);
+    uint32_t *after = get_labels(h, GCFSEG_FACE, m.nt);
+    CHECK(memcmp(before, after, m.nt * sizeof(uint32_t)) == 0);
+    free(after);
+
+    /* An older caller: a struct that ends before `thresholds`; later fields are not read. */
+    p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    p.struct_size = offsetof(gcfseg_fiedler_params, thresholds);
+    p.thresholds = NULL;
+    p.n_thresholds = 5;
+    p.split_connected = 7;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    /* k = 1: one segment per component. */
+    p = params_k(1, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 1);
+    free(before);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/*
+ * Full segmentation checks on a dumbbell: labels, Fiedler vector, profile, interactive
+ * thresholds, buffers, refinement. `big` selects the sparse (2146 vertices) or dense path.
+ */
+static void test_dumbbell(int big, gcfseg_mesh **keep, mesh_t *keep_mesh) {
+    section(big ? "segmentation: big dumbbell (sparse solver)"
+                : "segmentation: small dumbbell (dense solver)");
+    mesh_t m = {0};
+    if (big) make_big_dumbbell(&m);
+    else make_small_dumbbell(&m);
+    CHECK(big ? m.nv > 400 : m.nv < 400);
+    gcfseg_mesh *h = new_handle(&m);
+    unsigned char *member = all_members(m.nv);
+
+    /* k = 2: the two spheres. */
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(gcfseg_last_error_message(NULL, 0) == 0);
+    CHECK(segment_count(h) == 2);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    CHECK(labels_valid(vl, m.nv, 2, NULL));
+    CHECK(labels_valid(fl, m.nt, 2, NULL));
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    free(vl);
+    free(fl);
+
+    /* NULL params: the defaults, k = 3: sphere, tube, sphere. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    size_t count = segment_count(h);
+    CHECK(count == 3);
+    vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    fl = get_labels(h, GCFSEG_FACE, m.nt);
+    CHECK(labels_valid(vl, m.nv, count, NULL));
+    CHECK(labels_valid(fl, m.nt, count, NULL));
+    check_dumbbell_parts(&m, vl, fl, 1.5);
+    {
+        /* The middle of the tube is the third segment. */
+        uint32_t lo = 0, hi = 0;
+        sphere_labels(&m, vl, 0, m.nv, 1.5, &lo, &hi);
+        int mid_ok = 1;
+        for (size_t v = 0; v < m.nv; v++) {
+            double z = m.pos[3 * v + 2];
+            if (fabs(z) < 0.3 && (vl[v] == lo || vl[v] == hi)) mid_ok = 0;
+        }
+        CHECK(mid_ok);
+    }
+
+    /* Buffers of gcfseg_get_labels. */
+    {
+        uint32_t *buf = xmalloc((m.nt + 4) * sizeof(uint32_t));
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_labels(h, 0, buf, m.nt));
+        CHECK(strstr(errmsg(), "element") != NULL);
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_labels(h, 3, buf, m.nt));
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_labels(h, GCFSEG_VERTEX, buf, m.nv - 1));
+        {
+            char needed[32];
+            snprintf(needed, sizeof needed, "%zu", m.nv);
+            CHECK(strstr(errmsg(), needed) != NULL);
+        }
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_labels(h, GCFSEG_FACE, buf, m.nt - 1));
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_labels(h, GCFSEG_FACE, buf, 0));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_labels(h, GCFSEG_VERTEX, NULL, m.nv));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_labels(h, GCFSEG_FACE, NULL, 0));
+        /* A longer buffer: only the first n entries are written. */
+        for (size_t i = 0; i < m.nt + 4; i++) buf[i] = 0xDEADBEEFu;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_labels(h, GCFSEG_FACE, buf, m.nt + 4));
+        CHECK(memcmp(buf, fl, m.nt * sizeof(uint32_t)) == 0);
+        CHECK(buf[m.nt] == 0xDEADBEEFu && buf[m.nt + 3] == 0xDEADBEEFu);
+        free(buf);
+    }
+
+    /* Fiedler vector: M-normalised (unit weights: M = I) and mean-free. */
+    double *fv = get_fiedler(h, m.nv);
+    {
+        double sum = 0, sum2 = 0;
+        int finite = 1;
+        for (size_t v = 0; v < m.nv; v++) {
+            if (!isfinite(fv[v])) finite = 0;
+            sum += fv[v];
+            sum2 += fv[v] * fv[v];
+        }
+        CHECK(finite);
+        CHECK(fabs(sum) < 1e-8);
+        CHECK(fabs(sum2 - 1.0) < 1e-8);
+        /* The two poles lie at the two ends of the vector. */
+        CHECK(fv[0] * fv[m.nv - 1] < 0.0);
+        double *buf = xmalloc((m.nv + 1) * sizeof(double));
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_vector(h, buf, m.nv - 1));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_vector(h, NULL, m.nv));
+        buf[m.nv] = 42.0;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_vector(h, buf, m.nv + 1));
+        CHECK(memcmp(buf, fv, m.nv * sizeof(double)) == 0 && buf[m.nv] == 42.0);
+        free(buf);
+    }
+
+    /* Components and the profile. */
+    size_t nc = 0;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_component_count(h, &nc));
+    CHECK(nc == 1);
+    profile_t pr;
+    {
+        /* First call with NULL arrays: the sizes. */
+        gcfseg_fiedler_profile q;
+        memset(&q, 0, sizeof q);
+        q.struct_size = sizeof q;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, 0, &q));
+        CHECK(q.n_vertices == m.nv);
+        CHECK(q.n_cuts == 2); /* k - 1 */
+        size_t expected_window = (size_t)floor(0.05 * (double)m.nv + 0.5);
+        CHECK(q.window == expected_window);
+        CHECK(q.multiplicity == 1);
+        CHECK(q.lambda2 > 0.0 && q.lambda3 > q.lambda2);
+        /* capacities too small */
+        uint32_t *vbuf = xmalloc(m.nv * sizeof(uint32_t));
+        double *dbuf = xmalloc(m.nv * sizeof(double));
+        double tbuf[2];
+        uint32_t cbuf[2];
+        q.vertices = vbuf;
+        q.capacity = m.nv - 1;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_profile(h, 0, &q));
+        CHECK(strstr(errmsg(), "capacity") != NULL);
+        CHECK(q.n_vertices == m.nv); /* the scalars are filled anyway */
+        q.vertices = NULL;
+        q.filtered = dbuf;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_profile(h, 0, &q));
+        q.capacity = m.nv;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, 0, &q)); /* one array only */
+        q.filtered = NULL;
+        q.thresholds = tbuf;
+        q.cut_capacity = 1;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_profile(h, 0, &q));
+        CHECK(strstr(errmsg(), "cut_capacity") != NULL);
+        q.thresholds = NULL;
+        q.cut_positions = cbuf;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_profile(h, 0, &q));
+        q.cut_capacity = 2;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, 0, &q));
+        /* component out of range, struct_size 0 */
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_profile(h, 1, &q));
+        CHECK(strstr(errmsg(), "component 1") != NULL);
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_profile(h, SIZE_MAX, &q));
+        q.struct_size = 0;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_profile(h, 0, &q));
+        free(vbuf);
+        free(dbuf);
+    }
+    CHECK(get_profile(h, 0, &pr));
+    check_profile(&pr, fv, m.nv, member, 1);
+    /* Profile thresholds separate the labels: vertex label = number of thresholds <= u. */
+    {
+        int bands_ok = 1;
+        for (size_t v = 0; v < m.nv; v++) {
+            uint32_t b = 0;
+            for (size_t j = 0; j < pr.p.n_cuts; j++) b += pr.thresholds[j] <= fv[v];
+            if (vl[v] != b) bands_ok = 0;
+        }
+        CHECK(bands_ok);
+    }
+
+    /* Interactive mode: the automatic thresholds given back reproduce the labels. */
+    {
+        double t[2] = {pr.thresholds[0], pr.thresholds[1]};
+        p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+        p.thresholds = t;
+        p.n_thresholds = 2;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 3);
+        uint32_t *vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+        uint32_t *fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(memcmp(vl, vl2, m.nv * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(fl, fl2, m.nt * sizeof(uint32_t)) == 0);
+        profile_t pr2;
+        CHECK(get_profile(h, 0, &pr2));
+        CHECK(pr2.p.n_cuts == 2);
+        check_profile(&pr2, fv, m.nv, member, 0);
+        CHECK(pr2.thresholds[0] == t[0] && pr2.thresholds[1] == t[1]);
+        profile_free(&pr2);
+        free(vl2);
+        free(fl2);
+        /* One threshold at the middle: the two spheres. */
+        double mid = 0.5 * (pr.sorted[0] + pr.sorted[m.nv - 1]);
+        p.thresholds = &mid;
+        p.n_thresholds = 1;
+        p.k = 7; /* ignored in interactive mode */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 2);
+        vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+        fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        check_dumbbell_parts(&m, vl2, fl2, 1.1);
+        free(vl2);
+        free(fl2);
+        /* Thresholds outside the range of the Fiedler values leave a band empty. */
+        double above[2] = {t[0], pr.sorted[m.nv - 1] + 1.0};
+        p.thresholds = above;
+        p.n_thresholds = 2;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        CHECK(strstr(errmsg(), "thresholds[1]") != NULL);
+        double below = pr.sorted[0] - 1.0;
+        p.thresholds = &below;
+        p.n_thresholds = 1;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        double at_min = pr.sorted[0]; /* nothing is below the smallest value */
+        p.thresholds = &at_min;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 2); /* kept */
+    }
+
+    /* split_connected on bands that are connected: nothing changes. */
+    p = params_k(3, GCFSEG_WEIGHTS_UNIT, 1);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == count);
+    {
+        uint32_t *fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(memcmp(fl, fl2, m.nt * sizeof(uint32_t)) == 0);
+        CHECK(segments_edge_connected(&m, fl2, count));
+        free(fl2);
+    }
+
+    /* Refinement: segment 0 (a sphere) into 2. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    {
+        uint32_t target = 0;
+        p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_refine(h, (uint32_t)count, &p));
+        CHECK(strstr(errmsg(), "segment 3") != NULL);
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_refine(h, UINT32_MAX, &p));
+        p.window = 2.0;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_refine(h, target, &p));
+        p.window = 0.05;
+        CHECK(segment_count(h) == count); /* failures kept the segmentation */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_refine(h, target, &p));
+        size_t count2 = segment_count(h);
+        CHECK(count2 == count + 1);
+        uint32_t *vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+        uint32_t *fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(labels_valid(fl2, m.nt, count2, NULL));
+        CHECK(labels_valid(vl2, m.nv, count2, NULL));
+        int others_ok = 1, refined_ok = 1, vertices_ok = 1;
+        unsigned char *sub = calloc(m.nv, 1);
+        size_t n_sub = 0;
+        for (size_t f = 0; f < m.nt; f++) {
+            if (fl[f] != target) {
+                if (fl2[f] != fl[f]) others_ok = 0;
+            } else {
+                if (fl2[f] != target && fl2[f] != count) refined_ok = 0;
+                for (int k = 0; k < 3; k++) sub[m.tri[3 * f + k]] = 1;
+            }
+        }
+        for (size_t v = 0; v < m.nv; v++) {
+            n_sub += sub[v];
+            if (vl[v] != target && vl2[v] != vl[v]) vertices_ok = 0;
+            if (vl[v] == target && vl2[v] != target && vl2[v] != count) vertices_ok = 0;
+        }
+        CHECK(others_ok);
+        CHECK(refined_ok);
+        CHECK(vertices_ok);
+        /* The getters now describe the refined segment. */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_component_count(h, &nc));
+        CHECK(nc == 1);
+        double *fv2 = get_fiedler(h, m.nv);
+        int nan_ok = 1;
+        for (size_t v = 0; v < m.nv; v++) {
+            if (sub[v] ? !isfinite(fv2[v]) : !isnan(fv2[v])) nan_ok = 0;
+        }
+        CHECK(nan_ok);
+        profile_t pr3;
+        CHECK(get_profile(h, 0, &pr3));
+        CHECK(pr3.p.n_vertices == n_sub);
+        CHECK(pr3.p.n_cuts == 1);
+        check_profile(&pr3, fv2, m.nv, sub, 1);
+        profile_free(&pr3);
+        /* Refining with interactive thresholds, and a further refinement of the new piece. */
+        double t = 0.0;
+        p.thresholds = &t;
+        p.n_thresholds = 1;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_refine(h, (uint32_t)count, &p));
+        CHECK(segment_count(h) == count2 + 1);
+        free(fv2);
+        free(sub);
+        free(vl2);
+        free(fl2);
+    }
+
+    /* Cotangent weights. */
+    p = params_k(2, GCFSEG_WEIGHTS_COTANGENT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    {
+        uint32_t *vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+        uint32_t *fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(labels_valid(vl2, m.nv, 2, NULL));
+        check_dumbbell_parts(&m, vl2, fl2, 1.1);
+        free(vl2);
+        free(fl2);
+        p.k = 3;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 3);
+        vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+        fl2 = get_labels(h, GCFSEG_FACE, m.nt);
+        check_dumbbell_parts(&m, vl2, fl2, 1.5);
+        profile_t pc;
+        double *fc = get_fiedler(h, m.nv);
+        CHECK(get_profile(h, 0, &pc));
+        check_profile(&pc, fc, m.nv, member, 1);
+        profile_free(&pc);
+        free(fc);
+        free(vl2);
+        free(fl2);
+    }
+
+    profile_free(&pr);
+    free(fv);
+    free(vl);
+    free(fl);
+    free(member);
+    if (keep) {
+        *keep = h;
+        *keep_mesh = m;
+    } else {
+        gcfseg_mesh_free(h);
+        mesh_clear(&m);
+    }
+}
+
+/* The same geometry as floats. */
+static void test_float_mesh(void) {
+    section("gcfseg_mesh_new_float: big dumbbell");
+    mesh_t m = {0};
+    make_big_dumbbell(&m);
+    float *pf = xmalloc(3 * m.nv * sizeof(float));
+    for (size_t i = 0; i < 3 * m.nv; i++) pf[i] = (float)m.pos[i];
+    gcfseg_mesh *h = NULL;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new_float(pf, m.nv, m.tri, m.nt, &h));
+    gcfseg_mesh_info info;
+    info.struct_size = sizeof info;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+    CHECK(info.n_vertices == m.nv && info.n_faces == m.nt && info.n_components == 1);
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    free(vl);
+    free(fl);
+    free(pf);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/* Bands that are not connected (the middle band of a ring), split into pieces. */
+static void test_split_connected(void) {
+    section("split_connected: elliptical torus");
+    mesh_t m = {0};
+    add_torus(&m, 48, 10, 3.0, 2.0, 0.5); /* 480 vertices: sparse path */
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_fiedler_params p = params_k(1, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 1);
+    double *fv = get_fiedler(h, m.nv);
+    double lo = fv[0], hi = fv[0];
+    for (size_t v = 0; v < m.nv; v++) {
+        if (fv[v] < lo) lo = fv[v];
+        if (fv[v] > hi) hi = fv[v];
+    }
+    double t[2] = {lo + 0.3 * (hi - lo), lo + 0.7 * (hi - lo)};
+    p.thresholds = t;
+    p.n_thresholds = 2;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    size_t count = segment_count(h);
+    CHECK(count == 3);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    CHECK(!segments_edge_connected(&m, fl, count)); /* the middle band is two arcs */
+    free(fl);
+    p.split_connected = 1;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    size_t split = segment_count(h);
+    CHECK(split == 4);
+    CHECK(split >= count);
+    fl = get_labels(h, GCFSEG_FACE, m.nt);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    CHECK(labels_valid(fl, m.nt, split, NULL));
+    CHECK(segments_edge_connected(&m, fl, split));
+    {
+        int ok = 1;
+        for (size_t v = 0; v < m.nv; v++) ok &= vl[v] < split;
+        CHECK(ok);
+    }
+    free(fl);
+    free(vl);
+    free(fv);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/* Two ellipsoids, a lone triangle and an unreferenced vertex in one mesh. */
+static void test_components(void) {
+    section("several components and an unreferenced vertex");
+    mesh_t m = {0};
+    uint32_t a0 = add_ellipsoid(&m, 24, 19, 1.0, 2.0, 0.0); /* 458 vertices: sparse */
+    uint32_t a1 = (uint32_t)m.nv;
+    uint32_t lone = add_vertex(&m, 2.5, 0.0, 0.0); /* unreferenced, between the two */
+    uint32_t b0 = add_ellipsoid(&m, 16, 13, 0.8, 1.5, 5.0); /* 210 vertices: dense */
+    uint32_t b1 = (uint32_t)m.nv;
+    uint32_t c0 = add_vertex(&m, 10, 0, 0);
+    add_vertex(&m, 11, 0, 0);
+    add_vertex(&m, 10, 1, 0);
+    add_tri(&m, c0, c0 + 1, c0 + 2);
+    uint32_t c1 = (uint32_t)m.nv;
+    (void)a0;
+
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_mesh_info info;
+    info.struct_size = sizeof info;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+    CHECK(info.n_components == 3);
+    CHECK(info.n_unreferenced_vertices == 1);
+    CHECK(info.n_boundary_edges == 3);
+
+    unsigned char *unref = calloc(m.nv, 1);
+    unref[lone] = 1;
+    uint32_t ks[3] = {2, 3, 1};
+    for (int run = 0; run < 3; run++) {
+        gcfseg_fiedler_params p = params_k(ks[run], GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p)); /* never fails */
+        size_t count = segment_count(h);
+        size_t nc = 0;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_component_count(h, &nc));
+        CHECK(nc == 3);
+        uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+        uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(vl[lone] == GCFSEG_NO_LABEL);
+        CHECK(labels_valid(vl, m.nv, count, unref));
+        CHECK(labels_valid(fl, m.nt, count, NULL));
+        /* The two ellipsoids get k labels each; the lone triangle at least one; the label
+         * sets of the components are disjoint. */
+        uint32_t min_a = UINT32_MAX, max_a = 0, min_b = UINT32_MAX, max_b = 0,
+                 min_c = UINT32_MAX, max_c = 0;
+        for (uint32_t v = 0; v < m.nv; v++) {
+            uint32_t l = vl[v];
+            if (v < a1) { if (l < min_a) min_a = l; if (l > max_a) max_a = l; }
+            else if (v >= b0 && v < b1) { if (l < min_b) min_b = l; if (l > max_b) max_b = l; }
+            else if (v >= c0 && v < c1) { if (l < min_c) min_c = l; if (l > max_c) max_c = l; }
+        }
+        CHECK(max_a - min_a + 1 == ks[run]);
+        CHECK(max_b - min_b + 1 == ks[run]);
+        CHECK(max_a < min_b && max_b < min_c);
+        CHECK(max_c < count);
+        /* Profiles per component: the vertices of that component. */
+        double *fv = get_fiedler(h, m.nv);
+        CHECK(isnan(fv[lone]));
+        unsigned char *member = calloc(m.nv, 1);
+        const uint32_t ranges[3][2] = {{0, a1}, {b0, b1}, {c0, c1}};
+        for (size_t c = 0; c < 2; c++) {
+            memset(member, 0, m.nv);
+            for (uint32_t v = ranges[c][0]; v < ranges[c][1]; v++) member[v] = 1;
+            profile_t pr;
+            CHECK(get_profile(h, c, &pr));
+            check_profile(&pr, fv, m.nv, member, 1);
+            CHECK(pr.p.n_cuts == ks[run] - 1);
+            profile_free(&pr);
+        }
+        {
+            profile_t pr;
+            CHECK(get_profile(h, 2, &pr));
+            CHECK(pr.p.n_vertices == 3);
+            profile_free(&pr);
+        }
+        gcfseg_fiedler_profile q;
+        memset(&q, 0, sizeof q);
+        q.struct_size = sizeof q;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_profile(h, 3, &q));
+        free(member);
+        free(fv);
+        free(vl);
+        free(fl);
+    }
+    /* split_connected with several components: every segment connected, count not lower. */
+    {
+        gcfseg_fiedler_params p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        size_t count = segment_count(h);
+        p.split_connected = 1;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        size_t split = segment_count(h);
+        CHECK(split >= count);
+        uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+        uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+        CHECK(labels_valid(fl, m.nt, split, NULL));
+        CHECK(segments_edge_connected(&m, fl, split));
+        CHECK(vl[lone] == GCFSEG_NO_LABEL);
+        free(fl);
+        free(vl);
+    }
+    /* Cotangent weights too. */
+    {
+        gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_COTANGENT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+        CHECK(vl[lone] == GCFSEG_NO_LABEL);
+        free(vl);
+    }
+    free(unref);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+static void test_progress(void) {
+    section("progress callback, cancellation, GCFSEG_BUSY");
+    mesh_t m = {0};
+    make_big_dumbbell(&m);
+    progress_log log;
+
+    /* A full run on a fresh handle: fractions in [0, 1], non-decreasing, named stages. */
+    gcfseg_mesh *h = new_handle(&m);
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, progress_cb, &log));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    printf("   progress: %d calls, stages:%s\n", log.calls, log.stages);
+    CHECK(log.calls >= 3);
+    CHECK(log.out_of_range == 0);
+    CHECK(log.decreasing == 0);
+    CHECK(log.null_stage == 0 && log.empty_stage == 0);
+    CHECK(log.first >= 0.0f && log.first < 0.5f);
+    CHECK(log.last == 1.0f);
+    CHECK(segment_count(h) == 3);
+    /* Refinement reports progress too. */
+    memset(&log, 0, sizeof log);
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_refine(h, 0, &p));
+    CHECK(log.calls >= 1 && log.out_of_range == 0 && log.decreasing == 0);
+    CHECK(log.null_stage == 0);
+    /* Cancelled on a handle with results: CANCELLED, the earlier results kept. */
+    size_t before = segment_count(h);
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 1;
+    p = params_k(2, GCFSEG_WEIGHTS_COTANGENT, 0);
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_fiedler_segment(h, &p));
+    CHECK(strstr(errmsg(), "cancel") != NULL);
+    CHECK(log.calls == 1);
+    CHECK(segment_count(h) == before);
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 1;
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_fiedler_refine(h, 0, &p));
+    CHECK(segment_count(h) == before);
+    /* Removing the callback: the same handle segments fine. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, NULL, NULL));
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(log.calls == 0);
+    CHECK(segment_count(h) == 2);
+    gcfseg_mesh_free(h);
+
+    /* Cancelled on a fresh handle, at the first report and in the middle of the solver. */
+    h = new_handle(&m);
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 1;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, progress_cb, &log));
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_fiedler_segment(h, NULL));
+    CHECK(log.calls == 1);
+    size_t n = 0;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 3;
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_fiedler_segment(h, NULL));
+    CHECK(log.calls == 3);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, NULL, NULL));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    CHECK(segment_count(h) == 3);
+    gcfseg_mesh_free(h);
+
+    /* BUSY: calls on the running handle from its own callback; another handle is free. */
+    h = new_handle(&m);
+    mesh_t small = {0};
+    make_small_dumbbell(&small);
+    gcfseg_mesh *other = new_handle(&small);
+    memset(&log, 0, sizeof log);
+    log.busy_handle = h;
+    log.idle_handle = other;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, progress_cb, &log));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL)); /* the outer call succeeds */
+    CHECK(gcfseg_last_error_message(NULL, 0) == 0); /* and clears the inner BUSY message */
+    CHECK(log.probes == 1);
+    CHECK_STATUS(GCFSEG_BUSY, log.count_status);
+    CHECK_STATUS(GCFSEG_BUSY, log.labels_status);
+    CHECK_STATUS(GCFSEG_BUSY, log.info_status);
+    CHECK_STATUS(GCFSEG_BUSY, log.progress_status);
+    CHECK_STATUS(GCFSEG_OK, log.idle_status);
+    CHECK(segment_count(h) == 3);
+    CHECK(log.calls > 1); /* the callback stayed installed: set_progress was refused */
+    gcfseg_mesh_free(other);
+    gcfseg_mesh_free(h);
+    mesh_clear(&small);
+    mesh_clear(&m);
+}
+
+static void test_memory_limit(void) {
+    section("gcfseg_mesh_set_memory_limit");
+    mesh_t big = {0}, small = {0};
+    make_big_dumbbell(&big);
+    make_small_dumbbell(&small);
+    mesh_t *meshes[2] = {&big, &small};
+    for (int i = 0; i < 2; i++) {
+        gcfseg_mesh *h = new_handle(meshes[i]);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, 1000));
+        CHECK_STATUS(GCFSEG_TOO_LARGE, gcfseg_fiedler_segment(h, NULL));
+        CHECK(strstr(errmsg(), "memory limit") != NULL);
+        gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_COTANGENT, 0);
+        CHECK_STATUS(GCFSEG_TOO_LARGE, gcfseg_fiedler_segment(h, &p));
+        size_t n = 0;
+        CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, 0)); /* the default again */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+        CHECK(segment_count(h) == 3);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, UINT64_MAX));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == 2);
+        gcfseg_mesh_free(h);
+    }
+    mesh_clear(&big);
+    mesh_clear(&small);
+}
+
+/* GCFSEG_NUMERICAL_FAILURE: coordinates so large that cotangent weights overflow. */
+static void test_numerical_failure(void) {
+    section("GCFSEG_NUMERICAL_FAILURE: cotangent weights of huge coordinates");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    /* Edge lengths ~1e99: their squares are finite (the faces are not degenerate), but the
+     * squared norms of the edge cross products (~1e400) overflow. */
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] *= 1e100;
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_COTANGENT, 0);
+    CHECK_STATUS(GCFSEG_NUMERICAL_FAILURE, gcfseg_fiedler_segment(h, &p));
+    CHECK(strlen(errmsg()) > 0);
+    size_t n = 0;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
+    /* Unit weights ignore the geometry: the same mesh segments. */
+    p.weights = GCFSEG_WEIGHTS_UNIT;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Determinism and threads                                                                    */
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    gcfseg_mesh *handle;
+    uint32_t weights;
+    size_t nv, nt;
+    pthread_barrier_t *barrier;
+    /* results */
+    int status_k2, status_k3;
+    size_t count_k2, count_k3;
+    uint32_t *vl, *fl; /* of the k = 3 run */
+    double *fv;
+    size_t inherited_error_len;
+} thread_job;
+
+static void *thread_main(void *arg) {
+    thread_job *job = arg;
+    /* The last error message is per thread: a new thread starts with none. */
+    job->inherited_error_len = gcfseg_last_error_message(NULL, 0);
+    pthread_barrier_wait(job->barrier);
+    gcfseg_fiedler_params p;
+    gcfseg_fiedler_params_default(&p);
+    p.weights = job->weights;
+    p.k = 2;
+    job->status_k2 = (int)gcfseg_fiedler_segment(job->handle, &p);
+    gcfseg_segment_count(job->handle, &job->count_k2);
+    p.k = 3;
+    job->status_k3 = (int)gcfseg_fiedler_segment(job->handle, &p);
+    gcfseg_segment_count(job->handle, &job->count_k3);
+    job->vl = xmalloc(job->nv * sizeof(uint32_t));
+    job->fl = xmalloc(job->nt * sizeof(uint32_t));
+    job->fv = xmalloc(job->nv * sizeof(double));
+    gcfseg_get_labels(job->handle, GCFSEG_VERTEX, job->vl, job->nv);
+    gcfseg_get_labels(job->handle, GCFSEG_FACE, job->fl, job->nt);
+    gcfseg_get_fiedler_vector(job->handle, job->fv, job->nv);
+    return NULL;
+}
+
+static void test_determinism_and_threads(void) {
+    section("determinism and two threads on two handles");
+    mesh_t m = {0};
+    make_big_dumbbell(&m);
+    const uint32_t weights[2] = {GCFSEG_WEIGHTS_UNIT, GCFSEG_WEIGHTS_COTANGENT};
+
+    /* Single-threaded reference runs, on two handles each: identical. */
+    uint32_t *ref_vl[2], *ref_fl[2];
+    double *ref_fv[2];
+    for (int w = 0; w < 2; w++) {
+        gcfseg_mesh *a = new_handle(&m), *b = new_handle(&m);
+        gcfseg_fiedler_params p = params_k(3, weights[w], 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(a, &p));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(b, &p));
+        ref_vl[w] = get_labels(a, GCFSEG_VERTEX, m.nv);
+        ref_fl[w] = get_labels(a, GCFSEG_FACE, m.nt);
+        ref_fv[w] = get_fiedler(a, m.nv);
+        uint32_t *vl = get_labels(b, GCFSEG_VERTEX, m.nv);
+        uint32_t *fl = get_labels(b, GCFSEG_FACE, m.nt);
+        double *fv = get_fiedler(b, m.nv);
+        CHECK(memcmp(vl, ref_vl[w], m.nv * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(fl, ref_fl[w], m.nt * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(fv, ref_fv[w], m.nv * sizeof(double)) == 0);
+        free(vl);
+        free(fl);
+        free(fv);
+        gcfseg_mesh_free(a);
+        gcfseg_mesh_free(b);
+    }
+
+    /* Leave an error message on this thread; the workers must not see it. */
+    gcfseg_fiedler_params bad = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
+    gcfseg_mesh *probe = new_handle(&m);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(probe, &bad));
+    size_t main_error_len = gcfseg_last_error_message(NULL, 0);
+    CHECK(main_error_len > 0);
+
+    pthread_barrier_t barrier;
+    CHECK(pthread_barrier_init(&barrier, NULL, 2) == 0);
+    thread_job jobs[2];
+    pthread_t threads[2];
+    memset(jobs, 0, sizeof jobs);
+    for (int i = 0; i < 2; i++) {
+        jobs[i].handle = new_handle(&m);
+        jobs[i].weights = weights[i];
+        jobs[i].nv = m.nv;
+        jobs[i].nt = m.nt;
+        jobs[i].barrier = &barrier;
+        jobs[i].inherited_error_len = (size_t)-1;
+    }
+    for (int i = 0; i < 2; i++) {
+        CHECK(pthread_create(&threads[i], NULL, thread_main, &jobs[i]) == 0);
+    }
+    for (int i = 0; i < 2; i++) {
+        CHECK(pthread_join(threads[i], NULL) == 0);
+    }
+    pthread_barrier_destroy(&barrier);
+    for (int i = 0; i < 2; i++) {
+        CHECK(jobs[i].inherited_error_len == 0);
+        CHECK_STATUS(GCFSEG_OK, jobs[i].status_k2);
+        CHECK_STATUS(GCFSEG_OK, jobs[i].status_k3);
+        CHECK(jobs[i].count_k2 == 2 && jobs[i].count_k3 == 3);
+        CHECK(memcmp(jobs[i].vl, ref_vl[i], m.nv * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(jobs[i].fl, ref_fl[i], m.nt * sizeof(uint32_t)) == 0);
+        CHECK(memcmp(jobs[i].fv, ref_fv[i], m.nv * sizeof(double)) == 0);
+        free(jobs[i].vl);
+        free(jobs[i].fl);
+        free(jobs[i].fv);
+        gcfseg_mesh_free(jobs[i].handle);
+        free(ref_vl[i]);
+        free(ref_fl[i]);
+        free(ref_fv[i]);
+    }
+    /* This thread's message is untouched by the workers. */
+    CHECK(gcfseg_last_error_message(NULL, 0) == main_error_len);
+    gcfseg_mesh_free(probe);
+    mesh_clear(&m);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+int main(void) {
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    test_versions_and_strings();
+    test_last_error();
+    test_mesh_new();
+    test_mesh_info();
+    test_params();
+    test_not_ready();
+    test_segment_arguments();
+    test_dumbbell(0, NULL, NULL);
+    test_dumbbell(1, NULL, NULL);
+    test_float_mesh();
+    test_split_connected();
+    test_components();
+    test_progress();
+    test_memory_limit();
+    test_numerical_failure();
+    test_determinism_and_threads();
+
+    section("every status code was returned");
+    for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {
+        if (!CHECK(g_seen[s])) printf("    status never returned: %s\n", status_name(s));
+    }
+    /* GCFSEG_INTERNAL_ERROR: only a caught panic returns it; covered by the Rust tests. */
+
+    printf("%d passed, %d failed\n", g_passed, g_failed);
+    return g_failed == 0 ? 0 : 1;
+}

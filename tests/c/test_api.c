@@ -192,91 +192,104 @@ static void mesh_clear(mesh_t *m) {
 }
 
 /*
- * A closed surface of revolution around the vertical axis through (cx, cy): `rings` rings of
- * `segs` vertices with radii r[i] > 0 at heights z[i] (bottom to top), closed by two poles.
- * Faces are oriented counter-clockwise seen from outside. Returns the first vertex index.
+ * A closed surface of revolution around the vertical axis through (cx, cy): `rings` rings,
+ * ring i with segs[i] >= 3 vertices at radius r[i] > 0 and height z[i] (bottom to top), closed
+ * by two poles. Neighbouring rings with different vertex counts are stitched by angle. Faces
+ * are oriented counter-clockwise seen from outside. Returns the first vertex index.
  */
-static uint32_t add_revolution(mesh_t *m, const double *r, const double *z, size_t rings,
-                               double z_bottom, double z_top, unsigned segs, double cx,
-                               double cy) {
+static uint32_t add_revolution(mesh_t *m, const double *r, const double *z,
+                               const unsigned *segs, size_t rings, double z_bottom,
+                               double z_top, double cx, double cy) {
     uint32_t bottom = add_vertex(m, cx, cy, z_bottom);
-    uint32_t first_ring = bottom + 1;
+    uint32_t *start = xmalloc(rings * sizeof(uint32_t));
     for (size_t i = 0; i < rings; i++) {
-        for (unsigned j = 0; j < segs; j++) {
-            double a = 2.0 * M_PI * (double)j / (double)segs;
+        start[i] = (uint32_t)m->nv;
+        for (unsigned j = 0; j < segs[i]; j++) {
+            double a = 2.0 * M_PI * (double)j / (double)segs[i];
             add_vertex(m, cx + r[i] * cos(a), cy + r[i] * sin(a), z[i]);
         }
     }
     uint32_t top = add_vertex(m, cx, cy, z_top);
-#define RING(i, j) (first_ring + (uint32_t)(i) * segs + (uint32_t)((j) % segs))
-    for (unsigned j = 0; j < segs; j++) {
-        add_tri(m, bottom, RING(0, j + 1), RING(0, j));
+    for (unsigned j = 0; j < segs[0]; j++) {
+        add_tri(m, bottom, start[0] + (j + 1) % segs[0], start[0] + j);
     }
     for (size_t i = 0; i + 1 < rings; i++) {
-        for (unsigned j = 0; j < segs; j++) {
-            uint32_t a = RING(i, j), b = RING(i, j + 1), c = RING(i + 1, j + 1),
-                     d = RING(i + 1, j);
-            add_tri(m, a, b, c);
-            add_tri(m, a, c, d);
+        /* Stitch ring i (below, na vertices) to ring i + 1 (above, nb vertices). */
+        unsigned na = segs[i], nb = segs[i + 1], a = 0, b = 0;
+        while (a < na || b < nb) {
+            /* advance below when its next vertex comes first by angle (cross-multiplied) */
+            int below = a < na && (b >= nb || (uint64_t)(a + 1) * nb <= (uint64_t)(b + 1) * na);
+            uint32_t a0 = start[i] + a % na, b0 = start[i + 1] + b % nb;
+            if (below) {
+                add_tri(m, a0, start[i] + (a + 1) % na, b0);
+                a++;
+            } else {
+                add_tri(m, a0, start[i + 1] + (b + 1) % nb, b0);
+                b++;
+            }
         }
     }
-    for (unsigned j = 0; j < segs; j++) {
-        add_tri(m, top, RING(rings - 1, j), RING(rings - 1, j + 1));
+    size_t l = rings - 1;
+    for (unsigned j = 0; j < segs[l]; j++) {
+        add_tri(m, top, start[l] + j, start[l] + (j + 1) % segs[l]);
     }
-#undef RING
+    free(start);
     return bottom;
 }
 
 /*
- * Two unit spheres centred at z = -c and z = +c joined by a tube of radius rt: `na` rings per
- * sphere (the last at the junction), `nt` tube intervals, `segs` vertices per ring.
+ * A dumbbell: two unit spheres centred at z = -c and z = +c joined by a tube of radius rt,
+ * sampled with edges of about h along the profile and around each ring (so the tube has few
+ * vertices per ring and is a bottleneck of the mesh graph too). Centred at (cx, 0).
  */
-static uint32_t add_dumbbell(mesh_t *m, unsigned segs, unsigned na, unsigned nt, double c,
-                             double rt, double cx) {
-    size_t rings = 2 * (size_t)na + nt - 1;
+static uint32_t add_dumbbell(mesh_t *m, double h, double c, double rt, double cx) {
+    double phi1 = M_PI - asin(rt);      /* polar angle where a sphere meets the tube */
+    double z1 = -c + sqrt(1.0 - rt * rt); /* height of the lower junction */
+    double len = 2.0 * phi1 + (-2.0 * z1);
+    size_t n = (size_t)floor(len / h + 0.5);
+    size_t rings = n - 1;
     double *r = xmalloc(rings * sizeof(double));
     double *z = xmalloc(rings * sizeof(double));
-    double phi1 = M_PI - asin(rt);
-    double z1 = -c + sqrt(1.0 - rt * rt);
-    size_t k = 0;
-    for (unsigned i = 1; i <= na; i++) {
-        double phi = phi1 * (double)i / (double)na;
-        r[k] = sin(phi);
-        z[k] = -c - cos(phi);
-        k++;
+    unsigned *segs = xmalloc(rings * sizeof(unsigned));
+    for (size_t i = 0; i < rings; i++) {
+        double s = len * (double)(i + 1) / (double)n;
+        if (s <= phi1) { /* lower sphere */
+            r[i] = sin(s);
+            z[i] = -c - cos(s);
+        } else if (s >= len - phi1) { /* upper sphere */
+            double t = len - s;
+            r[i] = sin(t);
+            z[i] = c + cos(t);
+        } else { /* tube */
+            r[i] = rt;
+            z[i] = z1 + (s - phi1);
+        }
+        double k = floor(2.0 * M_PI * r[i] / h + 0.5);
+        segs[i] = k < 6 ? 6u : (unsigned)k;
     }
-    for (unsigned i = 1; i < nt; i++) {
-        r[k] = rt;
-        z[k] = z1 + (-2.0 * z1) * (double)i / (double)nt;
-        k++;
-    }
-    for (unsigned i = na; i >= 1; i--) {
-        double phi = phi1 * (double)i / (double)na;
-        r[k] = sin(phi);
-        z[k] = c + cos(phi);
-        k++;
-    }
-    r[na - 1] = rt; /* exact junction radii */
-    r[rings - na] = rt;
-    uint32_t first = add_revolution(m, r, z, rings, -c - 1.0, c + 1.0, segs, cx, 0.0);
+    uint32_t first = add_revolution(m, r, z, segs, rings, -c - 1.0, c + 1.0, cx, 0.0);
     free(r);
     free(z);
+    free(segs);
     return first;
 }
 
 /* An ellipsoid of revolution with radii (rx, rx, rz) centred at (cx, 0, 0). */
-static uint32_t add_ellipsoid(mesh_t *m, unsigned segs, unsigned rings, double rx, double rz,
+static uint32_t add_ellipsoid(mesh_t *m, unsigned n_segs, unsigned rings, double rx, double rz,
                               double cx) {
     double *r = xmalloc(rings * sizeof(double));
     double *z = xmalloc(rings * sizeof(double));
+    unsigned *segs = xmalloc(rings * sizeof(unsigned));
     for (unsigned i = 0; i < rings; i++) {
         double phi = M_PI * (double)(i + 1) / (double)(rings + 1);
         r[i] = rx * sin(phi);
         z[i] = -rz * cos(phi);
+        segs[i] = n_segs;
     }
-    uint32_t first = add_revolution(m, r, z, rings, -rz, rz, segs, cx, 0.0);
+    uint32_t first = add_revolution(m, r, z, segs, rings, -rz, rz, cx, 0.0);
     free(r);
     free(z);
+    free(segs);
     return first;
 }
 
@@ -317,10 +330,10 @@ static void add_grid(mesh_t *m, unsigned n) {
     }
 }
 
-/* Big dumbbell: 32 x 67 ring vertices + 2 poles = 2146 vertices (sparse solver). */
-static void make_big_dumbbell(mesh_t *m) { add_dumbbell(m, 32, 24, 20, 2.0, 0.2, 0.0); }
-/* Small dumbbell: 12 x 27 + 2 = 326 vertices (dense solver). */
-static void make_small_dumbbell(mesh_t *m) { add_dumbbell(m, 12, 10, 8, 2.0, 0.25, 0.0); }
+/* Big dumbbell, BIG_DUMBBELL_VERTICES vertices: the sparse solver. */
+static void make_big_dumbbell(mesh_t *m) { add_dumbbell(m, 0.1, 2.0, 0.25, 0.0); }
+/* Small dumbbell, fewer than 400 vertices: the dense solver. */
+static void make_small_dumbbell(mesh_t *m) { add_dumbbell(m, 0.4, 2.0, 0.3, 0.0); }
 
 static gcfseg_mesh *new_handle(const mesh_t *m) {
     gcfseg_mesh *h = NULL;

@@ -913,10 +913,9 @@ mod tests {
             panic!("inside a call");
         }));
         assert!(handle.state.is_poisoned());
-        assert_eq!(
-            unsafe { gcfseg_fiedler_segment(mesh, std::ptr::null()) },
-            GCFSEG_OK
-        );
+        let mut params = default_fiedler_params();
+        params.k = 1;
+        assert_eq!(unsafe { gcfseg_fiedler_segment(mesh, &params) }, GCFSEG_OK);
         let mut count = 0usize;
         assert_eq!(unsafe { gcfseg_segment_count(mesh, &mut count) }, GCFSEG_OK);
         assert!(count >= 1);

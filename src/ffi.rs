@@ -5,6 +5,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use crate::error::{Error, ErrorKind, Result};
+use crate::fiedler_profile::ProfileFilter;
 use crate::fiedler_segmentation::{
     FiedlerParams, Segmentation, SpectrumCache, fiedler_segment, refine_segment,
 };
@@ -67,7 +68,8 @@ pub enum gcfseg_status {
     GCFSEG_NUMERICAL_FAILURE = 7,
     /// The progress callback returned false; the handle stays usable.
     GCFSEG_CANCELLED = 8,
-    /// Another call on the same handle is running (in another thread).
+    /// Another call on the same handle is running: from another thread, or the call whose
+    /// progress callback is making this one.
     GCFSEG_BUSY = 9,
     /// A bug in gcfseg (a caught panic); please report it with the message.
     GCFSEG_INTERNAL_ERROR = 10,
@@ -84,6 +86,20 @@ pub enum gcfseg_weights {
     GCFSEG_WEIGHTS_COTANGENT = 1,
     /// Reserved for the affinity of the GCF metric; rejected by this version.
     GCFSEG_WEIGHTS_GCF = 2,
+}
+
+/// Values of `gcfseg_fiedler_params.filter`: how step 6 of the paper low-passes the second
+/// differences of the sorted Fiedler vector.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_profile_filter {
+    /// The paper as written: moving average of the absolute second differences.
+    GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE = 0,
+    /// |u'(i+h) - 2u'(i) + u'(i-h)| / h², h = window/2: the signed second differences under a
+    /// triangular window. The paper's filter peaks where the sorted vector is steep (the
+    /// narrowest isolines, anywhere along a uniform tube); this one peaks where its slope
+    /// changes (the two ends of a neck) but is also drawn to the tips of protrusions.
+    GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE = 1,
 }
 
 /// Which elements `gcfseg_get_labels` returns labels for.
@@ -105,8 +121,8 @@ pub type gcfseg_progress_fn = Option<
 /// What a mesh is made of, as counted when the handle was created.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
-pub struct gcfseg_mesh_info {
-    /// Set by the caller to sizeof(gcfseg_mesh_info); only that many bytes are written.
+pub struct gcfseg_mesh_stats {
+    /// Set by the caller to sizeof(gcfseg_mesh_stats); only that many bytes are written.
     pub struct_size: usize,
     pub n_vertices: usize,
     pub n_faces: usize,
@@ -151,6 +167,8 @@ pub struct gcfseg_fiedler_params {
     pub n_thresholds: usize,
     /// Non-zero: split every segment into edge-connected pieces. Default 0.
     pub split_connected: u32,
+    /// A `gcfseg_profile_filter` value. Default `GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE` (the paper).
+    pub filter: u32,
 }
 
 /// The Fiedler profile of one component of the last segmentation (the paper's Fig. 8).
@@ -188,6 +206,27 @@ pub struct gcfseg_fiedler_profile {
     /// Out: cut positions (indices into the sorted arrays) and the thresholds there.
     pub cut_positions: *mut u32,
     pub thresholds: *mut f64,
+}
+
+/// A profile struct with no buffers, the defaults under a caller's shorter struct.
+fn empty_profile() -> gcfseg_fiedler_profile {
+    gcfseg_fiedler_profile {
+        struct_size: std::mem::size_of::<gcfseg_fiedler_profile>(),
+        n_vertices: 0,
+        window: 0,
+        n_cuts: 0,
+        lambda2: f64::NAN,
+        lambda3: f64::NAN,
+        multiplicity: 0,
+        capacity: 0,
+        vertices: std::ptr::null_mut(),
+        sorted: std::ptr::null_mut(),
+        second_diff: std::ptr::null_mut(),
+        filtered: std::ptr::null_mut(),
+        cut_capacity: 0,
+        cut_positions: std::ptr::null_mut(),
+        thresholds: std::ptr::null_mut(),
+    }
 }
 
 /// An opaque mesh handle: a copy of the caller's mesh plus the results computed on it.
@@ -337,22 +376,37 @@ fn lock(mesh: *const gcfseg_mesh) -> Result<MutexGuard<'static, HandleState>> {
     }
 }
 
-/// Reads a versioned parameter struct: `struct_size` bytes of the caller's struct over the
-/// defaults, so that a caller built against an older header (a shorter struct) still works.
-unsafe fn read_versioned<T: Copy>(p: *const T, defaults: T, name: &str) -> Result<T> {
+/// Reads a versioned struct: `struct_size` bytes of the caller's struct over the defaults, so
+/// that a caller built against an older header (a shorter struct) still works. A larger struct
+/// (a newer header) is refused for parameters — their unknown fields would be ignored silently
+/// — and accepted for output structs, of which only the known part is written.
+unsafe fn read_versioned<T: Copy>(
+    p: *const T,
+    defaults: T,
+    name: &str,
+    allow_larger: bool,
+) -> Result<T> {
     let size = unsafe { *(p as *const usize) };
     let full = std::mem::size_of::<T>();
-    if size < std::mem::size_of::<usize>() || size > full {
+    let larger = size > full && !allow_larger;
+    if size < std::mem::size_of::<usize>() || larger {
         return Err(Error::invalid_argument(format!(
             "{name}.struct_size is {size}; this version of gcfseg expects at most {full}: fill the struct with its _default function"
         )));
     }
     let mut out = defaults;
-    unsafe { std::ptr::copy_nonoverlapping(p as *const u8, &mut out as *mut T as *mut u8, size) };
+    unsafe {
+        std::ptr::copy_nonoverlapping(
+            p as *const u8,
+            &mut out as *mut T as *mut u8,
+            size.min(full),
+        )
+    };
     Ok(out)
 }
 
-/// Writes `struct_size` bytes of `value` into the caller's struct.
+/// Writes the first `min(struct_size, sizeof)` bytes of `value` into the caller's struct and
+/// sets its `struct_size` to the number of bytes written.
 unsafe fn write_versioned<T: Copy>(p: *mut T, value: T, name: &str) -> Result<()> {
     let size = unsafe { *(p as *const usize) };
     let full = std::mem::size_of::<T>();
@@ -364,7 +418,7 @@ unsafe fn write_versioned<T: Copy>(p: *mut T, value: T, name: &str) -> Result<()
     let n = size.min(full);
     unsafe {
         std::ptr::copy_nonoverlapping(&value as *const T as *const u8, p as *mut u8, n);
-        *(p as *mut usize) = size;
+        *(p as *mut usize) = n;
     }
     Ok(())
 }
@@ -427,7 +481,7 @@ fn new_handle(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<*mut gc
     let mesh = Mesh::new(positions, triangles)?;
     let state = HandleState {
         mesh,
-        memory_limit: GCFSEG_DEFAULT_MEMORY_LIMIT as usize,
+        memory_limit: usize::try_from(GCFSEG_DEFAULT_MEMORY_LIMIT).unwrap_or(usize::MAX),
         progress: ProgressHook {
             callback: None,
             user_data: std::ptr::null_mut(),
@@ -517,7 +571,7 @@ pub unsafe extern "C" fn gcfseg_mesh_free(mesh: *mut gcfseg_mesh) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_mesh_info(
     mesh: *const gcfseg_mesh,
-    out: *mut gcfseg_mesh_info,
+    out: *mut gcfseg_mesh_stats,
 ) -> gcfseg_status {
     boundary(|| {
         if out.is_null() {
@@ -525,8 +579,8 @@ pub unsafe extern "C" fn gcfseg_mesh_info(
         }
         let state = lock(mesh)?;
         let i: MeshInfo = state.mesh.topology.info;
-        let info = gcfseg_mesh_info {
-            struct_size: std::mem::size_of::<gcfseg_mesh_info>(),
+        let info = gcfseg_mesh_stats {
+            struct_size: std::mem::size_of::<gcfseg_mesh_stats>(),
             n_vertices: i.n_vertices,
             n_faces: i.n_faces,
             n_edges: i.n_edges,
@@ -540,7 +594,7 @@ pub unsafe extern "C" fn gcfseg_mesh_info(
             surface_area: i.surface_area,
             bbox_diagonal: i.bbox_diagonal,
         };
-        unsafe { write_versioned(out, info, "gcfseg_mesh_info") }
+        unsafe { write_versioned(out, info, "gcfseg_mesh_stats") }
     })
 }
 
@@ -591,6 +645,14 @@ fn default_fiedler_params() -> gcfseg_fiedler_params {
         thresholds: std::ptr::null(),
         n_thresholds: 0,
         split_connected: 0,
+        filter: match d.filter {
+            ProfileFilter::AbsoluteThenAverage => {
+                gcfseg_profile_filter::GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE as u32
+            }
+            ProfileFilter::AverageThenAbsolute => {
+                gcfseg_profile_filter::GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE as u32
+            }
+        },
     }
 }
 
@@ -612,7 +674,14 @@ unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<Fiedler
     let p = if params.is_null() {
         default_fiedler_params()
     } else {
-        unsafe { read_versioned(params, default_fiedler_params(), "gcfseg_fiedler_params") }?
+        unsafe {
+            read_versioned(
+                params,
+                default_fiedler_params(),
+                "gcfseg_fiedler_params",
+                false,
+            )
+        }?
     };
     let weights = match p.weights {
         0 => Weights::Unit,
@@ -633,7 +702,17 @@ unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<Fiedler
     } else {
         None
     };
+    let filter = match p.filter {
+        0 => ProfileFilter::AbsoluteThenAverage,
+        1 => ProfileFilter::AverageThenAbsolute,
+        f => {
+            return Err(Error::invalid_argument(format!(
+                "filter = {f} is not a gcfseg_profile_filter value"
+            )));
+        }
+    };
     Ok(FiedlerParams {
+        filter,
         k: p.k as usize,
         window: p.window,
         weights,
@@ -668,8 +747,8 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
     params: *const gcfseg_fiedler_params,
 ) -> gcfseg_status {
     boundary(|| {
-        let params = unsafe { fiedler_params(params) }?;
         let mut guard = lock(mesh)?;
+        let params = unsafe { fiedler_params(params) }?;
         let state = &mut *guard;
         let seg = with_progress(&state.progress, |p| {
             fiedler_segment(
@@ -696,8 +775,8 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
     params: *const gcfseg_fiedler_params,
 ) -> gcfseg_status {
     boundary(|| {
-        let params = unsafe { fiedler_params(params) }?;
         let mut guard = lock(mesh)?;
+        let params = unsafe { fiedler_params(params) }?;
         let state = &mut *guard;
         let current = state.segmentation.as_ref().ok_or_else(|| {
             Error::not_ready("refining needs a segmentation: call gcfseg_fiedler_segment first")
@@ -820,7 +899,8 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
                 seg.components.len()
             ))
         })?;
-        let mut p = unsafe { read_versioned(profile, *profile, "gcfseg_fiedler_profile") }?;
+        let mut p =
+            unsafe { read_versioned(profile, empty_profile(), "gcfseg_fiedler_profile", true) }?;
         let n = c.profile.sorted.len();
         let n_cuts = c.cuts.positions.len();
         p.n_vertices = n;

@@ -34,7 +34,24 @@ pub fn window_vertices(n: usize, fraction: f64) -> usize {
     ((fraction * n as f64).round() as usize).max(1)
 }
 
-pub fn profile(fiedler: &[f64], window: usize) -> Profile {
+/// How step 6 low-passes the second differences.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ProfileFilter {
+    /// The paper as written: moving average of the absolute second differences |d|.
+    #[default]
+    AbsoluteThenAverage,
+    /// Absolute value of the signed second differences averaged under a triangular window
+    /// (two box filters of half the window): |u'_{i+h} − 2u'_i + u'_{i−h}| / h² with
+    /// h = window/2, the second difference at the scale of the window. The steps of a finely
+    /// sampled steep stretch (a tube's rings: +jump, −jump) cancel instead of adding up, so the
+    /// peaks sit where the slope of the sorted vector changes — the ends of a neck. The paper's
+    /// filter instead peaks where the sorted vector is steep (|d| grows with the jumps), i.e.
+    /// at the narrowest isolines; this one is also drawn to the tips of protrusions, where
+    /// isolines shrink to a point, so it is an option, not the default.
+    AverageThenAbsolute,
+}
+
+pub fn profile(fiedler: &[f64], window: usize, filter: ProfileFilter) -> Profile {
     let n = fiedler.len();
     let mut order: Vec<u32> = (0..n as u32).collect();
     // total_cmp: a deterministic order even if a value were NaN; ties keep the lower id first.
@@ -45,7 +62,10 @@ pub fn profile(fiedler: &[f64], window: usize) -> Profile {
     });
     let sorted: Vec<f64> = order.iter().map(|&v| fiedler[v as usize]).collect();
     let second_diff = second_differences(&sorted);
-    let filtered = moving_average(&second_diff, window);
+    let filtered = match filter {
+        ProfileFilter::AbsoluteThenAverage => moving_average(&second_diff, window),
+        ProfileFilter::AverageThenAbsolute => scaled_second_differences(&sorted, window),
+    };
     Profile {
         order,
         sorted,
@@ -57,12 +77,34 @@ pub fn profile(fiedler: &[f64], window: usize) -> Profile {
 
 /// Step 5: d_i = |2u'_i − u'_{i−1} − u'_{i+1}|, zero at the two ends where it is undefined.
 pub fn second_differences(sorted: &[f64]) -> Vec<f64> {
+    signed_second_differences(sorted)
+        .into_iter()
+        .map(f64::abs)
+        .collect()
+}
+
+/// 2u'_i − u'_{i−1} − u'_{i+1} with its sign, zero at the ends.
+pub fn signed_second_differences(sorted: &[f64]) -> Vec<f64> {
     let n = sorted.len();
     let mut d = vec![0.0; n];
     for i in 1..n.saturating_sub(1) {
-        d[i] = (2.0 * sorted[i] - sorted[i - 1] - sorted[i + 1]).abs();
+        d[i] = 2.0 * sorted[i] - sorted[i - 1] - sorted[i + 1];
     }
     d
+}
+
+/// |u'_{i+h} − 2u'_i + u'_{i−h}| / h², h = window/2 (at least 1), indices clamped at the ends:
+/// the signed second differences convolved with a triangle of half-width h, normalised.
+pub fn scaled_second_differences(sorted: &[f64], window: usize) -> Vec<f64> {
+    let n = sorted.len();
+    let h = (window / 2).max(1);
+    let scale = 1.0 / (h * h) as f64;
+    (0..n)
+        .map(|i| {
+            let (lo, hi) = (sorted[i.saturating_sub(h)], sorted[(i + h).min(n - 1)]);
+            ((hi - sorted[i]) - (sorted[i] - lo)).abs() * scale
+        })
+        .collect()
 }
 
 /// Step 6: centred moving average over `window` samples (window/2 on each side), averaging
@@ -83,33 +125,102 @@ pub fn moving_average(d: &[f64], window: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Step 7: up to `count` local maxima of the filtered differences, largest first, each at least
-/// `window` samples from the ends and from every maximum already taken — so that every band
-/// holds at least `window` vertices and one neck is not cut twice. Returned ascending.
+/// Step 7: up to `count` local maxima of the filtered differences, each at least `window`
+/// samples from the ends and from every maximum already taken (so that every band holds at
+/// least `window` vertices), chosen by decreasing *prominence* — the height of a peak above the
+/// higher of the two lowest points separating it from a higher peak. "Each t_i is a subsequent
+/// (local) maximum" taken by height alone puts several cuts on the noisy plateau of one long
+/// neck (its ripples are all high); by prominence a second cut needs a valley between, i.e.
+/// another neck. Returned ascending.
 pub fn largest_separated_maxima(filtered: &[f64], window: usize, count: usize) -> Vec<usize> {
     let n = filtered.len();
-    if n < 3 || count == 0 {
+    let w = window.max(1);
+    if n < 3 || count == 0 || n <= 2 * w {
         return vec![];
     }
-    let mut candidates: Vec<usize> = (window.max(1)..n.saturating_sub(window.max(1)))
+    // The admissible stretch: peaks and their bases are looked for inside it only, so the
+    // profile's ends (tips of protrusions, where isolines shrink) do not shape prominences.
+    let (lo, hi) = (w, n - w);
+    let f = &filtered[lo..hi];
+    let peaks: Vec<usize> = (0..f.len())
         .filter(|&i| {
-            let left = i == 0 || filtered[i] > filtered[i - 1];
-            let right = i + 1 == n || filtered[i] >= filtered[i + 1];
-            left && right && filtered[i] > 0.0
+            let left = i == 0 || f[i] > f[i - 1];
+            let right = i + 1 == f.len() || f[i] >= f[i + 1];
+            left && right && f[i] > 0.0
         })
         .collect();
-    candidates.sort_by(|&a, &b| filtered[b].total_cmp(&filtered[a]).then(a.cmp(&b)));
+    let prominence = prominences(f, &peaks);
+    let mut order: Vec<usize> = (0..peaks.len()).collect();
+    order.sort_by(|&a, &b| {
+        prominence[b]
+            .total_cmp(&prominence[a])
+            .then(f[peaks[b]].total_cmp(&f[peaks[a]]))
+            .then(peaks[a].cmp(&peaks[b]))
+    });
     let mut chosen: Vec<usize> = Vec::new();
-    for c in candidates {
+    for c in order.into_iter().map(|k| peaks[k] + lo) {
         if chosen.len() == count {
             break;
         }
-        if chosen.iter().all(|&p| p.abs_diff(c) >= window) {
+        if chosen.iter().all(|&p| p.abs_diff(c) >= w) {
             chosen.push(c);
         }
     }
     chosen.sort_unstable();
     chosen
+}
+
+/// Topographic prominence of each peak of `f` (as scipy.signal.peak_prominences): the peak's
+/// height minus the higher of the minima of `f` between it and the nearest strictly higher
+/// sample on each side (or the end of `f` when there is none). Sparse-table range minima and
+/// monotone stacks make it O(n log n).
+pub fn prominences(f: &[f64], peaks: &[usize]) -> Vec<f64> {
+    let n = f.len();
+    if n == 0 {
+        return vec![];
+    }
+    let mut table = vec![f.to_vec()];
+    let mut span = 1;
+    while 2 * span <= n {
+        let prev = table.last().unwrap();
+        let next: Vec<f64> = (0..=n - 2 * span)
+            .map(|i| prev[i].min(prev[i + span]))
+            .collect();
+        table.push(next);
+        span *= 2;
+    }
+    let range_min = |a: usize, b: usize| -> f64 {
+        // inclusive a..=b
+        let len = b - a + 1;
+        let level = (usize::BITS - 1 - len.leading_zeros()) as usize;
+        table[level][a].min(table[level][b + 1 - (1 << level)])
+    };
+    let nearest_higher = |indices: &mut dyn Iterator<Item = usize>| -> Vec<Option<usize>> {
+        let mut out = vec![None; n];
+        let mut stack: Vec<usize> = Vec::new();
+        for i in indices {
+            while let Some(&top) = stack.last() {
+                if f[top] <= f[i] {
+                    stack.pop();
+                } else {
+                    break;
+                }
+            }
+            out[i] = stack.last().copied();
+            stack.push(i);
+        }
+        out
+    };
+    let left = nearest_higher(&mut (0..n));
+    let right = nearest_higher(&mut (0..n).rev());
+    peaks
+        .iter()
+        .map(|&p| {
+            let left_base = range_min(left[p].map_or(0, |l| l + 1), p);
+            let right_base = range_min(p, right[p].map_or(n - 1, |r| r - 1));
+            f[p] - left_base.max(right_base)
+        })
+        .collect()
 }
 
 /// Step 8: thresholds at the sorted Fiedler values of the cut positions. Each position is

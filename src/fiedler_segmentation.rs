@@ -12,7 +12,7 @@
 
 use crate::eigen::{Eigenpairs, smallest_nonzero_eigenpairs};
 use crate::error::{Error, Result};
-use crate::fiedler_profile::{self, Cuts, Profile, band};
+use crate::fiedler_profile::{self, Cuts, Profile, ProfileFilter, band};
 use crate::labels::{face_values, split_connected};
 use crate::laplacian::{Laplacian, LocalLaplacian, Weights, laplacian};
 use crate::mesh::{Mesh, NO_LABEL, sub_mesh};
@@ -38,6 +38,8 @@ pub struct FiedlerParams {
     pub thresholds: Option<Vec<f64>>,
     /// Split every segment into edge-connected pieces.
     pub split_connected: bool,
+    /// How the second differences are low-passed (step 6).
+    pub filter: ProfileFilter,
 }
 
 impl Default for FiedlerParams {
@@ -48,6 +50,7 @@ impl Default for FiedlerParams {
             weights: Weights::Unit,
             thresholds: None,
             split_connected: false,
+            filter: ProfileFilter::AbsoluteThenAverage,
         }
     }
 }
@@ -277,7 +280,7 @@ fn label_components(
             fiedler[v as usize] = u;
         }
         let window = fiedler_profile::window_vertices(s.vertices.len(), params.window);
-        let profile = fiedler_profile::profile(&s.fiedler, window);
+        let profile = fiedler_profile::profile(&s.fiedler, window, params.filter);
         let cuts = match &params.thresholds {
             Some(t) => fiedler_profile::given_cuts(&profile, t, c)?,
             None => fiedler_profile::automatic_cuts(&profile, params.k - 1),
@@ -288,6 +291,9 @@ fn label_components(
             cuts,
             first_label: 0,
         });
+    }
+    if params.thresholds.is_none() {
+        drop_faceless_bands(mesh, &fiedler, &mut components);
     }
     if params.thresholds.is_none() && params.k > 1 {
         let best = components
@@ -353,6 +359,34 @@ fn label_components(
         )?;
     }
     Ok(seg)
+}
+
+/// A band can hold vertices but no face centroid (in a component of a few faces); a segment
+/// without faces means nothing to a B-Rep or to a face colouring, so in automatic mode such a
+/// band is merged into its neighbour by dropping one of its thresholds (its upper one, or the
+/// lower one for the last band).
+fn drop_faceless_bands(mesh: &Mesh, fiedler: &[f64], components: &mut [ComponentRun]) {
+    let values = face_values(mesh, fiedler);
+    let mut faces_of: Vec<Vec<f64>> = vec![Vec::new(); components.len()];
+    for (t, &u) in mesh.triangles.iter().zip(&values) {
+        let c = mesh.topology.vertex_component[t[0] as usize];
+        faces_of[c as usize].push(u);
+    }
+    for (c, run) in components.iter_mut().enumerate() {
+        loop {
+            let bands = run.cuts.thresholds.len() + 1;
+            let mut count = vec![0usize; bands];
+            for &u in &faces_of[c] {
+                count[band(&run.cuts.thresholds, u) as usize] += 1;
+            }
+            let Some(empty) = count.iter().position(|&n| n == 0) else {
+                break;
+            };
+            let drop = if empty + 1 == bands { empty - 1 } else { empty };
+            run.cuts.thresholds.remove(drop);
+            run.cuts.positions.remove(drop);
+        }
+    }
 }
 
 /// Divide and conquer: cuts segment `target` of `current` (by its faces) into pieces with the

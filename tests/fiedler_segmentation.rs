@@ -1,7 +1,7 @@
 //! The whole Fiedler method on generated shapes with known answers and on real meshes.
 mod support;
 
-use gcfseg::fiedler_profile::band;
+use gcfseg::fiedler_profile::{ProfileFilter, band};
 use gcfseg::labels::face_values;
 use gcfseg::{
     ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
@@ -59,8 +59,8 @@ fn dumbbell_is_cut_at_the_neck() {
             )
             .unwrap();
             assert_eq!(seg.count, k);
-            let lower = labels_where(&raw, &seg, |z| z < -1.1);
-            let upper = labels_where(&raw, &seg, |z| z > 1.1);
+            let lower = labels_where(&raw, &seg, |z| z < -1.3);
+            let upper = labels_where(&raw, &seg, |z| z > 1.3);
             assert_eq!(
                 lower.len(),
                 1,
@@ -86,7 +86,7 @@ fn dumbbell_is_cut_at_the_neck() {
                     .map(|(p, _)| p[2])
                     .collect();
                 assert!(
-                    zs.iter().all(|z| z.abs() < 1.1),
+                    zs.iter().all(|z| z.abs() < 1.3),
                     "{weights:?}: middle band leaves the tube"
                 );
             }

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Builds the cdylib, compiles and runs the C API test (tests/c/test_api.c) natively and under
-# valgrind, checks that include/gcfseg.h stands alone as C and as C++, and that the shared
-# library exports exactly the functions the header declares.
+# The C API tests: builds the cdylib, checks that include/gcfseg.h compiles on its own as C and
+# as C++, compiles and runs tests/c/test_api.c natively and under valgrind, and checks that the
+# shared library exports exactly the functions the header declares.
 #
 # Run from the project root:  bash tests/run_c_tests.sh
-# Needs cargo, cc, c++, nm and valgrind (installed with apt-get when missing and running as
-# root). Exits non-zero on the first failure.
+# Needs cargo, cc, c++, nm and valgrind (valgrind is installed with apt-get when missing and
+# the script runs as root). Every check runs even after an earlier one failed (unless it
+# depends on it); the script exits non-zero when any failed, listing them at the end.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -13,23 +14,41 @@ ROOT="$PWD"
 LIB_DIR="$ROOT/target/release"
 LIB="$LIB_DIR/libgcfseg.so"
 OUT="$ROOT/build/c"
-HEADER="$ROOT/include/gcfseg.h"
+HEADER="include/gcfseg.h"
 START=$SECONDS
+FAILURES=()
 
 section() {
     printf '\n==== %s ====\n' "$*"
 }
 
-fail() {
+failed() {
+    FAILURES+=("$*")
+    printf 'FAILED: %s\n' "$*"
+}
+
+die() {
     printf 'FAILED: %s\n' "$*" >&2
     exit 1
 }
 
-trap 'status=$?; if [ $status -ne 0 ]; then printf "\nrun_c_tests.sh: FAILED (exit %d) after %ds\n" "$status" "$((SECONDS - START))" >&2; fi' EXIT
+finish() {
+    section "summary"
+    if [ -f "$OUT/test_api.log" ]; then
+        grep -E '^[0-9]+ passed, [0-9]+ failed$' "$OUT/test_api.log" || true
+    fi
+    if [ ${#FAILURES[@]} -gt 0 ]; then
+        printf '%d check(s) FAILED:\n' "${#FAILURES[@]}"
+        printf '  - %s\n' "${FAILURES[@]}"
+        printf 'run_c_tests.sh: FAILED after %ds\n' "$((SECONDS - START))"
+        exit 1
+    fi
+    printf 'run_c_tests.sh: all C API checks passed in %ds\n' "$((SECONDS - START))"
+}
 
 section "tools"
 for tool in cargo cc c++ nm; do
-    command -v "$tool" >/dev/null || fail "$tool not found"
+    command -v "$tool" >/dev/null || die "$tool not found"
 done
 if ! command -v valgrind >/dev/null; then
     if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
@@ -37,7 +56,7 @@ if ! command -v valgrind >/dev/null; then
         DEBIAN_FRONTEND=noninteractive apt-get update -qq
         DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
     else
-        fail "valgrind not found (install it: apt-get install valgrind)"
+        die "valgrind not found (install it: apt-get install valgrind)"
     fi
 fi
 cc --version | head -n 1
@@ -46,51 +65,85 @@ valgrind --version
 
 section "cargo build --release --lib"
 cargo build --release --lib
-[ -f "$LIB" ] || fail "$LIB was not built"
+[ -f "$LIB" ] || die "$LIB was not built"
+mkdir -p "$OUT"
 
-section "header stands alone (C99, C11, C++11)"
-cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c "$HEADER"
-cc -std=c11 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c "$HEADER"
-c++ -std=c++11 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c++ "$HEADER"
-echo "ok"
+section "the header on its own: C99, C11, C++11"
+HEADER_OK=1
+if cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c "$HEADER"; then
+    echo "C99: ok"
+else
+    HEADER_OK=0
+    failed "$HEADER does not compile on its own as C99 (cc -std=c99 -fsyntax-only -x c)"
+fi
+if cc -std=c11 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c "$HEADER"; then
+    echo "C11: ok"
+else
+    HEADER_OK=0
+    failed "$HEADER does not compile on its own as C11"
+fi
+if c++ -std=c++11 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c++ "$HEADER"; then
+    echo "C++11: ok"
+else
+    HEADER_OK=0
+    failed "$HEADER does not compile on its own as C++11 (c++ -std=c++11 -fsyntax-only -x c++)"
+fi
 
 section "compile tests/c/test_api.c"
-mkdir -p "$OUT"
-cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g \
+rm -f "$OUT/test_api" "$OUT/test_api.log" "$OUT/test_api.valgrind.log"
+if cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g \
     -Iinclude tests/c/test_api.c -o "$OUT/test_api" \
-    -L"$LIB_DIR" -lgcfseg -lpthread -lm -Wl,-rpath,"$LIB_DIR"
-echo "built $OUT/test_api"
+    -L"$LIB_DIR" -lgcfseg -lpthread -lm -Wl,-rpath,"$LIB_DIR"; then
+    echo "built $OUT/test_api"
+else
+    failed "tests/c/test_api.c does not compile"
+fi
 
-section "run test_api"
-t0=$SECONDS
-"$OUT/test_api" | tee "$OUT/test_api.log"
-grep -Eq '^[0-9]+ passed, 0 failed$' "$OUT/test_api.log" || fail "test_api did not report 0 failures"
-echo "(native run: $((SECONDS - t0))s)"
+if [ -x "$OUT/test_api" ]; then
+    section "run test_api"
+    t0=$SECONDS
+    status=0
+    "$OUT/test_api" >"$OUT/test_api.log" 2>&1 || status=$?
+    cat "$OUT/test_api.log"
+    if [ "$status" -ne 0 ]; then
+        failed "test_api exited with status $status"
+    elif ! grep -Eq '^[0-9]+ passed, 0 failed$' "$OUT/test_api.log"; then
+        failed "test_api did not print 'N passed, 0 failed'"
+    fi
+    echo "(native run: $((SECONDS - t0))s)"
 
-section "run test_api under valgrind"
-t0=$SECONDS
-valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect \
-    --show-leak-kinds=definite,indirect --error-exitcode=1 --quiet \
-    "$OUT/test_api" >"$OUT/test_api.valgrind.log" 2>&1 ||
-    { cat "$OUT/test_api.valgrind.log"; fail "valgrind reported errors or the test failed"; }
-grep -E '^[0-9]+ passed, [0-9]+ failed$' "$OUT/test_api.valgrind.log"
-grep -Eq '^[0-9]+ passed, 0 failed$' "$OUT/test_api.valgrind.log" ||
-    { cat "$OUT/test_api.valgrind.log"; fail "test_api under valgrind did not report 0 failures"; }
-echo "valgrind: no errors, no definite or indirect leaks ($((SECONDS - t0))s)"
+    section "run test_api under valgrind (memcheck, definite and indirect leaks are errors)"
+    t0=$SECONDS
+    status=0
+    valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect \
+        --show-leak-kinds=definite,indirect --error-exitcode=1 --quiet \
+        "$OUT/test_api" >"$OUT/test_api.valgrind.log" 2>&1 || status=$?
+    # The test's own output (section headings, failures) and valgrind's reports ("==pid==").
+    grep -E '^(FAIL|==[0-9]+==|[0-9]+ passed)' "$OUT/test_api.valgrind.log" || true
+    if [ "$status" -ne 0 ]; then
+        failed "under valgrind: exit status $status (memory errors, leaks or failed checks; see $OUT/test_api.valgrind.log)"
+    elif ! grep -Eq '^[0-9]+ passed, 0 failed$' "$OUT/test_api.valgrind.log"; then
+        failed "test_api under valgrind did not print 'N passed, 0 failed'"
+    else
+        echo "valgrind: no errors, no definite or indirect leaks"
+    fi
+    echo "(valgrind run: $((SECONDS - t0))s)"
+fi
 
 section "exported symbols == functions declared in the header"
-# Functions declared in the header: comments are stripped by the preprocessor, so only the
-# declarations remain (the typedef of the callback, "(*gcfseg_progress_fn)", is not a call).
+# The header's functions: the preprocessor strips the comments, leaving the declarations;
+# a name directly followed by "(" is a function (the callback typedef is "(*gcfseg_progress_fn)").
 cc -E -P -x c "$HEADER" | grep -oE '\bgcfseg_[A-Za-z0-9_]+[[:space:]]*\(' |
     sed -E 's/[[:space:]]*\($//' | sort -u >"$OUT/header_functions.txt"
 nm -D --defined-only "$LIB" | awk '$2 == "T" { print $3 }' | sort -u >"$OUT/exported_functions.txt"
-[ -s "$OUT/header_functions.txt" ] || fail "no function found in the header"
-if ! diff -u "$OUT/header_functions.txt" "$OUT/exported_functions.txt"; then
-    fail "the library's exported functions (+) differ from the header's (-)"
+if [ ! -s "$OUT/header_functions.txt" ]; then
+    failed "no function declaration found in $HEADER"
+elif diff -u --label "declared in $HEADER" --label "exported by libgcfseg.so (nm -D, T)" \
+    "$OUT/header_functions.txt" "$OUT/exported_functions.txt"; then
+    echo "$(wc -l <"$OUT/header_functions.txt") functions, the same in both:"
+    sed 's/^/  /' "$OUT/header_functions.txt"
+else
+    failed "the functions exported by $LIB differ from those declared in $HEADER (diff above)"
 fi
-echo "$(wc -l <"$OUT/header_functions.txt") functions, identical:"
-sed 's/^/  /' "$OUT/header_functions.txt"
 
-section "summary"
-grep -E '^[0-9]+ passed, [0-9]+ failed$' "$OUT/test_api.log"
-echo "all C API checks passed in $((SECONDS - START))s"
+finish

@@ -231,10 +231,11 @@ pub fn prominences(f: &[f64], peaks: &[usize]) -> Vec<f64> {
 /// half a window, so no band is empty.
 pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
     let peaks = largest_separated_maxima(&p.filtered, p.window, count);
-    let reach = p.window / 4;
+    // At least one step: on a tiny profile the peak of |d| can sit on either side of its jump.
+    let reach = (p.window / 4).max(1);
     let n = p.sorted.len();
     let jump = |i: usize| p.sorted[i] - p.sorted[i - 1];
-    let positions: Vec<usize> = peaks
+    let mut positions: Vec<usize> = peaks
         .iter()
         .map(|&peak| {
             let (lo, hi) = (peak.saturating_sub(reach).max(1), (peak + reach).min(n - 1));
@@ -249,6 +250,8 @@ pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
                 .unwrap_or(peak)
         })
         .collect();
+    // Two peaks a window apart can only snap onto the same jump when the window is 1 vertex.
+    positions.dedup();
     let thresholds = positions
         .iter()
         .map(|&i| 0.5 * (p.sorted[i - 1] + p.sorted[i]))

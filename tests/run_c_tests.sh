@@ -130,6 +130,18 @@ if [ -x "$OUT/test_api" ]; then
     echo "(valgrind run: $((SECONDS - t0))s)"
 fi
 
+section "the README's C example compiles and runs"
+awk '/^```c$/{f=1;next} /^```$/{f=0} f' README.md >"$OUT/readme_example.c"
+if [ ! -s "$OUT/readme_example.c" ]; then
+    failed "no C example found in README.md"
+elif cc -std=c99 -Wall -Wextra -Werror -pedantic -Iinclude "$OUT/readme_example.c" -o "$OUT/readme_example" \
+    -L"$LIB_DIR" -lgcfseg -Wl,-rpath,"$LIB_DIR" && "$OUT/readme_example" | tee "$OUT/readme_example.log" \
+    && grep -q "^2 segments" "$OUT/readme_example.log"; then
+    echo "README example: ok"
+else
+    failed "the README's C example does not build, run, or print 2 segments"
+fi
+
 section "exported symbols == functions declared in the header"
 # The header's functions: the preprocessor strips the comments, leaving the declarations;
 # a name directly followed by "(" is a function (the callback typedef is "(*gcfseg_progress_fn)").

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The README's test command: installs what the tests need, then runs every suite.
+#   bash tests/run_all.sh
+# Suites: Rust (unit + integration, includes the header-in-sync test), C (API test under
+# valgrind, header stands alone, exported symbols). The Python binding, the C++/OpenMesh layer
+# and the MeshLab plugin are separate issues; their suites join here when they land.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$(date +%s)
+
+section() { printf '\n==== %s ====\n' "$*"; }
+
+section "prerequisites"
+need_apt=()
+command -v cc >/dev/null || need_apt+=(build-essential)
+command -v valgrind >/dev/null || need_apt+=(valgrind)
+command -v nm >/dev/null || need_apt+=(binutils)
+if [ ${#need_apt[@]} -gt 0 ]; then
+    echo "installing: ${need_apt[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq && apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+cargo --version
+cc --version | head -1
+valgrind --version
+
+section "test meshes"
+# tests/data holds the meshes the tests need (with CREDITS.md); ../shared/meshes is optional.
+ls tests/data
+
+section "Rust: formatting"
+if cargo fmt --version >/dev/null 2>&1; then
+    cargo fmt --all -- --check
+else
+    echo "rustfmt not installed: skipped"
+fi
+
+section "Rust: unit and integration tests"
+cargo test --release --all-targets 2>&1 | tee target/rust-tests.log
+grep -q "test result: FAILED" target/rust-tests.log && exit 1
+
+section "C: API test, valgrind, header, exported symbols"
+bash tests/run_c_tests.sh
+
+section "summary"
+echo "all suites passed in $(( $(date +%s) - start ))s"

@@ -36,8 +36,7 @@ else
 fi
 
 section "Rust: unit and integration tests"
-cargo test --release --all-targets 2>&1 | tee target/rust-tests.log
-grep -q "test result: FAILED" target/rust-tests.log && exit 1
+cargo test --release --all-targets
 
 section "C: API test, valgrind, header, exported symbols"
 bash tests/run_c_tests.sh

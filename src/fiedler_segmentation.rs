@@ -321,15 +321,12 @@ fn label_components(
         c.first_label = next;
         next += c.cuts.thresholds.len() as u32 + 1;
     }
+    // `components[c]` is the mesh's component c (spectra follow `component_vertex_lists`).
     let mut vertex_labels = vec![NO_LABEL; n];
-    let mut first_label_of_vertex = vec![0u32; n];
-    let mut thresholds_of_vertex: Vec<u32> = vec![u32::MAX; n];
-    for (ci, c) in components.iter().enumerate() {
+    for c in &components {
         for &v in &c.spectrum.vertices {
             let u = fiedler[v as usize];
             vertex_labels[v as usize] = c.first_label + band(&c.cuts.thresholds, u);
-            first_label_of_vertex[v as usize] = c.first_label;
-            thresholds_of_vertex[v as usize] = ci as u32;
         }
     }
     let values = face_values(mesh, &fiedler);
@@ -338,8 +335,7 @@ fn label_components(
         .iter()
         .zip(&values)
         .map(|(t, &u)| {
-            let v = t[0] as usize;
-            let c = &components[thresholds_of_vertex[v] as usize];
+            let c = &components[mesh.topology.vertex_component[t[0] as usize] as usize];
             c.first_label + band(&c.cuts.thresholds, u)
         })
         .collect();

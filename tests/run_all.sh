@@ -35,8 +35,8 @@ else
     echo "rustfmt not installed: skipped"
 fi
 
-section "Rust: unit and integration tests"
-cargo test --release --all-targets
+section "Rust: unit and integration tests (core and CLI)"
+cargo test --release --all-targets --workspace
 
 section "C: API test, valgrind, header, exported symbols"
 bash tests/run_c_tests.sh

@@ -1,0 +1,910 @@
+//! The commands: `gcfseg segment [INPUT]` and `gcfseg info INPUT`.
+
+use crate::io::{self, LoadedMesh};
+use crate::{demo, palette, plot, render};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use gcfseg::fiedler_profile::ProfileFilter;
+use gcfseg::fiedler_segmentation::ComponentRun;
+use gcfseg::{
+    ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
+    fiedler_segment, refine_segment,
+};
+use glam::DVec3;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::{Value, json};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Exit code for bad parameters (clap's own, and those the core rejects).
+pub const EXIT_USAGE: i32 = 2;
+/// Exit code for everything else that fails: unreadable or unsupported files, rejected
+/// meshes, numerical failures, write errors.
+pub const EXIT_FAILURE: i32 = 1;
+/// Segments per component when neither -k nor --thresholds is given.
+pub const DEFAULT_K: usize = 3;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "gcfseg",
+    version,
+    about = "Segment triangle meshes into meaningful parts with spectral methods",
+    after_help = "Exit status: 0 on success, 1 when a file cannot be read or written or the \
+                  mesh is rejected, 2 for bad parameters. Errors are one line on stderr."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Segment a mesh; write a coloured PLY, labels, a picture, the profile plot and a summary
+    Segment(SegmentArgs),
+    /// Report what the core sees in a mesh: components, boundaries, non-manifold, degenerate
+    Info(InfoArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Fiedler-vector segmentation (the sorted Fiedler vector cut where the mesh narrows)
+    Fiedler,
+    /// GCF metric segmentation (not available yet)
+    Gcf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum WeightsArg {
+    /// w = 1 on every edge: topology only, for evenly sampled meshes (the paper)
+    Unit,
+    /// Cotangent weights with lumped mass: geometry, robust to uneven sampling
+    Cotangent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FilterArg {
+    /// Moving average of |second differences| (the paper)
+    AbsoluteThenAverage,
+    /// |second difference at the window's scale|: cuts at both ends of a neck
+    AverageThenAbsolute,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UpArg {
+    X,
+    Y,
+    Z,
+    #[value(name = "-x")]
+    NegX,
+    #[value(name = "-y")]
+    NegY,
+    #[value(name = "-z")]
+    NegZ,
+}
+
+#[derive(Args, Debug)]
+pub struct SegmentArgs {
+    /// Mesh file: .off, .obj, .ply (ASCII or binary), .stl (ASCII or binary); without it, a
+    /// built-in mesh of three beads joined by necks
+    pub input: Option<PathBuf>,
+    /// Folder for the results (created when missing)
+    #[arg(short, long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Segmentation method
+    #[arg(long, value_enum, default_value_t = Method::Fiedler)]
+    pub method: Method,
+    /// Segments per connected component (the paper's k) [default: 3]
+    #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
+    pub k: Option<usize>,
+    /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the
+    /// least fraction of vertices per segment (paper: 0.01 to 0.1)
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.05)]
+    pub window: f64,
+    /// Laplacian edge weights
+    #[arg(long, value_enum, default_value_t = WeightsArg::Unit)]
+    pub weights: WeightsArg,
+    /// How the second differences of the sorted Fiedler vector are smoothed
+    #[arg(long, value_enum, default_value_t = FilterArg::AbsoluteThenAverage)]
+    pub filter: FilterArg,
+    /// Cut at these strictly increasing Fiedler values instead of choosing k - 1 cuts (the
+    /// interactive mode; read them off profile.png), e.g. --thresholds=-0.01,0.02
+    #[arg(
+        long,
+        value_name = "A,B,…",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        num_args = 1
+    )]
+    pub thresholds: Option<Vec<f64>>,
+    /// Split every segment into edge-connected pieces
+    #[arg(long)]
+    pub split_connected: bool,
+    /// Cut segment SEGMENT of the result again (divide and conquer); its first piece keeps the
+    /// id, the others get new ids
+    #[arg(long, value_name = "SEGMENT")]
+    pub refine: Option<usize>,
+    /// Segments to cut the refined segment into
+    #[arg(long, value_name = "K", default_value_t = 2, requires = "refine")]
+    pub refine_k: usize,
+    /// Most memory the segmentation may use: bytes, or with a suffix K, M, G (powers of 1024);
+    /// larger work fails before allocating
+    #[arg(long, value_name = "SIZE", default_value = "4G", value_parser = parse_size)]
+    pub memory_limit: u64,
+    /// Which axis points up in segmented.png (its views are front, right side, top and a
+    /// three-quarter view): y for most graphics meshes, z for scans and CAD parts
+    #[arg(long, value_enum, default_value_t = UpArg::Y)]
+    pub up: UpArg,
+    /// No progress bar and no result lines on the terminal (errors still go to stderr)
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Mesh file: .off, .obj, .ply, .stl
+    pub input: PathBuf,
+    /// Print the report as JSON
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// "4G", "512M", "64k", "1.5G", "1000000" → bytes (K, M, G, T are powers of 1024; an optional
+/// trailing "B" or "iB" is accepted).
+pub fn parse_size(s: &str) -> Result<u64, String> {
+    let not_a_size = || format!("'{s}' is not a size (e.g. 4G, 512M, 1000000)");
+    let t = s.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let shift = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 0,
+        "K" | "KB" | "KIB" => 10,
+        "M" | "MB" | "MIB" => 20,
+        "G" | "GB" | "GIB" => 30,
+        "T" | "TB" | "TIB" => 40,
+        _ => return Err(not_a_size()),
+    };
+    let value: f64 = number.parse().map_err(|_| not_a_size())?;
+    let bytes = value * (1u64 << shift) as f64;
+    if !(1.0..1.8e19).contains(&bytes) {
+        return Err(format!("'{s}' is not a positive size"));
+    }
+    Ok(bytes as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_size;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("4G"), Ok(4 << 30));
+        assert_eq!(parse_size("512M"), Ok(512 << 20));
+        assert_eq!(parse_size("1.5k"), Ok(1536));
+        assert_eq!(parse_size("2GiB"), Ok(2 << 30));
+        assert_eq!(parse_size("100000"), Ok(100000));
+        for bad in ["lots", "", "0", "4Q", "-1G", "G"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+}
+
+/// An error of a command: a one-line message and the exit code.
+#[derive(Debug)]
+pub struct Failure {
+    pub message: String,
+    pub code: i32,
+}
+
+impl Failure {
+    fn usage(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            code: EXIT_USAGE,
+        }
+    }
+    fn runtime(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            code: EXIT_FAILURE,
+        }
+    }
+}
+
+impl From<io::IoError> for Failure {
+    fn from(e: io::IoError) -> Self {
+        Failure::runtime(e.0)
+    }
+}
+
+/// A core error, named by what it is about.
+fn core_failure(e: gcfseg::Error, input: &str) -> Failure {
+    match e.kind {
+        ErrorKind::InvalidArgument => Failure::usage(format!("bad parameter: {}", e.message)),
+        ErrorKind::InvalidMesh => {
+            Failure::runtime(format!("{input}: the mesh is rejected: {}", e.message))
+        }
+        ErrorKind::TooLarge => Failure::runtime(format!(
+            "{input}: too large: {} (see --memory-limit)",
+            e.message
+        )),
+        ErrorKind::NumericalFailure => {
+            Failure::runtime(format!("{input}: numerical failure: {}", e.message))
+        }
+        _ => Failure::runtime(format!("{input}: {:?}: {}", e.kind, e.message)),
+    }
+}
+
+/// Runs the command line on `args` (the program name first); returns the exit code. Output
+/// goes to stdout, the one-line error to stderr.
+pub fn run<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind as K;
+            if matches!(
+                e.kind(),
+                K::DisplayHelp | K::DisplayVersion | K::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == K::DisplayHelpOnMissingArgumentOrSubcommand {
+                    EXIT_USAGE
+                } else {
+                    0
+                };
+            }
+            // clap's message is several lines (the problem, possible values, a blank line, a
+            // tip, the usage); join the lines of the problem into one.
+            let rendered = e.render().to_string();
+            let problem: Vec<&str> = rendered
+                .lines()
+                .take_while(|l| !l.trim().is_empty() && !l.starts_with("Usage:"))
+                .map(str::trim)
+                .collect();
+            let problem = problem.join(" ");
+            let problem = problem.strip_prefix("error: ").unwrap_or(&problem);
+            eprintln!("gcfseg: error: {problem} (see gcfseg --help)");
+            return EXIT_USAGE;
+        }
+    };
+    let result = match &cli.command {
+        Command::Segment(a) => segment(a),
+        Command::Info(a) => info(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(f) => {
+            let one_line = f.message.replace('\n', " ");
+            eprintln!("gcfseg: error: {one_line}");
+            f.code
+        }
+    }
+}
+
+/// Where the mesh came from and what it is.
+struct Input {
+    name: String,
+    path: Option<PathBuf>,
+    loaded: LoadedMesh,
+}
+
+fn load(path: Option<&Path>) -> Result<Input, Failure> {
+    match path {
+        Some(p) => Ok(Input {
+            name: p.display().to_string(),
+            path: Some(p.to_path_buf()),
+            loaded: io::read_mesh(p)?,
+        }),
+        None => {
+            let (positions, triangles) = demo::default_mesh();
+            Ok(Input {
+                name: "built-in beads".to_string(),
+                path: None,
+                loaded: LoadedMesh {
+                    file_vertices: positions.len(),
+                    file_faces: triangles.len(),
+                    positions,
+                    triangles,
+                    format: io::Format::Ply,
+                    binary: true,
+                    polygons_triangulated: 0,
+                    faces_skipped: 0,
+                },
+            })
+        }
+    }
+}
+
+/// The core's mesh from what a reader produced (the core validates it).
+pub fn core_mesh(loaded: &LoadedMesh) -> gcfseg::Result<Mesh> {
+    Mesh::new(
+        loaded
+            .positions
+            .iter()
+            .map(|p| DVec3::from_array(*p))
+            .collect(),
+        loaded.triangles.clone(),
+    )
+}
+
+fn info_json(input: &Input, mesh: &Mesh) -> Value {
+    let i = mesh.topology.info;
+    let l = &input.loaded;
+    json!({
+        "name": input.name,
+        "description": if input.path.is_none() { Some(demo::DEFAULT_MESH_NAME) } else { None },
+        "format": l.format_label(),
+        "vertices": i.n_vertices,
+        "faces": i.n_faces,
+        "file_faces": l.file_faces,
+        "file_vertices": l.file_vertices,
+        "polygons_triangulated": l.polygons_triangulated,
+        "faces_skipped": l.faces_skipped,
+        "edges": i.n_edges,
+        "components": i.n_components,
+        "boundary_edges": i.n_boundary_edges,
+        "nonmanifold_edges": i.n_nonmanifold_edges,
+        "nonmanifold_vertices": i.n_nonmanifold_vertices,
+        "degenerate_faces": i.n_degenerate_faces,
+        "duplicate_faces": i.n_duplicate_faces,
+        "unreferenced_vertices": i.n_unreferenced_vertices,
+        "surface_area": i.surface_area,
+        "bbox_diagonal": i.bbox_diagonal,
+    })
+}
+
+fn info(a: &InfoArgs) -> Result<(), Failure> {
+    let input = load(Some(&a.input))?;
+    let mesh = core_mesh(&input.loaded).map_err(|e| core_failure(e, &input.name))?;
+    let j = info_json(&input, &mesh);
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let _ = writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&j).unwrap_or_default()
+        );
+        return Ok(());
+    }
+    let l = &input.loaded;
+    let mut lines = vec![
+        format!("input: {}", input.name),
+        format!("format: {}", l.format_label()),
+        format!("vertices: {}", j["vertices"]),
+        format!("faces: {}", j["faces"]),
+    ];
+    if l.format == io::Format::Stl {
+        lines.push(format!(
+            "STL corners merged: {} corners into {} vertices",
+            l.file_vertices,
+            l.positions.len()
+        ));
+    }
+    if l.polygons_triangulated > 0 {
+        lines.push(format!(
+            "polygons triangulated: {} of {} faces in the file",
+            l.polygons_triangulated, l.file_faces
+        ));
+    }
+    if l.faces_skipped > 0 {
+        lines.push(format!(
+            "faces skipped (fewer than 3 corners): {}",
+            l.faces_skipped
+        ));
+    }
+    for (label, key) in [
+        ("edges", "edges"),
+        ("components", "components"),
+        ("boundary edges", "boundary_edges"),
+        ("non-manifold edges", "nonmanifold_edges"),
+        ("non-manifold vertices", "nonmanifold_vertices"),
+        ("degenerate faces", "degenerate_faces"),
+        ("duplicate faces", "duplicate_faces"),
+        ("unreferenced vertices", "unreferenced_vertices"),
+    ] {
+        lines.push(format!("{label}: {}", j[key]));
+    }
+    let i = mesh.topology.info;
+    lines.push(format!("surface area: {}", significant(i.surface_area)));
+    lines.push(format!(
+        "bounding-box diagonal: {}",
+        significant(i.bbox_diagonal)
+    ));
+    for l in lines {
+        let _ = writeln!(out, "{l}");
+    }
+    Ok(())
+}
+
+/// Six significant digits, in the shortest form ("25.9533", "1.5e-7").
+fn significant(x: f64) -> String {
+    format!("{x:.5e}")
+        .parse::<f64>()
+        .map_or(x.to_string(), |r| r.to_string())
+}
+
+/// Time spent per progress stage, in order of first appearance.
+struct StageClock {
+    current: Option<String>,
+    since: Instant,
+    totals: Vec<(String, f64)>,
+}
+
+impl StageClock {
+    fn new() -> Self {
+        StageClock {
+            current: None,
+            since: Instant::now(),
+            totals: Vec::new(),
+        }
+    }
+    fn enter(&mut self, stage: &str) {
+        if self.current.as_deref() == Some(stage) {
+            return;
+        }
+        self.close();
+        self.current = Some(stage.to_string());
+    }
+    fn close(&mut self) {
+        let now = Instant::now();
+        if let Some(s) = self.current.take() {
+            let dt = (now - self.since).as_secs_f64();
+            match self.totals.iter_mut().find(|(n, _)| *n == s) {
+                Some((_, t)) => *t += dt,
+                None => self.totals.push((s, dt)),
+            }
+        }
+        self.since = now;
+    }
+}
+
+/// A progress bar on stderr driven by the core's progress callback. It appears only when the
+/// work lasts longer than half a second (a timer thread shows it, so a long first stage without
+/// reports, such as a large factorisation, still gets a bar) and only when stderr is a
+/// terminal; it ticks on its own while the core is busy.
+struct Bar {
+    bar: ProgressBar,
+    finished: std::sync::Arc<std::sync::Mutex<bool>>,
+}
+
+impl Bar {
+    fn new(enabled: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg:>14} [{bar:40}] {percent:>3}%  {elapsed}")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        let finished = std::sync::Arc::new(std::sync::Mutex::new(false));
+        if enabled && std::io::stderr().is_terminal() {
+            let (bar, finished) = (bar.clone(), finished.clone());
+            std::thread::spawn(move || {
+                std::thread::sleep(Duration::from_millis(500));
+                let done = finished.lock().unwrap_or_else(|e| e.into_inner());
+                if !*done {
+                    bar.set_draw_target(ProgressDrawTarget::stderr());
+                    bar.enable_steady_tick(Duration::from_millis(120));
+                }
+            });
+        }
+        Bar { bar, finished }
+    }
+    fn update(&self, prefix: &str, fraction: f32, stage: &str) {
+        self.bar.set_message(format!("{prefix}{stage}"));
+        self.bar
+            .set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    }
+    fn finish(&self) {
+        let mut done = self.finished.lock().unwrap_or_else(|e| e.into_inner());
+        *done = true;
+        self.bar.finish_and_clear();
+    }
+}
+
+fn weights_of(w: WeightsArg) -> Weights {
+    match w {
+        WeightsArg::Unit => Weights::Unit,
+        WeightsArg::Cotangent => Weights::Cotangent,
+    }
+}
+
+fn filter_of(f: FilterArg) -> ProfileFilter {
+    match f {
+        FilterArg::AbsoluteThenAverage => ProfileFilter::AbsoluteThenAverage,
+        FilterArg::AverageThenAbsolute => ProfileFilter::AverageThenAbsolute,
+    }
+}
+
+/// The names of the files `segment` writes into the output folder.
+pub mod outputs {
+    pub const PLY: &str = "segmented.ply";
+    pub const FACE_LABELS: &str = "labels.seg";
+    pub const VERTEX_LABELS: &str = "vertex_labels.txt";
+    pub const PICTURE: &str = "segmented.png";
+    pub const PROFILE: &str = "profile.png";
+    pub const REFINED_PROFILE: &str = "profile_refined.png";
+    pub const SUMMARY: &str = "summary.json";
+}
+
+fn label_text(labels: &[u32]) -> String {
+    let mut s = String::with_capacity(labels.len() * 3);
+    for &l in labels {
+        if l == NO_LABEL {
+            s.push_str("-1\n");
+        } else {
+            s.push_str(&l.to_string());
+            s.push('\n');
+        }
+    }
+    s
+}
+
+fn sizes(labels: &[u32], count: usize) -> Vec<usize> {
+    let mut s = vec![0usize; count];
+    for &l in labels {
+        if let Some(c) = s.get_mut(l as usize) {
+            *c += 1;
+        }
+    }
+    s
+}
+
+/// The component whose profile is plotted: the one with most vertices (the first of those).
+fn main_component(seg: &Segmentation) -> Option<&ComponentRun> {
+    seg.components
+        .iter()
+        .rev()
+        .max_by_key(|c| c.spectrum.vertices.len())
+}
+
+fn components_json(seg: &Segmentation) -> Value {
+    const SHOWN: usize = 50;
+    let list: Vec<Value> = seg
+        .components
+        .iter()
+        .take(SHOWN)
+        .enumerate()
+        .map(|(i, c)| {
+            json!({
+                "component": i,
+                "vertices": c.spectrum.vertices.len(),
+                "lambda2": c.spectrum.eigenvalues.first(),
+                "lambda3": c.spectrum.eigenvalues.get(1),
+                "lambda2_multiplicity": c.spectrum.multiplicity,
+                "window_vertices": c.profile.window,
+                "cut_positions": c.cuts.positions,
+                "thresholds": c.cuts.thresholds,
+                "first_segment": c.first_label,
+            })
+        })
+        .collect();
+    json!({
+        "count": seg.components.len(),
+        "listed": list.len(),
+        "list": list,
+    })
+}
+
+fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes)
+        .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
+    Ok(path)
+}
+
+fn segment(a: &SegmentArgs) -> Result<(), Failure> {
+    let total = Instant::now();
+    if a.method == Method::Gcf {
+        return Err(Failure::usage(
+            "--method gcf: the GCF method is not available yet (it comes with its own issue); \
+             use --method fiedler",
+        ));
+    }
+    let k = a.k.unwrap_or(DEFAULT_K);
+    let mut timings: Vec<(String, f64)> = Vec::new();
+    let t = Instant::now();
+    let input = load(a.input.as_deref())?;
+    timings.push(("read".into(), t.elapsed().as_secs_f64()));
+    let dir = &a.out;
+    if let Some(p) = &input.path {
+        let ply = dir.join(outputs::PLY);
+        if let (Ok(x), Ok(y)) = (p.canonicalize(), ply.canonicalize())
+            && x == y
+        {
+            return Err(Failure::usage(format!(
+                "{}: the input would be overwritten by the output; choose another --out",
+                p.display()
+            )));
+        }
+    }
+    let t = Instant::now();
+    let mesh = core_mesh(&input.loaded).map_err(|e| core_failure(e, &input.name))?;
+    timings.push(("mesh".into(), t.elapsed().as_secs_f64()));
+
+    let params = FiedlerParams {
+        k,
+        window: a.window,
+        weights: weights_of(a.weights),
+        thresholds: a.thresholds.clone(),
+        split_connected: a.split_connected,
+        filter: filter_of(a.filter),
+    };
+    let memory_limit = usize::try_from(a.memory_limit).unwrap_or(usize::MAX);
+    let mut clock = StageClock::new();
+    let bar = Bar::new(!a.quiet);
+    let seg = {
+        let mut callback = |f: f32, stage: &str| {
+            clock.enter(stage);
+            bar.update("", f, stage);
+            true
+        };
+        let mut progress = Progress::new(&mut callback);
+        fiedler_segment(
+            &mesh,
+            &params,
+            &mut SpectrumCache::default(),
+            memory_limit,
+            &mut progress,
+        )
+    };
+    clock.close();
+    let seg = seg.map_err(|e| {
+        bar.finish();
+        core_failure(e, &input.name)
+    })?;
+    timings.append(&mut clock.totals);
+    let first = seg;
+    let refine_params = FiedlerParams {
+        k: a.refine_k,
+        thresholds: None,
+        ..params.clone()
+    };
+    let refined = match a.refine {
+        None => None,
+        Some(target) => {
+            let t = Instant::now();
+            let r = {
+                let mut callback = |f: f32, stage: &str| {
+                    bar.update("refine ", f, stage);
+                    true
+                };
+                let mut progress = Progress::new(&mut callback);
+                refine_segment(
+                    &mesh,
+                    &first,
+                    target,
+                    &refine_params,
+                    memory_limit,
+                    &mut progress,
+                )
+            };
+            let r = r.map_err(|e| {
+                bar.finish();
+                let mut f = core_failure(e, &input.name);
+                f.message = format!("--refine {target}: {}", f.message);
+                f
+            })?;
+            timings.push(("refine".into(), t.elapsed().as_secs_f64()));
+            Some(r)
+        }
+    };
+    let seg = refined.as_ref().unwrap_or(&first);
+    bar.finish();
+
+    // Outputs.
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::runtime(format!("cannot create {}: {e}", dir.display())))?;
+    let loaded = &input.loaded;
+    let t = Instant::now();
+    let to_i32 = |l: &u32| if *l == NO_LABEL { -1 } else { *l as i32 };
+    let vertex_segment: Vec<i32> = seg.vertex_labels.iter().map(to_i32).collect();
+    let face_segment: Vec<i32> = seg.face_labels.iter().map(to_i32).collect();
+    let vertex_rgb: Vec<[u8; 3]> = seg
+        .vertex_labels
+        .iter()
+        .map(|&l| palette::colour(l))
+        .collect();
+    let face_rgb: Vec<[u8; 3]> = seg
+        .face_labels
+        .iter()
+        .map(|&l| palette::colour(l))
+        .collect();
+    let mut ply = Vec::new();
+    io::write_ply(
+        &mut ply,
+        &loaded.positions,
+        &loaded.triangles,
+        true,
+        Some(&io::PlyLabels {
+            vertex_rgb: &vertex_rgb,
+            vertex_segment: &vertex_segment,
+            face_rgb: &face_rgb,
+            face_segment: &face_segment,
+        }),
+        "gcfseg Fiedler segmentation: segment id in quality and segment (vertex and face)",
+    )?;
+    write_file(dir, outputs::PLY, &ply)?;
+    timings.push(("write_ply".into(), t.elapsed().as_secs_f64()));
+    let t = Instant::now();
+    write_file(
+        dir,
+        outputs::FACE_LABELS,
+        label_text(&seg.face_labels).as_bytes(),
+    )?;
+    write_file(
+        dir,
+        outputs::VERTEX_LABELS,
+        label_text(&seg.vertex_labels).as_bytes(),
+    )?;
+    timings.push(("write_labels".into(), t.elapsed().as_secs_f64()));
+
+    let short_name = match &input.path {
+        Some(p) => p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| input.name.clone()),
+        None => input.name.clone(),
+    };
+    let weights_name = match a.weights {
+        WeightsArg::Unit => "unit",
+        WeightsArg::Cotangent => "cotangent",
+    };
+    let how = match (&a.thresholds, a.refine) {
+        (Some(t), _) => format!("{} thresholds", t.len()),
+        (None, _) => format!("k = {k}"),
+    };
+    let refine_note = match a.refine {
+        Some(s) => format!(", segment {s} refined into {}", a.refine_k),
+        None => String::new(),
+    };
+    let title = format!(
+        "{short_name}: Fiedler, {weights_name} weights, {how}{refine_note}: {} segments",
+        seg.count
+    );
+    let t = Instant::now();
+    let picture = render::render_segmentation(
+        &loaded.positions,
+        &loaded.triangles,
+        &seg.face_labels,
+        seg.count,
+        &title,
+        match a.up {
+            UpArg::X => render::Up::X,
+            UpArg::Y => render::Up::Y,
+            UpArg::Z => render::Up::Z,
+            UpArg::NegX => render::Up::NegX,
+            UpArg::NegY => render::Up::NegY,
+            UpArg::NegZ => render::Up::NegZ,
+        },
+    )
+    .map_err(Failure::runtime)?;
+    write_file(
+        dir,
+        outputs::PICTURE,
+        &picture.encode_png().map_err(Failure::runtime)?,
+    )?;
+    timings.push(("render".into(), t.elapsed().as_secs_f64()));
+
+    let t = Instant::now();
+    let mut profiles = Vec::new();
+    let plots: Vec<(&Segmentation, &str, String)> = {
+        let mut v = vec![(
+            &first,
+            outputs::PROFILE,
+            format!("{short_name}: Fiedler profile"),
+        )];
+        if let Some(s) = a.refine {
+            v.push((
+                seg,
+                outputs::REFINED_PROFILE,
+                format!("{short_name}: Fiedler profile of segment {s}, refined"),
+            ));
+        }
+        v
+    };
+    for (s, file, heading) in plots {
+        if let Some(c) = main_component(s) {
+            let n_comp = s.components.len();
+            let which = if n_comp > 1 {
+                let idx = s
+                    .components
+                    .iter()
+                    .position(|x| std::ptr::eq(x, c))
+                    .unwrap_or(0);
+                format!(
+                    " (component {idx} of {n_comp}, the largest: {} vertices)",
+                    c.spectrum.vertices.len()
+                )
+            } else {
+                format!(" ({} vertices)", c.spectrum.vertices.len())
+            };
+            // Colours of bands: those of the final segmentation, as in the picture.
+            let image = plot::profile_plot(c, &seg.vertex_labels, &format!("{heading}{which}"))
+                .map_err(Failure::runtime)?;
+            write_file(dir, file, &image.encode_png().map_err(Failure::runtime)?)?;
+            profiles.push(file);
+        }
+    }
+    timings.push(("plot".into(), t.elapsed().as_secs_f64()));
+
+    let info = info_json(&input, &mesh);
+    let face_sizes = sizes(&seg.face_labels, seg.count);
+    let vertex_sizes = sizes(&seg.vertex_labels, seg.count);
+    let mut files = vec![
+        outputs::PLY,
+        outputs::FACE_LABELS,
+        outputs::VERTEX_LABELS,
+        outputs::PICTURE,
+    ];
+    files.extend(profiles.iter().copied());
+    files.push(outputs::SUMMARY);
+    timings.push(("total".into(), total.elapsed().as_secs_f64()));
+    let summary = json!({
+        "gcfseg_version": env!("CARGO_PKG_VERSION"),
+        "input": info,
+        "method": "fiedler",
+        "parameters": {
+            "k": if a.thresholds.is_some() { Value::Null } else { json!(k) },
+            "window": a.window,
+            "weights": weights_name,
+            "filter": match a.filter {
+                FilterArg::AbsoluteThenAverage => "absolute-then-average",
+                FilterArg::AverageThenAbsolute => "average-then-absolute",
+            },
+            "thresholds": a.thresholds,
+            "split_connected": a.split_connected,
+            "refine": a.refine,
+            "refine_k": a.refine.map(|_| a.refine_k),
+            "memory_limit": a.memory_limit,
+        },
+        "segments": {
+            "count": seg.count,
+            "faces_per_segment": face_sizes,
+            "vertices_per_segment": vertex_sizes,
+            "unlabelled_vertices": seg.vertex_labels.iter().filter(|&&l| l == NO_LABEL).count(),
+        },
+        "components": components_json(&first),
+        "refined_components": refined.as_ref().map(components_json),
+        "timings_seconds": timings.iter().map(|(n, t)| (n.clone(), json!(t))).collect::<serde_json::Map<String, Value>>(),
+        "outputs": {
+            "folder": dir.display().to_string(),
+            "files": files,
+            "ply_properties": "vertex and face: red green blue (uchar), quality (float, the segment id; -1 for a vertex of no face), segment (int, the same)",
+        },
+    });
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+    write_file(dir, outputs::SUMMARY, text.as_bytes())?;
+
+    if !a.quiet {
+        let mut out = std::io::stdout().lock();
+        let i = mesh.topology.info;
+        let name = match input.path {
+            Some(_) => input.name.as_str(),
+            None => demo::DEFAULT_MESH_NAME,
+        };
+        let _ = writeln!(out, "input: {name}");
+        let _ = writeln!(
+            out,
+            "mesh: {} vertices, {} faces, {} component{}, {} boundary edges",
+            i.n_vertices,
+            i.n_faces,
+            i.n_components,
+            if i.n_components == 1 { "" } else { "s" },
+            i.n_boundary_edges
+        );
+        let _ = writeln!(
+            out,
+            "segments: {}, faces per segment: {:?}",
+            seg.count, face_sizes
+        );
+        let seconds: Vec<String> = timings.iter().map(|(n, t)| format!("{n} {t:.3}")).collect();
+        let _ = writeln!(out, "time (s): {}", seconds.join(", "));
+        let _ = writeln!(out, "wrote into {}: {}", dir.display(), files.join(", "));
+    }
+    Ok(())
+}

@@ -1,0 +1,635 @@
+//! The `gcfseg` program end to end: what `segment` writes (golden labels against the core API,
+//! the PLY's properties, the pictures), what `info` reports on the edge cases, and the one-line
+//! errors with a non-zero exit for bad input.
+
+use gcfseg::{FiedlerParams, Progress, SpectrumCache, Weights, fiedler_segment, refine_segment};
+use gcfseg_cli::app::{core_mesh, outputs};
+use gcfseg_cli::io::{LoadedMesh, read_mesh};
+use gcfseg_cli::{demo, palette};
+use ply_rs_bw::parser::Parser;
+use ply_rs_bw::ply::{DefaultElement, Property};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn bunny() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data/bunny.off")
+}
+
+/// A fresh, empty folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gcfseg-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn gcfseg(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gcfseg"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run gcfseg")
+}
+
+fn ok(out: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn read_labels(path: &Path) -> Vec<u32> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: i64 = l.parse().unwrap();
+            if v < 0 { gcfseg::NO_LABEL } else { v as u32 }
+        })
+        .collect()
+}
+
+fn segment_with_core(loaded: &LoadedMesh, params: &FiedlerParams) -> gcfseg::Segmentation {
+    let mesh = core_mesh(loaded).unwrap();
+    fiedler_segment(
+        &mesh,
+        params,
+        &mut SpectrumCache::default(),
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap()
+}
+
+fn default_loaded() -> LoadedMesh {
+    let (positions, triangles) = demo::default_mesh();
+    LoadedMesh {
+        file_vertices: positions.len(),
+        file_faces: triangles.len(),
+        positions,
+        triangles,
+        format: gcfseg_cli::io::Format::Ply,
+        binary: true,
+        polygons_triangulated: 0,
+        faces_skipped: 0,
+    }
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(outputs::SUMMARY)).unwrap()).unwrap()
+}
+
+fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// How many pixels show each segment's colour (its palette colour under some shading).
+fn pixels_per_segment(rgb: &[u8], segments: u32) -> Vec<usize> {
+    let mut count = vec![0usize; segments as usize];
+    for px in rgb.chunks(3) {
+        for s in 0..segments {
+            let c = palette::colour(s).map(|x| x as f64);
+            let shade = (px[0] as f64 + px[1] as f64 + px[2] as f64) / (c[0] + c[1] + c[2]);
+            if !(0.25..=1.01).contains(&shade) {
+                continue;
+            }
+            if (0..3).all(|k| (px[k] as f64 - shade * c[k]).abs() <= 3.0) {
+                count[s as usize] += 1;
+                break;
+            }
+        }
+    }
+    count
+}
+
+#[test]
+fn default_mesh_run_writes_everything_and_matches_the_core() {
+    let dir = scratch("default");
+    let stdout = ok(&gcfseg(&["segment"], &dir));
+    assert!(stdout.contains("segments: 3"), "{stdout}");
+    let out = dir.join("out");
+    for f in [
+        outputs::PLY,
+        outputs::FACE_LABELS,
+        outputs::VERTEX_LABELS,
+        outputs::PICTURE,
+        outputs::PROFILE,
+        outputs::SUMMARY,
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // Golden: the labels the CLI wrote are those of the core API on the same mesh.
+    let loaded = default_loaded();
+    let seg = segment_with_core(&loaded, &FiedlerParams::default());
+    assert_eq!(
+        read_labels(&out.join(outputs::FACE_LABELS)),
+        seg.face_labels
+    );
+    assert_eq!(
+        read_labels(&out.join(outputs::VERTEX_LABELS)),
+        seg.vertex_labels
+    );
+    assert_eq!(seg.count, 3);
+
+    let s = summary(&out);
+    assert_eq!(s["segments"]["count"], 3);
+    assert_eq!(s["input"]["name"], "built-in beads");
+    assert_eq!(s["parameters"]["k"], 3);
+    assert_eq!(s["parameters"]["weights"], "unit");
+    let faces: usize = s["segments"]["faces_per_segment"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as usize)
+        .sum();
+    assert_eq!(faces, loaded.triangles.len());
+    for stage in ["read", "mesh", "laplacian", "render", "plot", "total"] {
+        assert!(
+            s["timings_seconds"][stage].as_f64().is_some(),
+            "timing {stage} missing: {}",
+            s["timings_seconds"]
+        );
+    }
+
+    // The picture: 2 × 2 views of 480 pixels, a title bar and a one-row legend; every segment
+    // shows up in its own colour.
+    let (w, h, rgb) = decode_png(&out.join(outputs::PICTURE));
+    assert_eq!((w, h), (960, 44 + 960 + 16 + 26));
+    let per_segment = pixels_per_segment(&rgb, 3);
+    assert!(per_segment.iter().all(|&c| c > 2000), "{per_segment:?}");
+    let (w, h, rgb) = decode_png(&out.join(outputs::PROFILE));
+    assert_eq!((w, h), (1100, 1000));
+    assert!(pixels_per_segment(&rgb, 3).iter().all(|&c| c > 100));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ply_output_carries_colours_and_labels_meshlab_reads() {
+    let dir = scratch("ply");
+    ok(&gcfseg(
+        &[
+            "segment",
+            bunny().to_str().unwrap(),
+            "-k",
+            "4",
+            "--out",
+            "o",
+            "-q",
+        ],
+        &dir,
+    ));
+    let loaded = read_mesh(&bunny()).unwrap();
+    let seg = segment_with_core(
+        &loaded,
+        &FiedlerParams {
+            k: 4,
+            ..FiedlerParams::default()
+        },
+    );
+    let face_labels = read_labels(&dir.join("o").join(outputs::FACE_LABELS));
+    assert_eq!(face_labels, seg.face_labels);
+
+    let bytes = std::fs::read(dir.join("o").join(outputs::PLY)).unwrap();
+    let header_end = bytes.windows(10).position(|w| w == b"end_header").unwrap();
+    let header = std::str::from_utf8(&bytes[..header_end]).unwrap();
+    assert!(header.contains("format binary_little_endian 1.0"));
+    for element in ["vertex", "face"] {
+        let block = header.split(&format!("element {element}")).nth(1).unwrap();
+        for p in [
+            "uchar red",
+            "uchar green",
+            "uchar blue",
+            "float quality",
+            "int segment",
+        ] {
+            assert!(block.contains(&format!("property {p}")), "{element}: {p}");
+        }
+    }
+    let ply = Parser::<DefaultElement>::new()
+        .read_ply(&mut std::io::Cursor::new(&bytes))
+        .unwrap();
+    let faces = &ply.payload["face"];
+    let vertices = &ply.payload["vertex"];
+    assert_eq!(faces.len(), loaded.triangles.len());
+    assert_eq!(vertices.len(), loaded.positions.len());
+    for (f, face) in faces.iter().enumerate() {
+        let l = seg.face_labels[f];
+        assert_eq!(face["quality"], Property::Float(l as f32));
+        assert_eq!(face["segment"], Property::Int(l as i32));
+        let c = palette::colour(l);
+        assert_eq!(
+            [&face["red"], &face["green"], &face["blue"]],
+            [
+                &Property::UChar(c[0]),
+                &Property::UChar(c[1]),
+                &Property::UChar(c[2])
+            ]
+        );
+        let t = loaded.triangles[f].map(|v| v as i32).to_vec();
+        assert_eq!(face["vertex_indices"], Property::ListInt(t));
+    }
+    for (v, vertex) in vertices.iter().enumerate() {
+        assert_eq!(
+            vertex["quality"],
+            Property::Float(seg.vertex_labels[v] as f32)
+        );
+        assert_eq!(vertex["x"], Property::Float(loaded.positions[v][0] as f32));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn options_reach_the_core() {
+    let dir = scratch("options");
+    // Cotangent weights, the other filter, split into connected pieces, on the moebius strip.
+    ok(&gcfseg(
+        &[
+            "segment",
+            data("moebius.obj").to_str().unwrap(),
+            "-k",
+            "2",
+            "--weights",
+            "cotangent",
+            "--filter",
+            "average-then-absolute",
+            "--window",
+            "0.1",
+            "--split-connected",
+            "-q",
+        ],
+        &dir,
+    ));
+    let loaded = read_mesh(&data("moebius.obj")).unwrap();
+    let params = FiedlerParams {
+        k: 2,
+        window: 0.1,
+        weights: Weights::Cotangent,
+        filter: gcfseg::fiedler_profile::ProfileFilter::AverageThenAbsolute,
+        split_connected: true,
+        thresholds: None,
+    };
+    let seg = segment_with_core(&loaded, &params);
+    let written = read_labels(&dir.join("out").join(outputs::FACE_LABELS));
+    assert_eq!(written.len(), 448);
+    assert_eq!(written, seg.face_labels);
+    let s = summary(&dir.join("out"));
+    assert_eq!(s["parameters"]["weights"], "cotangent");
+    assert_eq!(s["parameters"]["split_connected"], true);
+    assert_eq!(s["input"]["polygons_triangulated"], 224);
+
+    // The interactive mode: the thresholds of a first run give the same labels again.
+    ok(&gcfseg(&["segment", "-q", "--out", "a"], &dir));
+    let s = summary(&dir.join("a"));
+    let t: Vec<String> = s["components"]["list"][0]["thresholds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| format!("{:e}", v.as_f64().unwrap()))
+        .collect();
+    let arg = format!("--thresholds={}", t.join(","));
+    ok(&gcfseg(&["segment", "-q", "--out", "b", &arg], &dir));
+    assert_eq!(
+        read_labels(&dir.join("a").join(outputs::FACE_LABELS)),
+        read_labels(&dir.join("b").join(outputs::FACE_LABELS))
+    );
+    assert_eq!(
+        summary(&dir.join("b"))["parameters"]["k"],
+        serde_json::Value::Null
+    );
+
+    // Refinement: k = 2, then the first segment cut in two, as the core does it.
+    ok(&gcfseg(
+        &[
+            "segment",
+            "-q",
+            "-k",
+            "2",
+            "--refine",
+            "0",
+            "--refine-k",
+            "2",
+            "--out",
+            "r",
+        ],
+        &dir,
+    ));
+    let loaded = default_loaded();
+    let mesh = core_mesh(&loaded).unwrap();
+    let two = FiedlerParams {
+        k: 2,
+        ..FiedlerParams::default()
+    };
+    let first = segment_with_core(&loaded, &two);
+    let refined =
+        refine_segment(&mesh, &first, 0, &two, usize::MAX, &mut Progress::none()).unwrap();
+    assert_eq!(refined.count, 3);
+    assert_eq!(
+        read_labels(&dir.join("r").join(outputs::FACE_LABELS)),
+        refined.face_labels
+    );
+    assert!(dir.join("r").join(outputs::REFINED_PROFILE).is_file());
+    assert_eq!(summary(&dir.join("r"))["segments"]["count"], 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_format_segments_and_stl_corners_merge() {
+    let dir = scratch("formats");
+    for (name, faces) in [
+        ("stl_box_ascii.stl", 12),
+        ("stl_box_binary.stl", 12),
+        ("moebius.obj", 448),
+        ("mesh-indices.ply", 934),
+        ("hourglass_ico.obj", 40),
+    ] {
+        let path = data(name);
+        let out = dir.join(name);
+        ok(&gcfseg(
+            &[
+                "segment",
+                path.to_str().unwrap(),
+                "-k",
+                "1",
+                "-q",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &dir,
+        ));
+        let labels = read_labels(&out.join(outputs::FACE_LABELS));
+        assert_eq!(labels.len(), faces, "{name}");
+        let seg = segment_with_core(
+            &read_mesh(&path).unwrap(),
+            &FiedlerParams {
+                k: 1,
+                ..FiedlerParams::default()
+            },
+        );
+        assert_eq!(labels, seg.face_labels, "{name}");
+        // The written PLY reads back as the same mesh.
+        let back = read_mesh(&out.join(outputs::PLY)).unwrap();
+        let original = read_mesh(&path).unwrap();
+        assert_eq!(back.triangles, original.triangles, "{name}");
+        assert_eq!(back.positions.len(), original.positions.len(), "{name}");
+    }
+    // 934 separate triangles: one segment each with k = 1.
+    let s = summary(&dir.join("mesh-indices.ply"));
+    assert_eq!(s["segments"]["count"], 934);
+    assert_eq!(s["components"]["count"], 934);
+    let (_, _, rgb) = decode_png(&dir.join("mesh-indices.ply").join(outputs::PICTURE));
+    assert!(
+        pixels_per_segment(&rgb, 12)
+            .iter()
+            .filter(|&&c| c > 0)
+            .count()
+            > 1
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `gcfseg info` as key → value.
+fn info(path: &Path) -> std::collections::HashMap<String, String> {
+    let dir = std::env::temp_dir();
+    ok(&gcfseg(&["info", path.to_str().unwrap()], &dir))
+        .lines()
+        .filter_map(|l| l.split_once(": "))
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+#[test]
+fn info_reports_the_edge_cases() {
+    let expect = |name: &str, pairs: &[(&str, &str)]| {
+        let got = info(&data(name));
+        for (k, v) in pairs {
+            assert_eq!(
+                got.get(*k).map(String::as_str),
+                Some(*v),
+                "{name}: {k} in {got:?}"
+            );
+        }
+    };
+    for stl in ["stl_box_ascii.stl", "stl_box_binary.stl"] {
+        expect(
+            stl,
+            &[
+                ("vertices", "8"),
+                ("faces", "12"),
+                ("edges", "18"),
+                ("components", "1"),
+                ("boundary edges", "0"),
+                ("non-manifold edges", "0"),
+                ("STL corners merged", "36 corners into 8 vertices"),
+                ("surface area", "600"),
+            ],
+        );
+    }
+    expect(
+        "moebius.obj",
+        &[
+            ("vertices", "280"),
+            ("faces", "448"),
+            ("components", "1"),
+            ("boundary edges", "112"),
+            ("polygons triangulated", "224 of 224 faces in the file"),
+        ],
+    );
+    expect(
+        "mesh-indices.ply",
+        &[
+            ("format", "PLY (binary)"),
+            ("vertices", "2802"),
+            ("faces", "934"),
+            ("components", "934"),
+            ("boundary edges", "2802"),
+            ("non-manifold vertices", "0"),
+        ],
+    );
+    expect(
+        "fan3.obj",
+        &[
+            ("vertices", "5"),
+            ("faces", "3"),
+            ("components", "1"),
+            ("boundary edges", "6"),
+            ("non-manifold edges", "1"),
+        ],
+    );
+    expect(
+        "hourglass_ico.obj",
+        &[
+            ("vertices", "23"),
+            ("faces", "40"),
+            ("components", "1"),
+            ("non-manifold vertices", "1"),
+        ],
+    );
+    // --json carries the same numbers.
+    let out = ok(&gcfseg(
+        &[
+            "info",
+            "--json",
+            data("stl_box_binary.stl").to_str().unwrap(),
+        ],
+        &std::env::temp_dir(),
+    ));
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (j["vertices"].as_u64(), j["faces"].as_u64()),
+        (Some(8), Some(12))
+    );
+    assert_eq!(j["file_vertices"], 36);
+}
+
+/// Runs gcfseg expecting failure: a non-zero exit, and exactly one line on stderr that starts
+/// with "gcfseg: error:" and contains `needle`.
+fn fails(args: &[&str], cwd: &Path, code: i32, needle: &str) {
+    let out = gcfseg(args, cwd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: not one line: {stderr}");
+    assert!(
+        lines[0].starts_with("gcfseg: error: "),
+        "{args:?}: {stderr}"
+    );
+    assert!(
+        lines[0].contains(needle),
+        "{args:?}: '{needle}' not in {stderr}"
+    );
+}
+
+#[test]
+fn bad_input_fails_with_one_line() {
+    let dir = scratch("bad");
+    let w = |name: &str, text: &str| {
+        std::fs::write(dir.join(name), text).unwrap();
+    };
+    w("broken.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+    w("points.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
+    w("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n");
+    w("notes.txt", "hello");
+    w("garbage.ply", "not a ply");
+    w("index.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
+    for cmd in ["info", "segment"] {
+        fails(&[cmd, "missing.off"], &dir, 1, "missing.off: no such file");
+        fails(&[cmd, "notes.txt"], &dir, 1, "unsupported format '.txt'");
+        fails(
+            &[cmd, "broken.off"],
+            &dir,
+            1,
+            "ends after 2 of the 3 vertices",
+        );
+        fails(&[cmd, "points.off"], &dir, 1, "no triangles");
+        fails(&[cmd, "nan.off"], &dir, 1, "non-finite coordinate");
+        fails(&[cmd, "garbage.ply"], &dir, 1, "not a PLY file");
+        fails(&[cmd, "index.obj"], &dir, 1, "index value out of range");
+    }
+    fails(&["segment", "-k", "0"], &dir, 2, "k must be at least 1");
+    fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
+    fails(&["segment", "--window", "1.5"], &dir, 2, "window");
+    fails(
+        &["segment", "--weights", "gcf"],
+        &dir,
+        2,
+        "possible values: unit, cotangent",
+    );
+    fails(
+        &["segment", "--thresholds=0.2,0.1"],
+        &dir,
+        2,
+        "strictly increasing",
+    );
+    fails(
+        &["segment", "--thresholds", "100"],
+        &dir,
+        2,
+        "leaves a band empty",
+    );
+    fails(
+        &["segment", "-k", "2", "--thresholds", "0"],
+        &dir,
+        2,
+        "cannot be used with",
+    );
+    fails(
+        &["segment", "--refine", "7"],
+        &dir,
+        2,
+        "segment 7 does not exist",
+    );
+    fails(
+        &["segment", "--memory-limit", "lots"],
+        &dir,
+        2,
+        "not a size",
+    );
+    fails(
+        &["segment", "--memory-limit", "64K"],
+        &dir,
+        1,
+        "memory limit",
+    );
+    fails(
+        &["segment", "--method", "gcf"],
+        &dir,
+        2,
+        "not available yet",
+    );
+    fails(
+        &["segment", "--no-such-option"],
+        &dir,
+        2,
+        "--no-such-option",
+    );
+    fails(&["info"], &dir, 2, "<INPUT>");
+    // An input inside the output folder, named like the output PLY, is not overwritten.
+    std::fs::create_dir_all(dir.join("o")).unwrap();
+    std::fs::write(
+        dir.join("o").join("segmented.ply"),
+        std::fs::read(data("mesh-indices.ply")).unwrap(),
+    )
+    .unwrap();
+    fails(
+        &["segment", "o/segmented.ply", "--out", "o"],
+        &dir,
+        2,
+        "would be overwritten",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn help_explains_every_option() {
+    let out = ok(&gcfseg(&["segment", "--help"], &std::env::temp_dir()));
+    for option in [
+        "-k <K>",
+        "--out <DIR>",
+        "--method",
+        "--window",
+        "--weights",
+        "--filter",
+        "--thresholds",
+        "--split-connected",
+        "--refine <SEGMENT>",
+        "--refine-k",
+        "--memory-limit",
+        "--up",
+        "--quiet",
+    ] {
+        assert!(out.contains(option), "{option} not in --help:\n{out}");
+    }
+    let top = ok(&gcfseg(&["--help"], &std::env::temp_dir()));
+    assert!(top.contains("segment") && top.contains("info"));
+}

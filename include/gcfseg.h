@@ -240,8 +240,17 @@ enum gcfseg_status gcfseg_mesh_set_progress(struct gcfseg_mesh *mesh,
 // (`GCFSEG_DEFAULT_MEMORY_LIMIT`).
 enum gcfseg_status gcfseg_mesh_set_memory_limit(struct gcfseg_mesh *mesh, uint64_t bytes);
 
-// Fills `*params` with the defaults, `struct_size` included.
+// Fills `*params` with this version's defaults, `struct_size` included: it writes
+// sizeof(gcfseg_fiedler_params) of the library. From C and C++ the header's macro of the same
+// name calls `gcfseg_fiedler_params_default_sized` with the caller's sizeof instead, so a
+// caller built against an older (shorter) header is never overrun; bindings that declare the
+// struct themselves (ctypes) should call the sized function too.
 enum gcfseg_status gcfseg_fiedler_params_default(struct gcfseg_fiedler_params *params);
+
+// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+// `struct_size` to the number of bytes filled: at most this version's struct.
+enum gcfseg_status gcfseg_fiedler_params_default_sized(struct gcfseg_fiedler_params *params,
+                                                       size_t size);
 
 // Segments the mesh by its Fiedler vector (NULL params: the defaults). The labels replace
 // those of any earlier call; on failure the earlier results are kept.
@@ -287,3 +296,14 @@ enum gcfseg_status gcfseg_get_fiedler_profile(const struct gcfseg_mesh *mesh,
 #endif  // __cplusplus
 
 #endif  /* GCFSEG_H */
+
+/*
+ * C and C++ callers fill only the struct they were compiled with (never overrun by a newer
+ * library): gcfseg_fiedler_params_default(&p) passes sizeof p to the sized function. Write
+ * (gcfseg_fiedler_params_default)(&p) to call the unsized one.
+ */
+#ifndef GCFSEG_PARAMS_DEFAULT_SIZED
+#define GCFSEG_PARAMS_DEFAULT_SIZED
+#define gcfseg_fiedler_params_default(params) \
+    gcfseg_fiedler_params_default_sized((params), sizeof *(params))
+#endif

@@ -656,7 +656,11 @@ fn default_fiedler_params() -> gcfseg_fiedler_params {
     }
 }
 
-/// Fills `*params` with the defaults, `struct_size` included.
+/// Fills `*params` with this version's defaults, `struct_size` included: it writes
+/// sizeof(gcfseg_fiedler_params) of the library. From C and C++ the header's macro of the same
+/// name calls `gcfseg_fiedler_params_default_sized` with the caller's sizeof instead, so a
+/// caller built against an older (shorter) header is never overrun; bindings that declare the
+/// struct themselves (ctypes) should call the sized function too.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_fiedler_params_default(
     params: *mut gcfseg_fiedler_params,
@@ -667,6 +671,29 @@ pub unsafe extern "C" fn gcfseg_fiedler_params_default(
         }
         unsafe { params.write(default_fiedler_params()) };
         Ok(())
+    })
+}
+
+/// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+/// `struct_size` to the number of bytes filled: at most this version's struct.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_params_default_sized(
+    params: *mut gcfseg_fiedler_params,
+    size: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        if size < std::mem::size_of::<usize>() {
+            return Err(Error::invalid_argument(format!(
+                "size = {size}: pass sizeof(gcfseg_fiedler_params)"
+            )));
+        }
+        unsafe {
+            *(params as *mut usize) = size;
+            write_versioned(params, default_fiedler_params(), "gcfseg_fiedler_params")
+        }
     })
 }
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The README's test command: installs what the tests need, then runs every suite.
 #   bash tests/run_all.sh
-# Suites: Rust (unit + integration, includes the header-in-sync test), C (API test under
-# valgrind, header stands alone, exported symbols). The Python binding, the C++/OpenMesh layer
-# and the MeshLab plugin are separate issues; their suites join here when they land.
+# Suites: Rust (core and CLI: unit + integration, includes the header-in-sync test), C (API
+# test under valgrind, header stands alone, exported symbols, the README's example), Python
+# (bindings/python, tests/python: pytest in .venv). The C++/OpenMesh layer and the MeshLab
+# plugin are separate issues; their suites join here when they land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -40,6 +41,9 @@ cargo test --release --all-targets --workspace
 
 section "C: API test, valgrind, header, exported symbols"
 bash tests/run_c_tests.sh
+
+section "Python: binding against the C API, pymeshlab, threads, Ctrl-C"
+bash tests/run_python_tests.sh
 
 section "summary"
 echo "all suites passed in $(( $(date +%s) - start ))s"

@@ -1015,8 +1015,21 @@ static void test_params(void) {
     CHECK(p.window == 0.05);
     CHECK(p.thresholds == NULL && p.n_thresholds == 0);
     CHECK(p.split_connected == 0);
-    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_params_default(NULL));
+    CHECK(p.filter == GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE);
+    /* The unsized function behind the header's macro writes the whole struct too. */
+    memset(&p, 0xA5, sizeof p);
+    CHECK_STATUS(GCFSEG_OK, (gcfseg_fiedler_params_default)(&p));
+    CHECK(p.struct_size == sizeof p && p.k == 3);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, (gcfseg_fiedler_params_default)(NULL));
     CHECK(strstr(errmsg(), "params") != NULL);
+    /* A caller with an older, shorter struct: only its bytes are written. */
+    memset(&p, 0xA5, sizeof p);
+    size_t old_size = offsetof(gcfseg_fiedler_params, filter);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_params_default_sized(&p, old_size));
+    CHECK(p.struct_size == old_size && p.k == 3);
+    CHECK(p.filter == 0xA5A5A5A5u);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_params_default_sized(&p, 3));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_params_default_sized(NULL, sizeof p));
 }
 
 /* Before any segmentation every result getter says NOT_READY. */

@@ -1,0 +1,550 @@
+"""The :class:`Mesh` handle and the result types of the Fiedler segmentation.
+
+Style (closest to pymeshlab and scipy): a :class:`Mesh` owns one C handle; a segmentation is
+a method that computes on the handle, keeps the result there (like a pymeshlab filter applied
+to the current mesh) and also returns the per-face labels (like a scipy function returns its
+result), so both ``labels = mesh.fiedler_segment(k=4)`` and
+``mesh.fiedler_segment(k=4); mesh.labels(per="vertex")`` work. Every number comes from the C
+API; nothing is computed here.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import operator
+import threading
+import weakref
+from ctypes import POINTER, byref, c_double, c_size_t, c_uint32, c_void_p
+from dataclasses import dataclass, fields
+from types import MappingProxyType
+from typing import Any, Literal, Mapping, Optional, Tuple
+
+import numpy as np
+
+from . import errors as _errors
+from ._library import PROGRESS_FN, FiedlerParams, FiedlerProfileStruct, MeshStatsStruct, lib
+from ._progress import LongCall, ProgressArg
+from .errors import BusyError, check, error_for_status, last_error_message
+
+__all__ = [
+    "Mesh",
+    "MeshInfo",
+    "FiedlerProfile",
+    "FIEDLER_DEFAULTS",
+    "NO_LABEL",
+    "WEIGHTS",
+    "FILTERS",
+]
+
+#: ``GCFSEG_NO_LABEL``: the label of vertices no face references.
+NO_LABEL: int = 0xFFFFFFFF
+_UINT32_MAX = 0xFFFFFFFF
+_UINT64_MAX = 0xFFFFFFFFFFFFFFFF
+
+#: ``weights=`` names and their ``gcfseg_weights`` values. ``"gcf"`` is reserved by the C API
+#: for the GCF affinity and rejected by this library version (InvalidArgumentError).
+WEIGHTS: Mapping[str, int] = MappingProxyType({"unit": 0, "cotangent": 1, "gcf": 2})
+#: ``filter=`` names and their ``gcfseg_profile_filter`` values.
+FILTERS: Mapping[str, int] = MappingProxyType(
+    {"absolute_then_average": 0, "average_then_absolute": 1})
+_ELEMENTS = {"vertex": 1, "face": 2}
+
+WeightsName = Literal["unit", "cotangent", "gcf"]
+FilterName = Literal["absolute_then_average", "average_then_absolute"]
+Element = Literal["vertex", "face"]
+
+
+def _read_default_params() -> Tuple[FiedlerParams, int]:
+    """``gcfseg_fiedler_params_default`` into our struct; also the library's struct size.
+
+    The C function writes its whole struct whatever the caller's size, so it gets a buffer
+    larger than ours (a newer library may have appended fields); we keep our prefix.
+    """
+    ours = ctypes.sizeof(FiedlerParams)
+    buf = ctypes.create_string_buffer(max(4 * ours, 1024))
+    check(lib.gcfseg_fiedler_params_default(buf))
+    params = FiedlerParams.from_buffer_copy(buf.raw[:ours])
+    library_size = int(params.struct_size)
+    params.struct_size = min(library_size, ours)
+    return params, library_size
+
+
+_DEFAULT_PARAMS, _LIBRARY_PARAMS_SIZE = _read_default_params()
+
+
+def _name_of(table: Mapping[str, int], code: int) -> str:
+    for name, value in table.items():
+        if value == code:
+            return name
+    raise RuntimeError(f"the library's default value {code} is not one this binding knows")
+
+
+#: The C defaults of :meth:`Mesh.fiedler_segment`, read from ``gcfseg_fiedler_params_default``
+#: when the package is imported (they are the signature's defaults too).
+FIEDLER_DEFAULTS: Mapping[str, Any] = MappingProxyType({
+    "k": int(_DEFAULT_PARAMS.k),
+    "window": float(_DEFAULT_PARAMS.window),
+    "weights": _name_of(WEIGHTS, _DEFAULT_PARAMS.weights),
+    "thresholds": None,
+    "split_connected": bool(_DEFAULT_PARAMS.split_connected),
+    "filter": _name_of(FILTERS, _DEFAULT_PARAMS.filter),
+})
+_D = FIEDLER_DEFAULTS
+
+
+@dataclass(frozen=True)
+class MeshInfo:
+    """What a mesh is made of (``gcfseg_mesh_stats``), as counted when the handle was made."""
+
+    n_vertices: int
+    n_faces: int
+    #: Unique undirected edges (edges of repeated-index faces excluded).
+    n_edges: int
+    #: Connected components of the referenced vertices.
+    n_components: int
+    #: Edges with exactly one incident face.
+    n_boundary_edges: int
+    #: Edges with three or more incident faces.
+    n_nonmanifold_edges: int
+    #: Vertices whose incident faces form more than one fan.
+    n_nonmanifold_vertices: int
+    #: Faces with a repeated index or (numerically) zero area.
+    n_degenerate_faces: int
+    #: Faces with the same vertex set as an earlier face.
+    n_duplicate_faces: int
+    #: Vertices no face references (they get ``NO_LABEL``).
+    n_unreferenced_vertices: int
+    surface_area: float
+    #: Diagonal of the bounding box of the referenced vertices.
+    bbox_diagonal: float
+
+
+@dataclass(frozen=True)
+class FiedlerProfile:
+    """The Fiedler profile of one component of the last segmentation (the paper's Fig. 8).
+
+    ``vertices[i]`` is the global id of the vertex with the i-th smallest Fiedler value
+    ``sorted[i]``; ``second_diff`` the absolute second differences, ``filtered`` their
+    low-passed version the cuts are chosen on; ``cut_positions`` index these arrays and
+    ``thresholds`` are the Fiedler values cut at. ``window`` is in vertices.
+    """
+
+    component: int
+    vertices: np.ndarray
+    sorted: np.ndarray
+    second_diff: np.ndarray
+    filtered: np.ndarray
+    cut_positions: np.ndarray
+    thresholds: np.ndarray
+    lambda2: float
+    lambda3: float
+    multiplicity: int
+    window: int
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self.vertices.shape[0])
+
+    @property
+    def n_cuts(self) -> int:
+        return int(self.cut_positions.shape[0])
+
+
+def _as_uint(value: Any, name: str, maximum: int) -> int:
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{name} must be an integer, not {type(value).__name__}") from None
+    if not 0 <= v <= maximum:
+        raise ValueError(f"{name} = {v} is out of range: it must be in [0, {maximum}]")
+    return v
+
+
+def _choice(table: Mapping[str, int], value: str, name: str) -> int:
+    try:
+        return table[value]
+    except (KeyError, TypeError):
+        raise ValueError(f"{name}={value!r}: use one of {', '.join(map(repr, table))}") from None
+
+
+def _vertices_array(vertices: Any) -> np.ndarray:
+    v = np.asarray(vertices)
+    if v.dtype == object:
+        v = np.asarray(vertices, dtype=np.float64)
+    if not (np.issubdtype(v.dtype, np.integer) or np.issubdtype(v.dtype, np.floating)):
+        raise ValueError(f"vertices must be an array of integers or floats, not {v.dtype}")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (n, 3), got {v.shape}")
+    out = np.array(v, dtype=np.float64, order="C", copy=True)
+    out.flags.writeable = False
+    return out
+
+
+def _faces_array(faces: Any) -> np.ndarray:
+    f = np.asarray(faces)
+    if f.dtype == object:
+        f = np.asarray(faces, dtype=np.int64)
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"faces must have shape (m, 3) (triangles), got {f.shape}")
+    if np.issubdtype(f.dtype, np.floating):
+        if not np.all(np.isfinite(f)) or np.any(f != np.floor(f)):
+            bad = int(np.argmax(~np.isfinite(f).all(axis=1) | (f != np.floor(f)).any(axis=1)))
+            raise ValueError(f"faces must hold integer indices; face {bad} is {f[bad].tolist()}")
+    elif not np.issubdtype(f.dtype, np.integer):
+        raise ValueError(f"faces must be an array of integers, not {f.dtype}")
+    if f.size:
+        lo, hi = f.min(), f.max()
+        if lo < 0 or hi > _UINT32_MAX:
+            bad_mask = (f < 0) | (f > _UINT32_MAX)
+            bad = int(np.argmax(bad_mask.any(axis=1)))
+            raise ValueError(f"face {bad} has index {f[bad].tolist()}: indices must be in "
+                             f"[0, {_UINT32_MAX}]")
+    out = np.array(f, dtype=np.uint32, order="C", copy=True)
+    out.flags.writeable = False
+    return out
+
+
+def _ptr(array: np.ndarray, ctype):
+    return array.ctypes.data_as(POINTER(ctype))
+
+
+class Mesh:
+    """A triangle mesh handle of the gcfseg library.
+
+    Args:
+        vertices: ``(n, 3)`` array-like of any integer or float dtype (converted once to a
+            C-contiguous float64 copy).
+        faces: ``(m, 3)`` array-like of vertex indices, any integer dtype (or floats holding
+            integers), converted once to a C-contiguous uint32 copy.
+
+    Raises:
+        ValueError: wrong shape or dtype, negative or too large indices.
+        InvalidMeshError: what the library refuses (no vertex or face, a non-finite
+            coordinate, an index out of range), with its message naming the element.
+
+    The library copies the arrays; the copies kept here (:attr:`vertices`, :attr:`faces`) are
+    read-only and serve the adapters and plots. A mesh may be used from any thread; different
+    meshes run in parallel (the GIL is released during every C call); a second call on a mesh
+    that is busy raises :class:`BusyError`. ``with Mesh(...) as m:`` frees the handle at the
+    end, as does :meth:`close` or garbage collection.
+    """
+
+    def __init__(self, vertices: Any, faces: Any):
+        self._vertices = _vertices_array(vertices)
+        self._faces = _faces_array(faces)
+        handle = c_void_p()
+        check(lib.gcfseg_mesh_new(
+            _ptr(self._vertices, c_double), self._vertices.shape[0],
+            _ptr(self._faces, c_uint32), self._faces.shape[0], byref(handle)))
+        self._handle: Optional[int] = handle.value
+        self._finalizer = weakref.finalize(self, lib.gcfseg_mesh_free, handle.value)
+        self._guard = threading.Lock()
+        self._inflight = 0
+        self._installed_callback = None  # keeps the handle's C callback object alive
+
+    # -- lifetime -----------------------------------------------------------------------------
+    def close(self) -> None:
+        """Frees the C handle now (idempotent). Later calls raise :class:`NullPointerError`."""
+        with self._guard:
+            if self._inflight:
+                raise BusyError(9, "close(): another call is running on this mesh")
+            self._handle = None
+            self._finalizer()
+
+    @property
+    def closed(self) -> bool:
+        return self._handle is None
+
+    def __enter__(self) -> "Mesh":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _enter(self) -> Optional[int]:
+        with self._guard:
+            self._inflight += 1
+            return self._handle
+
+    def _leave(self) -> None:
+        with self._guard:
+            self._inflight -= 1
+
+    def _check(self, status: int, message: Optional[str] = None) -> None:
+        if status == 0:
+            return
+        if message is None:
+            message = last_error_message()
+        if status == _errors.NullPointerError.STATUS and self._handle is None:
+            message = f"{message} (this gcfseg.Mesh was closed)"
+        raise error_for_status(status, message)
+
+    def _call(self, fn, *args) -> None:
+        """A short C call on the handle (no progress); raises on failure."""
+        h = self._enter()
+        try:
+            status = fn(h, *args)
+            self._check(status)
+        finally:
+            self._leave()
+
+    def _long_call(self, fn, args: tuple, progress: ProgressArg, desc: str) -> None:
+        """A long C call with progress, cancellation and Ctrl-C (see ``_progress``)."""
+        h = self._enter()
+        try:
+            with LongCall(progress, desc) as call:
+                self._check(lib.gcfseg_mesh_set_progress(h, call.c_callback, None))
+                self._installed_callback = call.c_callback
+                try:
+                    status = fn(h, *args)
+                    message = last_error_message() if status else ""
+                finally:
+                    # Best effort: BUSY here means another thread already took the handle
+                    # and installed its own callback.
+                    lib.gcfseg_mesh_set_progress(h, PROGRESS_FN(), None)  # NULL
+            if call.error is not None or call.interrupted:
+                cause = error_for_status(status, message) if status else None
+                call.raise_pending(cause)
+            self._check(status, message)
+        finally:
+            self._leave()
+
+    # -- the mesh -----------------------------------------------------------------------------
+    @property
+    def vertices(self) -> np.ndarray:
+        """The ``(n, 3)`` float64 vertex positions (read-only copy)."""
+        return self._vertices
+
+    @property
+    def faces(self) -> np.ndarray:
+        """The ``(m, 3)`` uint32 triangles (read-only copy)."""
+        return self._faces
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self._vertices.shape[0])
+
+    @property
+    def n_faces(self) -> int:
+        return int(self._faces.shape[0])
+
+    def info(self) -> MeshInfo:
+        """Counts of the mesh's elements (``gcfseg_mesh_info``) as a :class:`MeshInfo`."""
+        stats = MeshStatsStruct()
+        stats.struct_size = ctypes.sizeof(MeshStatsStruct)
+        self._call(lib.gcfseg_mesh_info, byref(stats))
+        values = {f.name: getattr(stats, f.name) for f in fields(MeshInfo)}
+        return MeshInfo(**values)
+
+    def set_memory_limit(self, bytes: int) -> None:
+        """Bounds the memory of one computation on this mesh, in bytes (``0`` restores the
+        library's default, 4 GiB); work that would need more raises :class:`TooLargeError`
+        before allocating."""
+        self._call(lib.gcfseg_mesh_set_memory_limit, _as_uint(bytes, "bytes", _UINT64_MAX))
+
+    # -- Fiedler segmentation -----------------------------------------------------------------
+    def _params(self, k, window, weights, thresholds, split_connected, filter):
+        p = FiedlerParams.from_buffer_copy(_DEFAULT_PARAMS)
+        p.k = _as_uint(k, "k", _UINT32_MAX)
+        p.window = float(window)
+        p.weights = _choice(WEIGHTS, weights, "weights")
+        p.filter = _choice(FILTERS, filter, "filter")
+        p.split_connected = 1 if split_connected else 0
+        keep = None
+        if thresholds is not None:
+            keep = np.array(thresholds, dtype=np.float64, order="C", copy=True).reshape(-1)
+            if keep.size:
+                p.thresholds = _ptr(keep, c_double)
+                p.n_thresholds = keep.size
+        # An older library with a shorter struct would ignore the fields past its size.
+        for name, *_ in FiedlerParams._fields_:
+            end = getattr(FiedlerParams, name).offset + getattr(FiedlerParams, name).size
+            if end > _LIBRARY_PARAMS_SIZE and getattr(p, name) != getattr(_DEFAULT_PARAMS, name):
+                raise ValueError(f"{name}: the loaded libgcfseg is too old for this parameter")
+        return p, keep
+
+    def fiedler_segment(
+        self,
+        k: int = _D["k"],
+        *,
+        window: float = _D["window"],
+        weights: WeightsName = _D["weights"],
+        thresholds: Optional[Any] = None,
+        split_connected: bool = _D["split_connected"],
+        filter: FilterName = _D["filter"],
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """Segments the mesh by its Fiedler vector (``gcfseg_fiedler_segment``).
+
+        Each connected component is cut into ``k`` bands by isolines of its Fiedler vector at
+        the peaks of the filtered second differences of the sorted vector (or at
+        ``thresholds``). The result replaces that of any earlier call and is kept on the
+        mesh (:meth:`labels`, :attr:`segment_count`, :meth:`fiedler_vector`,
+        :meth:`fiedler_profile`); on failure the earlier results are kept. The defaults are
+        the C defaults (:data:`FIEDLER_DEFAULTS`).
+
+        Args:
+            k: segments per connected component (>= 1); ignored when ``thresholds`` is given.
+            window: moving-average window as a fraction of the component's vertex count, in
+                (0, 1); also the least fraction of vertices per band.
+            weights: ``"unit"`` (the paper's topology-only Laplacian) or ``"cotangent"``
+                (cotangent weights with lumped mass).
+            thresholds: interactive mode: strictly increasing Fiedler values to cut at, for
+                every component (None or empty: choose ``k - 1`` cuts).
+            split_connected: split every segment into edge-connected pieces.
+            filter: ``"absolute_then_average"`` (the paper) or ``"average_then_absolute"``.
+            progress: None; a callable ``(fraction, stage) -> bool | None`` (``False``
+                cancels: :class:`CancelledError`); ``True`` or ``"tqdm"`` for a tqdm bar.
+                Ctrl-C during the call (main thread) cancels it and raises
+                :class:`KeyboardInterrupt`; the mesh stays usable.
+
+        Returns:
+            The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
+
+        Raises:
+            InvalidArgumentError: k = 0 or too large, window outside (0, 1), bad thresholds,
+                ``weights="gcf"`` (not in this library version).
+            TooLargeError, NumericalFailureError, CancelledError, BusyError: see their docs.
+        """
+        params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
+        self._long_call(lib.gcfseg_fiedler_segment, (byref(params),), progress,
+                        "fiedler_segment")
+        del keep
+        return self.labels("face")
+
+    def refine(
+        self,
+        segment: int,
+        k: int = 2,
+        *,
+        window: float = _D["window"],
+        weights: WeightsName = _D["weights"],
+        thresholds: Optional[Any] = None,
+        split_connected: bool = _D["split_connected"],
+        filter: FilterName = _D["filter"],
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """Divide and conquer: cuts segment ``segment`` again (``gcfseg_fiedler_refine``).
+
+        The Fiedler vector of that segment's faces alone is cut into ``k`` pieces (default 2:
+        a bisection) or at ``thresholds``. Piece 0 keeps the id ``segment``, the others get
+        new ids after the existing ones; other labels stay. :meth:`fiedler_vector` and
+        :meth:`fiedler_profile` then describe the refined segment (NaN elsewhere). Other
+        arguments as in :meth:`fiedler_segment`.
+
+        Returns:
+            The per-face labels after the refinement.
+
+        Raises:
+            NotReadyError: no segmentation yet. InvalidArgumentError: no such segment, or as
+            in :meth:`fiedler_segment`.
+        """
+        seg = _as_uint(segment, "segment", _UINT32_MAX)
+        params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
+        self._long_call(lib.gcfseg_fiedler_refine, (seg, byref(params)), progress, "refine")
+        del keep
+        return self.labels("face")
+
+    @property
+    def segment_count(self) -> int:
+        """Number of segments of the last segmentation (labels run from 0 to count - 1).
+
+        Raises :class:`NotReadyError` before a segmentation."""
+        out = c_size_t()
+        self._call(lib.gcfseg_segment_count, byref(out))
+        return int(out.value)
+
+    def labels(self, per: Element = "face") -> np.ndarray:
+        """Labels of the last segmentation: ``per="face"`` (shape ``(n_faces,)``) or
+        ``per="vertex"`` (shape ``(n_vertices,)``; unreferenced vertices get
+        :data:`NO_LABEL`), as uint32. Raises :class:`NotReadyError` before a segmentation."""
+        element = _choice(_ELEMENTS, per, "per")
+        n = self.n_faces if element == 2 else self.n_vertices
+        out = np.empty(n, dtype=np.uint32)
+        self._call(lib.gcfseg_get_labels, element, _ptr(out, c_uint32), n)
+        return out
+
+    def fiedler_vector(self) -> np.ndarray:
+        """The Fiedler value of every vertex from the last segmentation (per component,
+        M-normalised), float64 of shape ``(n_vertices,)``; NaN where it was not computed
+        (unreferenced vertices; after :meth:`refine`, vertices outside the refined segment)."""
+        out = np.empty(self.n_vertices, dtype=np.float64)
+        self._call(lib.gcfseg_get_fiedler_vector, _ptr(out, c_double), out.shape[0])
+        return out
+
+    @property
+    def fiedler_component_count(self) -> int:
+        """Connected components the last segmentation (or refinement) worked on: the valid
+        ``component`` arguments of :meth:`fiedler_profile` are ``range(this)``."""
+        out = c_size_t()
+        self._call(lib.gcfseg_fiedler_component_count, byref(out))
+        return int(out.value)
+
+    def fiedler_profile(self, component: int = 0) -> FiedlerProfile:
+        """The Fiedler profile of one component of the last segmentation (the paper's Fig. 8):
+        see :class:`FiedlerProfile` and :func:`gcfseg.plot.plot_fiedler_profile`.
+
+        Raises :class:`NotReadyError` before a segmentation, :class:`InvalidArgumentError`
+        for a component that does not exist."""
+        c = _as_uint(component, "component", 2**63 - 1)
+        p = FiedlerProfileStruct()
+        p.struct_size = ctypes.sizeof(FiedlerProfileStruct)
+        self._call(lib.gcfseg_get_fiedler_profile, c, byref(p))  # sizes first
+        n, n_cuts = int(p.n_vertices), int(p.n_cuts)
+        vertices = np.empty(n, dtype=np.uint32)
+        sorted_ = np.empty(n, dtype=np.float64)
+        second = np.empty(n, dtype=np.float64)
+        filtered = np.empty(n, dtype=np.float64)
+        cut_positions = np.empty(n_cuts, dtype=np.uint32)
+        thresholds = np.empty(n_cuts, dtype=np.float64)
+        p = FiedlerProfileStruct()
+        p.struct_size = ctypes.sizeof(FiedlerProfileStruct)
+        p.capacity = n
+        p.vertices = _ptr(vertices, c_uint32)
+        p.sorted = _ptr(sorted_, c_double)
+        p.second_diff = _ptr(second, c_double)
+        p.filtered = _ptr(filtered, c_double)
+        p.cut_capacity = n_cuts
+        p.cut_positions = _ptr(cut_positions, c_uint32)
+        p.thresholds = _ptr(thresholds, c_double)
+        self._call(lib.gcfseg_get_fiedler_profile, c, byref(p))
+        if int(p.n_vertices) != n or int(p.n_cuts) != n_cuts:
+            raise BusyError(9, "the segmentation changed while its profile was read "
+                               "(another thread segmented this mesh)")
+        for a in (vertices, sorted_, second, filtered, cut_positions, thresholds):
+            a.flags.writeable = False
+        return FiedlerProfile(
+            component=c, vertices=vertices, sorted=sorted_, second_diff=second,
+            filtered=filtered, cut_positions=cut_positions, thresholds=thresholds,
+            lambda2=float(p.lambda2), lambda3=float(p.lambda3),
+            multiplicity=int(p.multiplicity), window=int(p.window))
+
+    # -- the GCF method: not in the C API yet -------------------------------------------------
+    def gcf_metric(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """The GCF metric of paper 1 (issue 4). Not available yet.
+
+        Raises:
+            NotImplementedError: the loaded libgcfseg exports no GCF function; this method
+                will wrap it (with the same conventions as :meth:`fiedler_segment`) once the C
+                API has it.
+        """
+        raise NotImplementedError(_gcf_missing("gcf_metric"))
+
+    def gcf_segment(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """GCF segmentation of paper 1 (issue 4). Not available yet.
+
+        Raises:
+            NotImplementedError: see :meth:`gcf_metric`.
+        """
+        raise NotImplementedError(_gcf_missing("gcf_segment"))
+
+    def __repr__(self) -> str:
+        state = "closed" if self.closed else f"{self.n_vertices} vertices, {self.n_faces} faces"
+        return f"<gcfseg.Mesh {state}>"
+
+
+def _gcf_missing(name: str) -> str:
+    version = lib.gcfseg_version().decode()
+    return (f"gcfseg.Mesh.{name}: libgcfseg {version} has no GCF API yet (the GCF metric and "
+            "segmentation are a separate issue); only the Fiedler segmentation is available: "
+            "Mesh.fiedler_segment()")

@@ -1,0 +1,260 @@
+/*
+ * The C side of the Python binding's cross-checks: compiled by tests/python/conftest.py
+ * against include/gcfseg.h and the very libgcfseg.so the installed package bundles.
+ *
+ *   c_reference layout
+ *       prints "name value" lines: sizeof and offsetof of every field of the header's structs,
+ *       the default parameters and the header's constants (checks the ctypes declarations).
+ *   c_reference segment MESH.bin OUT.bin [key=value...]
+ *       reads a raw mesh (u64 n_vertices, u64 n_faces, f64 xyz[n_vertices], u32 tri[n_faces]),
+ *       segments it with gcfseg_fiedler_params_default() changed by the keys
+ *         k=U weights=U window=F filter=U split=0|1 thresholds=F,F,...
+ *         refine=SEGMENT refine_k=U
+ *       and writes OUT.bin: i32 status, then on success the mesh stats (13 x u64/f64), u64
+ *       segment count, u32 vertex labels, u32 face labels, f64 Fiedler vector, u64 component
+ *       count and, per component, u64 n, window, n_cuts, f64 lambda2, lambda3, u32
+ *       multiplicity, u32 vertices[n], f64 sorted[n], second_diff[n], filtered[n], u32
+ *       cut_positions[n_cuts], f64 thresholds[n_cuts]; on failure the message (u64 length,
+ *       bytes).
+ */
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gcfseg.h"
+
+#define FIELD(S, F) printf("%s.%s %zu %zu\n", #S, #F, offsetof(S, F), sizeof(((S *)0)->F))
+
+static int layout(void) {
+    printf("sizeof.gcfseg_mesh_stats %zu\n", sizeof(gcfseg_mesh_stats));
+    FIELD(gcfseg_mesh_stats, struct_size);
+    FIELD(gcfseg_mesh_stats, n_vertices);
+    FIELD(gcfseg_mesh_stats, n_faces);
+    FIELD(gcfseg_mesh_stats, n_edges);
+    FIELD(gcfseg_mesh_stats, n_components);
+    FIELD(gcfseg_mesh_stats, n_boundary_edges);
+    FIELD(gcfseg_mesh_stats, n_nonmanifold_edges);
+    FIELD(gcfseg_mesh_stats, n_nonmanifold_vertices);
+    FIELD(gcfseg_mesh_stats, n_degenerate_faces);
+    FIELD(gcfseg_mesh_stats, n_duplicate_faces);
+    FIELD(gcfseg_mesh_stats, n_unreferenced_vertices);
+    FIELD(gcfseg_mesh_stats, surface_area);
+    FIELD(gcfseg_mesh_stats, bbox_diagonal);
+    printf("sizeof.gcfseg_fiedler_params %zu\n", sizeof(gcfseg_fiedler_params));
+    FIELD(gcfseg_fiedler_params, struct_size);
+    FIELD(gcfseg_fiedler_params, k);
+    FIELD(gcfseg_fiedler_params, weights);
+    FIELD(gcfseg_fiedler_params, window);
+    FIELD(gcfseg_fiedler_params, thresholds);
+    FIELD(gcfseg_fiedler_params, n_thresholds);
+    FIELD(gcfseg_fiedler_params, split_connected);
+    FIELD(gcfseg_fiedler_params, filter);
+    printf("sizeof.gcfseg_fiedler_profile %zu\n", sizeof(gcfseg_fiedler_profile));
+    FIELD(gcfseg_fiedler_profile, struct_size);
+    FIELD(gcfseg_fiedler_profile, n_vertices);
+    FIELD(gcfseg_fiedler_profile, window);
+    FIELD(gcfseg_fiedler_profile, n_cuts);
+    FIELD(gcfseg_fiedler_profile, lambda2);
+    FIELD(gcfseg_fiedler_profile, lambda3);
+    FIELD(gcfseg_fiedler_profile, multiplicity);
+    FIELD(gcfseg_fiedler_profile, capacity);
+    FIELD(gcfseg_fiedler_profile, vertices);
+    FIELD(gcfseg_fiedler_profile, sorted);
+    FIELD(gcfseg_fiedler_profile, second_diff);
+    FIELD(gcfseg_fiedler_profile, filtered);
+    FIELD(gcfseg_fiedler_profile, cut_capacity);
+    FIELD(gcfseg_fiedler_profile, cut_positions);
+    FIELD(gcfseg_fiedler_profile, thresholds);
+    gcfseg_fiedler_params p;
+    if (gcfseg_fiedler_params_default(&p) != GCFSEG_OK) return 1;
+    printf("default.k %u\n", p.k);
+    printf("default.weights %u\n", p.weights);
+    printf("default.window %.17g\n", p.window);
+    printf("default.n_thresholds %zu\n", p.n_thresholds);
+    printf("default.split_connected %u\n", p.split_connected);
+    printf("default.filter %u\n", p.filter);
+    printf("const.GCFSEG_ABI_VERSION %d\n", GCFSEG_ABI_VERSION);
+    printf("const.GCFSEG_NO_LABEL %u\n", (unsigned)GCFSEG_NO_LABEL);
+    printf("const.GCFSEG_WEIGHTS_UNIT %d\n", GCFSEG_WEIGHTS_UNIT);
+    printf("const.GCFSEG_WEIGHTS_COTANGENT %d\n", GCFSEG_WEIGHTS_COTANGENT);
+    printf("const.GCFSEG_WEIGHTS_GCF %d\n", GCFSEG_WEIGHTS_GCF);
+    printf("const.GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE %d\n", GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE);
+    printf("const.GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE %d\n", GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE);
+    printf("const.GCFSEG_VERTEX %d\n", GCFSEG_VERTEX);
+    printf("const.GCFSEG_FACE %d\n", GCFSEG_FACE);
+    for (int s = GCFSEG_OK; s <= GCFSEG_INTERNAL_ERROR; s++) printf("status.%d %d\n", s, s);
+    printf("version %s\n", gcfseg_version());
+    return 0;
+}
+
+static void *read_all(FILE *f, size_t bytes) {
+    void *p = malloc(bytes ? bytes : 1);
+    if (!p || fread(p, 1, bytes, f) != bytes) {
+        fprintf(stderr, "c_reference: short mesh file\n");
+        exit(2);
+    }
+    return p;
+}
+
+static void put(FILE *f, const void *p, size_t bytes) {
+    if (bytes && fwrite(p, 1, bytes, f) != bytes) {
+        fprintf(stderr, "c_reference: write failed\n");
+        exit(2);
+    }
+}
+
+static void put_u64(FILE *f, uint64_t v) { put(f, &v, sizeof v); }
+static void put_f64(FILE *f, double v) { put(f, &v, sizeof v); }
+
+static int fail(FILE *out, gcfseg_status s) {
+    int32_t status = (int32_t)s;
+    put(out, &status, sizeof status);
+    char msg[4096];
+    size_t n = gcfseg_last_error_message(msg, sizeof msg);
+    if (n >= sizeof msg) n = sizeof msg - 1;
+    put_u64(out, n);
+    put(out, msg, n);
+    fclose(out);
+    return 0;
+}
+
+static int segment(int argc, char **argv) {
+    FILE *in = fopen(argv[2], "rb");
+    if (!in) {
+        perror(argv[2]);
+        return 2;
+    }
+    uint64_t nv = 0, nf = 0;
+    if (fread(&nv, 8, 1, in) != 1 || fread(&nf, 8, 1, in) != 1) return 2;
+    double *pos = read_all(in, nv * 3 * sizeof(double));
+    uint32_t *tri = read_all(in, nf * 3 * sizeof(uint32_t));
+    fclose(in);
+    FILE *out = fopen(argv[3], "wb");
+    if (!out) {
+        perror(argv[3]);
+        return 2;
+    }
+
+    gcfseg_fiedler_params p;
+    gcfseg_fiedler_params_default(&p);
+    double thresholds[256];
+    long refine = -1;
+    unsigned refine_k = 2;
+    for (int i = 4; i < argc; i++) {
+        char *eq = strchr(argv[i], '=');
+        if (!eq) return 2;
+        *eq = 0;
+        const char *key = argv[i], *val = eq + 1;
+        if (!strcmp(key, "k")) p.k = (uint32_t)strtoul(val, NULL, 10);
+        else if (!strcmp(key, "weights")) p.weights = (uint32_t)strtoul(val, NULL, 10);
+        else if (!strcmp(key, "window")) p.window = strtod(val, NULL);
+        else if (!strcmp(key, "filter")) p.filter = (uint32_t)strtoul(val, NULL, 10);
+        else if (!strcmp(key, "split")) p.split_connected = (uint32_t)strtoul(val, NULL, 10);
+        else if (!strcmp(key, "refine")) refine = strtol(val, NULL, 10);
+        else if (!strcmp(key, "refine_k")) refine_k = (unsigned)strtoul(val, NULL, 10);
+        else if (!strcmp(key, "thresholds")) {
+            size_t n = 0;
+            char *s = (char *)val, *end;
+            while (*s && n < 256) {
+                thresholds[n++] = strtod(s, &end);
+                s = (*end == ',') ? end + 1 : end;
+            }
+            p.thresholds = thresholds;
+            p.n_thresholds = n;
+        } else {
+            fprintf(stderr, "c_reference: unknown key %s\n", key);
+            return 2;
+        }
+    }
+
+    gcfseg_mesh *m = NULL;
+    gcfseg_status s = gcfseg_mesh_new(pos, nv, tri, nf, &m);
+    if (s != GCFSEG_OK) return fail(out, s);
+    s = gcfseg_fiedler_segment(m, &p);
+    if (s != GCFSEG_OK) return fail(out, s);
+    if (refine >= 0) {
+        gcfseg_fiedler_params r = p;
+        r.k = refine_k;
+        r.thresholds = NULL;
+        r.n_thresholds = 0;
+        s = gcfseg_fiedler_refine(m, (uint32_t)refine, &r);
+        if (s != GCFSEG_OK) return fail(out, s);
+    }
+
+    int32_t ok = 0;
+    put(out, &ok, sizeof ok);
+    gcfseg_mesh_stats st;
+    st.struct_size = sizeof st;
+    if (gcfseg_mesh_info(m, &st) != GCFSEG_OK) return 3;
+    uint64_t counts[11] = {st.n_vertices, st.n_faces, st.n_edges, st.n_components,
+                           st.n_boundary_edges, st.n_nonmanifold_edges,
+                           st.n_nonmanifold_vertices, st.n_degenerate_faces,
+                           st.n_duplicate_faces, st.n_unreferenced_vertices, 0};
+    put(out, counts, 10 * sizeof(uint64_t));
+    put_f64(out, st.surface_area);
+    put_f64(out, st.bbox_diagonal);
+
+    size_t count = 0, ncomp = 0;
+    if (gcfseg_segment_count(m, &count) != GCFSEG_OK) return 3;
+    put_u64(out, count);
+    uint32_t *vl = malloc((nv ? nv : 1) * sizeof *vl), *fl = malloc((nf ? nf : 1) * sizeof *fl);
+    double *fv = malloc((nv ? nv : 1) * sizeof *fv);
+    if (gcfseg_get_labels(m, GCFSEG_VERTEX, vl, nv) != GCFSEG_OK) return 3;
+    if (gcfseg_get_labels(m, GCFSEG_FACE, fl, nf) != GCFSEG_OK) return 3;
+    if (gcfseg_get_fiedler_vector(m, fv, nv) != GCFSEG_OK) return 3;
+    put(out, vl, nv * sizeof *vl);
+    put(out, fl, nf * sizeof *fl);
+    put(out, fv, nv * sizeof *fv);
+    if (gcfseg_fiedler_component_count(m, &ncomp) != GCFSEG_OK) return 3;
+    put_u64(out, ncomp);
+    for (size_t c = 0; c < ncomp; c++) {
+        gcfseg_fiedler_profile pr;
+        memset(&pr, 0, sizeof pr);
+        pr.struct_size = sizeof pr;
+        if (gcfseg_get_fiedler_profile(m, c, &pr) != GCFSEG_OK) return 3;
+        size_t n = pr.n_vertices, nc = pr.n_cuts;
+        pr.capacity = n;
+        pr.cut_capacity = nc;
+        pr.vertices = malloc((n ? n : 1) * sizeof(uint32_t));
+        pr.sorted = malloc((n ? n : 1) * sizeof(double));
+        pr.second_diff = malloc((n ? n : 1) * sizeof(double));
+        pr.filtered = malloc((n ? n : 1) * sizeof(double));
+        pr.cut_positions = malloc((nc ? nc : 1) * sizeof(uint32_t));
+        pr.thresholds = malloc((nc ? nc : 1) * sizeof(double));
+        if (gcfseg_get_fiedler_profile(m, c, &pr) != GCFSEG_OK) return 3;
+        put_u64(out, n);
+        put_u64(out, pr.window);
+        put_u64(out, nc);
+        put_f64(out, pr.lambda2);
+        put_f64(out, pr.lambda3);
+        put(out, &pr.multiplicity, sizeof pr.multiplicity);
+        put(out, pr.vertices, n * sizeof(uint32_t));
+        put(out, pr.sorted, n * sizeof(double));
+        put(out, pr.second_diff, n * sizeof(double));
+        put(out, pr.filtered, n * sizeof(double));
+        put(out, pr.cut_positions, nc * sizeof(uint32_t));
+        put(out, pr.thresholds, nc * sizeof(double));
+        free(pr.vertices);
+        free(pr.sorted);
+        free(pr.second_diff);
+        free(pr.filtered);
+        free(pr.cut_positions);
+        free(pr.thresholds);
+    }
+    fclose(out);
+    gcfseg_mesh_free(m);
+    free(vl);
+    free(fl);
+    free(fv);
+    free(pos);
+    free(tri);
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    if (argc >= 2 && !strcmp(argv[1], "layout")) return layout();
+    if (argc >= 4 && !strcmp(argv[1], "segment")) return segment(argc, argv);
+    fprintf(stderr, "usage: c_reference layout | segment MESH.bin OUT.bin [key=value...]\n");
+    return 2;
+}

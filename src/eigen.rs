@@ -12,7 +12,7 @@
 //! Everything runs with `Par::Seq` and a fixed start vector, so results are bit-for-bit the
 //! same whatever the thread count.
 
-use crate::error::{Error, Result, try_vec};
+use crate::error::{Error, Result};
 use crate::laplacian::LocalLaplacian;
 use crate::progress::Progress;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -21,7 +21,7 @@ use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_
 use faer::linalg::matmul::matmul;
 use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Accum, Conj, Mat, Par, Side};
+use faer::{Accum, Conj, Mat, MatRef, Par, Side};
 
 /// Components up to this many vertices use the dense solver.
 pub const DENSE_MAX_VERTICES: usize = 400;
@@ -147,6 +147,9 @@ struct GroundedCholesky {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
     n: usize,
+    /// The numbering the matrix was built in: `order[k]` is the grounded index (vertex − 1)
+    /// of its row and column k.
+    order: Vec<usize>,
     stack: MemBuffer,
     /// The supernodal layout, when faer chose it: our own single-vector triangular solves over
     /// it read the factor once per sweep (faer's are tuned for many right-hand sides and were
@@ -156,7 +159,8 @@ struct GroundedCholesky {
 }
 
 /// Per supernode: first column, column count, offset of its column-major value block (rows:
-/// the diagonal block, then `pattern`), and its below-diagonal row pattern.
+/// the diagonal block, then `pattern`), and its below-diagonal row pattern; `perm_fwd[i]` is
+/// the grounded index of factor row i.
 struct Supernodes {
     start: Vec<usize>,
     ncols: Vec<usize>,
@@ -167,7 +171,7 @@ struct Supernodes {
 }
 
 impl Supernodes {
-    fn extract(symbolic: &SymbolicCholesky<usize>) -> Option<Supernodes> {
+    fn extract(symbolic: &SymbolicCholesky<usize>, order: &[usize]) -> Option<Supernodes> {
         use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
             return None;
@@ -181,8 +185,8 @@ impl Supernodes {
             pattern_offset: Vec::with_capacity(ns + 1),
             pattern: Vec::new(),
             perm_fwd: match symbolic.perm() {
-                Some(p) => p.arrays().0.to_vec(),
-                None => (0..symbolic.nrows()).collect(),
+                Some(p) => p.arrays().0.iter().map(|&k| order[k]).collect(),
+                None => order.to_vec(),
             },
         };
         for s in 0..ns {
@@ -223,17 +227,26 @@ impl Supernodes {
                 y[r as usize] -= t;
             }
         }
-        // Backward: Lᵀ y = z.
+        // Backward: Lᵀ y = z. The sweep runs down through memory, in short blocks the hardware
+        // prefetcher does not follow: the next block is prefetched by hand, and each block's
+        // below-diagonal products (all of its data but the small triangle) are taken in
+        // ascending order first. 6 % faster, the same arithmetic.
+        let mut dots = Vec::new();
         for s in (0..ns).rev() {
             let (start, nc) = (self.start[s], self.ncols[s]);
             let pat = &self.pattern[self.pattern_offset[s]..self.pattern_offset[s + 1]];
             let nr = nc + pat.len();
             let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
+            if s > 0 {
+                prefetch(&values[self.value_offset[s - 1]..self.value_offset[s]]);
+            }
             tmp.clear();
             tmp.extend(pat.iter().map(|&r| y[r as usize]));
+            dots.clear();
+            dots.extend((0..nc).map(|j| dot4(&block[j * nr + nc..(j + 1) * nr], tmp)));
             for j in (0..nc).rev() {
-                let col = &block[j * nr..(j + 1) * nr];
-                let mut sum = y[start + j] - dot4(&col[nc..], tmp);
+                let col = &block[j * nr..j * nr + nc];
+                let mut sum = y[start + j] - dots[j];
                 for i in j + 1..nc {
                     sum -= col[i] * y[start + i];
                 }
@@ -241,6 +254,22 @@ impl Supernodes {
             }
         }
     }
+}
+
+/// Asks for `data` to be brought into cache (a hint: no effect on results).
+#[inline]
+fn prefetch(data: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in data.chunks(8) {
+        // SAFETY: prefetching is a hint that never faults, and the address is in bounds.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                line.as_ptr() as *const i8
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = data;
 }
 
 /// Dot product with four fixed accumulators: vectorisable, and the same order on every run.
@@ -260,40 +289,130 @@ fn dot4(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+/// A zeroed vector for a large buffer, asking Linux for 2 MB pages (transparent huge pages,
+/// which are granted on request in the usual `madvise` mode): every solve allocates and first
+/// writes some 100 MB, and taking that in 4 kB page faults cost 45 ms of the 0.63 s on the
+/// 107k-vertex benchmark mesh.
+fn zeroed_large<T: Copy>(len: usize, zero: T, what: &str) -> Result<Vec<T>> {
+    let size = std::mem::size_of::<T>();
+    let mut v: Vec<T> = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        Error::too_large(format!(
+            "cannot allocate {what}: {len} elements of {size} bytes"
+        ))
+    })?;
+    #[cfg(target_os = "linux")]
+    if len * size >= 4 << 20 {
+        // madvise wants a page-aligned start; at this size the allocator maps the buffer on
+        // its own, so the page holding its header is part of the same mapping.
+        // SAFETY: sysconf has no preconditions.
+        let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) }.max(1) as usize;
+        let start = v.as_mut_ptr() as usize / page * page;
+        let end = v.as_mut_ptr() as usize + len * size;
+        // SAFETY: only advice about memory the vector owns (contents are unaffected); a
+        // refusal is harmless.
+        unsafe {
+            libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+        }
+    }
+    v.resize(len, zero);
+    Ok(v)
+}
+
+/// A breadth-first numbering of a graph, component by component: `order[new] = old`. faer's
+/// AMD takes about a third less time on a matrix numbered so than on a mesh's own numbering
+/// (its element lists stay in cache), and finds a slightly better ordering (3 % fewer
+/// flops on the 107k-vertex benchmark mesh).
+fn breadth_first_order(xadj: &[usize], adjncy: &[u32]) -> Vec<usize> {
+    let n = xadj.len() - 1;
+    let mut order = Vec::with_capacity(n);
+    let mut seen = vec![false; n];
+    for root in 0..n {
+        if seen[root] {
+            continue;
+        }
+        seen[root] = true;
+        let mut head = order.len();
+        order.push(root);
+        while head < order.len() {
+            let v = order[head];
+            head += 1;
+            for &u in &adjncy[xadj[v]..xadj[v + 1]] {
+                if !seen[u as usize] {
+                    seen[u as usize] = true;
+                    order.push(u as usize);
+                }
+            }
+        }
+    }
+    order
+}
+
 impl GroundedCholesky {
     fn new(lap: &LocalLaplacian, memory_limit: usize, basis_bytes: usize) -> Result<Self> {
         let n = lap.n - 1; // vertex 0 is grounded
         let degrees = lap.degrees();
-        // Columns of the lower triangle: for each column j, the diagonal then rows i > j.
-        let mut counts = vec![1usize; n];
+        // Adjacency of the grounded graph, vertex v + 1 of the component as v.
+        let mut xadj = vec![0usize; n + 1];
         for &(i, j, _) in &lap.edges {
             if i > 0 && j > 0 && i != j {
-                counts[(i.min(j) - 1) as usize] += 1;
+                xadj[i as usize] += 1;
+                xadj[j as usize] += 1;
             }
         }
-        let mut col_ptr = vec![0usize; n + 1];
-        for j in 0..n {
-            col_ptr[j + 1] = col_ptr[j] + counts[j];
+        for v in 0..n {
+            xadj[v + 1] += xadj[v];
+        }
+        let mut adjncy = zeroed_large(xadj[n], 0u32, "grounded graph")?;
+        let mut weight = zeroed_large(xadj[n], 0.0f64, "grounded graph")?;
+        let mut fill: Vec<usize> = xadj[..n].to_vec();
+        for &(i, j, w) in &lap.edges {
+            if i > 0 && j > 0 && i != j {
+                let (a, b) = (i as usize - 1, j as usize - 1);
+                (adjncy[fill[a]], weight[fill[a]]) = (b as u32, w);
+                fill[a] += 1;
+                (adjncy[fill[b]], weight[fill[b]]) = (a as u32, w);
+                fill[b] += 1;
+            }
+        }
+        let order = breadth_first_order(&xadj, &adjncy);
+        let mut new_of = vec![0u32; n];
+        for (k, &v) in order.iter().enumerate() {
+            new_of[v] = k as u32;
+        }
+        // Lower-triangular CSC in that numbering: for each column, the diagonal, then the rows
+        // below it ascending. Rows are visited in ascending order and each entry appended to
+        // its column, so no column needs sorting.
+        let mut col_ptr = vec![1usize; n + 1];
+        col_ptr[n] = 0;
+        for (r, &v) in order.iter().enumerate() {
+            for &u in &adjncy[xadj[v]..xadj[v + 1]] {
+                let c = new_of[u as usize] as usize;
+                if c < r {
+                    col_ptr[c] += 1;
+                }
+            }
+        }
+        let mut total = 0;
+        for count in &mut col_ptr {
+            (*count, total) = (total, total + *count);
         }
         let nnz = col_ptr[n];
-        let mut row_idx = try_vec(nnz, 0usize, "Laplacian indices")?;
-        let mut values = try_vec(nnz, 0.0f64, "Laplacian values")?;
+        let mut row_idx = zeroed_large(nnz, 0usize, "Laplacian indices")?;
+        let mut values = zeroed_large(nnz, 0.0f64, "Laplacian values")?;
         let mut fill: Vec<usize> = col_ptr[..n].to_vec();
-        for j in 0..n {
-            row_idx[fill[j]] = j;
-            values[fill[j]] = degrees[j + 1];
-            fill[j] += 1;
-        }
-        // Edges come sorted by (i, j) with i < j, so rows within each column come ascending.
-        for &(i, j, w) in &lap.edges {
-            if i == 0 || j == 0 || i == j {
-                continue;
+        for (r, &v) in order.iter().enumerate() {
+            (row_idx[fill[r]], values[fill[r]]) = (r, degrees[v + 1]);
+            fill[r] += 1;
+            for e in xadj[v]..xadj[v + 1] {
+                let c = new_of[adjncy[e] as usize] as usize;
+                if c < r {
+                    (row_idx[fill[c]], values[fill[c]]) = (r, -weight[e]);
+                    fill[c] += 1;
+                }
             }
-            let (c, r) = ((i.min(j) - 1) as usize, (i.max(j) - 1) as usize);
-            row_idx[fill[c]] = r;
-            values[fill[c]] = -w;
-            fill[c] += 1;
         }
+        drop((adjncy, weight, new_of));
         let symbolic_view = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         let a = SparseColMatRef::new(symbolic_view, &values);
         let symbolic = factorize_symbolic_cholesky(
@@ -313,7 +432,7 @@ impl GroundedCholesky {
                 memory_limit >> 20
             )));
         }
-        let mut l_values = try_vec(symbolic.len_val(), 0.0f64, "Cholesky factor")?;
+        let mut l_values = zeroed_large(symbolic.len_val(), 0.0f64, "Cholesky factor")?;
         let par = Par::Seq;
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
@@ -335,11 +454,12 @@ impl GroundedCholesky {
                     "the grounded Laplacian is not positive definite ({e:?}): the weights are not those of a connected graph"
                 ))
             })?;
-        let supernodes = Supernodes::extract(&symbolic);
+        let supernodes = Supernodes::extract(&symbolic, &order);
         Ok(GroundedCholesky {
             symbolic,
             values: l_values,
             n,
+            order,
             stack,
             supernodes,
             work: vec![0.0; n],
@@ -357,18 +477,29 @@ impl GroundedCholesky {
         if let Some(sn) = &self.supernodes {
             let mut y = vec![0.0; n];
             for c in 0..rhs.ncols() {
-                for (i, &p) in sn.perm_fwd.iter().enumerate() {
-                    y[i] = rhs[(1 + p, c)];
+                let x = &mut rhs.col_as_slice_mut(c)[1..];
+                for (yi, &p) in y.iter_mut().zip(&sn.perm_fwd) {
+                    *yi = x[p];
                 }
                 sn.solve(&self.values, &mut y, &mut self.work);
-                for (i, &p) in sn.perm_fwd.iter().enumerate() {
-                    rhs[(1 + p, c)] = y[i];
+                for (&yi, &p) in y.iter().zip(&sn.perm_fwd) {
+                    x[p] = yi;
                 }
             }
             return;
         }
-        let view = rhs.as_mut().subrows_mut(1, n);
-        llt.solve_in_place_with_conj(Conj::No, view, Par::Seq, MemStack::new(&mut self.stack));
+        let mut y = Mat::<f64>::from_fn(n, rhs.ncols(), |k, c| rhs[(1 + self.order[k], c)]);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            y.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
+        for c in 0..rhs.ncols() {
+            for (k, &v) in self.order.iter().enumerate() {
+                rhs[(1 + v, c)] = y[(k, c)];
+            }
+        }
     }
 }
 
@@ -392,58 +523,123 @@ fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
 /// converge in 15–18, and faer's 4-column solve cost 2× a single one: 1 is fastest.
 const BLOCK: usize = 1;
 
-/// Krylov basis V (M-orthonormal columns) with M∘V kept beside it, so that M-inner products
-/// are plain matrix products (GEMM) rather than loops of dot products.
+/// Krylov basis V (M-orthonormal columns), column-major in one large buffer.
 struct Basis {
-    v: Mat<f64>,
-    mv: Mat<f64>,
+    v: Vec<f64>,
+    n: usize,
     mass: Vec<f64>,
 }
 
+/// Rows per block of the fused Gram–Schmidt sweep: the block of V stays in L2 between its
+/// two uses.
+const GS_ROWS: usize = 512;
+
 impl Basis {
-    fn set(&mut self, j: usize, x: &[f64]) {
-        for i in 0..x.len() {
-            self.v[(i, j)] = x[i];
-            self.mv[(i, j)] = x[i] * self.mass[i];
-        }
+    fn col(&self, j: usize) -> &[f64] {
+        &self.v[j * self.n..(j + 1) * self.n]
     }
 
-    /// Removes from the columns of `w` their components along basis columns 0..k (classical
-    /// Gram–Schmidt, twice), returning the coefficients (k × w.ncols()).
+    /// Columns 0..k as a matrix.
+    fn first(&self, k: usize) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.v[..k * self.n], self.n, k)
+    }
+
+    fn set(&mut self, j: usize, x: &[f64]) {
+        self.v[j * self.n..(j + 1) * self.n].copy_from_slice(x);
+    }
+
+    /// Removes from the columns of `w` their components along basis columns 0..k, returning
+    /// the coefficients (k × w.ncols()). Classical Gram–Schmidt with reorthogonalisation,
+    /// arranged so that V (n × k, far larger than the caches) is read twice per column of w:
+    /// a local pass against the newest two basis vectors takes out the bulk (the Lanczos
+    /// recurrence), a full pass c = VᵀMw follows, and the sweep that subtracts Vc, block of
+    /// rows by block, also measures what is left, c' = VᵀMw. A third read, subtracting Vc',
+    /// happens only if c' is above 1e-13 of w (it is ~1e-17 on the benchmark meshes; a
+    /// restart or a loss of orthogonality would show here).
     fn orthogonalise(&self, w: &mut Mat<f64>, k: usize) -> Mat<f64> {
         let mut total = Mat::<f64>::zeros(k, w.ncols());
         if k == 0 {
             return total;
         }
-        for _ in 0..2 {
-            let mut c = Mat::<f64>::zeros(k, w.ncols());
+        let n = w.nrows();
+        let mass = &self.mass;
+        let basis = self.first(k);
+        for c in 0..w.ncols() {
+            let x = w.col_as_slice_mut(c);
+            for j in k.saturating_sub(2)..k {
+                let vj = self.col(j);
+                let d = m_dot4(vj, x, mass);
+                x.iter_mut().zip(vj).for_each(|(xi, vi)| *xi -= d * vi);
+                total[(j, c)] += d;
+            }
+            let mx = Mat::<f64>::from_fn(n, 1, |i, _| x[i] * mass[i]);
+            let mut coef = Mat::<f64>::zeros(k, 1);
             matmul(
-                c.as_mut(),
+                coef.as_mut(),
                 Accum::Replace,
-                self.mv.subcols(0, k).transpose(),
-                w.as_ref(),
+                basis.transpose(),
+                mx.as_ref(),
                 1.0,
                 Par::Seq,
             );
-            matmul(
-                w.as_mut(),
-                Accum::Add,
-                self.v.subcols(0, k),
-                c.as_ref(),
-                -1.0,
-                Par::Seq,
-            );
-            total += &c;
+            let mut rest = vec![0.0f64; k];
+            for start in (0..n).step_by(GS_ROWS) {
+                let end = (start + GS_ROWS).min(n);
+                let xb = &mut x[start..end];
+                for j in 0..k {
+                    let d = coef[(j, 0)];
+                    let vb = &self.col(j)[start..end];
+                    xb.iter_mut().zip(vb).for_each(|(xi, vi)| *xi -= d * vi);
+                }
+                for (j, r) in rest.iter_mut().enumerate() {
+                    *r += m_dot4(&self.col(j)[start..end], xb, &mass[start..end]);
+                }
+            }
+            for j in 0..k {
+                total[(j, c)] += coef[(j, 0)];
+            }
+            let rest_norm = rest.iter().map(|r| r * r).sum::<f64>().sqrt();
+            if rest_norm > 1e-13 * m_dot4(x, x, mass).sqrt() {
+                let rest_col = Mat::<f64>::from_fn(k, 1, |j, _| rest[j]);
+                let mut xm = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
+                matmul(
+                    xm.as_mut(),
+                    Accum::Add,
+                    basis,
+                    rest_col.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+                x.copy_from_slice(xm.col_as_slice(0));
+                for j in 0..k {
+                    total[(j, c)] += rest[j];
+                }
+            }
         }
         total
     }
 
     fn m_norm(&self, w: &Mat<f64>, c: usize) -> f64 {
-        (0..w.nrows())
-            .map(|i| w[(i, c)] * w[(i, c)] * self.mass[i])
-            .sum::<f64>()
-            .sqrt()
+        let x = w.col_as_slice(c);
+        m_dot4(x, x, &self.mass).sqrt()
     }
+}
+
+/// Σ a·b·m with four fixed accumulators: vectorisable, and the same order on every run.
+fn m_dot4(a: &[f64], b: &[f64], m: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb, cm) = (a.chunks_exact(4), b.chunks_exact(4), m.chunks_exact(4));
+    let (ra, rb, rm) = (ca.remainder(), cb.remainder(), cm.remainder());
+    for ((x, y), w) in ca.zip(cb).zip(cm) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k] * w[k];
+        }
+    }
+    let mut tail = 0.0;
+    for ((x, y), w) in ra.iter().zip(rb).zip(rm) {
+        tail += x * y * w;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Orthonormalises the block `w` against the basis columns 0..k and within itself, stores it
@@ -457,10 +653,12 @@ fn append_block(basis: &mut Basis, w: &mut Mat<f64>, k: usize, seed: &mut u64) -
         let before = basis.m_norm(w, c);
         for _ in 0..2 {
             for p in 0..c {
-                let dot: f64 = (0..n).map(|i| basis.mv[(i, k + p)] * w[(i, c)]).sum();
+                let dot: f64 = (0..n)
+                    .map(|i| basis.col(k + p)[i] * basis.mass[i] * w[(i, c)])
+                    .sum();
                 r[(p, c)] += dot;
                 for i in 0..n {
-                    w[(i, c)] -= dot * basis.v[(i, k + p)];
+                    w[(i, c)] -= dot * basis.col(k + p)[i];
                 }
             }
         }
@@ -520,7 +718,8 @@ fn lanczos_eigenpairs(
     if m + b >= n {
         return dense_eigenpairs(lap, count);
     }
-    let basis_bytes = n.saturating_mul(2 * (m + b) + 2 * b).saturating_mul(8);
+    // V, the block being built and its start, and two work columns of Gram–Schmidt.
+    let basis_bytes = n.saturating_mul(m + 3 * b + 2).saturating_mul(8);
     progress.report(0.0, "factorize")?;
     let mut chol = GroundedCholesky::new(lap, memory_limit, basis_bytes)?;
     let mass = &lap.mass;
@@ -529,27 +728,26 @@ fn lanczos_eigenpairs(
     // T Y = L⁺ (M Y), each column with its M-mean removed: self-adjoint in the M-inner product.
     let mut apply = |basis: &Basis, first: usize, out: &mut Mat<f64>| {
         for c in 0..b {
+            let x = out.col_as_slice_mut(c);
             let mut sum = 0.0;
-            for i in 0..n {
-                let r = basis.mv[(i, first + c)];
-                out[(i, c)] = r;
-                sum += r;
+            for ((xi, &vi), &mi) in x.iter_mut().zip(basis.col(first + c)).zip(mass) {
+                *xi = vi * mi;
+                sum += *xi;
             }
             // Round-off leaves a tiny non-zero sum; fold it into the grounded row.
-            out[(0, c)] -= sum;
+            x[0] -= sum;
         }
         chol.solve_block(out);
         for c in 0..b {
-            let mean = (0..n).map(|i| out[(i, c)] * mass[i]).sum::<f64>() / total_mass;
-            for i in 0..n {
-                out[(i, c)] -= mean;
-            }
+            let x = out.col_as_slice_mut(c);
+            let mean = x.iter().zip(mass).map(|(xi, mi)| xi * mi).sum::<f64>() / total_mass;
+            x.iter_mut().for_each(|xi| *xi -= mean);
         }
     };
 
     let mut basis = Basis {
-        v: Mat::zeros(n, m + b),
-        mv: Mat::zeros(n, m + b),
+        v: zeroed_large(n * (m + b), 0.0, "Krylov basis")?,
+        n,
         mass: mass.clone(),
     };
     let mut seed = 0u64;
@@ -610,13 +808,9 @@ fn lanczos_eigenpairs(
             .all(|&col| residual(col) <= tol * theta[col].abs());
         if converged {
             let mut pairs = Eigenpairs {
-                values: vec![],
-                vectors: vec![],
+                values: wanted.iter().map(|&col| 1.0 / theta[col]).collect(),
+                vectors: ritz_vectors(&basis, k, &s, &wanted),
             };
-            for &col in &wanted {
-                pairs.values.push(1.0 / theta[col]);
-                pairs.vectors.push(ritz_vector(&basis, k, &s, col));
-            }
             finish(lap, &mut pairs);
             return Ok(pairs);
         }
@@ -632,13 +826,8 @@ fn lanczos_eigenpairs(
         restarts += 1;
         let keep = (count + (m - count) / 2).min(m - b);
         let order: Vec<usize> = (0..k).rev().take(keep).collect();
-        let kept: Vec<Vec<f64>> = order
-            .iter()
-            .map(|&col| ritz_vector(&basis, k, &s, col))
-            .collect();
-        let residual_block: Vec<Vec<f64>> = (0..b)
-            .map(|c| (0..n).map(|i| basis.v[(i, k + c)]).collect())
-            .collect();
+        let kept = ritz_vectors(&basis, k, &s, &order);
+        let residual_block: Vec<Vec<f64>> = (0..b).map(|c| basis.col(k + c).to_vec()).collect();
         h.fill(0.0);
         for (q, &col) in order.iter().enumerate() {
             h[(q, q)] = theta[col];
@@ -651,17 +840,21 @@ fn lanczos_eigenpairs(
     }
 }
 
-fn ritz_vector(basis: &Basis, k: usize, s: &Mat<f64>, col: usize) -> Vec<f64> {
-    let mut out = Mat::<f64>::zeros(basis.v.nrows(), 1);
+/// The Ritz vectors V s for the given columns of s, in one product (V is read once).
+fn ritz_vectors(basis: &Basis, k: usize, s: &Mat<f64>, cols: &[usize]) -> Vec<Vec<f64>> {
+    let picked = Mat::<f64>::from_fn(k, cols.len(), |i, j| s[(i, cols[j])]);
+    let mut out = Mat::<f64>::zeros(basis.n, cols.len());
     matmul(
         out.as_mut(),
         Accum::Replace,
-        basis.v.subcols(0, k),
-        s.subcols(col, 1),
+        basis.first(k),
+        picked.as_ref(),
         1.0,
         Par::Seq,
     );
-    (0..out.nrows()).map(|i| out[(i, 0)]).collect()
+    (0..cols.len())
+        .map(|j| out.col_as_slice(j).to_vec())
+        .collect()
 }
 
 /// Ascending eigenvalues and eigenvectors (columns) of a small dense symmetric matrix.

@@ -6,15 +6,20 @@
 //! [`fiedler_segmentation`] (the whole method per component, and divide-and-conquer
 //! refinement). [`ffi`] is the C boundary and nothing else.
 
+pub mod curvature_flow;
 pub mod eigen;
 pub mod error;
 pub mod ffi;
 pub mod fiedler_profile;
 pub mod fiedler_segmentation;
+pub mod gcf_metric;
+pub mod geodesic_distance;
 pub mod labels;
 pub mod laplacian;
 pub mod mesh;
 pub mod progress;
+pub mod sparse_cholesky;
+pub mod surface_operators;
 
 pub use error::{Error, ErrorKind, Result};
 pub use fiedler_segmentation::{

@@ -1,0 +1,230 @@
+//! The geodesic curvature flow of a distance function (the GCF paper's Sect. 3): eq. (3.5)
+//! ∂φ/∂t = |∇φ| ∇·(∇φ/|∇φ|), backward Euler (3.8–3.9) with the DEC gradient (3.10) and the
+//! cotangent divergence (3.11).
+//!
+//! The paper's system (I − h S D M G) Φ' = Φ is not symmetric. With D M G = −L_w, the
+//! cotangent Laplacian whose face f is weighted by m_f = 1/|∇φ|_f, and a lumped area A that
+//! turns the integrated divergence into a pointwise one, the step reads
+//! (I + τ A⁻¹ S L_w) Φ' = Φ; multiplied by S⁻¹A it becomes the SPD system
+//! (S⁻¹A + τ L_w) Φ' = S⁻¹A Φ, solved by Cholesky on the mesh pattern (one symbolic analysis
+//! for every step of every source).
+//!
+//! Time step: τ = `time_step` × (area of the component), so that the same parameter gives the
+//! same flow on a mesh scaled by 10 (τ scales with length², like the flow's time) or refined
+//! 4× (A⁻¹L_w converges to the continuous operator). The paper's h multiplies the integrated
+//! divergence without A⁻¹, i.e. τ_paper = h·A_i ≈ h·area/n: its h corresponds to
+//! `time_step` = h / n (h = 100 on its 10k-vertex bunny ≈ 0.01).
+//!
+//! Where |∇φ| vanishes (the flow flattens whole parts into plateaus) 1/|∇φ| is taken at a
+//! floor of `GRADIENT_FLOOR` times the initial mean gradient: finite weights, and a plateau
+//! stays flat because its faces couple strongly. The optional stopping weight β (the paper's
+//! future work, Sect. 5) multiplies m_f: the energy becomes ∫ β δ(φ)|∇φ| and the flow slows
+//! at creases and ridges.
+
+use crate::error::{Error, Result};
+use crate::sparse_cholesky::{CholeskyFactor, CholeskyPattern, SolveWorkspace};
+use crate::surface_operators::SurfaceOperators;
+
+/// 1/|∇φ| is evaluated at max(|∇φ|, floor), floor = this × the initial mean |∇φ0|.
+pub const GRADIENT_FLOOR: f64 = 1e-3;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowParams {
+    /// τ as a fraction of the component's area (see the module comment). Default 0.01.
+    pub time_step: f64,
+    /// Backward Euler steps. Default 100 (the paper's).
+    pub iterations: u32,
+    /// Early stop when max |Φ' − Φ| < tolerance × (max Φ0 − min Φ0); 0 runs every step.
+    pub tolerance: f64,
+    /// Strength of the curvature stopping weight β = 1/(1 + (s κ/κ0)²), κ the largest
+    /// principal curvature, κ0 that of a sphere of the same area; 0 = off (the paper).
+    pub feature_weight: f64,
+}
+
+impl Default for FlowParams {
+    fn default() -> Self {
+        FlowParams {
+            time_step: 0.01,
+            iterations: 100,
+            tolerance: 0.0,
+            feature_weight: 0.0,
+        }
+    }
+}
+
+impl FlowParams {
+    pub fn validate(&self) -> Result<()> {
+        if !(self.time_step.is_finite() && self.time_step > 0.0) {
+            return Err(Error::invalid_argument(format!(
+                "time_step is {}; it must be a positive fraction of the surface area",
+                self.time_step
+            )));
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(Error::invalid_argument(format!(
+                "tolerance is {}; it must be >= 0 (0 runs every iteration)",
+                self.tolerance
+            )));
+        }
+        if !(self.feature_weight.is_finite() && self.feature_weight >= 0.0) {
+            return Err(Error::invalid_argument(format!(
+                "feature_weight is {}; it must be >= 0 (0 = off)",
+                self.feature_weight
+            )));
+        }
+        if self.iterations > 100_000 {
+            return Err(Error::invalid_argument(format!(
+                "iterations is {}; at most 100000",
+                self.iterations
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// What every source of a component shares: operators, pattern, τ and the face weights β.
+pub struct Flow<'a> {
+    pub ops: &'a SurfaceOperators,
+    pub pattern: &'a CholeskyPattern,
+    pub params: FlowParams,
+    tau: f64,
+    beta: Option<Vec<f64>>,
+}
+
+/// Per-thread buffers of the flow.
+pub struct FlowWorkspace<'p> {
+    factor: CholeskyFactor<'p>,
+    pub solve: SolveWorkspace,
+    grad_norm: Vec<f64>,
+    vertex_grad: Vec<f64>,
+    vertex_weight: Vec<f64>,
+    next: Vec<f64>,
+}
+
+impl<'a> Flow<'a> {
+    pub fn new(ops: &'a SurfaceOperators, pattern: &'a CholeskyPattern, params: FlowParams) -> Self {
+        let beta = (params.feature_weight > 0.0).then(|| {
+            let kappa = ops.max_principal_curvature();
+            let kappa0 = (4.0 * std::f64::consts::PI / ops.total_area.max(f64::MIN_POSITIVE)).sqrt();
+            let vertex_beta: Vec<f64> = kappa
+                .iter()
+                .map(|k| 1.0 / (1.0 + (params.feature_weight * k / kappa0).powi(2)))
+                .collect();
+            ops.faces
+                .iter()
+                .map(|t| t.iter().map(|&v| vertex_beta[v as usize]).fold(1.0, f64::min))
+                .collect()
+        });
+        Flow {
+            ops,
+            pattern,
+            params,
+            tau: params.time_step * ops.total_area,
+            beta,
+        }
+    }
+
+    pub fn workspace(&self) -> Result<FlowWorkspace<'a>> {
+        Ok(FlowWorkspace {
+            factor: self.pattern.new_factor()?,
+            solve: self.pattern.new_workspace()?,
+            grad_norm: vec![0.0; self.ops.faces.len()],
+            vertex_grad: vec![0.0; self.ops.n],
+            vertex_weight: vec![0.0; self.ops.n],
+            next: vec![0.0; self.ops.n],
+        })
+    }
+
+    /// Evolves φ in place; `keep_going` is asked before every step (false cancels). Returns
+    /// the number of steps taken.
+    pub fn evolve(
+        &self,
+        phi: &mut [f64],
+        ws: &mut FlowWorkspace<'a>,
+        keep_going: &dyn Fn() -> bool,
+    ) -> Result<u32> {
+        let ops = self.ops;
+        let (lo, hi) = phi.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let range = hi - lo;
+        if !(range > 0.0) {
+            return Ok(0); // a constant function does not move
+        }
+        self.face_gradient_norms(phi, &mut ws.grad_norm);
+        let mean_grad = ws
+            .grad_norm
+            .iter()
+            .zip(&ops.face_area)
+            .map(|(g, a)| g * a)
+            .sum::<f64>()
+            / ops.total_area.max(f64::MIN_POSITIVE);
+        let floor = GRADIENT_FLOOR * mean_grad.max(f64::MIN_POSITIVE);
+        for step in 0..self.params.iterations {
+            if !keep_going() {
+                return Err(Error::cancelled("gcf flow"));
+            }
+            if step > 0 {
+                self.face_gradient_norms(phi, &mut ws.grad_norm);
+            }
+            self.vertex_gradient_norms(ws, floor);
+            self.assemble(phi, ws, floor);
+            ws.factor.factorize().map_err(|e| {
+                Error::numerical(format!("GCF step {step}: {}", e.message))
+            })?;
+            ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
+            let mut change = 0.0f64;
+            for (p, &q) in phi.iter_mut().zip(&ws.next) {
+                change = change.max((q - *p).abs());
+                *p = q;
+            }
+            if !change.is_finite() {
+                return Err(Error::numerical(format!("GCF step {step} produced a non-finite value")));
+            }
+            if change < self.params.tolerance * range {
+                return Ok(step + 1);
+            }
+        }
+        Ok(self.params.iterations)
+    }
+
+    fn face_gradient_norms(&self, phi: &[f64], out: &mut [f64]) {
+        for (f, g) in out.iter_mut().enumerate() {
+            *g = self.ops.face_gradient(f, phi).length();
+        }
+    }
+
+    /// S_i: the area-weighted mean of |∇φ| over the faces at vertex i, floored.
+    fn vertex_gradient_norms(&self, ws: &mut FlowWorkspace, floor: f64) {
+        ws.vertex_grad.iter_mut().for_each(|x| *x = 0.0);
+        ws.vertex_weight.iter_mut().for_each(|x| *x = 0.0);
+        for (f, t) in self.ops.faces.iter().enumerate() {
+            let a = self.ops.face_area[f];
+            for &v in t {
+                ws.vertex_grad[v as usize] += a * ws.grad_norm[f];
+                ws.vertex_weight[v as usize] += a;
+            }
+        }
+        for (g, &w) in ws.vertex_grad.iter_mut().zip(&ws.vertex_weight) {
+            *g = if w > 0.0 { (*g / w).max(floor) } else { floor };
+        }
+    }
+
+    /// (S⁻¹A + τ L_w) into the factor's values, S⁻¹A Φ into `next`.
+    fn assemble(&self, phi: &[f64], ws: &mut FlowWorkspace, floor: f64) {
+        let ops = self.ops;
+        let values = ws.factor.values_mut();
+        values.iter_mut().for_each(|x| *x = 0.0);
+        for v in 0..ops.n {
+            let d = ops.mass[v] / ws.vertex_grad[v];
+            values[self.pattern.diagonal_slot(v)] = d;
+            ws.next[v] = d * phi[v];
+        }
+        let grad_norm = &ws.grad_norm;
+        let beta = self.beta.as_deref();
+        ops.add_weighted_laplacian(
+            |f| beta.map_or(1.0, |b| b[f]) / grad_norm[f].max(floor),
+            self.tau,
+            self.pattern,
+            values,
+        );
+    }
+}

@@ -1,0 +1,430 @@
+//! The GCF metric R (the GCF paper's Sect. 3.2): for each source p, the initial distance
+//! d(p, ·) evolved by the curvature flow into r(p, ·), per connected component.
+//!
+//! Rows: R(p, x) = |r(p, x) − r(p, p)|. The flow is a motion of level sets that also moves the
+//! source's own value (its bulb flattens up to the level of the nearest neck), so the raw r has
+//! no zero diagonal; taking it relative to the source keeps R a dissimilarity with R(p, p) = 0
+//! and W(p, p) = 1, as eq. (3.12) assumes ("W varies in (0, 1]").
+//!
+//! Exact mode: every vertex is a source, R is n × n (8 n² bytes), symmetrised (R + Rᵀ)/2.
+//! Landmark mode: m sources by farthest-point sampling (Dijkstra distances), R is m × n, its
+//! m × m landmark block symmetrised; the spectral stage extends it by Nyström.
+//!
+//! Sources run in parallel, one per thread (each with its own numeric factor on the shared
+//! symbolic analysis): every row is computed by the same sequential code whatever the thread
+//! count, so R is bit-for-bit the same on 1 or 16 threads. Progress is reported, and a cancel
+//! noticed, on the calling thread; workers stop within one flow step.
+
+use crate::curvature_flow::{Flow, FlowParams, FlowWorkspace};
+use crate::error::{Error, Result, try_vec};
+use crate::geodesic_distance::{DistanceSolver, EdgeGraph, InitialMetric};
+use crate::mesh::{Mesh, NO_LABEL};
+use crate::progress::Progress;
+use crate::sparse_cholesky::CholeskyPattern;
+use crate::surface_operators::SurfaceOperators;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MetricMode {
+    /// Exact for components up to `AUTO_EXACT_MAX_VERTICES`, landmarks above.
+    Auto,
+    Exact,
+    Landmark,
+}
+
+/// Largest component `MetricMode::Auto` computes exactly.
+pub const AUTO_EXACT_MAX_VERTICES: usize = 1500;
+/// Landmarks per component when the caller gives 0.
+pub const DEFAULT_LANDMARKS: usize = 64;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricParams {
+    pub initial: InitialMetric,
+    pub flow: FlowParams,
+    pub mode: MetricMode,
+    /// Landmarks per component in landmark mode (0: `DEFAULT_LANDMARKS`).
+    pub landmarks: usize,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for MetricParams {
+    fn default() -> Self {
+        MetricParams {
+            initial: InitialMetric::Heat,
+            flow: FlowParams::default(),
+            mode: MetricMode::Auto,
+            landmarks: 0,
+            threads: 0,
+        }
+    }
+}
+
+impl MetricParams {
+    pub fn validate(&self) -> Result<()> {
+        self.flow.validate()?;
+        if self.threads > 1024 {
+            return Err(Error::invalid_argument(format!("threads is {}; at most 1024", self.threads)));
+        }
+        Ok(())
+    }
+
+    /// Two parameter sets give the same metric (threads do not matter).
+    pub fn same_metric(&self, other: &MetricParams) -> bool {
+        MetricParams { threads: 0, ..*self } == MetricParams { threads: 0, ..*other }
+    }
+
+    fn thread_count(&self) -> usize {
+        if self.threads > 0 {
+            self.threads
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    }
+}
+
+/// R of one component, in its local numbering.
+pub struct ComponentMetric {
+    /// Local vertex l is mesh vertex `vertices[l]`.
+    pub vertices: Vec<u32>,
+    /// Local ids of the sources (rows of `rows`): all vertices in exact mode.
+    pub sources: Vec<u32>,
+    pub exact: bool,
+    /// sources.len() × n, row-major: R(source, x).
+    pub rows: Vec<f64>,
+    /// Flow steps taken, summed over sources.
+    pub steps: u64,
+}
+
+pub struct GcfMetric {
+    pub params: MetricParams,
+    pub components: Vec<ComponentMetric>,
+    pub n_vertices: usize,
+}
+
+impl GcfMetric {
+    pub fn bytes(&self) -> usize {
+        self.components.iter().map(|c| c.rows.len() * 8).sum()
+    }
+}
+
+/// Sorted vertex lists of the mesh's components.
+pub fn component_vertices(mesh: &Mesh) -> Vec<Vec<u32>> {
+    let mut lists = vec![Vec::new(); mesh.topology.n_components];
+    for (v, &c) in mesh.topology.vertex_component.iter().enumerate() {
+        if c != NO_LABEL {
+            lists[c as usize].push(v as u32);
+        }
+    }
+    lists
+}
+
+fn is_exact(params: &MetricParams, n: usize) -> bool {
+    match params.mode {
+        MetricMode::Exact => true,
+        MetricMode::Landmark => false,
+        MetricMode::Auto => n <= AUTO_EXACT_MAX_VERTICES,
+    }
+}
+
+fn landmark_count(params: &MetricParams, n: usize) -> usize {
+    let m = if params.landmarks > 0 { params.landmarks } else { DEFAULT_LANDMARKS };
+    m.min(n)
+}
+
+/// Bytes the metric of this mesh will take, before anything is computed.
+pub fn metric_bytes(mesh: &Mesh, params: &MetricParams) -> usize {
+    component_vertices(mesh)
+        .iter()
+        .map(|c| {
+            let n = c.len();
+            let rows = if is_exact(params, n) { n } else { landmark_count(params, n) };
+            rows.saturating_mul(n).saturating_mul(8)
+        })
+        .fold(0usize, usize::saturating_add)
+}
+
+pub fn compute_gcf_metric(
+    mesh: &Mesh,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<GcfMetric> {
+    params.validate()?;
+    let needed = metric_bytes(mesh, params);
+    if needed > memory_limit {
+        let n = mesh.n_vertices();
+        return Err(Error::too_large(format!(
+            "the GCF metric of this {n}-vertex mesh in {} mode needs {} MB ({}), over the memory limit of {} MB: use landmark mode or raise the limit",
+            match params.mode {
+                MetricMode::Exact => "exact",
+                MetricMode::Landmark => "landmark",
+                MetricMode::Auto => "auto",
+            },
+            needed >> 20,
+            if params.mode == MetricMode::Exact { "8 bytes × n² per component" } else { "8 bytes × sources × n per component" },
+            memory_limit >> 20
+        )));
+    }
+    let lists = component_vertices(mesh);
+    let total: usize = lists.iter().map(|c| c.len()).sum::<usize>().max(1);
+    let mut done = 0usize;
+    let mut components = Vec::with_capacity(lists.len());
+    for vertices in lists {
+        let (a, b) = (done as f32 / total as f32, (done + vertices.len()) as f32 / total as f32);
+        done += vertices.len();
+        let c = progress.within(a, b, |p| component_metric(mesh, vertices, params, memory_limit - needed, p))?;
+        components.push(c);
+    }
+    Ok(GcfMetric {
+        params: *params,
+        components,
+        n_vertices: mesh.n_vertices(),
+    })
+}
+
+/// Everything one component's sources share.
+struct ComponentSetup {
+    ops: SurfaceOperators,
+    pattern: CholeskyPattern,
+}
+
+fn setup(mesh: &Mesh, vertices: &[u32], memory_limit: usize) -> Result<ComponentSetup> {
+    let ops = SurfaceOperators::new(mesh, vertices)?;
+    let pattern = CholeskyPattern::new(ops.n, &ops.edges, memory_limit)?;
+    Ok(ComponentSetup { ops, pattern })
+}
+
+fn component_metric(
+    mesh: &Mesh,
+    vertices: Vec<u32>,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<ComponentMetric> {
+    let n = vertices.len();
+    let exact = is_exact(params, n);
+    if n < 3 || mesh_faces_have_no_area(mesh, &vertices) {
+        // No surface to flow on (an isolated edge or a degenerate patch): the metric is 0.
+        let sources: Vec<u32> = if exact { (0..n as u32).collect() } else { (0..landmark_count(params, n) as u32).collect() };
+        let rows = try_vec(sources.len() * n, 0.0, "GCF metric")?;
+        return Ok(ComponentMetric { vertices, sources, exact, rows, steps: 0 });
+    }
+    let s = setup(mesh, &vertices, memory_limit)?;
+    progress.report(0.0, "gcf setup")?;
+    let sources: Vec<u32> = if exact {
+        (0..n as u32).collect()
+    } else {
+        farthest_point_sampling(&EdgeGraph::new(&s.ops), n, landmark_count(params, n))
+    };
+    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
+    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
+    let mut rows = try_vec(sources.len() * n, 0.0f64, "GCF metric")?;
+    let steps = run_sources(&s, &solver, &flow, &sources, &mut rows, params.thread_count(), progress)?;
+    symmetrise(&mut rows, &sources, n);
+    Ok(ComponentMetric { vertices, sources, exact, rows, steps })
+}
+
+fn mesh_faces_have_no_area(mesh: &Mesh, vertices: &[u32]) -> bool {
+    let first = vertices[0];
+    let c = mesh.topology.vertex_component[first as usize];
+    !mesh.triangles.iter().enumerate().any(|(t, tri)| {
+        mesh.topology.vertex_component[tri[0] as usize] == c && !mesh.is_degenerate(t)
+    })
+}
+
+/// R(p, x) of one source: φ0 from the initial metric, evolved, taken relative to the source.
+fn source_row<'a>(
+    s: &ComponentSetup,
+    solver: &DistanceSolver,
+    flow: &Flow<'a>,
+    source: usize,
+    row: &mut [f64],
+    ws: &mut FlowWorkspace<'a>,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<u32> {
+    solver.distances(&s.ops, source, row, &mut ws.solve)?;
+    let steps = flow.evolve(row, ws, keep_going)?;
+    let base = row[source];
+    row.iter_mut().for_each(|x| *x = (*x - base).abs());
+    Ok(steps)
+}
+
+/// Computes every source's row; rows are dealt to threads round-robin (a fixed assignment,
+/// and each row's arithmetic is sequential, so the result does not depend on the threads).
+/// The calling thread takes a share too and reports progress between its flow steps.
+fn run_sources(
+    s: &ComponentSetup,
+    solver: &DistanceSolver,
+    flow: &Flow,
+    sources: &[u32],
+    rows: &mut [f64],
+    threads: usize,
+    progress: &mut Progress,
+) -> Result<u64> {
+    let n = s.ops.n;
+    let threads = threads.clamp(1, sources.len().max(1));
+    let mut shares: Vec<Vec<(usize, &mut [f64])>> = (0..threads).map(|_| Vec::new()).collect();
+    for (k, row) in rows.chunks_mut(n).enumerate() {
+        shares[k % threads].push((k, row));
+    }
+    let stop = AtomicBool::new(false);
+    let finished = AtomicUsize::new(0);
+    let total = sources.len() as f32;
+    let run_share = |share: Vec<(usize, &mut [f64])>, keep_going: &dyn Fn() -> bool| -> Result<u64> {
+        let mut ws = flow.workspace()?;
+        let mut steps = 0u64;
+        for (k, row) in share {
+            if !keep_going() {
+                return Err(Error::cancelled("gcf flow"));
+            }
+            match source_row(s, solver, flow, sources[k] as usize, row, &mut ws, keep_going) {
+                Ok(st) => steps += st as u64,
+                Err(e) => {
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            finished.fetch_add(1, Ordering::Relaxed);
+        }
+        Ok(steps)
+    };
+    let progress = std::cell::RefCell::new(progress);
+    let report = || {
+        let f = finished.load(Ordering::Relaxed) as f32 / total;
+        if progress.borrow_mut().report(f, "gcf flow").is_err() {
+            stop.store(true, Ordering::Relaxed);
+        }
+        !stop.load(Ordering::Relaxed)
+    };
+    std::thread::scope(|scope| {
+        let mut shares = shares.into_iter();
+        let mine = shares.next().unwrap_or_default();
+        let worker_keep_going = || !stop.load(Ordering::Relaxed);
+        let handles: Vec<_> = shares
+            .map(|share| scope.spawn(move || run_share(share, &worker_keep_going)))
+            .collect();
+        let mut result = run_share(mine, &report);
+        while handles.iter().any(|h| !h.is_finished()) {
+            report();
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        for h in handles {
+            match h.join() {
+                Ok(Ok(st)) => result = result.map(|x| x + st),
+                Ok(Err(e)) => {
+                    if result.is_ok() || e.kind != crate::ErrorKind::Cancelled {
+                        result = Err(e);
+                    }
+                }
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        if result.is_ok() && stop.load(Ordering::Relaxed) {
+            result = Err(Error::cancelled("gcf flow"));
+        }
+        result
+    })
+}
+
+/// (R + Rᵀ)/2 over the rows that have both entries: all of R in exact mode, the landmark block
+/// in landmark mode.
+fn symmetrise(rows: &mut [f64], sources: &[u32], n: usize) {
+    for a in 0..sources.len() {
+        for b in a + 1..sources.len() {
+            let (ia, ib) = (a * n + sources[b] as usize, b * n + sources[a] as usize);
+            let mean = 0.5 * (rows[ia] + rows[ib]);
+            rows[ia] = mean;
+            rows[ib] = mean;
+        }
+    }
+}
+
+/// m sources spread over the surface: the first is the vertex farthest from vertex 0, each next
+/// one the vertex farthest from those chosen (graph distance; ties to the smallest index).
+pub fn farthest_point_sampling(graph: &EdgeGraph, n: usize, m: usize) -> Vec<u32> {
+    let mut nearest = vec![f64::INFINITY; n];
+    let mut d = vec![0.0; n];
+    graph.dijkstra(0, &mut d);
+    let mut next = argmax(&d);
+    let mut chosen = Vec::with_capacity(m);
+    while chosen.len() < m {
+        chosen.push(next as u32);
+        graph.dijkstra(next, &mut d);
+        for (a, &b) in nearest.iter_mut().zip(&d) {
+            *a = a.min(b);
+        }
+        next = argmax(&nearest);
+        if nearest[next] <= 0.0 {
+            break; // every vertex is a landmark already
+        }
+    }
+    chosen
+}
+
+fn argmax(x: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &v) in x.iter().enumerate() {
+        if v > x[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// One evolved field r(p, ·) over the mesh (the paper's Fig. 1), raw — not relative to p —
+/// so that its level sets can be drawn; `iterations` = 0 gives the initial distance.
+/// Vertices outside p's component (and unreferenced ones) get +∞.
+pub fn gcf_distance(
+    mesh: &Mesh,
+    source: usize,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Vec<f64>> {
+    params.validate()?;
+    if source >= mesh.n_vertices() {
+        return Err(Error::invalid_argument(format!(
+            "source vertex {source} is out of range: the mesh has {} vertices",
+            mesh.n_vertices()
+        )));
+    }
+    let c = mesh.topology.vertex_component[source];
+    if c == NO_LABEL {
+        return Err(Error::invalid_argument(format!(
+            "source vertex {source} is referenced by no triangle"
+        )));
+    }
+    let vertices = component_vertices(mesh).swap_remove(c as usize);
+    let mut out = try_vec(mesh.n_vertices(), f64::INFINITY, "distance field")?;
+    let local = vertices.binary_search(&(source as u32)).expect("source in its component");
+    if vertices.len() < 3 || mesh_faces_have_no_area(mesh, &vertices) {
+        for &v in &vertices {
+            out[v as usize] = 0.0;
+        }
+        return Ok(out);
+    }
+    let s = setup(mesh, &vertices, memory_limit)?;
+    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
+    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
+    let mut row = vec![0.0; s.ops.n];
+    let mut ws = flow.workspace()?;
+    solver.distances(&s.ops, local, &mut row, &mut ws.solve)?;
+    let cancelled = std::cell::Cell::new(false);
+    let total = params.flow.iterations.max(1) as f32;
+    let step = std::cell::Cell::new(0u32);
+    let progress_cell = std::cell::RefCell::new(progress);
+    let keep_going = || {
+        let k = step.get();
+        step.set(k + 1);
+        if progress_cell.borrow_mut().report(k as f32 / total, "gcf flow").is_err() {
+            cancelled.set(true);
+        }
+        !cancelled.get()
+    };
+    flow.evolve(&mut row, &mut ws, &keep_going)?;
+    for (l, &v) in vertices.iter().enumerate() {
+        out[v as usize] = row[l];
+    }
+    Ok(out)
+}

@@ -1,0 +1,286 @@
+#include "fiedler_filters.h"
+
+#include "filter_gcfseg.h"
+#include "segment_output.h"
+
+#include <QRegularExpression>
+#include <set>
+
+namespace {
+
+// Parameter names: what .mlx scripts set (every one of them must be given there).
+const char *const kK = "k";
+const char *const kWindow = "window";
+const char *const kWeights = "weights";
+const char *const kProfileFilter = "profileFilter";
+const char *const kSplitConnected = "splitConnected";
+const char *const kThresholds = "thresholds";
+const char *const kSegmentLayers = "segmentLayers";
+const char *const kColourByQuality = "colourByQuality";
+
+// Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter).
+// GCFSEG_WEIGHTS_GCF ("GCF affinity") joins the list once the library accepts it.
+QStringList weightChoices() { return {"Unit (topology only)", "Cotangent (geometry)"}; }
+QStringList profileFilterChoices()
+{
+    return {"Average of |second differences| (the paper)", "|Second difference| of the average"};
+}
+
+const char *kReference =
+    "<br><br>See: <b>\"Spectral-based mesh segmentation\"</b> (the Fiedler-vector method, its "
+    "interactive thresholds and iterative refinement), computed by libgcfseg.";
+
+void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK)
+{
+    parameters.addParam(RichInt(kK, defaultK, "Segments (k)",
+        "Number of segments per connected component: k - 1 cuts where the sorted Fiedler vector's "
+        "filtered second differences peak (where the mesh narrows). Ignored when thresholds are given."));
+    parameters.addParam(RichFloat(kWindow, 0.05f, "Filter window",
+        "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
+        "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
+    parameters.addParam(RichEnum(kWeights, 0, weightChoices(), "Laplacian weights",
+        "Unit: w_ij = 1, topology only (needs a homogeneous mesh). Cotangent: geometric weights with "
+        "lumped mass, for irregular meshes."));
+    parameters.addParam(RichEnum(kProfileFilter, 0, profileFilterChoices(), "Profile filter",
+        "How the second differences of the sorted Fiedler vector are low-passed. The paper's filter "
+        "cuts where the mesh is narrowest; the other cuts at the ends of a neck."));
+    parameters.addParam(RichBool(kSplitConnected, false, "Split into connected pieces",
+        "Split every segment into edge-connected pieces (a band of the Fiedler vector can hold "
+        "several parts, e.g. two legs)."));
+    parameters.addParam(RichString(kThresholds, "", "Explicit thresholds",
+        "Interactive mode: strictly increasing Fiedler values separated by commas or spaces "
+        "(e.g. \"-0.01, 0.02\"); the mesh is cut there instead of at k - 1 chosen cuts. Look at the "
+        "values with \"Fiedler Vector to Vertex Quality (gcfseg)\". Empty: choose the cuts."));
+    parameters.addParam(RichBool(kSegmentLayers, false, "Each segment in its own layer",
+        "Also add a new layer per segment holding its faces; the mesh itself is kept."));
+}
+
+// The dialog's choices as the C API's parameter struct. `thresholds` owns the values that
+// `params.thresholds` points to, so a FiedlerChoice must not be copied.
+struct FiedlerChoice {
+    gcfseg_fiedler_params params;
+    std::vector<double> thresholds;
+    bool segmentLayers = false;
+
+    FiedlerChoice() { gcfseg_fiedler_params_default(&params); }
+    FiedlerChoice(const FiedlerChoice &) = delete;
+};
+
+bool parseThresholds(const QString &text, std::vector<double> &out, QString &error)
+{
+    for (const QString &item : text.split(QRegularExpression("[,;\\s]+"), QString::SkipEmptyParts)) {
+        bool ok = false;
+        double value = item.toDouble(&ok);
+        if (!ok) {
+            error = QString("threshold \"%1\" is not a number (thresholds: \"%2\")").arg(item, text);
+            return false;
+        }
+        out.push_back(value);
+    }
+    return true;
+}
+
+// Range checks (k >= 1, window in (0, 1), increasing thresholds, ...) are the library's: it
+// names the bad argument in its message.
+bool readFiedlerChoice(const RichParameterList &parameters, FiedlerChoice &choice, QString &error)
+{
+    int k = parameters.getInt(kK);
+    if (k < 1) {
+        error = QString("k must be at least 1, got %1").arg(k);
+        return false;
+    }
+    choice.params.k = uint32_t(k);
+    choice.params.window = double(parameters.getFloat(kWindow));
+    choice.params.weights = uint32_t(parameters.getEnum(kWeights));
+    choice.params.filter = uint32_t(parameters.getEnum(kProfileFilter));
+    choice.params.split_connected = parameters.getBool(kSplitConnected) ? 1 : 0;
+    choice.segmentLayers = parameters.getBool(kSegmentLayers);
+    if (!parseThresholds(parameters.getString(kThresholds), choice.thresholds, error))
+        return false;
+    choice.params.thresholds = choice.thresholds.empty() ? nullptr : choice.thresholds.data();
+    choice.params.n_thresholds = choice.thresholds.size();
+    return true;
+}
+
+// The one segment the selected faces belong to, from the handle's own labels.
+bool selectedSegment(const MeshArrays &arrays, const Segmentation &segmentation, uint32_t &segment,
+                     QString &error)
+{
+    std::set<uint32_t> labels;
+    for (size_t f = 0; f < arrays.faceCount(); ++f)
+        if (arrays.faces[f]->IsS())
+            labels.insert(segmentation.faceLabels[f]);
+    if (labels.empty()) {
+        error = "no face is selected: select faces of the segment to refine (the selection tool, or "
+                "\"Select by Face Quality\" with the segment id as minimum and maximum)";
+        return false;
+    }
+    if (labels.size() > 1) {
+        QStringList ids;
+        for (uint32_t label : labels)
+            ids << QString::number(label);
+        error = QString("the selected faces belong to segments %1: select faces of one segment only")
+                    .arg(ids.join(", "));
+        return false;
+    }
+    segment = *labels.begin();
+    return true;
+}
+
+// The refined segment and the pieces appended after the earlier segments.
+std::vector<uint32_t> refinedPieces(uint32_t segment, size_t countBefore, size_t countAfter)
+{
+    std::vector<uint32_t> pieces{segment};
+    for (size_t label = countBefore; label < countAfter; ++label)
+        pieces.push_back(uint32_t(label));
+    return pieces;
+}
+
+std::vector<uint32_t> allSegments(size_t count)
+{
+    return refinedPieces(0, 1, count);
+}
+
+}  // namespace
+
+QString fiedlerSegmentationInfo()
+{
+    return QString(
+        "Segments the mesh into parts with the Fiedler vector of its Laplacian: the vector is "
+        "sorted, its filtered second differences peak where the mesh narrows, and k - 1 thresholds "
+        "there cut every connected component into k bands (or cut at explicit thresholds). Writes a "
+        "colour per segment on faces and vertices and the segment id as face and vertex quality, so "
+        "that <i>Select by Face Quality</i> and <i>Split in Connected Components</i> work on it.") +
+        kReference;
+}
+
+QString fiedlerRefineInfo()
+{
+    return QString(
+        "Divide and conquer: cuts the segment of the selected faces again, with the Fiedler vector "
+        "of that segment alone (the paper's iterative scheme). Needs a <i>Fiedler Segmentation "
+        "(gcfseg)</i> of this mesh first, with the mesh unchanged since. The first piece keeps the "
+        "segment's id, the others get new ids after the existing ones.") +
+        kReference;
+}
+
+QString fiedlerVectorInfo()
+{
+    return QString(
+        "Writes the Fiedler vector (the eigenvector of the second smallest eigenvalue of the mesh "
+        "Laplacian, per connected component) to vertex quality, to look at with MeshLab's quality "
+        "colour map and isolines, and to choose explicit thresholds for <i>Fiedler Segmentation "
+        "(gcfseg)</i>. Vertices of no face get 0. The log gives lambda2 per component.") +
+        kReference;
+}
+
+void addFiedlerSegmentationParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 3); }
+
+void addFiedlerRefineParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 2); }
+
+void addFiedlerVectorParameters(RichParameterList &parameters)
+{
+    parameters.addParam(RichEnum(kWeights, 0, weightChoices(), "Laplacian weights",
+        "Unit: w_ij = 1, topology only. Cotangent: geometric weights with lumped mass."));
+    parameters.addParam(RichBool(kColourByQuality, true, "Colour by quality",
+        "Also colour the vertices with MeshLab's quality ramp."));
+}
+
+bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
+                                                  vcg::CallBackPos *cb)
+{
+    MeshModel &model = *document.mm();
+    QString error;
+    FiedlerChoice choice;
+    if (!readFiedlerChoice(parameters, choice, error))
+        return fail(error);
+    MeshArrays arrays = meshArraysOf(model.cm);
+    GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
+    if (!handle)
+        return fail(error);
+    gcfseg_status status = gcfseg_fiedler_segment(handle.get(), &choice.params);
+    if (status != GCFSEG_OK)
+        return fail(gcfsegFailure("Fiedler segmentation", status));
+    Segmentation segmentation;
+    if (!readSegmentation(handle.get(), arrays, segmentation, error))
+        return fail(error);
+    writeSegmentation(model, arrays, segmentation);
+    if (choice.segmentLayers)
+        addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
+    logSegmentSizes("Fiedler segmentation", segmentation);
+    cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(handle)};
+    return true;
+}
+
+bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
+                                            vcg::CallBackPos *cb)
+{
+    MeshModel &model = *document.mm();
+    QString error;
+    FiedlerChoice choice;
+    if (!readFiedlerChoice(parameters, choice, error))
+        return fail(error);
+    auto cached = cache_.find(model.id());
+    if (cached == cache_.end())
+        return fail("this mesh has no gcfseg segmentation to refine: apply \"Fiedler Segmentation "
+                    "(gcfseg)\" first");
+    MeshArrays arrays = meshArraysOf(model.cm);
+    if (!sameGeometry(arrays, cached->second.arrays))
+        return fail("the mesh changed since its last gcfseg segmentation: apply \"Fiedler "
+                    "Segmentation (gcfseg)\" again");
+    gcfseg_mesh *handle = cached->second.handle.get();
+    Segmentation before;
+    uint32_t segment = 0;
+    if (!readSegmentation(handle, arrays, before, error) || !selectedSegment(arrays, before, segment, error) ||
+        !setGcfsegProgress(handle, cb, error))
+        return fail(error);
+    gcfseg_status status = gcfseg_fiedler_refine(handle, segment, &choice.params);
+    if (status != GCFSEG_OK)
+        return fail(gcfsegFailure(QString("refining segment %1").arg(segment), status));
+    Segmentation after;
+    if (!readSegmentation(handle, arrays, after, error))
+        return fail(error);
+    writeSegmentation(model, arrays, after);
+    if (choice.segmentLayers)
+        addSegmentLayers(document, model, arrays, after, refinedPieces(segment, before.count, after.count));
+    logSegmentSizes(QString("refined segment %1").arg(segment), after);
+    return true;
+}
+
+bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
+                                            vcg::CallBackPos *cb)
+{
+    MeshModel &model = *document.mm();
+    QString error;
+    gcfseg_fiedler_params params;
+    gcfseg_fiedler_params_default(&params);
+    params.k = 1;  // one band: only the vector is wanted
+    params.weights = uint32_t(parameters.getEnum(kWeights));
+    MeshArrays arrays = meshArraysOf(model.cm);
+    GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
+    if (!handle)
+        return fail(error);
+    gcfseg_status status = gcfseg_fiedler_segment(handle.get(), &params);
+    std::vector<double> field(arrays.vertexCount());
+    if (status == GCFSEG_OK)
+        status = gcfseg_get_fiedler_vector(handle.get(), field.data(), field.size());
+    if (status != GCFSEG_OK)
+        return fail(gcfsegFailure("Fiedler vector", status));
+    writeVertexField(model, arrays, field, 0.0f, parameters.getBool(kColourByQuality));
+    size_t components = 0;
+    gcfseg_fiedler_component_count(handle.get(), &components);
+    for (size_t c = 0; c < components; ++c) {
+        gcfseg_fiedler_profile profile;
+        profile.struct_size = sizeof profile;
+        profile.capacity = 0;
+        profile.cut_capacity = 0;
+        profile.vertices = nullptr;
+        profile.sorted = profile.second_diff = profile.filtered = profile.thresholds = nullptr;
+        profile.cut_positions = nullptr;
+        if (gcfseg_get_fiedler_profile(handle.get(), c, &profile) == GCFSEG_OK)
+            Log(qUtf8Printable(QString("gcfseg: component %1: %2 vertices, lambda2 = %3, multiplicity %4")
+                                   .arg(c).arg(profile.n_vertices).arg(profile.lambda2, 0, 'g', 10)
+                                   .arg(profile.multiplicity)));
+    }
+    return true;
+}

@@ -1,0 +1,141 @@
+#include "filter_gcfseg.h"
+
+#include "fiedler_filters.h"
+#include "segment_output.h"
+
+#include <exception>
+#include <new>
+
+FilterGcfsegPlugin::FilterGcfsegPlugin()
+{
+    typeList << FP_FIEDLER_SEGMENTATION << FP_FIEDLER_REFINE << FP_FIEDLER_VECTOR;
+    for (FilterIDType id : types())
+        actionList << new QAction(filterName(id), this);
+}
+
+QString FilterGcfsegPlugin::pluginName() const { return "FilterGcfseg"; }
+
+// The menu entries. "(gcfseg)" tells the user which plugin a filter comes from, and the names
+// are what .mlx scripts refer to: do not rename them lightly.
+QString FilterGcfsegPlugin::filterName(FilterIDType filter) const
+{
+    switch (filter) {
+    case FP_FIEDLER_SEGMENTATION: return "Fiedler Segmentation (gcfseg)";
+    case FP_FIEDLER_REFINE: return "Refine Selected Segment (gcfseg Fiedler)";
+    case FP_FIEDLER_VECTOR: return "Fiedler Vector to Vertex Quality (gcfseg)";
+    }
+    return "Unknown gcfseg filter";
+}
+
+QString FilterGcfsegPlugin::filterInfo(FilterIDType filter) const
+{
+    switch (filter) {
+    case FP_FIEDLER_SEGMENTATION: return fiedlerSegmentationInfo();
+    case FP_FIEDLER_REFINE: return fiedlerRefineInfo();
+    case FP_FIEDLER_VECTOR: return fiedlerVectorInfo();
+    }
+    return "Unknown gcfseg filter";
+}
+
+// Segmentations colour the mesh and write quality: they appear under "Color Creation and
+// Processing" and "Quality Measure and Computations"; the Fiedler vector is a quality field.
+MeshFilterInterface::FilterClass FilterGcfsegPlugin::getClass(QAction *action)
+{
+    switch (ID(action)) {
+    case FP_FIEDLER_SEGMENTATION:
+    case FP_FIEDLER_REFINE: return FilterClass(FaceColoring | Quality);
+    case FP_FIEDLER_VECTOR: return Quality;
+    }
+    return Quality;
+}
+
+MeshFilterInterface::FILTER_ARITY FilterGcfsegPlugin::filterArity(QAction *) const { return SINGLE_MESH; }
+
+// Greys the entries out for point clouds; applyFilter still refuses a faceless mesh itself,
+// since meshlabserver does not check preconditions.
+int FilterGcfsegPlugin::getPreConditions(QAction *action) const
+{
+    if (ID(action) == FP_FIEDLER_REFINE)
+        return MeshModel::MM_FACENUMBER | MeshModel::MM_FACEFLAGSELECT;
+    return MeshModel::MM_FACENUMBER;
+}
+
+int FilterGcfsegPlugin::getRequirements(QAction *action)
+{
+    if (ID(action) == FP_FIEDLER_VECTOR)
+        return MeshModel::MM_VERTQUALITY;
+    return segmentationOutputMask();
+}
+
+int FilterGcfsegPlugin::postCondition(QAction *action) const
+{
+    if (ID(action) == FP_FIEDLER_VECTOR)
+        return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
+    return segmentationOutputMask();
+}
+
+void FilterGcfsegPlugin::initParameterSet(QAction *action, MeshModel &, RichParameterList &parameters)
+{
+    switch (ID(action)) {
+    case FP_FIEDLER_SEGMENTATION: addFiedlerSegmentationParameters(parameters); break;
+    case FP_FIEDLER_REFINE: addFiedlerRefineParameters(parameters); break;
+    case FP_FIEDLER_VECTOR: addFiedlerVectorParameters(parameters); break;
+    }
+}
+
+bool FilterGcfsegPlugin::applyFilter(QAction *action, MeshDocument &document,
+                                     const RichParameterList &parameters, vcg::CallBackPos *cb)
+{
+    errorMessage.clear();
+    QString error;
+    if (!gcfsegAbiMatches(error))
+        return fail(error);
+    if (document.mm() == nullptr)
+        return fail("no current mesh");
+    // libgcfseg never throws, but copying a large mesh can run out of memory, and an
+    // exception escaping a plugin would take MeshLab down with it.
+    try {
+        return dispatch(ID(action), document, parameters, cb);
+    } catch (const std::bad_alloc &) {
+        return fail("out of memory while copying the mesh for gcfseg");
+    } catch (const std::exception &e) {
+        return fail(QString("unexpected error: %1").arg(e.what()));
+    } catch (...) {
+        return fail("unexpected error");
+    }
+}
+
+bool FilterGcfsegPlugin::dispatch(FilterIDType id, MeshDocument &document,
+                                  const RichParameterList &parameters, vcg::CallBackPos *cb)
+{
+    switch (id) {
+    case FP_FIEDLER_SEGMENTATION: return applyFiedlerSegmentation(document, parameters, cb);
+    case FP_FIEDLER_REFINE: return applyFiedlerRefine(document, parameters, cb);
+    case FP_FIEDLER_VECTOR: return applyFiedlerVector(document, parameters, cb);
+    }
+    return fail("unknown gcfseg filter");
+}
+
+bool FilterGcfsegPlugin::fail(const QString &message)
+{
+    errorMessage = message;
+    Log(GLLogStream::WARNING, qUtf8Printable("gcfseg: " + message));
+    return false;
+}
+
+void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation &segmentation)
+{
+    std::vector<size_t> sizes(segmentation.count, 0);
+    for (uint32_t label : segmentation.faceLabels)
+        if (label < sizes.size())
+            ++sizes[label];
+    QStringList parts;
+    for (size_t size : sizes)
+        parts << QString::number(size);
+    Log(qUtf8Printable(QString("gcfseg: %1: %2 segments, faces per segment: %3")
+                           .arg(what)
+                           .arg(segmentation.count)
+                           .arg(parts.join(" "))));
+}
+
+MESHLAB_PLUGIN_NAME_EXPORTER(FilterGcfsegPlugin)

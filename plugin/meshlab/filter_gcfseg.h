@@ -1,0 +1,71 @@
+// gcfseg's MeshLab filter plugin: spectral segmentation in MeshLab's Filters menu and in
+// meshlabserver scripts. The plugin converts MeshLab's mesh to the C API's arrays, calls
+// libgcfseg, and writes the results back; it holds no mathematics of its own.
+#ifndef GCFSEG_MESHLAB_FILTER_GCFSEG_H
+#define GCFSEG_MESHLAB_FILTER_GCFSEG_H
+
+#include "gcfseg_handle.h"
+#include "mesh_arrays.h"
+
+#include <common/interfaces.h>
+
+#include <map>
+
+class FilterGcfsegPlugin : public QObject, public MeshFilterInterface
+{
+    Q_OBJECT
+    MESHLAB_PLUGIN_IID_EXPORTER(MESH_FILTER_INTERFACE_IID)
+    Q_INTERFACES(MeshFilterInterface)
+
+public:
+    // One id per menu entry. The GCF filters (GCF segmentation, GCF distance from the selected
+    // vertex) join here once the C API has gcfseg_gcf_*: an id, a row in each switch of
+    // filter_gcfseg.cpp, and their parameters and apply functions in a gcf_filters.cpp beside
+    // fiedler_filters.cpp.
+    enum FilterId {
+        FP_FIEDLER_SEGMENTATION,
+        FP_FIEDLER_REFINE,
+        FP_FIEDLER_VECTOR,
+    };
+
+    FilterGcfsegPlugin();
+
+    QString pluginName() const override;
+    QString filterName(FilterIDType filter) const override;
+    QString filterInfo(FilterIDType filter) const override;
+    FilterClass getClass(QAction *action) override;
+    FILTER_ARITY filterArity(QAction *action) const override;
+    int getPreConditions(QAction *action) const override;
+    int getRequirements(QAction *action) override;
+    int postCondition(QAction *action) const override;
+    void initParameterSet(QAction *action, MeshModel &model, RichParameterList &parameters) override;
+    bool applyFilter(QAction *action, MeshDocument &document, const RichParameterList &parameters,
+                     vcg::CallBackPos *cb) override;
+
+    // The last segmentation of a mesh, kept for "Refine Selected Segment": the C API refines
+    // the segmentation a handle holds and has no way to be handed labels from outside, so the
+    // handle that made them is kept with the geometry it was made from.
+    struct CachedSegmentation {
+        MeshArrays arrays;
+        GcfsegHandle handle;
+    };
+
+private:
+    bool applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
+                                  vcg::CallBackPos *cb);
+    bool applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
+                            vcg::CallBackPos *cb);
+    bool applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
+                            vcg::CallBackPos *cb);
+    bool dispatch(FilterIDType id, MeshDocument &document, const RichParameterList &parameters,
+                  vcg::CallBackPos *cb);
+
+    // Sets MeshLab's error message (shown in the GUI's dialog) and logs it as a warning
+    // (meshlabserver prints the log, not the message). Returns false, for `return fail(...)`.
+    bool fail(const QString &message);
+    void logSegmentSizes(const QString &what, const Segmentation &segmentation);
+
+    std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
+};
+
+#endif

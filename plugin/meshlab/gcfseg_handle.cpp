@@ -52,7 +52,7 @@ GcfsegHandle newGcfsegHandle(const MeshArrays &arrays, vcg::CallBackPos *cb, QSt
                               arrays.faceCount(), &raw);
     GcfsegHandle handle(raw);
     if (status != GCFSEG_OK) {
-        error = gcfsegFailure("gcfseg cannot take this mesh", status);
+        error = gcfsegFailure("the mesh was rejected", status);
         return nullptr;
     }
     if (!setGcfsegProgress(handle.get(), cb, error))

@@ -1,0 +1,360 @@
+"""The gcfseg MeshLab plugin through meshlabserver: each filter runs from an .mlx script on real
+meshes, the PLY that meshlabserver writes is read back with pymeshlab, and its face and vertex
+quality must equal the labels (or the Fiedler vector) that the C API gives for the same arrays
+and parameters. Bad meshes and bad parameters must end in gcfseg's error message and a normal
+exit of meshlabserver, never a crash.
+
+    .venv/bin/python tests/plugin/check_meshlabserver.py MESHLABSERVER WORKDIR
+
+Prints one line per check and "N passed, N failed" at the end; exits 1 when any check failed.
+
+Why the PLY's arrays are the reference's input: MeshLab stores float positions, meshlabserver
+writes them to binary PLY unchanged, and the C API widens floats to doubles, so
+`gcfseg.Mesh(float32 positions of the PLY, faces of the PLY)` gets exactly what the plugin
+passed to gcfseg_mesh_new_float.
+"""
+
+import os
+import subprocess
+import sys
+import traceback
+from pathlib import Path
+
+import numpy as np
+import pymeshlab
+
+import gcfseg
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data"
+SHARED = ROOT.parent / "shared" / "meshes"
+SAMPLES = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes"
+
+SERVER = sys.argv[1]
+WORK = Path(sys.argv[2])
+SEGMENT = "Fiedler Segmentation (gcfseg)"
+REFINE = "Refine Selected Segment (gcfseg Fiedler)"
+VECTOR = "Fiedler Vector to Vertex Quality (gcfseg)"
+WEIGHTS = ("unit", "cotangent")
+FILTERS = ("absolute_then_average", "average_then_absolute")
+
+results = {"passed": 0, "failed": 0}
+
+
+# ---- .mlx scripts: meshlabserver needs every parameter, enums with their cardinality ----
+
+def param(kind, name, value, **extra):
+    attrs = "".join(f' {key}="{val}"' for key, val in extra.items())
+    return f'  <Param type="{kind}" name="{name}" value="{value}"{attrs}/>\n'
+
+
+def enum(name, value, count):
+    choices = {f"enum_val{i}": f"choice {i}" for i in range(count)}
+    return param("RichEnum", name, value, enum_cardinality=count, **choices)
+
+
+def flag(name, value):
+    return param("RichBool", name, "true" if value else "false")
+
+
+def fiedler_filter(name, k=3, window=0.05, weights="unit", profile="absolute_then_average",
+                   split=False, thresholds="", layers=False):
+    return (f' <filter name="{name}">\n'
+            + param("RichInt", "k", k)
+            + param("RichFloat", "window", window)
+            + enum("weights", WEIGHTS.index(weights), 2)
+            + enum("profileFilter", FILTERS.index(profile), 2)
+            + flag("splitConnected", split)
+            + param("RichString", "thresholds", thresholds)
+            + flag("segmentLayers", layers)
+            + " </filter>\n")
+
+
+def vector_filter(weights="unit", colour=True):
+    return (f' <filter name="{VECTOR}">\n' + enum("weights", WEIGHTS.index(weights), 2)
+            + flag("colourByQuality", colour) + " </filter>\n")
+
+
+def select_face_quality(segment):
+    """MeshLab's own selection filter picks the segment to refine by its id in face quality."""
+    return (' <filter name="Select by Face Quality">\n'
+            + param("RichDynamicFloat", "minQ", segment, min=segment - 1, max=segment + 1)
+            + param("RichDynamicFloat", "maxQ", segment, min=segment - 1, max=segment + 1)
+            + flag("Inclusive", True) + " </filter>\n")
+
+
+def select_all():
+    return (' <filter name="Select All">\n' + flag("allFaces", True) + flag("allVerts", True)
+            + " </filter>\n")
+
+
+def script(*filters):
+    return "<!DOCTYPE FilterScript>\n<FilterScript>\n" + "".join(filters) + "</FilterScript>\n"
+
+
+# ---- running meshlabserver ----
+
+def meshlab_input(mesh):
+    """Debian's MeshLab 2020.09 aborts on reading any OBJ file (an assertion in vcglib's
+    import_obj.h, with or without plugins), so OBJ meshes reach meshlabserver as binary PLY
+    written by pymeshlab (the same vertices, unreferenced ones included, and faces)."""
+    mesh = Path(mesh)
+    if mesh.suffix.lower() != ".obj":
+        return mesh
+    converted = WORK / f"{mesh.stem}.from-obj.ply"
+    if not converted.is_file():
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(str(mesh))
+        ms.save_current_mesh(str(converted), binary=True, save_vertex_color=False,
+                             save_face_color=False, save_vertex_quality=False, save_face_quality=False)
+    return converted
+
+
+def run_server(name, mesh, mlx, layers=(None,)):
+    """Runs `mlx` on `mesh`; saves the current layer (None) or the given layer positions to
+    WORK/name[.layer].ply with vertex/face quality and colour. Returns (process, outputs)."""
+    mesh = meshlab_input(mesh)
+    script_path = WORK / f"{name}.mlx"
+    script_path.write_text(mlx)
+    # run_plugin_tests.sh starts one X server (xvfb-run around this script) for all runs; on
+    # its own, each run gets its own.
+    cmd = ([] if os.environ.get("DISPLAY") else ["xvfb-run", "-a"]) + [SERVER, "-i", str(mesh)]
+    outputs = []
+    for layer in layers:
+        out = WORK / (f"{name}.ply" if layer is None else f"{name}.layer{layer}.ply")
+        out.unlink(missing_ok=True)
+        cmd += ["-o", str(out)] + ([] if layer is None else ["-l", str(layer)])
+        cmd += ["-m", "vq", "fq", "vc", "fc"]
+        outputs.append(out)
+    cmd += ["-s", str(script_path)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    (WORK / f"{name}.log").write_text(proc.stdout + proc.stderr)
+    return proc, outputs
+
+
+def load_ply(path):
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(path))
+    m = ms.current_mesh()
+    # meshlabserver leaves out of the file what the mesh does not have (the Fiedler vector
+    # filter writes no face quality).
+    return (m.vertex_matrix().astype(np.float32), m.face_matrix().astype(np.uint32),
+            m.vertex_scalar_array() if m.has_vertex_scalar() else None,
+            m.face_scalar_array() if m.has_face_scalar() else None)
+
+
+def reference_mesh(vertices, faces):
+    return gcfseg.Mesh(vertices, faces)
+
+
+def quality_of(labels):
+    """The plugin's quality for a label: the id, -1 for a vertex of no face."""
+    return np.where(labels == gcfseg.NO_LABEL, -1.0, labels.astype(np.float64))
+
+
+# ---- checks ----
+
+def check(name):
+    def wrap(fn):
+        try:
+            detail = fn()
+            results["passed"] += 1
+            print(f"ok     {name}" + (f": {detail}" if detail else ""))
+        except Exception as exc:  # a failed check must not stop the others
+            results["failed"] += 1
+            print(f"FAILED {name}: {exc}")
+            traceback.print_exc(limit=3, file=sys.stdout)
+        return fn
+    return wrap
+
+
+def expect_success(proc, outputs):
+    assert proc.returncode == 0, f"meshlabserver exited {proc.returncode}:\n{proc.stdout[-2000:]}"
+    for out in outputs:
+        assert out.is_file(), f"{out} not written"
+
+
+def assert_labels_equal(vq, fq, mesh):
+    face = mesh.labels("face")
+    vertex = mesh.labels("vertex")
+    assert np.array_equal(fq, face.astype(np.float64)), \
+        f"face quality differs from the C API's labels at {np.flatnonzero(fq != face)[:10]}"
+    assert np.array_equal(vq, quality_of(vertex)), \
+        f"vertex quality differs from the C API's labels at {np.flatnonzero(vq != quality_of(vertex))[:10]}"
+    return f"{mesh.segment_count} segments, {len(fq)} faces equal"
+
+
+def segmentation_case(name, mesh_path, k=3, window=0.05, weights="unit",
+                      profile="absolute_then_average", split=False, thresholds=None):
+    text = "" if thresholds is None else ", ".join(repr(float(t)) for t in thresholds)
+
+    @check(f"{name}: {mesh_path.name} k={k} window={window} {weights} {profile} split={split} "
+           f"thresholds=[{text}]")
+    def _():
+        proc, (out,) = run_server(name, mesh_path, script(fiedler_filter(
+            SEGMENT, k, window, weights, profile, split, text)))
+        expect_success(proc, [out])
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        # RichFloat: the window reaches the C API as a float widened to double.
+        ref.fiedler_segment(k, window=float(np.float32(window)), weights=weights, filter=profile,
+                            split_connected=split, thresholds=thresholds)
+        return assert_labels_equal(vq, fq, ref)
+
+
+def thresholds_for(mesh_path, quantiles):
+    """Thresholds inside the mesh's own Fiedler range, as a user would read them off the
+    "Fiedler Vector to Vertex Quality" colour map (computed here with the C API)."""
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(meshlab_input(mesh_path)))
+    m = ms.current_mesh()
+    ref = reference_mesh(m.vertex_matrix().astype(np.float32), m.face_matrix())
+    ref.fiedler_segment(1)
+    values = ref.fiedler_vector()
+    return [float(np.quantile(values[np.isfinite(values)], q)) for q in quantiles]
+
+
+def layers_case(mesh_path, k):
+    @check(f"segment layers: {mesh_path.name} k={k}: one layer per segment with its faces")
+    def _():
+        layers = [0] + list(range(1, k + 1))
+        proc, outs = run_server("layers", mesh_path, script(fiedler_filter(SEGMENT, k, layers=True)),
+                                layers=layers)
+        expect_success(proc, outs)
+        v, f, vq, fq = load_ply(outs[0])
+        ref = reference_mesh(v, f)
+        ref.fiedler_segment(k, window=float(np.float32(0.05)))
+        assert_labels_equal(vq, fq, ref)
+        face_labels = ref.labels("face")
+        for segment, out in enumerate(outs[1:]):
+            lv, lf, lvq, lfq = load_ply(out)
+            mine = f[face_labels == segment]
+            assert len(lf) == len(mine), f"layer {segment + 1}: {len(lf)} faces, segment has {len(mine)}"
+            assert np.all(lfq == segment), f"layer {segment + 1} holds faces of other segments"
+            # The same triangles, as sets of corner positions (the layer renumbers vertices).
+            key = lambda verts, tris: sorted(map(bytes, np.sort(verts[tris].reshape(len(tris), -1), axis=1)))
+            assert key(lv, lf) == key(v, mine), f"layer {segment + 1}: triangles differ from segment {segment}"
+        return f"{k} layers with {[int((face_labels == s).sum()) for s in range(k)]} faces"
+
+
+def refine_case(mesh_path, k, segment, refine_k, weights):
+    @check(f"refine: {mesh_path.name} k={k}, select segment {segment} by face quality, refine k={refine_k} {weights}")
+    def _():
+        proc, (out,) = run_server("refine", mesh_path, script(
+            fiedler_filter(SEGMENT, k), select_face_quality(segment),
+            fiedler_filter(REFINE, refine_k, weights=weights)))
+        expect_success(proc, [out])
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        ref.fiedler_segment(k, window=float(np.float32(0.05)))
+        before = ref.segment_count
+        ref.refine(segment, refine_k, window=float(np.float32(0.05)), weights=weights)
+        assert ref.segment_count > before, "the reference refinement added no segment"
+        return assert_labels_equal(vq, fq, ref)
+
+
+def vector_case(mesh_path, weights):
+    @check(f"Fiedler vector: {mesh_path.name} {weights} -> vertex quality")
+    def _():
+        proc, (out,) = run_server("vector", mesh_path, script(vector_filter(weights)))
+        expect_success(proc, [out])
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        ref.fiedler_segment(1, weights=weights)
+        expected = np.nan_to_num(ref.fiedler_vector(), nan=0.0).astype(np.float32).astype(np.float64)
+        assert np.array_equal(vq, expected), \
+            f"vertex quality differs from the C API's Fiedler vector at {np.flatnonzero(vq != expected)[:10]}"
+        return f"{len(vq)} vertices equal, range [{vq.min():.4g}, {vq.max():.4g}]"
+
+
+def error_case(name, mesh_path, mlx, expected):
+    """meshlabserver stops a script whose filter failed with exit status 255 (its exit(-1));
+    a signal (negative return code) or an abort would be a crash."""
+    @check(f"error: {name}")
+    def _():
+        proc, (out,) = run_server("error-" + name.split()[0], mesh_path, mlx)
+        log = proc.stdout + proc.stderr
+        assert proc.returncode == 255, f"expected meshlabserver's failure exit 255, got {proc.returncode}:\n{log[-1500:]}"
+        lines = [line for line in log.splitlines() if line.startswith("gcfseg: ") and expected in line]
+        assert lines, f"no 'gcfseg: ...{expected}...' line in the log:\n{log[-1500:]}"
+        assert f"Problem with filter" in log
+        return lines[0]
+
+
+def write_off(path, vertices, faces):
+    with open(path, "w") as out:
+        out.write(f"OFF\n{len(vertices)} {len(faces)} 0\n")
+        for v in vertices:
+            out.write(" ".join(str(c) for c in v) + "\n")
+        for f in faces:
+            out.write("3 " + " ".join(str(i) for i in f) + "\n")
+
+
+def box_with_loose_vertex():
+    """A closed 2 x 1 x 1 box (rings of 4 vertices at x = 0, 1, 2) plus one vertex of no face:
+    that vertex must get quality -1 (gcfseg's GCFSEG_NO_LABEL)."""
+    v = [[x, int(j in (1, 2)), int(j >= 2)] for x in range(3) for j in range(4)] + [[5, 5, 5]]
+    f = [[0, 2, 1], [0, 3, 2], [8, 9, 10], [8, 10, 11]]
+    for x in range(2):
+        for j in range(4):
+            a, b = 4 * x + j, 4 * x + (j + 1) % 4
+            f += [[a, b, b + 4], [a, b + 4, a + 4]]
+    write_off(WORK / "box_loose_vertex.off", v, f)
+    return WORK / "box_loose_vertex.off"
+
+
+def bad_meshes():
+    """A box with one NaN coordinate, and a point cloud (vertices, no face)."""
+    box_v = [[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    box_f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+             [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    nan_v = [list(v) for v in box_v]
+    nan_v[5][1] = "nan"
+    write_off(WORK / "nan_box.off", nan_v, box_f)
+    write_off(WORK / "points.off", box_v, [])
+    return WORK / "nan_box.off", WORK / "points.off"
+
+
+def main():
+    WORK.mkdir(parents=True, exist_ok=True)
+    camel, knight, bunny = DATA / "camelhead.off", DATA / "decimated-knight.off", DATA / "bunny.off"
+
+    segmentation_case("camel-k4", camel, k=4)
+    segmentation_case("knight-cot-split", knight, k=3, weights="cotangent", split=True)
+    segmentation_case("cow-filter2", SAMPLES / "cow.obj", k=5, window=0.03, profile="average_then_absolute")
+    segmentation_case("bone-cot", SAMPLES / "bone.ply", k=3, weights="cotangent")
+    segmentation_case("bunny-thresholds", bunny, thresholds=thresholds_for(bunny, (0.25, 0.6, 0.9)))
+    segmentation_case("hourglass-components", DATA / "hourglass_ico.obj", k=2)
+    segmentation_case("fan3", DATA / "fan3.obj", k=1)
+    segmentation_case("box-loose-vertex", box_with_loose_vertex(), k=2)
+    if (SHARED / "armadillo.obj").is_file():
+        segmentation_case("armadillo-k6", SHARED / "armadillo.obj", k=6)
+    else:
+        print(f"note: {SHARED / 'armadillo.obj'} not found, the 43k-vertex case is skipped")
+    layers_case(camel, 3)
+    refine_case(knight, 3, 1, 2, "unit")
+    refine_case(camel, 2, 0, 3, "cotangent")
+    vector_case(camel, "unit")
+    vector_case(DATA / "fan3.obj", "cotangent")
+
+    nan_box, points = bad_meshes()
+    segment = script(fiedler_filter(SEGMENT))
+    error_case("NaN coordinate", nan_box, segment, "non-finite coordinate")
+    error_case("NaN coordinate (Fiedler vector)", nan_box, script(vector_filter()), "non-finite coordinate")
+    error_case("point cloud without faces", points, segment, "the mesh was rejected")
+    error_case("refine before any segmentation", knight, script(select_all(), fiedler_filter(REFINE, 2)),
+               "has no gcfseg segmentation to refine")
+    error_case("refine with no face selected", knight,
+               script(fiedler_filter(SEGMENT), fiedler_filter(REFINE, 2)), "no face is selected")
+    error_case("k too large", knight, script(fiedler_filter(SEGMENT, k=100000)), "invalid argument")
+    error_case("threshold not a number", knight, script(fiedler_filter(SEGMENT, thresholds="0.1, abc")),
+               'threshold "abc" is not a number')
+    error_case("thresholds not increasing", knight, script(fiedler_filter(SEGMENT, thresholds="0.02 -0.01")),
+               "invalid argument")
+
+    print(f"{results['passed']} passed, {results['failed']} failed")
+    return 1 if results["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -17,6 +17,10 @@
 #    quality compared with what the C API (the Python binding from bindings/python/src, on the
 #    very libgcfseg.so installed beside the plugin) gives for the same arrays and parameters;
 #    bad meshes and bad parameters must end in a filter error, never a crash.
+# 5. Drives MeshLab's GUI under Xvfb (tests/plugin/gui_test.sh): the Filters menu, the filter's
+#    dialog, Apply on the bunny, a failing filter that must show MeshLab's error dialog and leave
+#    MeshLab running; screenshots in build/plugin-tests/gui (GCFSEG_UPDATE_SCREENSHOTS=1 copies
+#    them to docs/meshlab/, which the README shows).
 # Exits non-zero when anything fails.
 set -euo pipefail
 
@@ -52,7 +56,7 @@ apt_install() {
 section "packages"
 needed=()
 for package in meshlab qtbase5-dev libqt5opengl5-dev libglew-dev libeigen3-dev cmake g++ make \
-        dpkg-dev xvfb xauth python3-venv; do
+        dpkg-dev xvfb xauth python3-venv xdotool imagemagick x11-utils; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
         || needed+=("$package")
 done
@@ -139,4 +143,12 @@ xvfb-run -a -s "-screen 0 1280x1024x24" "$PY" tests/plugin/check_meshlabserver.p
 rc=$?
 set -e
 [ "$rc" -eq 0 ] || die "check_meshlabserver.py exited $rc (logs and scripts in $WORK; after $((SECONDS - START)) s)"
+
+section "MeshLab GUI under Xvfb: Filters menu, the filter's dialog, Apply, an error dialog"
+bash tests/plugin/gui_test.sh "$PREFIX" "$WORK/gui" || die "the GUI test failed (screenshots and logs in $WORK/gui)"
+if [ "${GCFSEG_UPDATE_SCREENSHOTS:-0}" = 1 ]; then
+    mkdir -p docs/meshlab
+    cp "$WORK"/gui/{menu,dialog,segmented,error}.png docs/meshlab/
+    echo "screenshots copied to docs/meshlab/"
+fi
 echo "run_plugin_tests.sh: all plugin tests passed in $((SECONDS - START)) s"

@@ -172,6 +172,10 @@ def expect_success(proc, outputs):
     assert proc.returncode == 0, f"meshlabserver exited {proc.returncode}:\n{proc.stdout[-2000:]}"
     for out in outputs:
         assert out.is_file(), f"{out} not written"
+    # meshlabserver's vcg::CallBackPos prints the stage text of each progress report: the core's
+    # progress reached MeshLab's callback.
+    assert "laplacian" in proc.stdout and "labels" in proc.stdout, \
+        "no gcfseg progress stage (laplacian ... labels) in meshlabserver's output"
 
 
 def assert_labels_equal(vq, fq, mesh):

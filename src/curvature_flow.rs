@@ -28,6 +28,18 @@ use crate::surface_operators::SurfaceOperators;
 /// 1/|∇φ| is evaluated at max(|∇φ|, floor), floor = this × the initial mean |∇φ0|.
 pub const GRADIENT_FLOOR: f64 = 1e-3;
 
+/// Steps after the first are solved by conjugate gradients preconditioned with the factor of an
+/// earlier step (the weights 1/|∇φ| change little from one step to the next, so the stale
+/// factor is an excellent preconditioner and a numeric factorisation, ~10× a solve, is saved).
+/// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 2 sources): with a
+/// refactorisation after 8 iterations, 53 factorisations in 200 steps and 6.4 PCG iterations a
+/// step, 8.8 ms a step against 12–14 ms factorising every step.
+pub const PCG_TOLERANCE: f64 = 1e-8;
+/// A step that needs more PCG iterations than this refactorises for the next step.
+pub const REFACTOR_AFTER: usize = 8;
+/// PCG gives up after this many iterations and the step is solved by a fresh factorisation.
+pub const PCG_MAX_ITERATIONS: usize = 25;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowParams {
     /// τ as a fraction of the component's area (see the module comment). Default 0.01.
@@ -99,6 +111,16 @@ pub struct FlowWorkspace<'p> {
     vertex_grad: Vec<f64>,
     vertex_weight: Vec<f64>,
     next: Vec<f64>,
+    /// PCG vectors: residual, preconditioned residual, direction, A·direction.
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    /// The factor is of an older matrix whose PCG became slow: refactorise at the next step.
+    refactor: bool,
+    /// Numeric factorisations and PCG iterations so far (for benchmarks).
+    pub factorizations: u64,
+    pub pcg_iterations: u64,
 }
 
 impl<'a> Flow<'a> {
@@ -132,6 +154,13 @@ impl<'a> Flow<'a> {
             vertex_grad: vec![0.0; self.ops.n],
             vertex_weight: vec![0.0; self.ops.n],
             next: vec![0.0; self.ops.n],
+            r: vec![0.0; self.ops.n],
+            z: vec![0.0; self.ops.n],
+            p: vec![0.0; self.ops.n],
+            q: vec![0.0; self.ops.n],
+            refactor: true,
+            factorizations: 0,
+            pcg_iterations: 0,
         })
     }
 
@@ -167,10 +196,15 @@ impl<'a> Flow<'a> {
             }
             self.vertex_gradient_norms(ws, floor);
             self.assemble(phi, ws, floor);
-            ws.factor.factorize().map_err(|e| {
-                Error::numerical(format!("GCF step {step}: {}", e.message))
-            })?;
-            ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
+            let solved = step > 0 && !ws.refactor && Self::pcg(phi, ws);
+            if !solved {
+                ws.factor.factorize().map_err(|e| {
+                    Error::numerical(format!("GCF step {step}: {}", e.message))
+                })?;
+                ws.factorizations += 1;
+                ws.refactor = false;
+                ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
+            }
             let mut change = 0.0f64;
             for (p, &q) in phi.iter_mut().zip(&ws.next) {
                 change = change.max((q - *p).abs());
@@ -184,6 +218,57 @@ impl<'a> Flow<'a> {
             }
         }
         Ok(self.params.iterations)
+    }
+
+    /// Solves the assembled system for `ws.next` (right-hand side in, solution out) by
+    /// conjugate gradients from x0 = φ, preconditioned by the stale factor. False (and `next`
+    /// untouched) when it does not converge in `PCG_MAX_ITERATIONS`.
+    fn pcg(phi: &[f64], ws: &mut FlowWorkspace) -> bool {
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let b_norm = dot(&ws.next, &ws.next).sqrt();
+        if b_norm == 0.0 {
+            return false;
+        }
+        ws.factor.apply(phi, &mut ws.q);
+        for i in 0..phi.len() {
+            ws.r[i] = ws.next[i] - ws.q[i];
+        }
+        let mut x = phi.to_vec();
+        ws.z.copy_from_slice(&ws.r);
+        ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+        ws.p.copy_from_slice(&ws.z);
+        let mut rz = dot(&ws.r, &ws.z);
+        for it in 0..=PCG_MAX_ITERATIONS {
+            if dot(&ws.r, &ws.r).sqrt() <= PCG_TOLERANCE * b_norm {
+                ws.pcg_iterations += it as u64;
+                ws.refactor = it > REFACTOR_AFTER;
+                ws.next.copy_from_slice(&x);
+                return true;
+            }
+            if it == PCG_MAX_ITERATIONS {
+                break;
+            }
+            ws.factor.apply(&ws.p, &mut ws.q);
+            let pq = dot(&ws.p, &ws.q);
+            if !(pq > 0.0) {
+                break;
+            }
+            let alpha = rz / pq;
+            for i in 0..x.len() {
+                x[i] += alpha * ws.p[i];
+                ws.r[i] -= alpha * ws.q[i];
+            }
+            ws.z.copy_from_slice(&ws.r);
+            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+            let rz_next = dot(&ws.r, &ws.z);
+            let beta = rz_next / rz;
+            rz = rz_next;
+            for i in 0..x.len() {
+                ws.p[i] = ws.z[i] + beta * ws.p[i];
+            }
+        }
+        ws.pcg_iterations += PCG_MAX_ITERATIONS as u64;
+        false
     }
 
     fn face_gradient_norms(&self, phi: &[f64], out: &mut [f64]) {

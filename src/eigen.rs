@@ -316,7 +316,7 @@ impl GroundedCholesky {
 }
 
 /// Deterministic pseudo-random vector (splitmix64 of index and seed).
-fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
+pub(crate) fn pseudo_random_vector(n: usize, seed: u64) -> Vec<f64> {
     (0..n as u64)
         .map(|i| {
             let mut z = i
@@ -670,7 +670,7 @@ fn ritz_vectors(basis: &Basis, k: usize, s: &Mat<f64>, cols: &[usize]) -> Vec<Ve
 }
 
 /// Ascending eigenvalues and eigenvectors (columns) of a small dense symmetric matrix.
-fn symmetric_eigen(a: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+pub(crate) fn symmetric_eigen(a: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = a.nrows();
     let mut s = faer::diag::Diag::<f64>::zeros(n);
     let mut u = Mat::<f64>::zeros(n, n);

@@ -115,6 +115,16 @@ pub struct Segmentation {
 #[derive(Default)]
 pub struct SpectrumCache {
     entries: HashMap<Weights, Vec<Arc<ComponentSpectrum>>>,
+    /// The Laplacian of the GCF affinity, set when a GCF metric is computed.
+    gcf_laplacian: Option<Laplacian>,
+}
+
+impl SpectrumCache {
+    /// Installs the GCF affinity's Laplacian (a new metric): spectra of the old one go.
+    pub fn set_gcf_laplacian(&mut self, lap: Laplacian) {
+        self.entries.remove(&Weights::Gcf);
+        self.gcf_laplacian = Some(lap);
+    }
 }
 
 pub fn component_vertex_lists(mesh: &Mesh) -> Vec<Vec<u32>> {
@@ -228,7 +238,14 @@ fn spectra(
         return Ok(s.clone());
     }
     progress.report(0.0, "laplacian")?;
-    let lap = laplacian(mesh, weights)?;
+    let computed;
+    let lap = match (&cache.gcf_laplacian, weights) {
+        (Some(gcf), Weights::Gcf) => gcf,
+        _ => {
+            computed = laplacian(mesh, weights)?;
+            &computed
+        }
+    };
     let lists = component_vertex_lists(mesh);
     let total: usize = lists.iter().map(|l| l.len()).sum();
     let mut done = 0usize;
@@ -240,7 +257,7 @@ fn spectra(
             (done + size) as f32 / total as f32,
         );
         let s = progress.within(a, b, |p| {
-            component_spectrum(mesh, &lap, vertices, memory_limit, p)
+            component_spectrum(mesh, lap, vertices, memory_limit, p)
         })?;
         out.push(Arc::new(s));
         done += size;

@@ -10,12 +10,13 @@
 use crate::error::{Error, Result, try_vec};
 use crate::mesh::Mesh;
 
-/// Where the edge weights of the Laplacian come from. `Gcf` is reserved for the affinity of
-/// the GCF metric (a later issue) and is rejected until it exists.
+/// Where the edge weights of the Laplacian come from. `Gcf`: the affinity of the GCF metric
+/// (`gcf_segmentation::gcf_laplacian`), which needs the metric computed first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Weights {
     Unit,
     Cotangent,
+    Gcf,
 }
 
 /// Relative size of the regularisation added to cotangent weights and masses so that faces
@@ -39,6 +40,9 @@ pub fn laplacian(mesh: &Mesh, weights: Weights) -> Result<Laplacian> {
             mass: try_vec(mesh.n_vertices(), 1.0, "vertex masses")?,
         }),
         Weights::Cotangent => cotangent_laplacian(mesh),
+        Weights::Gcf => Err(crate::error::Error::not_ready(
+            "GCF weights need the GCF metric: compute it first (gcfseg_compute_gcf_metric)",
+        )),
     }
 }
 

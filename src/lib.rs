@@ -4,7 +4,11 @@
 //! (unit and cotangent operators), [`eigen`] (Fiedler pairs), [`fiedler_profile`] (sorted
 //! vector, second differences, cuts), [`labels`] (vertex/face labels, connected pieces) and
 //! [`fiedler_segmentation`] (the whole method per component, and divide-and-conquer
-//! refinement). [`ffi`] is the C boundary and nothing else.
+//! refinement). The GCF method: [`surface_operators`] (DEC gradient and divergence, eqs.
+//! 3.10–3.11), [`geodesic_distance`] (initial metrics), [`curvature_flow`] (eq. 3.9),
+//! [`gcf_metric`] (R over all sources or landmarks), [`spectral_embedding`] (eq. 3.12, N,
+//! Y = Λ^½ E), [`kmeans`] and [`gcf_segmentation`]; [`sparse_cholesky`] is their factorisation.
+//! [`ffi`] is the C boundary and nothing else.
 
 pub mod curvature_flow;
 pub mod eigen;
@@ -13,11 +17,14 @@ pub mod ffi;
 pub mod fiedler_profile;
 pub mod fiedler_segmentation;
 pub mod gcf_metric;
+pub mod gcf_segmentation;
 pub mod geodesic_distance;
+pub mod kmeans;
 pub mod labels;
 pub mod laplacian;
 pub mod mesh;
 pub mod progress;
+pub mod spectral_embedding;
 pub mod sparse_cholesky;
 pub mod surface_operators;
 

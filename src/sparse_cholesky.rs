@@ -399,7 +399,30 @@ impl CholeskyFactor<'_> {
             .map_err(|e| Error::numerical(format!("the matrix is not positive definite ({e:?})")))
     }
 
-    /// x ← A⁻¹ x, x in vertex numbering.
+    /// y = A x with the current `values` (not the factor), x and y in vertex numbering.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let p = self.pattern;
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..p.n {
+            let vj = p.order[j];
+            let xj = x[vj];
+            let mut acc = 0.0;
+            for s in p.col_ptr[j]..p.col_ptr[j + 1] {
+                let i = p.row_idx[s];
+                let a = self.values[s];
+                let vi = p.order[i];
+                if i == j {
+                    acc += a * xj;
+                } else {
+                    acc += a * x[vi];
+                    y[vi] += a * xj;
+                }
+            }
+            y[vj] += acc;
+        }
+    }
+
+    /// x ← A⁻¹ x, x in vertex numbering, with the last factorisation.
     pub fn solve_in_place(&self, x: &mut [f64], ws: &mut SolveWorkspace) {
         let p = self.pattern;
         if let Some(sn) = &p.supernodes {

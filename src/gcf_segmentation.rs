@@ -1,0 +1,254 @@
+//! GCF segmentation (the GCF paper's Sect. 3.3.3): per connected component, the spectral
+//! embedding of the GCF metric, then k-means into k segments; and the GCF affinity as edge
+//! weights for the Fiedler segmentation.
+//!
+//! Several components: each is embedded and clustered on its own into min(k, its vertex count)
+//! segments (components do not see each other through R). Labels are numbered by component
+//! (in order of their smallest vertex), then by the smallest vertex of each cluster. A face
+//! takes its corners' label when they agree, otherwise the cluster whose centroid is nearest
+//! to the mean of its corners' embedding coordinates (the embedding at the face's centre).
+
+use crate::error::{Error, Result, try_vec};
+use crate::fiedler_segmentation::Segmentation;
+use crate::gcf_metric::{ComponentMetric, GcfMetric, MetricParams};
+use crate::kmeans::{Clustering, kmeans};
+use crate::labels::split_connected;
+use crate::laplacian::{Laplacian, Weights};
+use crate::mesh::{Mesh, NO_LABEL};
+use crate::progress::Progress;
+use crate::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_landmarks};
+
+/// Least GCF edge weight: keeps the graph connected (λ2 > 0) and the solver well conditioned.
+pub const GCF_WEIGHT_FLOOR: f64 = 1e-6;
+/// k-means restarts when the caller gives 0.
+pub const DEFAULT_RESTARTS: usize = 10;
+/// k-means seed of the defaults.
+pub const DEFAULT_SEED: u64 = 0x6763_6673_6567; // "gcfseg"
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GcfParams {
+    pub metric: MetricParams,
+    /// Segments per connected component.
+    pub k: usize,
+    /// σ of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
+    /// `spectral_embedding::DEFAULT_SIGMA_FRACTION` × the median of R.
+    pub sigma: f64,
+    /// K, the embedding's dimension; 0: k.
+    pub dims: usize,
+    pub split_connected: bool,
+    /// k-means runs (the lowest inertia wins); 0: `DEFAULT_RESTARTS`.
+    pub restarts: usize,
+    pub seed: u64,
+}
+
+impl Default for GcfParams {
+    fn default() -> Self {
+        GcfParams {
+            metric: MetricParams::default(),
+            k: 4,
+            sigma: 0.0,
+            dims: 0,
+            split_connected: false,
+            restarts: DEFAULT_RESTARTS,
+            seed: DEFAULT_SEED,
+        }
+    }
+}
+
+impl GcfParams {
+    pub fn validate(&self, mesh: &Mesh) -> Result<()> {
+        self.metric.validate()?;
+        if self.k == 0 {
+            return Err(Error::invalid_argument("k must be at least 1"));
+        }
+        if self.k > mesh.n_vertices() {
+            return Err(Error::invalid_argument(format!(
+                "k = {} is larger than the number of vertices ({})",
+                self.k,
+                mesh.n_vertices()
+            )));
+        }
+        if !(self.sigma >= 0.0 && self.sigma.is_finite()) {
+            return Err(Error::invalid_argument(format!(
+                "sigma must be finite and >= 0 (0: the default), got {}",
+                self.sigma
+            )));
+        }
+        if self.dims > 1000 {
+            return Err(Error::invalid_argument(format!("dims = {}: at most 1000", self.dims)));
+        }
+        if self.restarts > 10_000 {
+            return Err(Error::invalid_argument(format!(
+                "restarts = {}: at most 10000",
+                self.restarts
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// σ used for one component: the caller's, or the default from its R.
+pub fn component_sigma(c: &ComponentMetric, sigma: f64) -> f64 {
+    if sigma > 0.0 { sigma } else { default_sigma(&c.rows, &c.sources, c.vertices.len()) }
+}
+
+/// Segments the mesh from its metric (computed with `params.metric`).
+pub fn gcf_segment(
+    mesh: &Mesh,
+    metric: &GcfMetric,
+    params: &GcfParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Segmentation> {
+    params.validate(mesh)?;
+    let n = mesh.n_vertices();
+    let mut vertex_labels = try_vec(n, NO_LABEL, "vertex labels")?;
+    let mut embedding_of = try_vec(n, (0u32, 0u32), "embedding index")?; // (component, local)
+    let mut clusterings: Vec<(Embedding, Clustering, u32)> = Vec::with_capacity(metric.components.len());
+    let total: usize = metric.components.iter().map(|c| c.vertices.len()).sum::<usize>().max(1);
+    let mut done = 0;
+    let mut next_label = 0u32;
+    for (ci, c) in metric.components.iter().enumerate() {
+        let size = c.vertices.len();
+        let (a, b) = (done as f32 / total as f32, (done + size) as f32 / total as f32);
+        done += size;
+        let (emb, clustering) = progress.within(a, b, |p| cluster_component(c, params, memory_limit, p))?;
+        let first = next_label;
+        for (l, &v) in c.vertices.iter().enumerate() {
+            vertex_labels[v as usize] = first + clustering.labels[l];
+            embedding_of[v as usize] = (ci as u32, l as u32);
+        }
+        next_label += (clustering.centroids.len() / emb.dims.max(1)).max(1) as u32;
+        clusterings.push((emb, clustering, first));
+    }
+    let face_labels = face_labels(mesh, &vertex_labels, &embedding_of, &clusterings);
+    let mut seg = Segmentation {
+        vertex_labels,
+        face_labels,
+        count: next_label as usize,
+        components: vec![],
+        fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
+    };
+    if params.split_connected {
+        seg.count = split_connected(mesh, &mut seg.vertex_labels, &mut seg.face_labels, seg.count)?;
+    }
+    progress.report(1.0, "labels")?;
+    Ok(seg)
+}
+
+fn cluster_component(
+    c: &ComponentMetric,
+    params: &GcfParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Embedding, Clustering)> {
+    let n = c.vertices.len();
+    let k = params.k.min(n);
+    let dims = if params.dims > 0 { params.dims } else { k };
+    let sigma = component_sigma(c, params.sigma);
+    let emb = progress.within(0.0, 0.7, |p| {
+        if c.exact {
+            embed_exact(&c.rows, n, sigma, dims, memory_limit, p)
+        } else {
+            embed_landmarks(&c.rows, &c.sources, n, sigma, dims, p)
+        }
+    })?;
+    let restarts = if params.restarts > 0 { params.restarts } else { DEFAULT_RESTARTS };
+    let clustering = progress.within(0.7, 1.0, |p| kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p))?;
+    Ok((emb, clustering))
+}
+
+fn face_labels(
+    mesh: &Mesh,
+    vertex_labels: &[u32],
+    embedding_of: &[(u32, u32)],
+    clusterings: &[(Embedding, Clustering, u32)],
+) -> Vec<u32> {
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            let l = t.map(|v| vertex_labels[v as usize]);
+            if l[0] == l[1] && l[1] == l[2] {
+                return l[0];
+            }
+            let (ci, _) = embedding_of[t[0] as usize];
+            let (emb, cl, first) = &clusterings[ci as usize];
+            let dims = emb.dims;
+            let mut centre = vec![0.0; dims];
+            for &v in t {
+                for (c, x) in centre.iter_mut().zip(emb.row(embedding_of[v as usize].1 as usize)) {
+                    *c += x / 3.0;
+                }
+            }
+            // Nearest centroid among the corners' own clusters (ties: the lowest label).
+            let mut best = (f64::INFINITY, u32::MAX);
+            for &label in &l {
+                let local = (label - first) as usize;
+                let d: f64 = centre
+                    .iter()
+                    .zip(&cl.centroids[local * dims..(local + 1) * dims])
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum();
+                if d < best.0 || (d == best.0 && label < best.1) {
+                    best = (d, label);
+                }
+            }
+            best.1
+        })
+        .collect()
+}
+
+/// The GCF affinity as edge weights for the Fiedler segmentation, unit mass. An edge (a, b)
+/// gets d = R(a, b) (exact mode) or max over the landmarks s of |R(s, a) − R(s, b)| (landmark
+/// mode: the largest lower bound the triangle inequality gives), then w = exp(−d²/2σ_e²)
+/// (eq. 3.12) with σ_e the median of d over the component's edges, so that a neck edge, whose
+/// d the flow has stretched, weighs far less than an edge inside a flattened part.
+pub fn gcf_laplacian(mesh: &Mesh, metric: &GcfMetric) -> Result<Laplacian> {
+    let edges = &mesh.topology.edges;
+    let mut d = try_vec(edges.len(), 0.0f64, "edge weights")?;
+    let mut local = try_vec(mesh.n_vertices(), u32::MAX, "local ids")?;
+    for c in &metric.components {
+        for (l, &v) in c.vertices.iter().enumerate() {
+            local[v as usize] = l as u32;
+        }
+    }
+    let component_of = &mesh.topology.vertex_component;
+    for (e, &[a, b]) in edges.iter().enumerate() {
+        let c = &metric.components[component_of[a as usize] as usize];
+        let n = c.vertices.len();
+        let (la, lb) = (local[a as usize] as usize, local[b as usize] as usize);
+        d[e] = if c.exact {
+            c.rows[la * n + lb]
+        } else {
+            (0..c.sources.len()).map(|s| (c.rows[s * n + la] - c.rows[s * n + lb]).abs()).fold(0.0, f64::max)
+        };
+    }
+    // σ_e per component.
+    let mut per_component: Vec<Vec<f64>> = vec![vec![]; metric.components.len()];
+    for (e, &[a, _]) in edges.iter().enumerate() {
+        per_component[component_of[a as usize] as usize].push(d[e]);
+    }
+    let sigma: Vec<f64> = per_component
+        .iter_mut()
+        .map(|ds| {
+            if ds.is_empty() {
+                return 0.0;
+            }
+            let mid = ds.len() / 2;
+            *ds.select_nth_unstable_by(mid, |x, y| x.total_cmp(y)).1
+        })
+        .collect();
+    let weights = edges
+        .iter()
+        .zip(&d)
+        .map(|(&[a, _], &d)| {
+            let s = sigma[component_of[a as usize] as usize];
+            if s > 0.0 { (-d * d / (2.0 * s * s)).exp().max(GCF_WEIGHT_FLOOR) } else { 1.0 }
+        })
+        .collect();
+    Ok(Laplacian {
+        weights: Weights::Gcf,
+        edge_weights: weights,
+        mass: try_vec(mesh.n_vertices(), 1.0, "vertex masses")?,
+    })
+}

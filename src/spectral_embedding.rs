@@ -1,0 +1,496 @@
+//! The spectral embedding of one component from its GCF metric R (the GCF paper's Sect. 3.3.3):
+//! the Gaussian affinity W = exp(−R²/2σ²) (eq. 3.12), N = Σ^−½ W Σ^−½ with Σ the row sums, and
+//! Y = Λ^½ E from the K largest eigenpairs of N.
+//!
+//! Exact mode (R is n × n): W is cut to zero where R > 2σ, as the paper does, which makes it
+//! sparse; its top eigenpairs come from a dense solver on small components and from Lanczos
+//! with full reorthogonalisation otherwise.
+//!
+//! Landmark mode (R is m × n, m landmarks): the one-shot Nyström extension of Fowlkes, Belongie,
+//! Chung and Malik (PAMI 2004). W ≈ Cᵀ A⁺ C with C = W(landmarks, ·) and A its landmark block;
+//! degrees and N follow from that low-rank form, and its eigenvectors from an m × m problem.
+//! No 2σ cutoff here: a cut kernel is not positive semi-definite, and A⁺ of an indefinite A
+//! amplifies it. A itself is nearly singular on a GCF metric (each part flattens into a
+//! plateau, so landmarks on one part have nearly equal rows): its eigenvalues below
+//! `NYSTROM_RCOND` × the largest are dropped from the pseudo-inverse.
+
+use crate::eigen::{pseudo_random_vector, symmetric_eigen};
+use crate::error::{Error, Result, try_vec};
+use crate::progress::Progress;
+use faer::Mat;
+
+/// σ = this × the median of the off-diagonal entries of R (scale-free). On a GCF metric about
+/// half the entries of a row are the far side of some neck, so the median is of the order of
+/// the distance between parts; a quarter of it puts the affinity across parts below e^−8 and
+/// keeps it well above e^−1 inside a flattened part.
+pub const DEFAULT_SIGMA_FRACTION: f64 = 0.25;
+
+/// Relative eigenvalue cutoff of the landmark block's pseudo-inverse.
+pub const NYSTROM_RCOND: f64 = 1e-6;
+
+/// Components up to this size use the dense eigensolver in exact mode.
+pub const DENSE_MAX: usize = 400;
+
+/// Entries of R sampled for the median.
+const SIGMA_SAMPLES: usize = 1 << 20;
+
+/// n points in `dims` dimensions, row-major, and the eigenvalues of N they come from.
+#[derive(Clone, Debug)]
+pub struct Embedding {
+    pub n: usize,
+    pub dims: usize,
+    pub coords: Vec<f64>,
+    pub eigenvalues: Vec<f64>,
+}
+
+impl Embedding {
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.coords[i * self.dims..(i + 1) * self.dims]
+    }
+}
+
+/// The default σ: `DEFAULT_SIGMA_FRACTION` × the median of R's entries off the diagonal
+/// (sampled with a fixed stride on large metrics, so deterministic). Rows are R(source, ·).
+/// Returns 0 when every entry is 0 (a metric without distances).
+pub fn default_sigma(rows: &[f64], sources: &[u32], n: usize) -> f64 {
+    let total = rows.len();
+    let stride = total.div_ceil(SIGMA_SAMPLES).max(1);
+    let mut sample: Vec<f64> = (0..total)
+        .step_by(stride)
+        .filter(|&i| sources[i / n] as usize != i % n)
+        .map(|i| rows[i])
+        .collect();
+    if sample.is_empty() {
+        return 0.0;
+    }
+    let mid = sample.len() / 2;
+    let (_, median, _) = sample.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    DEFAULT_SIGMA_FRACTION * *median
+}
+
+/// Exact mode: the K = `dims` largest eigenpairs of N built from the full n × n R.
+pub fn embed_exact(
+    rows: &[f64],
+    n: usize,
+    sigma: f64,
+    dims: usize,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Embedding> {
+    let dims = dims.min(n);
+    progress.report(0.0, "affinity")?;
+    let w = CutAffinity::new(rows, n, sigma, memory_limit)?;
+    let (values, vectors) = if n <= DENSE_MAX {
+        dense_top_eigenpairs(&w, dims)?
+    } else {
+        lanczos_top_eigenpairs(&w, dims, memory_limit, progress)?
+    };
+    progress.report(1.0, "embedding")?;
+    Ok(scaled_embedding(n, &values, |i, j| vectors[j][i]))
+}
+
+/// Y = Λ^½ E (eigenvalues clamped at 0: the top few of N are positive; rounding aside).
+fn scaled_embedding(n: usize, values: &[f64], e: impl Fn(usize, usize) -> f64) -> Embedding {
+    let dims = values.len();
+    let scale: Vec<f64> = values.iter().map(|l| l.max(0.0).sqrt()).collect();
+    let mut coords = vec![0.0; n * dims];
+    for i in 0..n {
+        for j in 0..dims {
+            coords[i * dims + j] = scale[j] * e(i, j);
+        }
+    }
+    Embedding {
+        n,
+        dims,
+        coords,
+        eigenvalues: values.to_vec(),
+    }
+}
+
+/// N = Σ^−½ W Σ^−½ for the Gaussian affinity cut at 2σ, in compressed rows.
+struct CutAffinity {
+    n: usize,
+    row_start: Vec<usize>,
+    cols: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl CutAffinity {
+    fn new(rows: &[f64], n: usize, sigma: f64, memory_limit: usize) -> Result<Self> {
+        let cutoff = 2.0 * sigma;
+        let kept = |r: f64| r <= cutoff;
+        let nnz: usize = rows.iter().filter(|&&r| kept(r)).count();
+        let bytes = nnz.saturating_mul(12);
+        if bytes > memory_limit {
+            return Err(Error::too_large(format!(
+                "the cut affinity of a {n}-vertex component has {nnz} entries ({} MB), over the memory limit of {} MB",
+                bytes >> 20,
+                memory_limit >> 20
+            )));
+        }
+        let mut row_start = try_vec(n + 1, 0usize, "affinity rows")?;
+        let mut cols = Vec::new();
+        cols.try_reserve_exact(nnz).map_err(|_| Error::too_large("affinity: out of memory"))?;
+        let mut values = Vec::new();
+        values.try_reserve_exact(nnz).map_err(|_| Error::too_large("affinity: out of memory"))?;
+        // sigma = 0 (all of R is 0): every kept entry has affinity 1.
+        let inv = if sigma > 0.0 { 1.0 / (2.0 * sigma * sigma) } else { 0.0 };
+        let mut degree = vec![0.0; n];
+        for i in 0..n {
+            for (j, &r) in rows[i * n..(i + 1) * n].iter().enumerate() {
+                if kept(r) {
+                    let w = (-r * r * inv).exp();
+                    cols.push(j as u32);
+                    values.push(w);
+                    degree[i] += w;
+                }
+            }
+            row_start[i + 1] = cols.len();
+        }
+        // The diagonal (R = 0, W = 1) keeps every degree ≥ 1.
+        let scale: Vec<f64> = degree.iter().map(|d| 1.0 / d.sqrt()).collect();
+        for i in 0..n {
+            for k in row_start[i]..row_start[i + 1] {
+                values[k] *= scale[i] * scale[cols[k] as usize];
+            }
+        }
+        Ok(CutAffinity {
+            n,
+            row_start,
+            cols,
+            values,
+        })
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        for i in 0..self.n {
+            let mut s = 0.0;
+            for k in self.row_start[i]..self.row_start[i + 1] {
+                s += self.values[k] * x[self.cols[k] as usize];
+            }
+            y[i] = s;
+        }
+    }
+}
+
+/// The `count` largest eigenpairs, largest first, from a dense decomposition.
+fn dense_top_eigenpairs(w: &CutAffinity, count: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let n = w.n;
+    let mut a = Mat::<f64>::zeros(n, n);
+    for i in 0..n {
+        for k in w.row_start[i]..w.row_start[i + 1] {
+            a[(i, w.cols[k] as usize)] = w.values[k];
+        }
+    }
+    let (values, vectors) = symmetric_eigen(&a)?;
+    let picked: Vec<usize> = (0..count).map(|j| n - 1 - j).collect();
+    Ok((
+        picked.iter().map(|&j| values[j]).collect(),
+        picked.iter().map(|&j| vectors.col_as_slice(j).to_vec()).collect(),
+    ))
+}
+
+/// Ritz residual below which a pair counts as converged (N's spectrum lies in [−1, 1]).
+const LANCZOS_TOLERANCE: f64 = 1e-9;
+
+/// The `count` largest eigenpairs of N by Lanczos with full reorthogonalisation, the basis
+/// grown until every wanted Ritz pair has converged. The start vector is fixed, so the result
+/// is deterministic. An exhausted Krylov space (N with fewer distinct eigenvalues than the
+/// basis) is continued with a fresh vector orthogonal to the basis.
+fn lanczos_top_eigenpairs(
+    w: &CutAffinity,
+    count: usize,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let n = w.n;
+    let max_basis = n.min((4 * count + 40).max(120)).min(n).max(count);
+    let bytes = n.saturating_mul(max_basis + 1).saturating_mul(8);
+    if bytes > memory_limit {
+        return Err(Error::too_large(format!(
+            "the Lanczos basis of a {n}-vertex component needs {} MB, over the memory limit of {} MB",
+            bytes >> 20,
+            memory_limit >> 20
+        )));
+    }
+    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(max_basis);
+    let mut alpha: Vec<f64> = vec![];
+    let mut beta: Vec<f64> = vec![]; // beta[j] couples basis j and j + 1
+    let mut v = pseudo_random_vector(n, 17);
+    normalize(&mut v);
+    let mut wv = vec![0.0; n];
+    let mut fresh_seed = 18;
+    loop {
+        w.apply(&v, &mut wv);
+        let a = dot(&v, &wv);
+        basis.push(std::mem::take(&mut v));
+        alpha.push(a);
+        // Two passes of classical Gram–Schmidt against the whole basis.
+        for _ in 0..2 {
+            for b in &basis {
+                let c = dot(b, &wv);
+                axpy(-c, b, &mut wv);
+            }
+        }
+        let m = basis.len();
+        let mut b = dot(&wv, &wv).sqrt();
+        progress.report(m as f32 / max_basis as f32, "spectral embedding")?;
+        let check = m >= count && (m % 8 == 0 || m == max_basis || b < 1e-12);
+        if check {
+            let (values, s) = tridiagonal_eigen(&alpha, &beta)?;
+            let converged = (0..count).all(|j| {
+                let col = m - 1 - j;
+                (b * s[(m - 1, col)]).abs() < LANCZOS_TOLERANCE
+            });
+            if converged || m == max_basis || m == n {
+                if !converged && m < n {
+                    return Err(Error::numerical(format!(
+                        "Lanczos did not converge on the {count} largest eigenpairs of a {n}-vertex affinity within {m} vectors"
+                    )));
+                }
+                return Ok(top_ritz_pairs(&basis, &values, &s, count));
+            }
+        }
+        if b < 1e-12 {
+            // Invariant subspace: continue from a fresh direction (beta = 0 decouples T).
+            wv = pseudo_random_vector(n, fresh_seed);
+            fresh_seed += 1;
+            for _ in 0..2 {
+                for q in &basis {
+                    let c = dot(q, &wv);
+                    axpy(-c, q, &mut wv);
+                }
+            }
+            let norm = dot(&wv, &wv).sqrt();
+            if norm < 1e-12 {
+                let (values, s) = tridiagonal_eigen(&alpha, &beta)?;
+                return Ok(top_ritz_pairs(&basis, &values, &s, count));
+            }
+            b = 0.0;
+            v = wv.iter().map(|x| x / norm).collect();
+        } else {
+            v = wv.iter().map(|x| x / b).collect();
+        }
+        beta.push(b);
+    }
+}
+
+fn top_ritz_pairs(
+    basis: &[Vec<f64>],
+    values: &[f64],
+    s: &Mat<f64>,
+    count: usize,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let m = basis.len();
+    let n = basis[0].len();
+    let mut out_values = vec![];
+    let mut out_vectors = vec![];
+    for j in 0..count.min(m) {
+        let col = m - 1 - j;
+        let mut x = vec![0.0; n];
+        for (k, q) in basis.iter().enumerate() {
+            axpy(s[(k, col)], q, &mut x);
+        }
+        out_values.push(values[col]);
+        out_vectors.push(x);
+    }
+    (out_values, out_vectors)
+}
+
+/// Eigen-decomposition of the symmetric tridiagonal T (ascending).
+fn tridiagonal_eigen(alpha: &[f64], beta: &[f64]) -> Result<(Vec<f64>, Mat<f64>)> {
+    let m = alpha.len();
+    let t = Mat::<f64>::from_fn(m, m, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i + 1 == j {
+            beta[i]
+        } else if j + 1 == i {
+            beta[j]
+        } else {
+            0.0
+        }
+    });
+    symmetric_eigen(&t)
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn axpy(c: f64, x: &[f64], y: &mut [f64]) {
+    for (a, b) in y.iter_mut().zip(x) {
+        *a += c * b;
+    }
+}
+
+fn normalize(v: &mut [f64]) {
+    let s = 1.0 / dot(v, v).sqrt();
+    v.iter_mut().for_each(|x| *x *= s);
+}
+
+/// Landmark mode: the one-shot Nyström embedding from the m × n rows R(landmark, ·).
+/// With C = W(L, ·) and A = W(L, L): degrees d = Cᵀ A⁺ C 1, C̃ = C D^−½, Ã = D_L^−½ A D_L^−½,
+/// G = Ã^+½ C̃ (m × n) so that N ≈ Gᵀ G; from G Gᵀ = Q Λ Qᵀ the eigenvectors of N are
+/// E = Gᵀ Q Λ^−½, hence Y = Λ^½ E = Gᵀ Q.
+pub fn embed_landmarks(
+    rows: &[f64],
+    sources: &[u32],
+    n: usize,
+    sigma: f64,
+    dims: usize,
+    progress: &mut Progress,
+) -> Result<Embedding> {
+    let m = sources.len();
+    let dims = dims.min(m);
+    progress.report(0.0, "affinity")?;
+    let inv = if sigma > 0.0 { 1.0 / (2.0 * sigma * sigma) } else { 0.0 };
+    let mut c = Mat::<f64>::from_fn(m, n, |a, x| {
+        let r = rows[a * n + x];
+        (-r * r * inv).exp()
+    });
+    let a = Mat::<f64>::from_fn(m, m, |i, j| c[(i, sources[j] as usize)]);
+    let a_pinv = pseudo_inverse_power(&a, -1.0)?;
+    // d = Cᵀ (A⁺ (C 1))
+    let c1: Vec<f64> = (0..m).map(|i| (0..n).map(|x| c[(i, x)]).sum()).collect();
+    let t: Vec<f64> = (0..m).map(|i| (0..m).map(|j| a_pinv[(i, j)] * c1[j]).sum()).collect();
+    let mut degree: Vec<f64> = (0..n).map(|x| (0..m).map(|i| c[(i, x)] * t[i]).sum()).collect();
+    // The low-rank form can leave a degree at or below 0 far from every landmark; such a vertex
+    // gets the smallest positive degree (it is then pulled towards the origin of the embedding).
+    let floor = degree.iter().copied().filter(|d| *d > 0.0).fold(f64::INFINITY, f64::min);
+    if !floor.is_finite() {
+        return Err(Error::numerical("the Nyström degrees are all non-positive"));
+    }
+    degree.iter_mut().for_each(|d| *d = d.max(floor));
+    let scale: Vec<f64> = degree.iter().map(|d| 1.0 / d.sqrt()).collect();
+    for x in 0..n {
+        for i in 0..m {
+            c[(i, x)] *= scale[x];
+        }
+    }
+    progress.report(0.5, "spectral embedding")?;
+    let a_scaled = Mat::<f64>::from_fn(m, m, |i, j| {
+        a[(i, j)] * scale[sources[i] as usize] * scale[sources[j] as usize]
+    });
+    let half = pseudo_inverse_power(&a_scaled, -0.5)?;
+    let g = &half * &c; // m × n
+    let ggt = &g * g.transpose();
+    let (values, q) = symmetric_eigen(&ggt)?;
+    let picked: Vec<usize> = (0..dims).map(|j| m - 1 - j).collect();
+    let lambda: Vec<f64> = picked.iter().map(|&j| values[j]).collect();
+    let qk = Mat::<f64>::from_fn(m, dims, |i, j| q[(i, picked[j])]);
+    let y = g.transpose() * &qk; // n × dims
+    progress.report(1.0, "spectral embedding")?;
+    let mut coords = vec![0.0; n * dims];
+    for x in 0..n {
+        for j in 0..dims {
+            coords[x * dims + j] = y[(x, j)];
+        }
+    }
+    Ok(Embedding {
+        n,
+        dims,
+        coords,
+        eigenvalues: lambda,
+    })
+}
+
+/// A^p on the span of A's eigenvalues above `NYSTROM_RCOND` × the largest (0 elsewhere).
+fn pseudo_inverse_power(a: &Mat<f64>, p: f64) -> Result<Mat<f64>> {
+    let m = a.nrows();
+    let (values, u) = symmetric_eigen(a)?;
+    let largest = values.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+    let keep: Vec<Option<f64>> = values
+        .iter()
+        .map(|&l| (l > NYSTROM_RCOND * largest).then(|| l.powf(p)))
+        .collect();
+    Ok(Mat::<f64>::from_fn(m, m, |i, j| {
+        (0..m)
+            .filter_map(|k| keep[k].map(|f| u[(i, k)] * f * u[(j, k)]))
+            .sum()
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// R of points on a line in two tight groups far apart.
+    fn two_groups(n: usize) -> (Vec<f64>, Vec<f64>) {
+        let x: Vec<f64> = (0..n)
+            .map(|i| if i < n / 2 { i as f64 * 0.01 } else { 10.0 + i as f64 * 0.01 })
+            .collect();
+        let rows = (0..n * n).map(|k| (x[k / n] - x[k % n]).abs()).collect();
+        (x, rows)
+    }
+
+    #[test]
+    fn dense_and_lanczos_agree_and_are_eigenpairs() {
+        let n = 500;
+        let (_, rows) = two_groups(n);
+        // A smooth kernel on a line: many distinct eigenvalues.
+        let sigma = 1.5;
+        let w = CutAffinity::new(&rows, n, sigma, usize::MAX).unwrap();
+        let (dv, de) = dense_top_eigenpairs(&w, 4).unwrap();
+        let (lv, le) = lanczos_top_eigenpairs(&w, 4, usize::MAX, &mut Progress::none()).unwrap();
+        for j in 0..4 {
+            assert!((dv[j] - lv[j]).abs() < 1e-9, "{dv:?} {lv:?}");
+            let mut y = vec![0.0; n];
+            w.apply(&le[j], &mut y);
+            let res: f64 = y.iter().zip(&le[j]).map(|(a, b)| (a - lv[j] * b).powi(2)).sum();
+            assert!(res.sqrt() < 1e-7);
+            let c = dot(&de[j], &le[j]).abs();
+            assert!((c - 1.0).abs() < 1e-6, "vector {j}: |cos| {c}");
+        }
+        // The top eigenvalue of a normalised affinity is 1 (eigenvector Σ^½ 1).
+        assert!((lv[0] - 1.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn two_groups_separate_in_exact_and_landmark_embeddings() {
+        let n = 60;
+        let (_, rows) = two_groups(n);
+        let sources: Vec<u32> = (0..n as u32).collect();
+        let sigma = default_sigma(&rows, &sources, n);
+        let e = embed_exact(&rows, n, sigma, 2, usize::MAX, &mut Progress::none()).unwrap();
+        // Two disconnected blocks: eigenvalue 1 twice, and the embedding is constant per group.
+        assert!((e.eigenvalues[1] - 1.0).abs() < 1e-9);
+        let side = |emb: &Embedding, i: usize| emb.row(i).to_vec();
+        let d = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
+        assert!(d(&side(&e, 0), &side(&e, 29)) < 1e-3 * d(&side(&e, 0), &side(&e, 30)));
+        // Landmark mode with 6 landmarks, 3 per group.
+        let lm = [0u32, 14, 29, 30, 45, 59];
+        let lrows: Vec<f64> = lm.iter().flat_map(|&s| rows[s as usize * n..(s as usize + 1) * n].to_vec()).collect();
+        let e = embed_landmarks(&lrows, &lm, n, sigma, 2, &mut Progress::none()).unwrap();
+        assert!(d(&side(&e, 3), &side(&e, 27)) < 1e-3 * d(&side(&e, 3), &side(&e, 40)));
+    }
+
+    #[test]
+    fn nystrom_with_all_points_as_landmarks_reproduces_the_uncut_spectrum() {
+        let n = 40;
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 3.0 + i as f64 * 0.1).collect();
+        let rows: Vec<f64> = (0..n * n).map(|k| (x[k / n] - x[k % n]).abs()).collect();
+        let sources: Vec<u32> = (0..n as u32).collect();
+        let sigma = 0.8;
+        let e = embed_landmarks(&rows, &sources, n, sigma, 3, &mut Progress::none()).unwrap();
+        // Reference: dense N of the uncut kernel.
+        let w = |i: usize, j: usize| (-(x[i] - x[j]).powi(2) / (2.0 * sigma * sigma)).exp();
+        let deg: Vec<f64> = (0..n).map(|i| (0..n).map(|j| w(i, j)).sum()).collect();
+        let nm = Mat::<f64>::from_fn(n, n, |i, j| w(i, j) / (deg[i] * deg[j]).sqrt());
+        let (values, _) = symmetric_eigen(&nm).unwrap();
+        for j in 0..3 {
+            assert!((e.eigenvalues[j] - values[n - 1 - j]).abs() < 1e-6, "{:?} vs {}", e.eigenvalues, values[n - 1 - j]);
+        }
+    }
+
+    #[test]
+    fn default_sigma_scales_with_r() {
+        let (_, rows) = two_groups(50);
+        let sources: Vec<u32> = (0..50).collect();
+        let s1 = default_sigma(&rows, &sources, 50);
+        let scaled: Vec<f64> = rows.iter().map(|r| 10.0 * r).collect();
+        let s10 = default_sigma(&scaled, &sources, 50);
+        assert!(s1 > 0.0 && ((s10 / s1) - 10.0).abs() < 1e-9);
+        assert_eq!(default_sigma(&vec![0.0; 9], &[0, 1, 2], 3), 0.0);
+    }
+}

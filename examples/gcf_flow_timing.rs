@@ -4,11 +4,11 @@
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
+use gcfseg::Progress;
 use gcfseg::curvature_flow::{Flow, FlowParams};
 use gcfseg::geodesic_distance::{DistanceSolver, InitialMetric};
 use gcfseg::sparse_cholesky::CholeskyPattern;
 use gcfseg::surface_operators::SurfaceOperators;
-use gcfseg::Progress;
 use std::time::Instant;
 
 fn main() {
@@ -19,14 +19,23 @@ fn main() {
     let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
     let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
     let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
-    let solver = DistanceSolver::new(InitialMetric::Heat, &ops, &pattern, usize::MAX, &mut Progress::none()).unwrap();
+    let solver = DistanceSolver::new(
+        InitialMetric::Heat,
+        &ops,
+        &pattern,
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
     let params = FlowParams::default();
     let flow = Flow::new(&ops, &pattern, params);
     let mut ws = flow.workspace().unwrap();
     let mut row = vec![0.0; ops.n];
     let t = Instant::now();
     for s in 0..sources {
-        solver.distances(&ops, s * ops.n / sources, &mut row, &mut ws.solve).unwrap();
+        solver
+            .distances(&ops, s * ops.n / sources, &mut row, &mut ws.solve)
+            .unwrap();
         flow.evolve(&mut row, &mut ws, &|| true).unwrap();
     }
     let el = t.elapsed().as_secs_f64();

@@ -14,7 +14,12 @@ fn main() {
     let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
     let t = Instant::now();
     let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
-    println!("n {} symbolic {:?} factor MB {}", ops.n, t.elapsed(), pattern.factor_bytes() >> 20);
+    println!(
+        "n {} symbolic {:?} factor MB {}",
+        ops.n,
+        t.elapsed(),
+        pattern.factor_bytes() >> 20
+    );
     let mut f = pattern.new_factor().unwrap();
     let mut ws = pattern.new_workspace().unwrap();
     let reps = 20;
@@ -37,5 +42,10 @@ fn main() {
         ts += t.elapsed().as_secs_f64();
     }
     let r = reps as f64 * 1e-3;
-    println!("assemble {:.3} ms factor {:.3} ms solve {:.3} ms", ta / r, tf / r, ts / r);
+    println!(
+        "assemble {:.3} ms factor {:.3} ms solve {:.3} ms",
+        ta / r,
+        tf / r,
+        ts / r
+    );
 }

@@ -1,5 +1,5 @@
 /*
- * gcfseg: spectral segmentation of triangle meshes (Fiedler vector; GCF metric to come).
+ * gcfseg: spectral segmentation of triangle meshes (Fiedler vector; GCF metric).
  *
  * Conventions:
  *  - every fallible function returns a gcfseg_status; GCFSEG_OK is 0. After a failure,
@@ -75,7 +75,9 @@ typedef enum gcfseg_weights {
   GCFSEG_WEIGHTS_UNIT = 0,
   // Cotangent weights with lumped (barycentric) mass: the paper's "mixed approach".
   GCFSEG_WEIGHTS_COTANGENT = 1,
-  // Reserved for the affinity of the GCF metric; rejected by this version.
+  // The affinity of the GCF metric on mesh edges, exp(-d^2 / 2 sigma_e^2) with d the GCF
+  // distance across the edge and sigma_e its median over the component's edges; unit mass.
+  // Needs `gcfseg_compute_gcf_metric` (or `gcfseg_gcf_segment`) first: `GCFSEG_NOT_READY`.
   GCFSEG_WEIGHTS_GCF = 2,
 } gcfseg_weights;
 
@@ -96,6 +98,29 @@ typedef enum gcfseg_profile_filter {
   // changes (the two ends of a neck) but is also drawn to the tips of protrusions.
   GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE = 1,
 } gcfseg_profile_filter;
+
+// Values of `gcfseg_gcf_params.initial_metric`: the distance the flow starts from.
+typedef enum gcfseg_initial_metric {
+  // Geodesic distance by the heat method (Crane et al.), the default.
+  GCFSEG_METRIC_HEAT = 0,
+  // Shortest paths along mesh edges.
+  GCFSEG_METRIC_DIJKSTRA = 1,
+  // Straight-line distance in space.
+  GCFSEG_METRIC_EUCLIDEAN = 2,
+  // GPS distance: cotangent Laplace eigenfunctions scaled by 1/sqrt(lambda) (paper Fig. 3).
+  GCFSEG_METRIC_GPS = 3,
+} gcfseg_initial_metric;
+
+// Values of `gcfseg_gcf_params.mode`.
+typedef enum gcfseg_metric_mode {
+  // Exact for components of at most 1500 vertices, landmarks above.
+  GCFSEG_MODE_AUTO = 0,
+  // Every vertex is a source: 8 n^2 bytes per component, refused with `GCFSEG_TOO_LARGE`
+  // over the memory limit.
+  GCFSEG_MODE_EXACT = 1,
+  // `landmarks` sources by farthest-point sampling, Nystrom extension of the embedding.
+  GCFSEG_MODE_LANDMARK = 2,
+} gcfseg_metric_mode;
 
 // An opaque mesh handle: a copy of the caller's mesh plus the results computed on it.
 typedef struct gcfseg_mesh gcfseg_mesh;
@@ -190,6 +215,44 @@ typedef struct gcfseg_fiedler_profile {
   double *thresholds;
 } gcfseg_fiedler_profile;
 
+// Parameters of the GCF functions. Fill with `gcfseg_gcf_params_default`, then change fields.
+typedef struct gcfseg_gcf_params {
+  // sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
+  size_t struct_size;
+  // Segments per connected component, >= 1. Default 4.
+  uint32_t k;
+  // A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
+  uint32_t initial_metric;
+  // A `gcfseg_metric_mode` value. Default `GCFSEG_MODE_AUTO`.
+  uint32_t mode;
+  // Landmarks per component in landmark mode; 0: 64.
+  uint32_t landmarks;
+  // Flow steps (the paper's 100). Default 100; 0 segments with the initial metric.
+  uint32_t iterations;
+  // Worker threads, 0: all cores. Results do not depend on it.
+  uint32_t threads;
+  // K, the dimension of the spectral embedding; 0: k.
+  uint32_t dims;
+  // k-means runs from different seeds, the best kept; 0: 10.
+  uint32_t restarts;
+  // Non-zero: split every segment into edge-connected pieces. Default 0.
+  uint32_t split_connected;
+  // Time step as a fraction of the component's surface area (scale and resolution free;
+  // the paper's h on an n-vertex mesh is about time_step * n). Default 0.01.
+  double time_step;
+  // Early stop when a step changes no value by more than tolerance * (range of the initial
+  // distance); 0 runs every step. Default 0.
+  double tolerance;
+  // Strength s of the curvature stopping weight beta = 1/(1 + (s kappa/kappa0)^2) that slows
+  // the flow at creases (the paper's future work); 0 = off, the paper. Default 0.
+  double feature_weight;
+  // sigma of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
+  // 0.25 * the median of the metric. Default 0.
+  double sigma;
+  // Seed of the k-means seeding. Same seed, same labels.
+  uint64_t seed;
+} gcfseg_gcf_params;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -257,7 +320,8 @@ enum gcfseg_status gcfseg_fiedler_params_default_sized(struct gcfseg_fiedler_par
 enum gcfseg_status gcfseg_fiedler_segment(struct gcfseg_mesh *mesh,
                                           const struct gcfseg_fiedler_params *params);
 
-// Divide and conquer: cuts segment `segment` of the current segmentation into k pieces (or
+// Divide and conquer: cuts segment `segment` of the current segmentation (Fiedler or GCF)
+// into k pieces (or
 // at `params.thresholds`) with the Fiedler vector of that segment's faces alone. Piece 0
 // keeps the id `segment`, the others are appended after the existing ids; all other labels
 // stay. The profile and Fiedler vector getters then describe the refined segment.
@@ -291,6 +355,39 @@ enum gcfseg_status gcfseg_get_fiedler_profile(const struct gcfseg_mesh *mesh,
                                               size_t component,
                                               struct gcfseg_fiedler_profile *profile);
 
+// Fills `*params` with this version's defaults (sizeof of the library's struct). From C and
+// C++ the header's macro of the same name passes the caller's sizeof to the sized function.
+enum gcfseg_status gcfseg_gcf_params_default(struct gcfseg_gcf_params *params);
+
+// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+// `struct_size` to the number of bytes filled.
+enum gcfseg_status gcfseg_gcf_params_default_sized(struct gcfseg_gcf_params *params, size_t size);
+
+// Computes the GCF metric R of the mesh (the paper's Sect. 3.2: for each source, the initial
+// distance evolved by the geodesic curvature flow) and keeps it in the handle, for
+// `gcfseg_gcf_segment` and `GCFSEG_WEIGHTS_GCF`. Fields of `params` that do not change the
+// metric (k, sigma, dims, restarts, seed, split_connected, threads) are ignored. NULL
+// params: the defaults. This is the long computation: it reports progress and can be
+// cancelled. On failure the earlier metric is kept.
+enum gcfseg_status gcfseg_compute_gcf_metric(struct gcfseg_mesh *mesh,
+                                             const struct gcfseg_gcf_params *params);
+
+// Segments the mesh with the GCF metric (computed first when the handle holds none with
+// these metric parameters): spectral embedding and k-means, k segments per component. The
+// labels replace those of any earlier call; `gcfseg_fiedler_refine` can refine them.
+enum gcfseg_status gcfseg_gcf_segment(struct gcfseg_mesh *mesh,
+                                      const struct gcfseg_gcf_params *params);
+
+// One evolved distance field r(source, .) over the whole mesh (the paper's Fig. 1) into `out`
+// (`len` >= n_vertices), without computing the metric: the raw field, whose level sets are
+// what the flow moves (`iterations` = 0 gives the initial distance). Vertices outside the
+// source's component, and unreferenced ones, get +infinity.
+enum gcfseg_status gcfseg_gcf_distance(const struct gcfseg_mesh *mesh,
+                                       uint32_t source_vertex,
+                                       const struct gcfseg_gcf_params *params,
+                                       double *out,
+                                       size_t len);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus
@@ -299,11 +396,13 @@ enum gcfseg_status gcfseg_get_fiedler_profile(const struct gcfseg_mesh *mesh,
 
 /*
  * C and C++ callers fill only the struct they were compiled with (never overrun by a newer
- * library): gcfseg_fiedler_params_default(&p) passes sizeof p to the sized function. Write
- * (gcfseg_fiedler_params_default)(&p) to call the unsized one.
+ * library): gcfseg_fiedler_params_default(&p) and gcfseg_gcf_params_default(&p) pass sizeof p
+ * to the sized functions. Write (gcfseg_fiedler_params_default)(&p) to call the unsized one.
  */
 #ifndef GCFSEG_PARAMS_DEFAULT_SIZED
 #define GCFSEG_PARAMS_DEFAULT_SIZED
 #define gcfseg_fiedler_params_default(params) \
     gcfseg_fiedler_params_default_sized((params), sizeof *(params))
+#define gcfseg_gcf_params_default(params) \
+    gcfseg_gcf_params_default_sized((params), sizeof *(params))
 #endif

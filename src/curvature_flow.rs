@@ -124,17 +124,26 @@ pub struct FlowWorkspace<'p> {
 }
 
 impl<'a> Flow<'a> {
-    pub fn new(ops: &'a SurfaceOperators, pattern: &'a CholeskyPattern, params: FlowParams) -> Self {
+    pub fn new(
+        ops: &'a SurfaceOperators,
+        pattern: &'a CholeskyPattern,
+        params: FlowParams,
+    ) -> Self {
         let beta = (params.feature_weight > 0.0).then(|| {
             let kappa = ops.max_principal_curvature();
-            let kappa0 = (4.0 * std::f64::consts::PI / ops.total_area.max(f64::MIN_POSITIVE)).sqrt();
+            let kappa0 =
+                (4.0 * std::f64::consts::PI / ops.total_area.max(f64::MIN_POSITIVE)).sqrt();
             let vertex_beta: Vec<f64> = kappa
                 .iter()
                 .map(|k| 1.0 / (1.0 + (params.feature_weight * k / kappa0).powi(2)))
                 .collect();
             ops.faces
                 .iter()
-                .map(|t| t.iter().map(|&v| vertex_beta[v as usize]).fold(1.0, f64::min))
+                .map(|t| {
+                    t.iter()
+                        .map(|&v| vertex_beta[v as usize])
+                        .fold(1.0, f64::min)
+                })
                 .collect()
         });
         Flow {
@@ -173,7 +182,11 @@ impl<'a> Flow<'a> {
         keep_going: &dyn Fn() -> bool,
     ) -> Result<u32> {
         let ops = self.ops;
-        let (lo, hi) = phi.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (lo, hi) = phi
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
         let range = hi - lo;
         if !(range > 0.0) {
             return Ok(0); // a constant function does not move
@@ -189,7 +202,7 @@ impl<'a> Flow<'a> {
         let floor = GRADIENT_FLOOR * mean_grad.max(f64::MIN_POSITIVE);
         for step in 0..self.params.iterations {
             if !keep_going() {
-                return Err(Error::cancelled("gcf flow"));
+                return Err(Error::cancelled("gcf-flow"));
             }
             if step > 0 {
                 self.face_gradient_norms(phi, &mut ws.grad_norm);
@@ -198,9 +211,9 @@ impl<'a> Flow<'a> {
             self.assemble(phi, ws, floor);
             let solved = step > 0 && !ws.refactor && Self::pcg(phi, ws);
             if !solved {
-                ws.factor.factorize().map_err(|e| {
-                    Error::numerical(format!("GCF step {step}: {}", e.message))
-                })?;
+                ws.factor
+                    .factorize()
+                    .map_err(|e| Error::numerical(format!("GCF step {step}: {}", e.message)))?;
                 ws.factorizations += 1;
                 ws.refactor = false;
                 ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
@@ -211,7 +224,9 @@ impl<'a> Flow<'a> {
                 *p = q;
             }
             if !change.is_finite() {
-                return Err(Error::numerical(format!("GCF step {step} produced a non-finite value")));
+                return Err(Error::numerical(format!(
+                    "GCF step {step} produced a non-finite value"
+                )));
             }
             if change < self.params.tolerance * range {
                 return Ok(step + 1);

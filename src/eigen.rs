@@ -159,7 +159,6 @@ struct GroundedCholesky {
     work: Vec<f64>,
 }
 
-
 impl GroundedCholesky {
     fn new(lap: &LocalLaplacian, memory_limit: usize, basis_bytes: usize) -> Result<Self> {
         let n = lap.n - 1; // vertex 0 is grounded

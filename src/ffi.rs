@@ -4,11 +4,15 @@
 #![allow(non_camel_case_types)]
 #![allow(clippy::missing_safety_doc)]
 
+use crate::curvature_flow::FlowParams;
 use crate::error::{Error, ErrorKind, Result};
 use crate::fiedler_profile::ProfileFilter;
 use crate::fiedler_segmentation::{
     FiedlerParams, Segmentation, SpectrumCache, fiedler_segment, refine_segment,
 };
+use crate::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
+use crate::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
+use crate::geodesic_distance::InitialMetric;
 use crate::laplacian::Weights;
 use crate::mesh::{Mesh, MeshInfo};
 use crate::progress::Progress;
@@ -84,7 +88,9 @@ pub enum gcfseg_weights {
     GCFSEG_WEIGHTS_UNIT = 0,
     /// Cotangent weights with lumped (barycentric) mass: the paper's "mixed approach".
     GCFSEG_WEIGHTS_COTANGENT = 1,
-    /// Reserved for the affinity of the GCF metric; rejected by this version.
+    /// The affinity of the GCF metric on mesh edges, exp(-d^2 / 2 sigma_e^2) with d the GCF
+    /// distance across the edge and sigma_e its median over the component's edges; unit mass.
+    /// Needs `gcfseg_compute_gcf_metric` (or `gcfseg_gcf_segment`) first: `GCFSEG_NOT_READY`.
     GCFSEG_WEIGHTS_GCF = 2,
 }
 
@@ -145,6 +151,73 @@ pub struct gcfseg_mesh_stats {
     pub surface_area: f64,
     /// Diagonal of the bounding box of the referenced vertices.
     pub bbox_diagonal: f64,
+}
+
+/// Values of `gcfseg_gcf_params.initial_metric`: the distance the flow starts from.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_initial_metric {
+    /// Geodesic distance by the heat method (Crane et al.), the default.
+    GCFSEG_METRIC_HEAT = 0,
+    /// Shortest paths along mesh edges.
+    GCFSEG_METRIC_DIJKSTRA = 1,
+    /// Straight-line distance in space.
+    GCFSEG_METRIC_EUCLIDEAN = 2,
+    /// GPS distance: cotangent Laplace eigenfunctions scaled by 1/sqrt(lambda) (paper Fig. 3).
+    GCFSEG_METRIC_GPS = 3,
+}
+
+/// Values of `gcfseg_gcf_params.mode`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum gcfseg_metric_mode {
+    /// Exact for components of at most 1500 vertices, landmarks above.
+    GCFSEG_MODE_AUTO = 0,
+    /// Every vertex is a source: 8 n^2 bytes per component, refused with `GCFSEG_TOO_LARGE`
+    /// over the memory limit.
+    GCFSEG_MODE_EXACT = 1,
+    /// `landmarks` sources by farthest-point sampling, Nystrom extension of the embedding.
+    GCFSEG_MODE_LANDMARK = 2,
+}
+
+/// Parameters of the GCF functions. Fill with `gcfseg_gcf_params_default`, then change fields.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_gcf_params {
+    /// sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
+    pub struct_size: usize,
+    /// Segments per connected component, >= 1. Default 4.
+    pub k: u32,
+    /// A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
+    pub initial_metric: u32,
+    /// A `gcfseg_metric_mode` value. Default `GCFSEG_MODE_AUTO`.
+    pub mode: u32,
+    /// Landmarks per component in landmark mode; 0: 64.
+    pub landmarks: u32,
+    /// Flow steps (the paper's 100). Default 100; 0 segments with the initial metric.
+    pub iterations: u32,
+    /// Worker threads, 0: all cores. Results do not depend on it.
+    pub threads: u32,
+    /// K, the dimension of the spectral embedding; 0: k.
+    pub dims: u32,
+    /// k-means runs from different seeds, the best kept; 0: 10.
+    pub restarts: u32,
+    /// Non-zero: split every segment into edge-connected pieces. Default 0.
+    pub split_connected: u32,
+    /// Time step as a fraction of the component's surface area (scale and resolution free;
+    /// the paper's h on an n-vertex mesh is about time_step * n). Default 0.01.
+    pub time_step: f64,
+    /// Early stop when a step changes no value by more than tolerance * (range of the initial
+    /// distance); 0 runs every step. Default 0.
+    pub tolerance: f64,
+    /// Strength s of the curvature stopping weight beta = 1/(1 + (s kappa/kappa0)^2) that slows
+    /// the flow at creases (the paper's future work); 0 = off, the paper. Default 0.
+    pub feature_weight: f64,
+    /// sigma of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
+    /// 0.25 * the median of the metric. Default 0.
+    pub sigma: f64,
+    /// Seed of the k-means seeding. Same seed, same labels.
+    pub seed: u64,
 }
 
 /// Parameters of `gcfseg_fiedler_segment` and `gcfseg_fiedler_refine`. Fill with
@@ -245,6 +318,10 @@ struct HandleState {
     progress: ProgressHook,
     cache: SpectrumCache,
     segmentation: Option<Segmentation>,
+    /// The GCF metric of the last `gcfseg_compute_gcf_metric` / `gcfseg_gcf_segment`.
+    gcf_metric: Option<GcfMetric>,
+    /// Which method made `segmentation` (the Fiedler getters need a Fiedler segmentation).
+    segmented_by_gcf: bool,
 }
 
 thread_local! {
@@ -371,6 +448,7 @@ fn lock(mesh: *const gcfseg_mesh) -> Result<MutexGuard<'static, HandleState>> {
             let mut g = p.into_inner();
             g.cache = SpectrumCache::default();
             g.segmentation = None;
+            g.gcf_metric = None;
             Ok(g)
         }
     }
@@ -488,6 +566,8 @@ fn new_handle(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<*mut gc
         },
         cache: SpectrumCache::default(),
         segmentation: None,
+        gcf_metric: None,
+        segmented_by_gcf: false,
     };
     Ok(Box::into_raw(Box::new(gcfseg_mesh {
         state: Mutex::new(state),
@@ -713,11 +793,7 @@ unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<Fiedler
     let weights = match p.weights {
         0 => Weights::Unit,
         1 => Weights::Cotangent,
-        2 => {
-            return Err(Error::invalid_argument(
-                "weights = GCFSEG_WEIGHTS_GCF needs the GCF metric, which this version of gcfseg does not provide",
-            ));
-        }
+        2 => Weights::Gcf,
         w => {
             return Err(Error::invalid_argument(format!(
                 "weights = {w} is not a gcfseg_weights value"
@@ -787,11 +863,13 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
             )
         })?;
         state.segmentation = Some(seg);
+        state.segmented_by_gcf = false;
         Ok(())
     })
 }
 
-/// Divide and conquer: cuts segment `segment` of the current segmentation into k pieces (or
+/// Divide and conquer: cuts segment `segment` of the current segmentation (Fiedler or GCF)
+/// into k pieces (or
 /// at `params.thresholds`) with the Fiedler vector of that segment's faces alone. Piece 0
 /// keeps the id `segment`, the others are appended after the existing ids; all other labels
 /// stay. The profile and Fiedler vector getters then describe the refined segment.
@@ -806,8 +884,13 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
         let params = unsafe { fiedler_params(params) }?;
         let state = &mut *guard;
         let current = state.segmentation.as_ref().ok_or_else(|| {
-            Error::not_ready("refining needs a segmentation: call gcfseg_fiedler_segment first")
+            Error::not_ready("refining needs a segmentation: call gcfseg_fiedler_segment or gcfseg_gcf_segment first")
         })?;
+        if params.weights == Weights::Gcf {
+            return Err(Error::invalid_argument(
+                "refining uses the Fiedler vector of the segment alone: use unit or cotangent weights",
+            ));
+        }
         let seg = with_progress(&state.progress, |p| {
             refine_segment(
                 &state.mesh,
@@ -819,15 +902,28 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
             )
         })?;
         state.segmentation = Some(seg);
+        state.segmented_by_gcf = false;
         Ok(())
     })
 }
 
 fn segmentation(state: &HandleState) -> Result<&Segmentation> {
-    state
-        .segmentation
-        .as_ref()
-        .ok_or_else(|| Error::not_ready("no segmentation yet: call gcfseg_fiedler_segment first"))
+    state.segmentation.as_ref().ok_or_else(|| {
+        Error::not_ready(
+            "no segmentation yet: call gcfseg_fiedler_segment or gcfseg_gcf_segment first",
+        )
+    })
+}
+
+/// The last segmentation, when the Fiedler getters apply to it.
+fn fiedler_segmentation(state: &HandleState) -> Result<&Segmentation> {
+    let seg = segmentation(state)?;
+    if state.segmented_by_gcf {
+        return Err(Error::not_ready(
+            "the last segmentation was made by gcfseg_gcf_segment, which has no Fiedler vector or profile: call gcfseg_fiedler_segment",
+        ));
+    }
+    Ok(seg)
 }
 
 /// Number of segments of the last segmentation; labels run from 0 to count - 1.
@@ -883,7 +979,7 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_vector(
 ) -> gcfseg_status {
     boundary(|| {
         let state = lock(mesh)?;
-        let seg = segmentation(&state)?;
+        let seg = fiedler_segmentation(&state)?;
         unsafe { output_slice(out, len, seg.fiedler.len(), "fiedler vector") }?
             .copy_from_slice(&seg.fiedler);
         Ok(())
@@ -902,7 +998,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_component_count(
             return Err(null("out"));
         }
         let state = lock(mesh)?;
-        unsafe { *out = segmentation(&state)?.components.len() };
+        unsafe { *out = fiedler_segmentation(&state)?.components.len() };
         Ok(())
     })
 }
@@ -919,7 +1015,7 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
             return Err(null("profile"));
         }
         let state = lock(mesh)?;
-        let seg = segmentation(&state)?;
+        let seg = fiedler_segmentation(&state)?;
         let c = seg.components.get(component).ok_or_else(|| {
             Error::invalid_argument(format!(
                 "component {component} does not exist: the last segmentation has {} components",
@@ -975,6 +1071,230 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
                     .copy_from_slice(&c.cuts.thresholds);
             }
         }
+        Ok(())
+    })
+}
+
+fn default_gcf_params() -> gcfseg_gcf_params {
+    let d = GcfParams::default();
+    gcfseg_gcf_params {
+        struct_size: std::mem::size_of::<gcfseg_gcf_params>(),
+        k: d.k as u32,
+        initial_metric: gcfseg_initial_metric::GCFSEG_METRIC_HEAT as u32,
+        mode: gcfseg_metric_mode::GCFSEG_MODE_AUTO as u32,
+        landmarks: 0,
+        iterations: d.metric.flow.iterations,
+        threads: 0,
+        dims: 0,
+        restarts: d.restarts as u32,
+        split_connected: 0,
+        time_step: d.metric.flow.time_step,
+        tolerance: d.metric.flow.tolerance,
+        feature_weight: d.metric.flow.feature_weight,
+        sigma: d.sigma,
+        seed: d.seed,
+    }
+}
+
+/// Fills `*params` with this version's defaults (sizeof of the library's struct). From C and
+/// C++ the header's macro of the same name passes the caller's sizeof to the sized function.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_params_default(
+    params: *mut gcfseg_gcf_params,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        unsafe { params.write(default_gcf_params()) };
+        Ok(())
+    })
+}
+
+/// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+/// `struct_size` to the number of bytes filled.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_params_default_sized(
+    params: *mut gcfseg_gcf_params,
+    size: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        if size < std::mem::size_of::<usize>() {
+            return Err(Error::invalid_argument(format!(
+                "size = {size}: pass sizeof(gcfseg_gcf_params)"
+            )));
+        }
+        unsafe {
+            *(params as *mut usize) = size;
+            write_versioned(params, default_gcf_params(), "gcfseg_gcf_params")
+        }
+    })
+}
+
+unsafe fn gcf_params(params: *const gcfseg_gcf_params) -> Result<GcfParams> {
+    let p = if params.is_null() {
+        default_gcf_params()
+    } else {
+        unsafe { read_versioned(params, default_gcf_params(), "gcfseg_gcf_params", false) }?
+    };
+    let initial = match p.initial_metric {
+        0 => InitialMetric::Heat,
+        1 => InitialMetric::Dijkstra,
+        2 => InitialMetric::Euclidean,
+        3 => InitialMetric::Gps,
+        m => {
+            return Err(Error::invalid_argument(format!(
+                "initial_metric = {m} is not a gcfseg_initial_metric value"
+            )));
+        }
+    };
+    let mode = match p.mode {
+        0 => MetricMode::Auto,
+        1 => MetricMode::Exact,
+        2 => MetricMode::Landmark,
+        m => {
+            return Err(Error::invalid_argument(format!(
+                "mode = {m} is not a gcfseg_metric_mode value"
+            )));
+        }
+    };
+    Ok(GcfParams {
+        metric: MetricParams {
+            initial,
+            flow: FlowParams {
+                time_step: p.time_step,
+                iterations: p.iterations,
+                tolerance: p.tolerance,
+                feature_weight: p.feature_weight,
+            },
+            mode,
+            landmarks: p.landmarks as usize,
+            threads: p.threads as usize,
+        },
+        k: p.k as usize,
+        sigma: p.sigma,
+        dims: p.dims as usize,
+        split_connected: p.split_connected != 0,
+        restarts: p.restarts as usize,
+        seed: p.seed,
+    })
+}
+
+/// Makes sure the handle holds the metric of `params` (computing it when it holds none or
+/// another one), and the GCF Laplacian that `GCFSEG_WEIGHTS_GCF` uses.
+fn ensure_metric(
+    mesh: &Mesh,
+    memory_limit: usize,
+    stored: &mut Option<GcfMetric>,
+    cache: &mut SpectrumCache,
+    params: &GcfParams,
+    progress: &mut Progress,
+) -> Result<()> {
+    if let Some(m) = stored {
+        if m.params.same_metric(&params.metric) {
+            return Ok(());
+        }
+    }
+    let metric = compute_gcf_metric(mesh, &params.metric, memory_limit, progress)?;
+    cache.set_gcf_laplacian(gcf_laplacian(mesh, &metric)?);
+    *stored = Some(metric);
+    Ok(())
+}
+
+/// Computes the GCF metric R of the mesh (the paper's Sect. 3.2: for each source, the initial
+/// distance evolved by the geodesic curvature flow) and keeps it in the handle, for
+/// `gcfseg_gcf_segment` and `GCFSEG_WEIGHTS_GCF`. Fields of `params` that do not change the
+/// metric (k, sigma, dims, restarts, seed, split_connected, threads) are ignored. NULL
+/// params: the defaults. This is the long computation: it reports progress and can be
+/// cancelled. On failure the earlier metric is kept.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_compute_gcf_metric(
+    mesh: *mut gcfseg_mesh,
+    params: *const gcfseg_gcf_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut guard = lock(mesh)?;
+        let params = unsafe { gcf_params(params) }?;
+        params.metric.validate()?;
+        let state = &mut *guard;
+        with_progress(&state.progress, |p| {
+            ensure_metric(
+                &state.mesh,
+                state.memory_limit,
+                &mut state.gcf_metric,
+                &mut state.cache,
+                &params,
+                p,
+            )?;
+            p.report(1.0, "gcf-metric")
+        })
+    })
+}
+
+/// Segments the mesh with the GCF metric (computed first when the handle holds none with
+/// these metric parameters): spectral embedding and k-means, k segments per component. The
+/// labels replace those of any earlier call; `gcfseg_fiedler_refine` can refine them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_segment(
+    mesh: *mut gcfseg_mesh,
+    params: *const gcfseg_gcf_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut guard = lock(mesh)?;
+        let params = unsafe { gcf_params(params) }?;
+        let state = &mut *guard;
+        params.validate(&state.mesh)?;
+        let seg = with_progress(&state.progress, |p| {
+            let (mesh, limit) = (&state.mesh, state.memory_limit);
+            p.within(0.0, 0.9, |p| {
+                ensure_metric(
+                    mesh,
+                    limit,
+                    &mut state.gcf_metric,
+                    &mut state.cache,
+                    &params,
+                    p,
+                )
+            })?;
+            let metric = state.gcf_metric.as_ref().expect("metric computed");
+            p.within(0.9, 1.0, |p| gcf_segment(mesh, metric, &params, limit, p))
+        })?;
+        state.segmentation = Some(seg);
+        state.segmented_by_gcf = true;
+        Ok(())
+    })
+}
+
+/// One evolved distance field r(source, .) over the whole mesh (the paper's Fig. 1) into `out`
+/// (`len` >= n_vertices), without computing the metric: the raw field, whose level sets are
+/// what the flow moves (`iterations` = 0 gives the initial distance). Vertices outside the
+/// source's component, and unreferenced ones, get +infinity.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_distance(
+    mesh: *const gcfseg_mesh,
+    source_vertex: u32,
+    params: *const gcfseg_gcf_params,
+    out: *mut f64,
+    len: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        let guard = lock(mesh)?;
+        let params = unsafe { gcf_params(params) }?;
+        let n = guard.mesh.n_vertices();
+        let out = unsafe { output_slice(out, len, n, "out") }?;
+        let field = with_progress(&guard.progress, |p| {
+            gcf_distance(
+                &guard.mesh,
+                source_vertex as usize,
+                &params.metric,
+                guard.memory_limit,
+                p,
+            )
+        })?;
+        out.copy_from_slice(&field);
         Ok(())
     })
 }

@@ -64,14 +64,23 @@ impl MetricParams {
     pub fn validate(&self) -> Result<()> {
         self.flow.validate()?;
         if self.threads > 1024 {
-            return Err(Error::invalid_argument(format!("threads is {}; at most 1024", self.threads)));
+            return Err(Error::invalid_argument(format!(
+                "threads is {}; at most 1024",
+                self.threads
+            )));
         }
         Ok(())
     }
 
     /// Two parameter sets give the same metric (threads do not matter).
     pub fn same_metric(&self, other: &MetricParams) -> bool {
-        MetricParams { threads: 0, ..*self } == MetricParams { threads: 0, ..*other }
+        MetricParams {
+            threads: 0,
+            ..*self
+        } == MetricParams {
+            threads: 0,
+            ..*other
+        }
     }
 
     fn thread_count(&self) -> usize {
@@ -128,7 +137,11 @@ fn is_exact(params: &MetricParams, n: usize) -> bool {
 }
 
 fn landmark_count(params: &MetricParams, n: usize) -> usize {
-    let m = if params.landmarks > 0 { params.landmarks } else { DEFAULT_LANDMARKS };
+    let m = if params.landmarks > 0 {
+        params.landmarks
+    } else {
+        DEFAULT_LANDMARKS
+    };
     m.min(n)
 }
 
@@ -138,7 +151,11 @@ pub fn metric_bytes(mesh: &Mesh, params: &MetricParams) -> usize {
         .iter()
         .map(|c| {
             let n = c.len();
-            let rows = if is_exact(params, n) { n } else { landmark_count(params, n) };
+            let rows = if is_exact(params, n) {
+                n
+            } else {
+                landmark_count(params, n)
+            };
             rows.saturating_mul(n).saturating_mul(8)
         })
         .fold(0usize, usize::saturating_add)
@@ -162,7 +179,11 @@ pub fn compute_gcf_metric(
                 MetricMode::Auto => "auto",
             },
             needed >> 20,
-            if params.mode == MetricMode::Exact { "8 bytes × n² per component" } else { "8 bytes × sources × n per component" },
+            if params.mode == MetricMode::Exact {
+                "8 bytes × n² per component"
+            } else {
+                "8 bytes × sources × n per component"
+            },
             memory_limit >> 20
         )));
     }
@@ -171,9 +192,14 @@ pub fn compute_gcf_metric(
     let mut done = 0usize;
     let mut components = Vec::with_capacity(lists.len());
     for vertices in lists {
-        let (a, b) = (done as f32 / total as f32, (done + vertices.len()) as f32 / total as f32);
+        let (a, b) = (
+            done as f32 / total as f32,
+            (done + vertices.len()) as f32 / total as f32,
+        );
         done += vertices.len();
-        let c = progress.within(a, b, |p| component_metric(mesh, vertices, params, memory_limit - needed, p))?;
+        let c = progress.within(a, b, |p| {
+            component_metric(mesh, vertices, params, memory_limit - needed, p)
+        })?;
         components.push(c);
     }
     Ok(GcfMetric {
@@ -206,12 +232,22 @@ fn component_metric(
     let exact = is_exact(params, n);
     if n < 3 || mesh_faces_have_no_area(mesh, &vertices) {
         // No surface to flow on (an isolated edge or a degenerate patch): the metric is 0.
-        let sources: Vec<u32> = if exact { (0..n as u32).collect() } else { (0..landmark_count(params, n) as u32).collect() };
+        let sources: Vec<u32> = if exact {
+            (0..n as u32).collect()
+        } else {
+            (0..landmark_count(params, n) as u32).collect()
+        };
         let rows = try_vec(sources.len() * n, 0.0, "GCF metric")?;
-        return Ok(ComponentMetric { vertices, sources, exact, rows, steps: 0 });
+        return Ok(ComponentMetric {
+            vertices,
+            sources,
+            exact,
+            rows,
+            steps: 0,
+        });
     }
     let s = setup(mesh, &vertices, memory_limit)?;
-    progress.report(0.0, "gcf setup")?;
+    progress.report(0.0, "gcf-setup")?;
     let sources: Vec<u32> = if exact {
         (0..n as u32).collect()
     } else {
@@ -220,9 +256,23 @@ fn component_metric(
     let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
     let flow = Flow::new(&s.ops, &s.pattern, params.flow);
     let mut rows = try_vec(sources.len() * n, 0.0f64, "GCF metric")?;
-    let steps = run_sources(&s, &solver, &flow, &sources, &mut rows, params.thread_count(), progress)?;
+    let steps = run_sources(
+        &s,
+        &solver,
+        &flow,
+        &sources,
+        &mut rows,
+        params.thread_count(),
+        progress,
+    )?;
     symmetrise(&mut rows, &sources, n);
-    Ok(ComponentMetric { vertices, sources, exact, rows, steps })
+    Ok(ComponentMetric {
+        vertices,
+        sources,
+        exact,
+        rows,
+        steps,
+    })
 }
 
 fn mesh_faces_have_no_area(mesh: &Mesh, vertices: &[u32]) -> bool {
@@ -271,28 +321,37 @@ fn run_sources(
     let stop = AtomicBool::new(false);
     let finished = AtomicUsize::new(0);
     let total = sources.len() as f32;
-    let run_share = |share: Vec<(usize, &mut [f64])>, keep_going: &dyn Fn() -> bool| -> Result<u64> {
-        let mut ws = flow.workspace()?;
-        let mut steps = 0u64;
-        for (k, row) in share {
-            if !keep_going() {
-                return Err(Error::cancelled("gcf flow"));
-            }
-            match source_row(s, solver, flow, sources[k] as usize, row, &mut ws, keep_going) {
-                Ok(st) => steps += st as u64,
-                Err(e) => {
-                    stop.store(true, Ordering::Relaxed);
-                    return Err(e);
+    let run_share =
+        |share: Vec<(usize, &mut [f64])>, keep_going: &dyn Fn() -> bool| -> Result<u64> {
+            let mut ws = flow.workspace()?;
+            let mut steps = 0u64;
+            for (k, row) in share {
+                if !keep_going() {
+                    return Err(Error::cancelled("gcf-flow"));
                 }
+                match source_row(
+                    s,
+                    solver,
+                    flow,
+                    sources[k] as usize,
+                    row,
+                    &mut ws,
+                    keep_going,
+                ) {
+                    Ok(st) => steps += st as u64,
+                    Err(e) => {
+                        stop.store(true, Ordering::Relaxed);
+                        return Err(e);
+                    }
+                }
+                finished.fetch_add(1, Ordering::Relaxed);
             }
-            finished.fetch_add(1, Ordering::Relaxed);
-        }
-        Ok(steps)
-    };
+            Ok(steps)
+        };
     let progress = std::cell::RefCell::new(progress);
     let report = || {
         let f = finished.load(Ordering::Relaxed) as f32 / total;
-        if progress.borrow_mut().report(f, "gcf flow").is_err() {
+        if progress.borrow_mut().report(f, "gcf-flow").is_err() {
             stop.store(true, Ordering::Relaxed);
         }
         !stop.load(Ordering::Relaxed)
@@ -321,7 +380,7 @@ fn run_sources(
             }
         }
         if result.is_ok() && stop.load(Ordering::Relaxed) {
-            result = Err(Error::cancelled("gcf flow"));
+            result = Err(Error::cancelled("gcf-flow"));
         }
         result
     })
@@ -397,7 +456,9 @@ pub fn gcf_distance(
     }
     let vertices = component_vertices(mesh).swap_remove(c as usize);
     let mut out = try_vec(mesh.n_vertices(), f64::INFINITY, "distance field")?;
-    let local = vertices.binary_search(&(source as u32)).expect("source in its component");
+    let local = vertices
+        .binary_search(&(source as u32))
+        .expect("source in its component");
     if vertices.len() < 3 || mesh_faces_have_no_area(mesh, &vertices) {
         for &v in &vertices {
             out[v as usize] = 0.0;
@@ -417,7 +478,11 @@ pub fn gcf_distance(
     let keep_going = || {
         let k = step.get();
         step.set(k + 1);
-        if progress_cell.borrow_mut().report(k as f32 / total, "gcf flow").is_err() {
+        if progress_cell
+            .borrow_mut()
+            .report(k as f32 / total, "gcf-flow")
+            .is_err()
+        {
             cancelled.set(true);
         }
         !cancelled.get()

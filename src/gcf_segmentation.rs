@@ -75,7 +75,10 @@ impl GcfParams {
             )));
         }
         if self.dims > 1000 {
-            return Err(Error::invalid_argument(format!("dims = {}: at most 1000", self.dims)));
+            return Err(Error::invalid_argument(format!(
+                "dims = {}: at most 1000",
+                self.dims
+            )));
         }
         if self.restarts > 10_000 {
             return Err(Error::invalid_argument(format!(
@@ -89,7 +92,11 @@ impl GcfParams {
 
 /// σ used for one component: the caller's, or the default from its R.
 pub fn component_sigma(c: &ComponentMetric, sigma: f64) -> f64 {
-    if sigma > 0.0 { sigma } else { default_sigma(&c.rows, &c.sources, c.vertices.len()) }
+    if sigma > 0.0 {
+        sigma
+    } else {
+        default_sigma(&c.rows, &c.sources, c.vertices.len())
+    }
 }
 
 /// Segments the mesh from its metric (computed with `params.metric`).
@@ -104,15 +111,25 @@ pub fn gcf_segment(
     let n = mesh.n_vertices();
     let mut vertex_labels = try_vec(n, NO_LABEL, "vertex labels")?;
     let mut embedding_of = try_vec(n, (0u32, 0u32), "embedding index")?; // (component, local)
-    let mut clusterings: Vec<(Embedding, Clustering, u32)> = Vec::with_capacity(metric.components.len());
-    let total: usize = metric.components.iter().map(|c| c.vertices.len()).sum::<usize>().max(1);
+    let mut clusterings: Vec<(Embedding, Clustering, u32)> =
+        Vec::with_capacity(metric.components.len());
+    let total: usize = metric
+        .components
+        .iter()
+        .map(|c| c.vertices.len())
+        .sum::<usize>()
+        .max(1);
     let mut done = 0;
     let mut next_label = 0u32;
     for (ci, c) in metric.components.iter().enumerate() {
         let size = c.vertices.len();
-        let (a, b) = (done as f32 / total as f32, (done + size) as f32 / total as f32);
+        let (a, b) = (
+            done as f32 / total as f32,
+            (done + size) as f32 / total as f32,
+        );
         done += size;
-        let (emb, clustering) = progress.within(a, b, |p| cluster_component(c, params, memory_limit, p))?;
+        let (emb, clustering) =
+            progress.within(a, b, |p| cluster_component(c, params, memory_limit, p))?;
         let first = next_label;
         for (l, &v) in c.vertices.iter().enumerate() {
             vertex_labels[v as usize] = first + clustering.labels[l];
@@ -130,7 +147,12 @@ pub fn gcf_segment(
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
     };
     if params.split_connected {
-        seg.count = split_connected(mesh, &mut seg.vertex_labels, &mut seg.face_labels, seg.count)?;
+        seg.count = split_connected(
+            mesh,
+            &mut seg.vertex_labels,
+            &mut seg.face_labels,
+            seg.count,
+        )?;
     }
     progress.report(1.0, "labels")?;
     Ok(seg)
@@ -153,8 +175,14 @@ fn cluster_component(
             embed_landmarks(&c.rows, &c.sources, n, sigma, dims, p)
         }
     })?;
-    let restarts = if params.restarts > 0 { params.restarts } else { DEFAULT_RESTARTS };
-    let clustering = progress.within(0.7, 1.0, |p| kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p))?;
+    let restarts = if params.restarts > 0 {
+        params.restarts
+    } else {
+        DEFAULT_RESTARTS
+    };
+    let clustering = progress.within(0.7, 1.0, |p| {
+        kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p)
+    })?;
     Ok((emb, clustering))
 }
 
@@ -176,7 +204,10 @@ fn face_labels(
             let dims = emb.dims;
             let mut centre = vec![0.0; dims];
             for &v in t {
-                for (c, x) in centre.iter_mut().zip(emb.row(embedding_of[v as usize].1 as usize)) {
+                for (c, x) in centre
+                    .iter_mut()
+                    .zip(emb.row(embedding_of[v as usize].1 as usize))
+                {
                     *c += x / 3.0;
                 }
             }
@@ -220,7 +251,9 @@ pub fn gcf_laplacian(mesh: &Mesh, metric: &GcfMetric) -> Result<Laplacian> {
         d[e] = if c.exact {
             c.rows[la * n + lb]
         } else {
-            (0..c.sources.len()).map(|s| (c.rows[s * n + la] - c.rows[s * n + lb]).abs()).fold(0.0, f64::max)
+            (0..c.sources.len())
+                .map(|s| (c.rows[s * n + la] - c.rows[s * n + lb]).abs())
+                .fold(0.0, f64::max)
         };
     }
     // σ_e per component.
@@ -243,7 +276,11 @@ pub fn gcf_laplacian(mesh: &Mesh, metric: &GcfMetric) -> Result<Laplacian> {
         .zip(&d)
         .map(|(&[a, _], &d)| {
             let s = sigma[component_of[a as usize] as usize];
-            if s > 0.0 { (-d * d / (2.0 * s * s)).exp().max(GCF_WEIGHT_FLOOR) } else { 1.0 }
+            if s > 0.0 {
+                (-d * d / (2.0 * s * s)).exp().max(GCF_WEIGHT_FLOOR)
+            } else {
+                1.0
+            }
         })
         .collect();
     Ok(Laplacian {

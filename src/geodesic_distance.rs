@@ -199,7 +199,11 @@ impl<'p> HeatMethod<'p> {
             .map(|f| {
                 let g = ops.face_gradient(f, out);
                 let len = g.length();
-                if len > 0.0 && len.is_finite() { -g / len } else { DVec3::ZERO }
+                if len > 0.0 && len.is_finite() {
+                    -g / len
+                } else {
+                    DVec3::ZERO
+                }
             })
             .collect();
         // L φ = −∇·X (L positive semi-definite: D G = −L). The divergence sums to zero on a
@@ -239,7 +243,13 @@ fn gps_embedding(
             .edges
             .iter()
             .zip(&weights)
-            .map(|(&[a, b], &w)| (a, b, w + crate::laplacian::COTAN_REGULARISATION * mean_abs.max(1e-300)))
+            .map(|(&[a, b], &w)| {
+                (
+                    a,
+                    b,
+                    w + crate::laplacian::COTAN_REGULARISATION * mean_abs.max(1e-300),
+                )
+            })
             .collect(),
         mass: ops.mass.clone(),
     };

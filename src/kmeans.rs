@@ -159,7 +159,12 @@ fn single_run(data: &Points, k: usize, seed: u64, progress: &mut Progress) -> Re
     // The returned centroids are the means of the returned labels, whichever way the loop ended.
     update_centroids(data, &labels, count, &mut centroids, &mut sizes);
     let inertia = (0..data.n)
-        .map(|i| squared_distance(data.row(i), centroid(&centroids, data.dim, labels[i] as usize)))
+        .map(|i| {
+            squared_distance(
+                data.row(i),
+                centroid(&centroids, data.dim, labels[i] as usize),
+            )
+        })
         .sum();
     progress.report(1.0, "k-means")?;
     Ok(Run {
@@ -366,9 +371,9 @@ mod tests {
     fn same_partition(a: &[u32], b: &[u32]) -> bool {
         let mut map = std::collections::HashMap::new();
         let mut back = std::collections::HashMap::new();
-        a.iter().zip(b).all(|(x, y)| {
-            *map.entry(*x).or_insert(*y) == *y && *back.entry(*y).or_insert(*x) == *x
-        })
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| *map.entry(*x).or_insert(*y) == *y && *back.entry(*y).or_insert(*x) == *x)
     }
 
     fn five_centres() -> Vec<Vec<f64>> {

@@ -24,8 +24,8 @@ pub mod labels;
 pub mod laplacian;
 pub mod mesh;
 pub mod progress;
-pub mod spectral_embedding;
 pub mod sparse_cholesky;
+pub mod spectral_embedding;
 pub mod surface_operators;
 
 pub use error::{Error, ErrorKind, Result};

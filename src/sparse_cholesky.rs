@@ -28,7 +28,10 @@ pub(crate) struct Supernodes {
 }
 
 impl Supernodes {
-    pub(crate) fn extract(symbolic: &SymbolicCholesky<usize>, order: &[usize]) -> Option<Supernodes> {
+    pub(crate) fn extract(
+        symbolic: &SymbolicCholesky<usize>,
+        order: &[usize],
+    ) -> Option<Supernodes> {
         use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
             return None;
@@ -288,7 +291,9 @@ impl CholeskyPattern {
             ..Default::default()
         };
         let symbolic = factorize_symbolic_cholesky(view, Side::Lower, Default::default(), params)
-                .map_err(|e| Error::too_large(format!("symbolic Cholesky analysis failed: {e:?}")))?;
+            .map_err(|e| {
+            Error::too_large(format!("symbolic Cholesky analysis failed: {e:?}"))
+        })?;
         let factor_bytes = symbolic.len_val().saturating_mul(8);
         if factor_bytes > memory_limit {
             return Err(Error::too_large(format!(
@@ -452,7 +457,10 @@ mod tests {
     #[test]
     fn factor_and_solve_match_a_dense_solve() {
         for n in [3usize, 40, 700] {
-            let edges: Vec<[u32; 2]> = (0..n as u32 - 1).map(|i| [i, i + 1]).chain([[0, n as u32 - 1]]).collect();
+            let edges: Vec<[u32; 2]> = (0..n as u32 - 1)
+                .map(|i| [i, i + 1])
+                .chain([[0, n as u32 - 1]])
+                .collect();
             let pattern = CholeskyPattern::new(n, &edges, usize::MAX).unwrap();
             let mut f = pattern.new_factor().unwrap();
             let mut dense = vec![0.0; n * n];

@@ -130,11 +130,18 @@ impl CutAffinity {
         }
         let mut row_start = try_vec(n + 1, 0usize, "affinity rows")?;
         let mut cols = Vec::new();
-        cols.try_reserve_exact(nnz).map_err(|_| Error::too_large("affinity: out of memory"))?;
+        cols.try_reserve_exact(nnz)
+            .map_err(|_| Error::too_large("affinity: out of memory"))?;
         let mut values = Vec::new();
-        values.try_reserve_exact(nnz).map_err(|_| Error::too_large("affinity: out of memory"))?;
+        values
+            .try_reserve_exact(nnz)
+            .map_err(|_| Error::too_large("affinity: out of memory"))?;
         // sigma = 0 (all of R is 0): every kept entry has affinity 1.
-        let inv = if sigma > 0.0 { 1.0 / (2.0 * sigma * sigma) } else { 0.0 };
+        let inv = if sigma > 0.0 {
+            1.0 / (2.0 * sigma * sigma)
+        } else {
+            0.0
+        };
         let mut degree = vec![0.0; n];
         for i in 0..n {
             for (j, &r) in rows[i * n..(i + 1) * n].iter().enumerate() {
@@ -186,7 +193,10 @@ fn dense_top_eigenpairs(w: &CutAffinity, count: usize) -> Result<(Vec<f64>, Vec<
     let picked: Vec<usize> = (0..count).map(|j| n - 1 - j).collect();
     Ok((
         picked.iter().map(|&j| values[j]).collect(),
-        picked.iter().map(|&j| vectors.col_as_slice(j).to_vec()).collect(),
+        picked
+            .iter()
+            .map(|&j| vectors.col_as_slice(j).to_vec())
+            .collect(),
     ))
 }
 
@@ -234,7 +244,7 @@ fn lanczos_top_eigenpairs(
         }
         let m = basis.len();
         let mut b = dot(&wv, &wv).sqrt();
-        progress.report(m as f32 / max_basis as f32, "spectral embedding")?;
+        progress.report(m as f32 / max_basis as f32, "embedding")?;
         let check = m >= count && (m % 8 == 0 || m == max_basis || b < 1e-12);
         if check {
             let (values, s) = tridiagonal_eigen(&alpha, &beta)?;
@@ -344,7 +354,11 @@ pub fn embed_landmarks(
     let m = sources.len();
     let dims = dims.min(m);
     progress.report(0.0, "affinity")?;
-    let inv = if sigma > 0.0 { 1.0 / (2.0 * sigma * sigma) } else { 0.0 };
+    let inv = if sigma > 0.0 {
+        1.0 / (2.0 * sigma * sigma)
+    } else {
+        0.0
+    };
     let mut c = Mat::<f64>::from_fn(m, n, |a, x| {
         let r = rows[a * n + x];
         (-r * r * inv).exp()
@@ -353,11 +367,19 @@ pub fn embed_landmarks(
     let a_pinv = pseudo_inverse_power(&a, -1.0)?;
     // d = Cᵀ (A⁺ (C 1))
     let c1: Vec<f64> = (0..m).map(|i| (0..n).map(|x| c[(i, x)]).sum()).collect();
-    let t: Vec<f64> = (0..m).map(|i| (0..m).map(|j| a_pinv[(i, j)] * c1[j]).sum()).collect();
-    let mut degree: Vec<f64> = (0..n).map(|x| (0..m).map(|i| c[(i, x)] * t[i]).sum()).collect();
+    let t: Vec<f64> = (0..m)
+        .map(|i| (0..m).map(|j| a_pinv[(i, j)] * c1[j]).sum())
+        .collect();
+    let mut degree: Vec<f64> = (0..n)
+        .map(|x| (0..m).map(|i| c[(i, x)] * t[i]).sum())
+        .collect();
     // The low-rank form can leave a degree at or below 0 far from every landmark; such a vertex
     // gets the smallest positive degree (it is then pulled towards the origin of the embedding).
-    let floor = degree.iter().copied().filter(|d| *d > 0.0).fold(f64::INFINITY, f64::min);
+    let floor = degree
+        .iter()
+        .copied()
+        .filter(|d| *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
     if !floor.is_finite() {
         return Err(Error::numerical("the Nyström degrees are all non-positive"));
     }
@@ -368,7 +390,7 @@ pub fn embed_landmarks(
             c[(i, x)] *= scale[x];
         }
     }
-    progress.report(0.5, "spectral embedding")?;
+    progress.report(0.5, "embedding")?;
     let a_scaled = Mat::<f64>::from_fn(m, m, |i, j| {
         a[(i, j)] * scale[sources[i] as usize] * scale[sources[j] as usize]
     });
@@ -380,7 +402,7 @@ pub fn embed_landmarks(
     let lambda: Vec<f64> = picked.iter().map(|&j| values[j]).collect();
     let qk = Mat::<f64>::from_fn(m, dims, |i, j| q[(i, picked[j])]);
     let y = g.transpose() * &qk; // n × dims
-    progress.report(1.0, "spectral embedding")?;
+    progress.report(1.0, "embedding")?;
     let mut coords = vec![0.0; n * dims];
     for x in 0..n {
         for j in 0..dims {
@@ -418,7 +440,13 @@ mod tests {
     /// R of points on a line in two tight groups far apart.
     fn two_groups(n: usize) -> (Vec<f64>, Vec<f64>) {
         let x: Vec<f64> = (0..n)
-            .map(|i| if i < n / 2 { i as f64 * 0.01 } else { 10.0 + i as f64 * 0.01 })
+            .map(|i| {
+                if i < n / 2 {
+                    i as f64 * 0.01
+                } else {
+                    10.0 + i as f64 * 0.01
+                }
+            })
             .collect();
         let rows = (0..n * n).map(|k| (x[k / n] - x[k % n]).abs()).collect();
         (x, rows)
@@ -437,7 +465,11 @@ mod tests {
             assert!((dv[j] - lv[j]).abs() < 1e-9, "{dv:?} {lv:?}");
             let mut y = vec![0.0; n];
             w.apply(&le[j], &mut y);
-            let res: f64 = y.iter().zip(&le[j]).map(|(a, b)| (a - lv[j] * b).powi(2)).sum();
+            let res: f64 = y
+                .iter()
+                .zip(&le[j])
+                .map(|(a, b)| (a - lv[j] * b).powi(2))
+                .sum();
             assert!(res.sqrt() < 1e-7);
             let c = dot(&de[j], &le[j]).abs();
             assert!((c - 1.0).abs() < 1e-6, "vector {j}: |cos| {c}");
@@ -460,7 +492,10 @@ mod tests {
         assert!(d(&side(&e, 0), &side(&e, 29)) < 1e-3 * d(&side(&e, 0), &side(&e, 30)));
         // Landmark mode with 6 landmarks, 3 per group.
         let lm = [0u32, 14, 29, 30, 45, 59];
-        let lrows: Vec<f64> = lm.iter().flat_map(|&s| rows[s as usize * n..(s as usize + 1) * n].to_vec()).collect();
+        let lrows: Vec<f64> = lm
+            .iter()
+            .flat_map(|&s| rows[s as usize * n..(s as usize + 1) * n].to_vec())
+            .collect();
         let e = embed_landmarks(&lrows, &lm, n, sigma, 2, &mut Progress::none()).unwrap();
         assert!(d(&side(&e, 3), &side(&e, 27)) < 1e-3 * d(&side(&e, 3), &side(&e, 40)));
     }
@@ -468,7 +503,9 @@ mod tests {
     #[test]
     fn nystrom_with_all_points_as_landmarks_reproduces_the_uncut_spectrum() {
         let n = 40;
-        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 3.0 + i as f64 * 0.1).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.37).sin() * 3.0 + i as f64 * 0.1)
+            .collect();
         let rows: Vec<f64> = (0..n * n).map(|k| (x[k / n] - x[k % n]).abs()).collect();
         let sources: Vec<u32> = (0..n as u32).collect();
         let sigma = 0.8;
@@ -479,7 +516,12 @@ mod tests {
         let nm = Mat::<f64>::from_fn(n, n, |i, j| w(i, j) / (deg[i] * deg[j]).sqrt());
         let (values, _) = symmetric_eigen(&nm).unwrap();
         for j in 0..3 {
-            assert!((e.eigenvalues[j] - values[n - 1 - j]).abs() < 1e-6, "{:?} vs {}", e.eigenvalues, values[n - 1 - j]);
+            assert!(
+                (e.eigenvalues[j] - values[n - 1 - j]).abs() < 1e-6,
+                "{:?} vs {}",
+                e.eigenvalues,
+                values[n - 1 - j]
+            );
         }
     }
 

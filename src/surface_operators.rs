@@ -44,7 +44,10 @@ impl SurfaceOperators {
         for (l, &g) in vertices.iter().enumerate() {
             local[g as usize] = l as u32;
         }
-        let positions: Vec<DVec3> = vertices.iter().map(|&g| mesh.positions[g as usize]).collect();
+        let positions: Vec<DVec3> = vertices
+            .iter()
+            .map(|&g| mesh.positions[g as usize])
+            .collect();
         let mut edges = Vec::new();
         let mut geometric = Vec::new();
         let mut edge_length_sum = 0.0;
@@ -69,7 +72,9 @@ impl SurfaceOperators {
             edge_length_sum += (positions[a as usize] - positions[b as usize]).length();
         }
         let edge_index = |a: u32, b: u32| -> u32 {
-            edges.binary_search(&[a.min(b), a.max(b)]).expect("face edge listed") as u32
+            edges
+                .binary_search(&[a.min(b), a.max(b)])
+                .expect("face edge listed") as u32
         };
         let mut ops = SurfaceOperators {
             n,
@@ -82,7 +87,11 @@ impl SurfaceOperators {
             face_edge: Vec::with_capacity(geometric.len()),
             mass: vec![0.0; n],
             total_area: 0.0,
-            mean_edge_length: if edges.is_empty() { 0.0 } else { edge_length_sum / edges.len() as f64 },
+            mean_edge_length: if edges.is_empty() {
+                0.0
+            } else {
+                edge_length_sum / edges.len() as f64
+            },
             edges: Vec::new(),
         };
         for l in geometric {
@@ -109,7 +118,11 @@ impl SurfaceOperators {
             ops.half_cot.push(half_cot);
             ops.face_edge.push(face_edge);
         }
-        let mean_mass = if ops.total_area > 0.0 { ops.total_area / n as f64 } else { 1.0 };
+        let mean_mass = if ops.total_area > 0.0 {
+            ops.total_area / n as f64
+        } else {
+            1.0
+        };
         for m in &mut ops.mass {
             *m = m.max(COTAN_REGULARISATION * mean_mass);
         }
@@ -199,7 +212,11 @@ impl SurfaceOperators {
             .map(|v| {
                 let area = self.mass[v];
                 let h = laplace_x[v].length() / (2.0 * area);
-                let full = if on_boundary[v] { std::f64::consts::PI } else { std::f64::consts::TAU };
+                let full = if on_boundary[v] {
+                    std::f64::consts::PI
+                } else {
+                    std::f64::consts::TAU
+                };
                 let k = (full - angle_sum[v]) / area;
                 let kappa = h + (h * h - k).max(0.0).sqrt();
                 if kappa.is_finite() { kappa } else { 0.0 }

@@ -1102,7 +1102,7 @@ static void test_segment_arguments(void) {
     p.window = INFINITY;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
     p = params_k(3, GCFSEG_WEIGHTS_GCF, 0);
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_segment(h, &p));
     CHECK(strstr(errmsg(), "GCF") != NULL);
     p = params_k(3, 99, 0);
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
@@ -1988,6 +1988,155 @@ static void test_determinism_and_threads(void) {
 
 /* ------------------------------------------------------------------------------------------ */
 
+static gcfseg_gcf_params gcf_params_k(uint32_t k, uint32_t mode, uint32_t iterations) {
+    gcfseg_gcf_params p;
+    memset(&p, 0xA5, sizeof p); /* garbage: the default function must fill every field */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_params_default(&p));
+    p.k = k;
+    p.mode = mode;
+    p.iterations = iterations;
+    return p;
+}
+
+static void test_gcf(void) {
+    section("GCF metric, distance and segmentation (small dumbbell)");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+
+    /* Defaults. */
+    gcfseg_gcf_params p = gcf_params_k(4, GCFSEG_MODE_AUTO, 100);
+    CHECK(p.struct_size == sizeof p);
+    CHECK(p.time_step == 0.01 && p.tolerance == 0.0 && p.sigma == 0.0 && p.feature_weight == 0.0);
+    CHECK(p.initial_metric == GCFSEG_METRIC_HEAT && p.landmarks == 0 && p.dims == 0);
+    CHECK(p.restarts == 10 && p.split_connected == 0 && p.threads == 0);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, (gcfseg_gcf_params_default)(NULL));
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_params_default_sized(&p, 2));
+
+    /* GCF weights and the Fiedler getters before any metric or GCF segmentation. */
+    gcfseg_fiedler_params fp = params_k(2, GCFSEG_WEIGHTS_GCF, 0);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_segment(h, &fp));
+    CHECK(strstr(errmsg(), "GCF") != NULL);
+
+    /* One field: the initial heat distance is 0 at the source and grows along the dumbbell. */
+    double *d = xmalloc(m.nv * sizeof(double));
+    p = gcf_params_k(2, GCFSEG_MODE_EXACT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_distance(h, 0, &p, d, m.nv));
+    int finite = 1;
+    double dmin = INFINITY, dmax = -INFINITY;
+    for (size_t v = 0; v < m.nv; v++) {
+        if (!isfinite(d[v])) finite = 0;
+        if (d[v] < dmin) dmin = d[v];
+        if (d[v] > dmax) dmax = d[v];
+    }
+    CHECK(finite);
+    CHECK(fabs(d[0]) < 1e-9 && dmin > -1e-9 && dmax > 3.0);
+    p.iterations = 20;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_distance(h, 0, &p, d, m.nv));
+    CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_gcf_distance(h, 0, &p, d, m.nv - 1));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_distance(h, 0, &p, NULL, m.nv));
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_distance(h, (uint32_t)m.nv, &p, d, m.nv));
+    CHECK(strstr(errmsg(), "source") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_distance(NULL, 0, &p, d, m.nv));
+    free(d);
+
+    /* Rejected parameters, each with its own message. */
+    gcfseg_gcf_params bad = p;
+    bad.k = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
+    CHECK(strstr(errmsg(), "k") != NULL);
+    bad = p; bad.mode = 7;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
+    CHECK(strstr(errmsg(), "mode") != NULL);
+    bad = p; bad.initial_metric = 9;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_compute_gcf_metric(h, &bad));
+    CHECK(strstr(errmsg(), "initial_metric") != NULL);
+    bad = p; bad.time_step = -1.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_compute_gcf_metric(h, &bad));
+    CHECK(strstr(errmsg(), "time_step") != NULL);
+    bad = p; bad.sigma = NAN;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
+    CHECK(strstr(errmsg(), "sigma") != NULL);
+    bad = p; bad.struct_size = sizeof bad + 8;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
+    CHECK(strstr(errmsg(), "struct_size") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_segment(NULL, &p));
+
+    /* The exact metric over the memory limit: TOO_LARGE before anything is computed. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, 100000));
+    CHECK_STATUS(GCFSEG_TOO_LARGE, gcfseg_compute_gcf_metric(h, &p));
+    CHECK(strstr(errmsg(), "landmark") != NULL);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, 0));
+
+    /* k = 2, exact metric: the two spheres. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    CHECK(labels_valid(vl, m.nv, 2, NULL));
+    CHECK(labels_valid(fl, m.nt, 2, NULL));
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    /* The same parameters again (the stored metric is reused): the same labels. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_compute_gcf_metric(h, &p));
+    p.threads = 1;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    uint32_t *vl2 = get_labels(h, GCFSEG_VERTEX, m.nv);
+    CHECK(memcmp(vl, vl2, m.nv * sizeof *vl) == 0);
+    free(vl2);
+    free(vl);
+    free(fl);
+
+    /* No Fiedler vector after a GCF segmentation; refining it works. */
+    double fv[1];
+    size_t nc = 0;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_vector(h, fv, 0));
+    CHECK(strstr(errmsg(), "gcfseg_gcf_segment") != NULL);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_component_count(h, &nc));
+    fp = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_refine(h, 0, &fp));
+    CHECK(segment_count(h) == 3);
+
+    /* Landmark mode on the same mesh: the same two spheres. */
+    p.mode = GCFSEG_MODE_LANDMARK;
+    p.landmarks = 16;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    fl = get_labels(h, GCFSEG_FACE, m.nt);
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    free(vl);
+    free(fl);
+
+    /* The metric now stored makes GCF weights available to the Fiedler segmentation. */
+    fp = params_k(2, GCFSEG_WEIGHTS_GCF, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &fp));
+    CHECK(segment_count(h) == 2);
+    vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    fl = get_labels(h, GCFSEG_FACE, m.nt);
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    free(vl);
+    free(fl);
+
+    /* Progress through the whole computation, and a cancel keeps the earlier results. */
+    progress_log log;
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, progress_cb, &log));
+    p.mode = GCFSEG_MODE_EXACT;
+    p.iterations = 5;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    printf("   progress: %d calls, stages:%s\n", log.calls, log.stages);
+    CHECK(log.calls >= 3 && log.out_of_range == 0 && log.decreasing == 0);
+    CHECK(log.last == 1.0f);
+    CHECK(strstr(log.stages, "gcf-flow") != NULL);
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 3;
+    p.iterations = 6; /* another metric: recomputed, cancelled */
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_gcf_segment(h, &p));
+    CHECK(segment_count(h) == 2);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 int main(void) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_versions_and_strings();
@@ -2006,6 +2155,7 @@ int main(void) {
     test_memory_limit();
     test_numerical_failure();
     test_determinism_and_threads();
+    test_gcf();
 
     section("every status code was returned");
     for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {

@@ -175,6 +175,8 @@ fn cluster_component(
             embed_landmarks(&c.rows, &c.sources, n, sigma, dims, p)
         }
     })?;
+    let mut emb = emb;
+    normalize_rows(&mut emb);
     let restarts = if params.restarts > 0 {
         params.restarts
     } else {
@@ -184,6 +186,25 @@ fn cluster_component(
         kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p)
     })?;
     Ok((emb, clustering))
+}
+
+/// Scales every point of the embedding to unit length (Ng, Jordan and Weiss 2001) before
+/// k-means. Y = Λ^½ E puts a vertex at a distance from the origin that grows with 1/√degree;
+/// vertices on a neck, whose affinity the flow has made small to everything, then lie far out
+/// and k-means spends clusters on them (measured: 6–18 neck vertices as a "segment" while two
+/// beads merged). On the unit sphere only the direction — which parts a vertex is similar
+/// to — counts. Points at the origin stay there.
+fn normalize_rows(emb: &mut Embedding) {
+    let dims = emb.dims;
+    if dims == 0 {
+        return;
+    }
+    for row in emb.coords.chunks_mut(dims) {
+        let norm = row.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            row.iter_mut().for_each(|x| *x /= norm);
+        }
+    }
 }
 
 fn face_labels(

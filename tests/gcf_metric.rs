@@ -1,0 +1,354 @@
+//! The GCF metric and segmentation on generated shapes with known answers: the paper's central
+//! property (Fig. 1: the flow flattens a bulb and piles level sets into the neck), heat
+//! distances against exact geodesics, R's symmetry, determinism over threads, invariance to
+//! scale and refinement, boundaries, several components, landmark against exact.
+mod support;
+
+use gcfseg::curvature_flow::FlowParams;
+use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
+use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::geodesic_distance::InitialMetric;
+use gcfseg::{ErrorKind, Mesh, Progress, Segmentation};
+use support::RawMesh;
+
+fn distance(mesh: &Mesh, source: usize, initial: InitialMetric, iterations: u32) -> Vec<f64> {
+    let params = MetricParams {
+        initial,
+        flow: FlowParams {
+            iterations,
+            ..FlowParams::default()
+        },
+        ..MetricParams::default()
+    };
+    gcf_distance(mesh, source, &params, usize::MAX, &mut Progress::none()).unwrap()
+}
+
+fn params(k: usize, mode: MetricMode, iterations: u32) -> GcfParams {
+    let mut p = GcfParams {
+        k,
+        ..GcfParams::default()
+    };
+    p.metric.mode = mode;
+    p.metric.landmarks = 24;
+    p.metric.flow.iterations = iterations;
+    p
+}
+
+fn metric(mesh: &Mesh, p: &GcfParams) -> GcfMetric {
+    compute_gcf_metric(mesh, &p.metric, usize::MAX, &mut Progress::none()).unwrap()
+}
+
+fn segment(mesh: &Mesh, p: &GcfParams) -> Segmentation {
+    let m = metric(mesh, p);
+    gcf_segment(mesh, &m, p, usize::MAX, &mut Progress::none()).unwrap()
+}
+
+/// Fraction of labels equal after the best one-to-one matching of label ids (greedy on the
+/// confusion matrix, exact for the near-diagonal matrices compared here).
+fn agreement(a: &[u32], b: &[u32]) -> f64 {
+    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
+    let mut conf = vec![vec![0usize; k]; k];
+    for (&x, &y) in a.iter().zip(b) {
+        conf[x as usize][y as usize] += 1;
+    }
+    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
+    for _ in 0..k {
+        let mut best = (0, 0, 0);
+        for i in 0..k {
+            for j in 0..k {
+                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
+                    best = (conf[i][j], i, j);
+                }
+            }
+        }
+        ua[best.1] = true;
+        ub[best.2] = true;
+        agree += best.0;
+    }
+    agree as f64 / a.len() as f64
+}
+
+/// Three beads (radii 1, 0.8, 1) on thin necks, about `step` apart: three obvious parts.
+fn beads(step: f64) -> RawMesh {
+    support::beads(&[1.0, 0.8, 1.0], 0.6, 0.2, step, 0)
+}
+
+/// Which bead a z coordinate belongs to (centres 0, 2.4, 4.8; necks between).
+fn bead_of(z: f64) -> Option<usize> {
+    [0.0, 2.4, 4.8].iter().position(|c| (z - c).abs() < 0.6)
+}
+
+/// Every bead is one segment, and different beads different segments (by vertex).
+fn beads_are_segments(raw: &RawMesh, labels: &[u32]) -> bool {
+    let mut hist = std::collections::BTreeMap::new();
+    for (p, &l) in raw.positions.iter().zip(labels) {
+        *hist.entry((bead_of(p[2]), l)).or_insert(0) += 1;
+    }
+    let mut of_bead = [None; 3];
+    let mut split = false;
+    for (p, &l) in raw.positions.iter().zip(labels) {
+        if let Some(b) = bead_of(p[2]) {
+            match of_bead[b] {
+                None => of_bead[b] = Some(l),
+                Some(x) if x != l => split = true,
+                _ => {}
+            }
+        }
+    }
+    let ok = !split
+        && of_bead.iter().all(|x| x.is_some())
+        && of_bead[0] != of_bead[1]
+        && of_bead[1] != of_bead[2]
+        && of_bead[0] != of_bead[2];
+    if !ok {
+        println!("(bead, label) → vertices: {hist:?}");
+    }
+    ok
+}
+
+#[test]
+fn flow_flattens_the_source_bulb_and_steepens_the_neck() {
+    // Paper Fig. 1 and Sect. 4: level sets gather at the neck.
+    let raw = support::dumbbell(0.3, 0.12, 0);
+    let mesh = raw.to_mesh();
+    let source = (0..raw.positions.len())
+        .min_by(|&a, &b| raw.positions[a][2].total_cmp(&raw.positions[b][2]))
+        .unwrap();
+    let shape = |d: &[f64]| {
+        let (mut lo, mut hi, mut far, mut nfar) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
+        for (p, &v) in raw.positions.iter().zip(d) {
+            if p[2] < -1.2 {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+            if p[2] > 1.2 {
+                far += v;
+                nfar += 1;
+            }
+        }
+        let far = far / nfar as f64;
+        // Spread over the source's bulb, relative to the rise up to the other bulb.
+        (hi - lo) / (far - lo)
+    };
+    let initial = shape(&distance(&mesh, source, InitialMetric::Heat, 0));
+    let evolved = shape(&distance(&mesh, source, InitialMetric::Heat, 100));
+    println!(
+        "bulb spread / rise: initial {initial:.3}, evolved {evolved:.3} (n = {})",
+        raw.positions.len()
+    );
+    assert!(initial > 0.3, "{initial}");
+    assert!(
+        evolved < 0.25 * initial,
+        "initial {initial}, evolved {evolved}"
+    );
+    // Any initial metric improves (the paper's claim): Dijkstra and Euclidean too.
+    for m in [InitialMetric::Dijkstra, InitialMetric::Euclidean] {
+        let (a, b) = (
+            shape(&distance(&mesh, source, m, 0)),
+            shape(&distance(&mesh, source, m, 100)),
+        );
+        println!("{m:?}: initial {a:.3}, evolved {b:.3}");
+        assert!(b < 0.5 * a, "{m:?}: initial {a}, evolved {b}");
+    }
+}
+
+#[test]
+fn heat_distance_matches_geodesics_on_sphere_and_plane() {
+    // Unit sphere from the south pole: the geodesic distance is acos(−z).
+    let raw = support::uv_sphere(40, 80);
+    let mesh = raw.to_mesh();
+    let d = distance(&mesh, 0, InitialMetric::Heat, 0);
+    let err: Vec<f64> = raw
+        .positions
+        .iter()
+        .zip(&d)
+        .map(|(p, &v)| (v - (-p[2]).clamp(-1.0, 1.0).acos()).abs())
+        .collect();
+    let mean = err.iter().sum::<f64>() / err.len() as f64;
+    let max = err.iter().fold(0.0f64, |a, &b| a.max(b));
+    println!("sphere: mean abs error {mean:.4}, max {max:.4} (of π)");
+    assert!(mean < 0.02 && max < 0.06, "mean {mean} max {max}");
+    // Unit square from its centre: the Euclidean distance.
+    let raw = support::grid(40, 40);
+    let mesh = raw.to_mesh();
+    let c = 20 * 41 + 20;
+    let d = distance(&mesh, c, InitialMetric::Heat, 0);
+    let err: Vec<f64> = raw
+        .positions
+        .iter()
+        .zip(&d)
+        .map(|(p, &v)| (v - ((p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2)).sqrt()).abs())
+        .collect();
+    let mean = err.iter().sum::<f64>() / err.len() as f64;
+    let max = err.iter().fold(0.0f64, |a, &b| a.max(b));
+    println!("plane: mean abs error {mean:.4}, max {max:.4} (of 0.71)");
+    assert!(mean < 0.01 && max < 0.03, "mean {mean} max {max}");
+}
+
+#[test]
+fn exact_metric_is_symmetric_with_zero_diagonal_and_thread_independent() {
+    let raw = beads(0.3);
+    let mesh = raw.to_mesh();
+    let mut p = params(3, MetricMode::Exact, 15);
+    p.metric.threads = 1;
+    let one = metric(&mesh, &p);
+    p.metric.threads = 2;
+    let two = metric(&mesh, &p);
+    let c = &one.components[0];
+    let n = c.vertices.len();
+    assert_eq!(c.sources.len(), n);
+    for a in 0..n {
+        assert_eq!(c.rows[a * n + a], 0.0);
+        for b in 0..a {
+            assert_eq!(c.rows[a * n + b], c.rows[b * n + a]);
+        }
+    }
+    assert!(c.rows.iter().all(|x| x.is_finite() && *x >= 0.0));
+    assert_eq!(
+        c.rows.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        two.components[0]
+            .rows
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+    );
+    let s1 = gcf_segment(&mesh, &one, &p, usize::MAX, &mut Progress::none()).unwrap();
+    let s2 = gcf_segment(&mesh, &two, &p, usize::MAX, &mut Progress::none()).unwrap();
+    assert_eq!(s1.vertex_labels, s2.vertex_labels);
+    assert_eq!(s1.face_labels, s2.face_labels);
+}
+
+#[test]
+fn beads_segment_into_beads_exact_and_landmark_agree() {
+    let raw = beads(0.2);
+    let mesh = raw.to_mesh();
+    let exact = segment(&mesh, &params(3, MetricMode::Exact, 30));
+    let landmark = segment(&mesh, &params(3, MetricMode::Landmark, 30));
+    let a = agreement(&exact.vertex_labels, &landmark.vertex_labels);
+    println!(
+        "n = {}: exact/landmark agreement {a:.4}",
+        raw.positions.len()
+    );
+    assert_eq!(exact.count, 3);
+    assert!(beads_are_segments(&raw, &exact.vertex_labels));
+    assert!(beads_are_segments(&raw, &landmark.vertex_labels));
+    assert!(a > 0.97, "{a}");
+    // Faces follow their corners: a face inside a bead has the bead's label.
+    for (t, tri) in raw.triangles.iter().enumerate() {
+        let l = tri.map(|v| exact.vertex_labels[v as usize]);
+        if l[0] == l[1] && l[1] == l[2] {
+            assert_eq!(exact.face_labels[t], l[0]);
+        }
+    }
+}
+
+#[test]
+fn labels_do_not_change_with_scale_or_refinement() {
+    let raw = beads(0.25);
+    let p = params(3, MetricMode::Landmark, 30);
+    let base = segment(&raw.to_mesh(), &p);
+    let scaled = RawMesh {
+        positions: raw.positions.iter().map(|q| q.map(|x| 10.0 * x)).collect(),
+        triangles: raw.triangles.clone(),
+    };
+    assert_eq!(
+        segment(&scaled.to_mesh(), &p).vertex_labels,
+        base.vertex_labels
+    );
+    // 4× the faces: the original vertices keep their parts.
+    let fine = support::subdivide(&raw);
+    let refined = segment(&fine.to_mesh(), &p);
+    assert!(beads_are_segments(&fine, &refined.vertex_labels));
+    let n = raw.positions.len();
+    let a = agreement(&base.vertex_labels, &refined.vertex_labels[..n]);
+    println!("refined 4×: agreement on the original vertices {a:.4}");
+    assert!(a > 0.97, "{a}");
+}
+
+#[test]
+fn open_mesh_and_two_components() {
+    // Beads with the last cap cut off: a boundary loop (Neumann boundary, eq. 3.4).
+    let raw = beads(0.25);
+    let cut: Vec<[u32; 3]> = raw
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| t.iter().all(|&v| raw.positions[v as usize][2] < 5.5))
+        .collect();
+    let open = RawMesh {
+        positions: raw.positions.clone(),
+        triangles: cut,
+    };
+    let mesh = open.to_mesh();
+    let info = &mesh.topology.info;
+    assert!(info.n_boundary_edges > 0);
+    let p = params(3, MetricMode::Landmark, 30);
+    let s = segment(&mesh, &p);
+    assert_eq!(s.count, 3);
+    assert!(beads_are_segments(&open, &s.vertex_labels));
+    // Two copies side by side: k segments in each, numbered by component.
+    let mut two = RawMesh {
+        positions: raw.positions.clone(),
+        triangles: raw.triangles.clone(),
+    };
+    let off = raw.positions.len() as u32;
+    two.positions
+        .extend(raw.positions.iter().map(|q| [q[0] + 5.0, q[1], q[2]]));
+    two.triangles
+        .extend(raw.triangles.iter().map(|t| t.map(|v| v + off)));
+    let s = segment(&two.to_mesh(), &p);
+    assert_eq!(s.count, 6);
+    let n = raw.positions.len();
+    assert!(s.vertex_labels[..n].iter().all(|&l| l < 3));
+    assert!(s.vertex_labels[n..].iter().all(|&l| (3..6).contains(&l)));
+    let first = segment(&raw.to_mesh(), &p);
+    assert_eq!(&s.vertex_labels[..n], &first.vertex_labels[..]);
+}
+
+#[test]
+fn too_large_cancel_and_bad_parameters() {
+    let raw = beads(0.3);
+    let mesh = raw.to_mesh();
+    let p = params(3, MetricMode::Exact, 10);
+    let n = raw.positions.len();
+    let e = compute_gcf_metric(&mesh, &p.metric, 8 * n * n - 1, &mut Progress::none())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, ErrorKind::TooLarge);
+    assert!(e.message.contains("landmark"), "{}", e.message);
+    let mut calls = 0;
+    let mut cancel = |_: f32, _: &str| {
+        calls += 1;
+        calls < 5
+    };
+    let e = compute_gcf_metric(
+        &mesh,
+        &p.metric,
+        usize::MAX,
+        &mut Progress::new(&mut cancel),
+    )
+    .err()
+    .unwrap();
+    assert_eq!(e.kind, ErrorKind::Cancelled);
+    let m = metric(&mesh, &params(3, MetricMode::Landmark, 5));
+    for bad in [
+        GcfParams { k: 0, ..p },
+        GcfParams {
+            sigma: f64::NAN,
+            ..p
+        },
+        GcfParams { sigma: -1.0, ..p },
+        GcfParams { k: n + 1, ..p },
+    ] {
+        let e = gcf_segment(&mesh, &m, &bad, usize::MAX, &mut Progress::none())
+            .err()
+            .unwrap();
+        assert_eq!(e.kind, ErrorKind::InvalidArgument, "{bad:?}");
+    }
+    let mut bad = p;
+    bad.metric.flow.time_step = 0.0;
+    let e = compute_gcf_metric(&mesh, &bad.metric, usize::MAX, &mut Progress::none())
+        .err()
+        .unwrap();
+    assert!(e.message.contains("time_step"));
+}

@@ -1,0 +1,590 @@
+/*
+ * gcfseg.hpp: header-only C++17 wrapper over the gcfseg C API (gcfseg.h).
+ *
+ * It holds no algorithm: every result comes from a C call, and this header only owns the
+ * handle, converts arrays to std::vector, and turns statuses into errors.
+ *
+ *   gcfseg::Mesh mesh(positions, triangles);   // xyz doubles (or floats), index triples
+ *   gcfseg::FiedlerParams params;              // the C defaults
+ *   params.k = 4;
+ *   mesh.fiedler_segment(params);
+ *   std::vector<uint32_t> labels = mesh.face_labels();
+ *
+ * Errors, two ways:
+ *  - throwing (needs exceptions): failures throw gcfseg::Error, which carries the status and
+ *    the library's message;
+ *  - non-throwing (always available, the only one under -fno-exceptions): the try_ forms
+ *    (Mesh::create, try_fiedler_segment, try_face_labels, ...) return a gcfseg::Result<T>
+ *    holding either the value or the status and message.
+ *
+ * Progress and cancel: set_progress(callable) takes anything callable as
+ * bool(float fraction, const char *stage); returning false cancels the running call, which
+ * then fails with Status::Cancelled (the handle stays usable). An exception thrown by the
+ * callable never unwinds through the C library: the trampoline catches it and cancels, and
+ * the wrapper rethrows it once the C call has returned (from the try_ forms too: it is the
+ * caller's exception, not a gcfseg failure).
+ *
+ * Threads: as in C, different Mesh objects may be used from different threads at once; a
+ * second call on a busy handle fails with Status::Busy.
+ *
+ * The GCF method (gcfseg_gcf_params_default, gcfseg_gcf_segment, ...) is not in the C API
+ * yet; its wrapper goes where the "GCF method" comments below say.
+ */
+#ifndef GCFSEG_HPP
+#define GCFSEG_HPP
+
+#if !defined(__cplusplus) || (__cplusplus < 201703L && (!defined(_MSVC_LANG) || _MSVC_LANG < 201703L))
+#error "gcfseg.hpp needs C++17 (for C, include gcfseg.h)"
+#endif
+
+#include "gcfseg.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
+#define GCFSEG_HPP_EXCEPTIONS 1
+#include <exception>
+#include <stdexcept>
+#else
+#define GCFSEG_HPP_EXCEPTIONS 0
+#endif
+
+namespace gcfseg {
+
+// ---------------------------------------------------------------------------------------------
+// Statuses and errors
+// ---------------------------------------------------------------------------------------------
+
+/// The C statuses, plus one the wrapper itself reports (AbiMismatch).
+enum class Status : int {
+    Ok = GCFSEG_OK,
+    NullPointer = GCFSEG_NULL_POINTER,
+    InvalidMesh = GCFSEG_INVALID_MESH,
+    InvalidArgument = GCFSEG_INVALID_ARGUMENT,
+    NotReady = GCFSEG_NOT_READY,
+    BufferTooSmall = GCFSEG_BUFFER_TOO_SMALL,
+    TooLarge = GCFSEG_TOO_LARGE,
+    NumericalFailure = GCFSEG_NUMERICAL_FAILURE,
+    Cancelled = GCFSEG_CANCELLED,
+    Busy = GCFSEG_BUSY,
+    InternalError = GCFSEG_INTERNAL_ERROR,
+    /// Not a C status: the libgcfseg loaded at run time was built with another ABI version
+    /// than the gcfseg.h this code was compiled with (checked when a Mesh is created).
+    AbiMismatch = -1,
+};
+
+/// A short English name of the status ("invalid argument"), from the library.
+inline const char *status_string(Status status) noexcept {
+    if (status == Status::AbiMismatch) return "ABI mismatch between gcfseg.h and libgcfseg";
+    return gcfseg_status_str(static_cast<int>(status));
+}
+
+/// The message of the last failed C call on this thread ("" after a success).
+inline std::string last_error_message() {
+    // Two calls, like snprintf: the first learns the length.
+    std::size_t length = gcfseg_last_error_message(nullptr, 0);
+    std::string message(length, '\0');
+    if (length > 0) gcfseg_last_error_message(&message[0], length + 1);
+    return message;
+}
+
+/// The library's version, "MAJOR.MINOR.PATCH", and the ABI version it was built with.
+inline std::string version() { return gcfseg_version(); }
+inline std::uint32_t abi_version() noexcept { return gcfseg_abi_version(); }
+
+#if GCFSEG_HPP_EXCEPTIONS
+/// A failed gcfseg call: status() says which kind of failure, message() is the library's
+/// message ("triangle 17 references vertex 900 but there are 512 vertices"), what() both.
+class Error : public std::runtime_error {
+public:
+    Error(Status status, std::string message)
+        : std::runtime_error(std::string("gcfseg: ") + status_string(status) +
+                             (message.empty() ? "" : ": " + message)),
+          status_(status), message_(std::move(message)) {}
+    Status status() const noexcept { return status_; }
+    const std::string &message() const noexcept { return message_; }
+
+private:
+    Status status_;
+    std::string message_;
+};
+#endif
+
+namespace detail {
+/// A failure's status and message, taken right after the failed call (the C message is
+/// thread-local and replaced by the next call).
+struct Failure {
+    Status status = Status::Ok;
+    std::string message;
+};
+
+inline Failure failure_of(gcfseg_status status) {
+    return Failure{static_cast<Status>(status), last_error_message()};
+}
+
+[[noreturn]] inline void raise(const Failure &failure) {
+#if GCFSEG_HPP_EXCEPTIONS
+    throw Error(failure.status, failure.message);
+#else
+    // Without exceptions a failed value() has nowhere to go, like std::optional's.
+    std::fprintf(stderr, "gcfseg: unchecked failure: %s: %s\n", status_string(failure.status),
+                 failure.message.c_str());
+    std::abort();
+#endif
+}
+} // namespace detail
+
+/// The non-throwing result of a try_ call: the value, or the status and message of the
+/// failure. value() on a failure throws gcfseg::Error (aborts under -fno-exceptions).
+template <class T>
+class [[nodiscard]] Result {
+public:
+    Result(T value) : value_(std::move(value)) {}
+    Result(detail::Failure failure) : failure_(std::move(failure)) {}
+
+    bool ok() const noexcept { return value_.has_value(); }
+    explicit operator bool() const noexcept { return ok(); }
+    Status status() const noexcept { return ok() ? Status::Ok : failure_.status; }
+    /// The library's message ("" on success).
+    const std::string &message() const noexcept { return failure_.message; }
+
+    T &value() & { check(); return *value_; }
+    const T &value() const & { check(); return *value_; }
+    T &&value() && { check(); return std::move(*value_); }
+    T *operator->() { return &value(); }
+    const T *operator->() const { return &value(); }
+    T &operator*() & { return value(); }
+    T &&operator*() && { return std::move(*this).value(); }
+
+private:
+    void check() const {
+        if (!ok()) detail::raise(failure_);
+    }
+    std::optional<T> value_;
+    detail::Failure failure_;
+};
+
+/// Result of a call that returns nothing but can fail.
+template <>
+class [[nodiscard]] Result<void> {
+public:
+    Result() = default;
+    Result(detail::Failure failure) : failure_(std::move(failure)) {}
+
+    bool ok() const noexcept { return failure_.status == Status::Ok; }
+    explicit operator bool() const noexcept { return ok(); }
+    Status status() const noexcept { return failure_.status; }
+    const std::string &message() const noexcept { return failure_.message; }
+    /// Throws gcfseg::Error (aborts under -fno-exceptions) when the call failed.
+    void value() const {
+        if (!ok()) detail::raise(failure_);
+    }
+
+private:
+    detail::Failure failure_;
+};
+
+namespace detail {
+inline Result<void> status_result(gcfseg_status status) {
+    if (status == GCFSEG_OK) return {};
+    return failure_of(status);
+}
+} // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+// Parameters and results
+// ---------------------------------------------------------------------------------------------
+
+/// Values of FiedlerParams::weights (gcfseg_weights).
+enum class Weights : std::uint32_t {
+    Unit = GCFSEG_WEIGHTS_UNIT,           ///< w_ij = 1: the paper's topology-only Laplacian
+    Cotangent = GCFSEG_WEIGHTS_COTANGENT, ///< cotangent weights, lumped mass
+    Gcf = GCFSEG_WEIGHTS_GCF,             ///< reserved for the GCF affinity; rejected for now
+};
+
+/// Values of FiedlerParams::filter (gcfseg_profile_filter).
+enum class ProfileFilter : std::uint32_t {
+    AbsoluteThenAverage = GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE, ///< the paper as written
+    AverageThenAbsolute = GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE,
+};
+
+/// Which elements labels() returns.
+enum class Element : std::uint32_t { Vertex = GCFSEG_VERTEX, Face = GCFSEG_FACE };
+
+/// Label of vertices that belong to no segment (unreferenced vertices).
+constexpr std::uint32_t no_label = GCFSEG_NO_LABEL;
+
+/// Parameters of fiedler_segment and fiedler_refine. The defaults are the C defaults (a test
+/// checks them against gcfseg_fiedler_params_default); gcfseg.h documents each field.
+struct FiedlerParams {
+    std::uint32_t k = 3;                  ///< segments per connected component, >= 1
+    Weights weights = Weights::Unit;
+    double window = 0.05;                 ///< moving-average window, fraction in (0, 1)
+    std::vector<double> thresholds;       ///< interactive mode: cut at these Fiedler values
+    bool split_connected = false;         ///< split segments into edge-connected pieces
+    ProfileFilter filter = ProfileFilter::AbsoluteThenAverage;
+};
+
+/// What a mesh is made of (gcfseg_mesh_stats without struct_size).
+struct MeshInfo {
+    std::size_t n_vertices = 0, n_faces = 0, n_edges = 0, n_components = 0;
+    std::size_t n_boundary_edges = 0, n_nonmanifold_edges = 0, n_nonmanifold_vertices = 0;
+    std::size_t n_degenerate_faces = 0, n_duplicate_faces = 0, n_unreferenced_vertices = 0;
+    double surface_area = 0, bbox_diagonal = 0;
+};
+
+/// The Fiedler profile of one component (the paper's Fig. 8); gcfseg.h documents each field.
+/// The per-vertex vectors have one entry per vertex of the component, the cut vectors one
+/// per cut.
+struct FiedlerProfile {
+    std::size_t window = 0; ///< moving-average window, in vertices
+    double lambda2 = 0, lambda3 = 0;
+    std::uint32_t multiplicity = 0;
+    std::vector<std::uint32_t> vertices; ///< global vertex ids in increasing Fiedler value
+    std::vector<double> sorted, second_diff, filtered;
+    std::vector<std::uint32_t> cut_positions;
+    std::vector<double> thresholds;
+};
+
+/// A progress callable: bool(float fraction, const char *stage); false cancels.
+using ProgressFunction = std::function<bool(float fraction, const char *stage)>;
+
+namespace detail {
+/// The C parameters of p: the library's defaults first (so fields a newer library appends
+/// keep their defaults), then p's values. The thresholds point into p, which must outlive
+/// the call.
+inline gcfseg_fiedler_params to_c(const FiedlerParams &p) {
+    gcfseg_fiedler_params c;
+    gcfseg_fiedler_params_default(&c);
+    c.k = p.k;
+    c.weights = static_cast<std::uint32_t>(p.weights);
+    c.window = p.window;
+    c.thresholds = p.thresholds.empty() ? nullptr : p.thresholds.data();
+    c.n_thresholds = p.thresholds.size();
+    c.split_connected = p.split_connected ? 1u : 0u;
+    c.filter = static_cast<std::uint32_t>(p.filter);
+    return c;
+}
+
+/// The callable and an exception it threw, at a fixed address: the C library keeps a
+/// pointer to it, so it lives on the heap and moves with the Mesh without moving itself.
+struct ProgressState {
+    ProgressFunction function;
+#if GCFSEG_HPP_EXCEPTIONS
+    std::exception_ptr exception;
+#endif
+};
+
+/// The C callback: calls the callable; an exception it throws is kept and cancels the call
+/// (it must not unwind through the Rust frames that called us).
+inline bool progress_trampoline(void *user_data, float fraction, const char *stage) noexcept {
+    auto *state = static_cast<ProgressState *>(user_data);
+#if GCFSEG_HPP_EXCEPTIONS
+    try {
+        return state->function(fraction, stage ? stage : "");
+    } catch (...) {
+        state->exception = std::current_exception();
+        return false;
+    }
+#else
+    return state->function(fraction, stage ? stage : "");
+#endif
+}
+
+/// Any callable as a ProgressFunction; one that cannot be copied (a lambda owning a
+/// unique_ptr) is shared instead, since std::function needs copies.
+template <class F>
+ProgressFunction to_progress_function(F &&callable) {
+    using Callable = typename std::decay<F>::type;
+    static_assert(std::is_invocable_r<bool, Callable &, float, const char *>::value,
+                  "a progress callable is bool(float fraction, const char *stage)");
+    if constexpr (std::is_copy_constructible<Callable>::value) {
+        return ProgressFunction(std::forward<F>(callable));
+    } else {
+        auto shared = std::make_shared<Callable>(std::forward<F>(callable));
+        return [shared](float fraction, const char *stage) { return (*shared)(fraction, stage); };
+    }
+}
+
+/// After a call: rethrows what the callable threw during it, if anything.
+inline void rethrow_progress_exception(ProgressState *state) {
+#if GCFSEG_HPP_EXCEPTIONS
+    if (state && state->exception) {
+        std::exception_ptr e = std::move(state->exception);
+        state->exception = nullptr;
+        std::rethrow_exception(e);
+    }
+#else
+    (void)state;
+#endif
+}
+
+inline Result<void> check_abi() {
+    if (gcfseg_abi_version() == GCFSEG_ABI_VERSION) return {};
+    return Failure{Status::AbiMismatch,
+                   "libgcfseg has ABI version " + std::to_string(gcfseg_abi_version()) +
+                       ", gcfseg.h (compiled in) has " + std::to_string(GCFSEG_ABI_VERSION)};
+}
+
+inline Failure wrapper_failure(Status status, std::string message) {
+    return Failure{status, std::move(message)};
+}
+} // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+// The mesh handle
+// ---------------------------------------------------------------------------------------------
+
+/// Owns a gcfseg_mesh: a copy of the caller's mesh and the results computed on it.
+/// Move-only; a moved-from Mesh holds no handle (valid() is false) and may only be destroyed,
+/// assigned to, or asked valid().
+class Mesh {
+public:
+    /// Checked constructors (throw gcfseg::Error). positions: n_vertices xyz triples,
+    /// triangles: n_triangles index triples; both are copied.
+#if GCFSEG_HPP_EXCEPTIONS
+    Mesh(const double *positions, std::size_t n_vertices, const std::uint32_t *triangles,
+         std::size_t n_triangles)
+        : Mesh(create(positions, n_vertices, triangles, n_triangles).value()) {}
+    Mesh(const float *positions, std::size_t n_vertices, const std::uint32_t *triangles,
+         std::size_t n_triangles)
+        : Mesh(create(positions, n_vertices, triangles, n_triangles).value()) {}
+    /// Flat arrays: 3 coordinates per vertex, 3 indices per triangle.
+    Mesh(const std::vector<double> &positions, const std::vector<std::uint32_t> &triangles)
+        : Mesh(create(positions, triangles).value()) {}
+    Mesh(const std::vector<float> &positions, const std::vector<std::uint32_t> &triangles)
+        : Mesh(create(positions, triangles).value()) {}
+#endif
+
+    /// Non-throwing constructors.
+    static Result<Mesh> create(const double *positions, std::size_t n_vertices,
+                               const std::uint32_t *triangles, std::size_t n_triangles) {
+        return create_with(gcfseg_mesh_new, positions, n_vertices, triangles, n_triangles);
+    }
+    static Result<Mesh> create(const float *positions, std::size_t n_vertices,
+                               const std::uint32_t *triangles, std::size_t n_triangles) {
+        return create_with(gcfseg_mesh_new_float, positions, n_vertices, triangles, n_triangles);
+    }
+    template <class Scalar>
+    static Result<Mesh> create(const std::vector<Scalar> &positions,
+                               const std::vector<std::uint32_t> &triangles) {
+        static_assert(std::is_same<Scalar, double>::value || std::is_same<Scalar, float>::value,
+                      "positions are doubles or floats");
+        if (positions.size() % 3 != 0 || triangles.size() % 3 != 0)
+            return detail::wrapper_failure(
+                Status::InvalidMesh, "positions has " + std::to_string(positions.size()) +
+                                         " values and triangles " +
+                                         std::to_string(triangles.size()) +
+                                         ": both must be multiples of 3");
+        return create(positions.data(), positions.size() / 3, triangles.data(),
+                      triangles.size() / 3);
+    }
+
+    Mesh(Mesh &&other) noexcept
+        : handle_(std::exchange(other.handle_, nullptr)),
+          n_vertices_(other.n_vertices_), n_faces_(other.n_faces_),
+          progress_(std::move(other.progress_)) {}
+    Mesh &operator=(Mesh &&other) noexcept {
+        if (this != &other) {
+            gcfseg_mesh_free(handle_);
+            handle_ = std::exchange(other.handle_, nullptr);
+            n_vertices_ = other.n_vertices_;
+            n_faces_ = other.n_faces_;
+            progress_ = std::move(other.progress_);
+        }
+        return *this;
+    }
+    Mesh(const Mesh &) = delete;
+    Mesh &operator=(const Mesh &) = delete;
+    ~Mesh() { gcfseg_mesh_free(handle_); }
+
+    bool valid() const noexcept { return handle_ != nullptr; }
+    /// The C handle, still owned by this Mesh (for C functions the wrapper lacks).
+    gcfseg_mesh *handle() const noexcept { return handle_; }
+    std::size_t n_vertices() const noexcept { return n_vertices_; }
+    std::size_t n_faces() const noexcept { return n_faces_; }
+
+    // -- settings ------------------------------------------------------------------------------
+
+    /// Calls `callable(fraction, stage)` during later long calls; returning false cancels.
+    /// Fails with Busy when called from inside the callback of a running call.
+    template <class F>
+    Result<void> try_set_progress(F &&callable) {
+        auto state = std::make_unique<detail::ProgressState>();
+        state->function = detail::to_progress_function(std::forward<F>(callable));
+        // Replace the stored callable only once the library uses the new one: a refused
+        // call (Busy, from inside the running callback) must not destroy the running one.
+        Result<void> r = detail::status_result(
+            gcfseg_mesh_set_progress(handle_, detail::progress_trampoline, state.get()));
+        if (r) progress_ = std::move(state);
+        return r;
+    }
+    Result<void> try_clear_progress() {
+        Result<void> r = detail::status_result(gcfseg_mesh_set_progress(handle_, nullptr, nullptr));
+        if (r) progress_.reset();
+        return r;
+    }
+    /// Bounds the memory of one computation, in bytes (0: the default, 4 GiB); larger work
+    /// fails with TooLarge before allocating.
+    Result<void> try_set_memory_limit(std::uint64_t bytes) {
+        return detail::status_result(gcfseg_mesh_set_memory_limit(handle_, bytes));
+    }
+
+    // -- Fiedler segmentation -------------------------------------------------------------------
+
+    /// Segments the mesh by its Fiedler vector; results replace those of earlier calls (on
+    /// failure the earlier results stay).
+    Result<void> try_fiedler_segment(const FiedlerParams &params = {}) {
+        gcfseg_fiedler_params c = detail::to_c(params);
+        return finish_long_call(gcfseg_fiedler_segment(handle_, &c));
+    }
+    /// Divide and conquer: cuts one segment again (piece 0 keeps its id, the others are
+    /// appended); the profile and Fiedler vector then describe that segment.
+    Result<void> try_fiedler_refine(std::uint32_t segment, const FiedlerParams &params = {}) {
+        gcfseg_fiedler_params c = detail::to_c(params);
+        return finish_long_call(gcfseg_fiedler_refine(handle_, segment, &c));
+    }
+
+    // -- GCF method -----------------------------------------------------------------------------
+    // The wrappers of gcfseg_gcf_params_default / gcfseg_gcf_segment /
+    // gcfseg_compute_gcf_metric / gcfseg_gcf_distance go here (a GcfParams struct beside
+    // FiedlerParams, try_ and throwing forms like the Fiedler ones) once the C API has them.
+
+    // -- results --------------------------------------------------------------------------------
+
+    Result<MeshInfo> try_info() const {
+        gcfseg_mesh_stats s{};
+        s.struct_size = sizeof s;
+        gcfseg_status status = gcfseg_mesh_info(handle_, &s);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return MeshInfo{s.n_vertices,          s.n_faces,
+                        s.n_edges,             s.n_components,
+                        s.n_boundary_edges,    s.n_nonmanifold_edges,
+                        s.n_nonmanifold_vertices, s.n_degenerate_faces,
+                        s.n_duplicate_faces,   s.n_unreferenced_vertices,
+                        s.surface_area,        s.bbox_diagonal};
+    }
+    Result<std::size_t> try_segment_count() const {
+        std::size_t count = 0;
+        gcfseg_status status = gcfseg_segment_count(handle_, &count);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return count;
+    }
+    /// One label per vertex (no_label for unreferenced vertices) or per face.
+    Result<std::vector<std::uint32_t>> try_labels(Element element) const {
+        std::vector<std::uint32_t> out(element == Element::Vertex ? n_vertices_ : n_faces_);
+        gcfseg_status status = gcfseg_get_labels(handle_, static_cast<std::uint32_t>(element),
+                                                 out.data(), out.size());
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return out;
+    }
+    Result<std::vector<std::uint32_t>> try_vertex_labels() const { return try_labels(Element::Vertex); }
+    Result<std::vector<std::uint32_t>> try_face_labels() const { return try_labels(Element::Face); }
+    /// The Fiedler value of every vertex (NaN where the last segmentation did not reach).
+    Result<std::vector<double>> try_fiedler_vector() const {
+        std::vector<double> out(n_vertices_);
+        gcfseg_status status = gcfseg_get_fiedler_vector(handle_, out.data(), out.size());
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return out;
+    }
+    /// The valid `component` arguments of fiedler_profile: 0 .. count - 1.
+    Result<std::size_t> try_fiedler_component_count() const {
+        std::size_t count = 0;
+        gcfseg_status status = gcfseg_fiedler_component_count(handle_, &count);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return count;
+    }
+    Result<FiedlerProfile> try_fiedler_profile(std::size_t component) const {
+        // The C two-call pattern: scalars and sizes first, then the arrays.
+        gcfseg_fiedler_profile c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_get_fiedler_profile(handle_, component, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        FiedlerProfile p;
+        p.vertices.resize(c.n_vertices);
+        p.sorted.resize(c.n_vertices);
+        p.second_diff.resize(c.n_vertices);
+        p.filtered.resize(c.n_vertices);
+        p.cut_positions.resize(c.n_cuts);
+        p.thresholds.resize(c.n_cuts);
+        c.capacity = c.n_vertices;
+        c.cut_capacity = c.n_cuts;
+        c.vertices = p.vertices.data();
+        c.sorted = p.sorted.data();
+        c.second_diff = p.second_diff.data();
+        c.filtered = p.filtered.data();
+        c.cut_positions = p.cut_positions.data();
+        c.thresholds = p.thresholds.data();
+        status = gcfseg_get_fiedler_profile(handle_, component, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        p.window = c.window;
+        p.lambda2 = c.lambda2;
+        p.lambda3 = c.lambda3;
+        p.multiplicity = c.multiplicity;
+        return p;
+    }
+
+#if GCFSEG_HPP_EXCEPTIONS
+    // -- the throwing forms: the try_ forms' value(), named without try_ -----------------------
+    template <class F>
+    void set_progress(F &&callable) { try_set_progress(std::forward<F>(callable)).value(); }
+    void clear_progress() { try_clear_progress().value(); }
+    void set_memory_limit(std::uint64_t bytes) { try_set_memory_limit(bytes).value(); }
+    void fiedler_segment(const FiedlerParams &params = {}) { try_fiedler_segment(params).value(); }
+    void fiedler_refine(std::uint32_t segment, const FiedlerParams &params = {}) {
+        try_fiedler_refine(segment, params).value();
+    }
+    MeshInfo info() const { return try_info().value(); }
+    std::size_t segment_count() const { return try_segment_count().value(); }
+    std::vector<std::uint32_t> labels(Element element) const { return try_labels(element).value(); }
+    std::vector<std::uint32_t> vertex_labels() const { return try_vertex_labels().value(); }
+    std::vector<std::uint32_t> face_labels() const { return try_face_labels().value(); }
+    std::vector<double> fiedler_vector() const { return try_fiedler_vector().value(); }
+    std::size_t fiedler_component_count() const { return try_fiedler_component_count().value(); }
+    FiedlerProfile fiedler_profile(std::size_t component) const {
+        return try_fiedler_profile(component).value();
+    }
+#endif
+
+private:
+    Mesh(gcfseg_mesh *handle, std::size_t n_vertices, std::size_t n_faces) noexcept
+        : handle_(handle), n_vertices_(n_vertices), n_faces_(n_faces) {}
+
+    template <class NewFunction, class Scalar>
+    static Result<Mesh> create_with(NewFunction new_mesh, const Scalar *positions,
+                                    std::size_t n_vertices, const std::uint32_t *triangles,
+                                    std::size_t n_triangles) {
+        Result<void> abi = detail::check_abi();
+        if (!abi) return detail::Failure{abi.status(), abi.message()};
+        gcfseg_mesh *handle = nullptr;
+        gcfseg_status status = new_mesh(positions, n_vertices, triangles, n_triangles, &handle);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return Mesh(handle, n_vertices, n_triangles);
+    }
+
+    /// The status of a call that may have run the progress callable, after rethrowing what
+    /// the callable threw (the exception explains the Cancelled status better than it does).
+    Result<void> finish_long_call(gcfseg_status status) {
+        Result<void> r = detail::status_result(status);
+        detail::rethrow_progress_exception(progress_.get());
+        return r;
+    }
+
+    gcfseg_mesh *handle_ = nullptr;
+    std::size_t n_vertices_ = 0, n_faces_ = 0;
+    std::unique_ptr<detail::ProgressState> progress_;
+};
+
+} // namespace gcfseg
+
+#endif // GCFSEG_HPP

@@ -35,7 +35,7 @@
 
 #if !defined(__cplusplus) || (__cplusplus < 201703L && (!defined(_MSVC_LANG) || _MSVC_LANG < 201703L))
 #error "gcfseg.hpp needs C++17 (for C, include gcfseg.h)"
-#endif
+#else // the whole header: an older standard gets the one line above, not a page of errors
 
 #include "gcfseg.h"
 
@@ -587,4 +587,5 @@ private:
 
 } // namespace gcfseg
 
+#endif // C++17
 #endif // GCFSEG_HPP

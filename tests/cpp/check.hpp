@@ -44,7 +44,8 @@ inline int finish() {
 }
 } // namespace check
 
-#define CHECK(cond) ::check::report(static_cast<bool>(cond), __FILE__, __LINE__, #cond)
+// Variadic, so that a condition may hold commas (template arguments, braced lists).
+#define CHECK(...) ::check::report(static_cast<bool>(__VA_ARGS__), __FILE__, __LINE__, #__VA_ARGS__)
 #define CHECK_EQ(a, b) ::check::report_eq((a), (b), __FILE__, __LINE__, #a, #b)
 
 #endif

@@ -33,7 +33,8 @@ inline Arrays box() {
 
 /// A closed tube of `rings` rings of `around` vertices along x whose radius narrows in the
 /// middle (a dumbbell-like surface of revolution), capped at both ends by a centre vertex.
-/// Big enough (rings * around > 400) to take the sparse solver path.
+/// Big enough (rings * around > 400) to take the sparse solver path. Consistently oriented
+/// (OpenMesh refuses faces that are not).
 inline Arrays dumbbell(int rings = 60, int around = 24) {
     const double pi = 3.14159265358979323846;
     Arrays m;
@@ -57,8 +58,8 @@ inline Arrays dumbbell(int rings = 60, int around = 24) {
     const std::uint32_t right = left + 1;
     m.positions.insert(m.positions.end(), {2.1, 0.0, 0.0});
     for (int j = 0; j < around; j++) {
-        m.triangles.insert(m.triangles.end(), {left, ring(0, j + 1), ring(0, j)});
-        m.triangles.insert(m.triangles.end(), {right, ring(rings - 1, j), ring(rings - 1, j + 1)});
+        m.triangles.insert(m.triangles.end(), {left, ring(0, j), ring(0, j + 1)});
+        m.triangles.insert(m.triangles.end(), {right, ring(rings - 1, j + 1), ring(rings - 1, j)});
     }
     return m;
 }

@@ -1,0 +1,278 @@
+/*
+ * gcfseg_openmesh.hpp: gcfseg on OpenMesh meshes (include only where OpenMesh is used; link
+ * OpenMeshCore, or the CMake target gcfseg::openmesh). Written against OpenMesh 9.0
+ * (Debian's libopenmesh-dev); it uses nothing newer than 8.0's property managers.
+ *
+ *   OpenMesh::TriMesh_ArrayKernelT<> om;                  // or any PolyMesh, any traits
+ *   OpenMesh::IO::read_mesh(om, "bunny.off");
+ *   auto converted = gcfseg::openmesh::to_gcfseg(om);     // the mesh and its TriangleMap
+ *   converted.mesh.fiedler_segment(params);
+ *   gcfseg::openmesh::write_segments(om, converted.mesh, converted.map);
+ *   // om now has int properties "segment" on vertices and faces, and colours.
+ *
+ * What gcfseg is given:
+ *  - vertices: every vertex handle of the mesh, by idx() (deleted ones too, until
+ *    garbage_collection(): they reference no face, so they get no label);
+ *  - triangles: every face that is not deleted, in idx() order, fan-triangulated from its
+ *    first vertex in mesh.fv_range(face) order: a face with corners c0..c(n-1) gives the
+ *    n - 2 triangles (c0, ci, ci+1), consecutively. TriangleMap records which triangles
+ *    each face gave (the same rule as the gcfseg command line's file readers);
+ *  - positions: mesh.point(v), converted to double (exact for float and double points).
+ *
+ * Face labels per original face (face_labels(), and the "segment" face property): a
+ * triangle keeps gcfseg's label; a polygon takes the label covering the largest part of its
+ * area among its triangles (ties and zero-area polygons: the first triangle's). Deleted
+ * faces get gcfseg::no_label (written as -1).
+ */
+#ifndef GCFSEG_OPENMESH_HPP
+#define GCFSEG_OPENMESH_HPP
+
+#include "gcfseg.hpp"
+
+#include <OpenMesh/Core/Mesh/PolyConnectivity.hh>
+#include <OpenMesh/Core/Utils/PropertyManager.hh>
+#include <OpenMesh/Core/Utils/color_cast.hh>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace gcfseg {
+namespace openmesh {
+
+/// Which gcfseg triangles each OpenMesh face became.
+struct TriangleMap {
+    /// first_triangle[f] .. first_triangle[f + 1] - 1 are the triangles of face idx f
+    /// (none for a deleted face); n_faces + 1 entries.
+    std::vector<std::uint32_t> first_triangle;
+    /// The OpenMesh face idx of each triangle.
+    std::vector<std::uint32_t> face_of_triangle;
+    /// Area of each triangle (in the mesh's units), for the polygon label rule.
+    std::vector<double> triangle_area;
+
+    std::size_t n_faces() const { return first_triangle.empty() ? 0 : first_triangle.size() - 1; }
+    std::size_t n_triangles() const { return face_of_triangle.size(); }
+};
+
+/// The flat arrays given to gcfseg (what to_gcfseg builds the Mesh from).
+struct TriangleArrays {
+    std::vector<double> positions;        ///< 3 per vertex
+    std::vector<std::uint32_t> triangles; ///< 3 per triangle
+    TriangleMap map;
+};
+
+/// A gcfseg::Mesh made from an OpenMesh mesh, and the map back to its faces.
+struct Converted {
+    gcfseg::Mesh mesh;
+    TriangleMap map;
+};
+
+/// Names of the properties write_segments adds, and whether it colours.
+struct WriteOptions {
+    std::string vertex_property = "segment"; ///< int per vertex, -1 for no label; "" skips
+    std::string face_property = "segment";   ///< int per face, -1 for no label; "" skips
+    bool vertex_colors = true;               ///< requested when the mesh has none
+    bool face_colors = true;
+};
+
+namespace detail {
+template <class OMesh>
+constexpr void check_mesh_type() {
+    static_assert(std::is_base_of<OpenMesh::PolyConnectivity, OMesh>::value,
+                  "gcfseg::openmesh works on OpenMesh meshes (TriMesh_ArrayKernelT, "
+                  "PolyMesh_ArrayKernelT, any traits)");
+}
+
+inline double triangle_area(const double *a, const double *b, const double *c) {
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                         u[0] * v[1] - u[1] * v[0]};
+    return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
+/// Twelve well separated colours (RGB in 0..1), the Python binding's palette; labels
+/// beyond cycle through them. no_label is grey.
+inline std::array<float, 3> label_rgb(std::uint32_t label) {
+    static const float palette[12][3] = {
+        {0.122f, 0.467f, 0.706f}, {1.000f, 0.498f, 0.055f}, {0.173f, 0.627f, 0.173f},
+        {0.839f, 0.153f, 0.157f}, {0.580f, 0.404f, 0.741f}, {0.549f, 0.337f, 0.294f},
+        {0.890f, 0.467f, 0.761f}, {0.737f, 0.741f, 0.133f}, {0.090f, 0.745f, 0.812f},
+        {0.682f, 0.780f, 0.910f}, {1.000f, 0.733f, 0.471f}, {0.596f, 0.875f, 0.541f}};
+    if (label == gcfseg::no_label) return {0.6f, 0.6f, 0.6f};
+    const float *c = palette[label % 12];
+    return {c[0], c[1], c[2]};
+}
+
+/// The mesh's own colour type from an RGB in 0..1 (Vec3uc, Vec4f, ...: OpenMesh's color_cast).
+template <class OMesh>
+typename OMesh::Color to_mesh_color(std::uint32_t label) {
+    std::array<float, 3> rgb = label_rgb(label);
+    return OpenMesh::color_cast<typename OMesh::Color>(OpenMesh::Vec3f(rgb[0], rgb[1], rgb[2]));
+}
+
+inline int label_as_int(std::uint32_t label) {
+    return label == gcfseg::no_label ? -1 : static_cast<int>(label);
+}
+} // namespace detail
+
+/// The arrays gcfseg is given for `mesh` (see the rules at the top of this file).
+template <class OMesh>
+TriangleArrays triangle_arrays(const OMesh &mesh) {
+    detail::check_mesh_type<OMesh>();
+    TriangleArrays out;
+    out.positions.reserve(3 * mesh.n_vertices());
+    for (auto v : mesh.all_vertices()) {
+        const auto &p = mesh.point(v);
+        for (int i = 0; i < 3; ++i) out.positions.push_back(static_cast<double>(p[i]));
+    }
+    out.map.first_triangle.assign(mesh.n_faces() + 1, 0);
+    out.triangles.reserve(3 * mesh.n_faces());
+    std::vector<std::uint32_t> corners;
+    for (auto f : mesh.all_faces()) {
+        const auto fi = static_cast<std::size_t>(f.idx());
+        out.map.first_triangle[fi] = static_cast<std::uint32_t>(out.map.n_triangles());
+        if (mesh.has_face_status() && mesh.status(f).deleted()) continue;
+        corners.clear();
+        for (auto v : mesh.fv_range(f)) corners.push_back(static_cast<std::uint32_t>(v.idx()));
+        for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
+            const std::uint32_t t[3] = {corners[0], corners[i], corners[i + 1]};
+            out.triangles.insert(out.triangles.end(), t, t + 3);
+            out.map.face_of_triangle.push_back(static_cast<std::uint32_t>(fi));
+            out.map.triangle_area.push_back(detail::triangle_area(
+                &out.positions[3 * t[0]], &out.positions[3 * t[1]], &out.positions[3 * t[2]]));
+        }
+    }
+    out.map.first_triangle[mesh.n_faces()] = static_cast<std::uint32_t>(out.map.n_triangles());
+    return out;
+}
+
+/// A gcfseg mesh of `mesh`, and its TriangleMap; non-throwing form.
+template <class OMesh>
+Result<Converted> try_to_gcfseg(const OMesh &mesh) {
+    TriangleArrays arrays = triangle_arrays(mesh);
+    Result<gcfseg::Mesh> created = gcfseg::Mesh::create(arrays.positions, arrays.triangles);
+    if (!created) return gcfseg::detail::Failure{created.status(), created.message()};
+    return Converted{std::move(created).value(), std::move(arrays.map)};
+}
+
+/// One label per OpenMesh face, from the labels of its triangles (the polygon rule at the top
+/// of this file); no_label for deleted faces.
+inline std::vector<std::uint32_t> face_labels_of_triangles(const std::vector<std::uint32_t> &triangle_labels,
+                                                           const TriangleMap &map) {
+    std::vector<std::uint32_t> out(map.n_faces(), gcfseg::no_label);
+    for (std::size_t f = 0; f < map.n_faces(); ++f) {
+        const std::uint32_t begin = map.first_triangle[f], end = map.first_triangle[f + 1];
+        if (begin == end) continue;
+        std::uint32_t best = triangle_labels[begin];
+        double best_area = -1;
+        // A polygon has few triangles: quadratic in them is fine and needs no map.
+        for (std::uint32_t t = begin; t < end; ++t) {
+            double area = 0;
+            for (std::uint32_t u = begin; u < end; ++u)
+                if (triangle_labels[u] == triangle_labels[t]) area += map.triangle_area[u];
+            if (area > best_area) {
+                best_area = area;
+                best = triangle_labels[t];
+            }
+        }
+        out[f] = best;
+    }
+    return out;
+}
+
+/// Face labels per OpenMesh face of the last segmentation of `mesh` (made by to_gcfseg).
+inline Result<std::vector<std::uint32_t>> try_face_labels(const gcfseg::Mesh &mesh,
+                                                          const TriangleMap &map) {
+    auto triangle_labels = mesh.try_face_labels();
+    if (!triangle_labels) return gcfseg::detail::Failure{triangle_labels.status(), triangle_labels.message()};
+    return face_labels_of_triangles(*triangle_labels, map);
+}
+
+/// Writes the last segmentation of `segmented` (made from `mesh` by to_gcfseg) into `mesh`:
+/// int properties (segment id, -1 for none; persistent, so OpenMesh's OM and PLY writers
+/// store them with IO::Options::Custom) and vertex/face colours, requested if missing.
+template <class OMesh>
+Result<void> try_write_segments(OMesh &mesh, const gcfseg::Mesh &segmented, const TriangleMap &map,
+                                const WriteOptions &options = {}) {
+    detail::check_mesh_type<OMesh>();
+    if (segmented.n_vertices() != mesh.n_vertices() || map.n_faces() != mesh.n_faces())
+        return gcfseg::detail::Failure{
+            Status::InvalidArgument,
+            "the OpenMesh mesh has " + std::to_string(mesh.n_vertices()) + " vertices and " +
+                std::to_string(mesh.n_faces()) + " faces, the segmented one " +
+                std::to_string(segmented.n_vertices()) + " and " +
+                std::to_string(map.n_faces()) + ": not the mesh it was made from"};
+    auto vertex_labels = segmented.try_vertex_labels();
+    if (!vertex_labels) return gcfseg::detail::Failure{vertex_labels.status(), vertex_labels.message()};
+    auto face_labels = try_face_labels(segmented, map);
+    if (!face_labels) return gcfseg::detail::Failure{face_labels.status(), face_labels.message()};
+
+    if (!options.vertex_property.empty()) {
+        auto prop = OpenMesh::getOrMakeProperty<OpenMesh::VertexHandle, int>(mesh, options.vertex_property.c_str());
+        for (auto v : mesh.all_vertices()) prop[v] = detail::label_as_int((*vertex_labels)[v.idx()]);
+        prop.set_persistent(true);
+    }
+    if (!options.face_property.empty()) {
+        auto prop = OpenMesh::getOrMakeProperty<OpenMesh::FaceHandle, int>(mesh, options.face_property.c_str());
+        for (auto f : mesh.all_faces()) prop[f] = detail::label_as_int((*face_labels)[f.idx()]);
+        prop.set_persistent(true);
+    }
+    if (options.vertex_colors) {
+        if (!mesh.has_vertex_colors()) mesh.request_vertex_colors();
+        for (auto v : mesh.all_vertices())
+            mesh.set_color(v, detail::to_mesh_color<OMesh>((*vertex_labels)[v.idx()]));
+    }
+    if (options.face_colors) {
+        if (!mesh.has_face_colors()) mesh.request_face_colors();
+        for (auto f : mesh.all_faces())
+            mesh.set_color(f, detail::to_mesh_color<OMesh>((*face_labels)[f.idx()]));
+    }
+    return {};
+}
+
+/// All in one: segments `mesh` by its Fiedler vector and writes the results into it;
+/// returns the number of segments.
+template <class OMesh>
+Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
+                                        const WriteOptions &options = {}) {
+    auto converted = try_to_gcfseg(mesh);
+    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
+    auto segmented = converted->mesh.try_fiedler_segment(params);
+    if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
+    auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
+    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
+    return converted->mesh.try_segment_count();
+}
+
+// GCF method: an all-in-one gcf_segment(mesh, GcfParams) goes here with the C API's.
+
+#if GCFSEG_HPP_EXCEPTIONS
+// The throwing forms.
+template <class OMesh>
+Converted to_gcfseg(const OMesh &mesh) {
+    return try_to_gcfseg(mesh).value();
+}
+inline std::vector<std::uint32_t> face_labels(const gcfseg::Mesh &mesh, const TriangleMap &map) {
+    return try_face_labels(mesh, map).value();
+}
+template <class OMesh>
+void write_segments(OMesh &mesh, const gcfseg::Mesh &segmented, const TriangleMap &map,
+                    const WriteOptions &options = {}) {
+    try_write_segments(mesh, segmented, map, options).value();
+}
+template <class OMesh>
+std::size_t fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
+                            const WriteOptions &options = {}) {
+    return try_fiedler_segment(mesh, params, options).value();
+}
+#endif
+
+} // namespace openmesh
+} // namespace gcfseg
+
+#endif // GCFSEG_OPENMESH_HPP

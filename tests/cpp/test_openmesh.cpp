@@ -1,0 +1,316 @@
+// Tests of include/gcfseg_openmesh.hpp on OpenMesh meshes built in memory: the arrays the
+// adapter hands to gcfseg (vertices by idx, faces fan-triangulated, deleted faces skipped),
+// labels equal to direct C calls on those arrays, the results written back as OpenMesh
+// properties and colours, polygons labelled by the documented area rule, errors, progress.
+#include "gcfseg_openmesh.hpp"
+
+#include "check.hpp"
+#include "meshes.hpp"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct DoubleTraits : OpenMesh::DefaultTraits {
+    typedef OpenMesh::Vec3d Point;
+};
+/// Float RGBA colours instead of the default Vec3uc.
+struct Rgba4fTraits : OpenMesh::DefaultTraits {
+    typedef OpenMesh::Vec4f Color;
+};
+using TriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+using TriMeshD = OpenMesh::TriMesh_ArrayKernelT<DoubleTraits>;
+using PolyMeshD = OpenMesh::PolyMesh_ArrayKernelT<DoubleTraits>;
+using TriMesh4f = OpenMesh::TriMesh_ArrayKernelT<Rgba4fTraits>;
+
+template <class OMesh>
+OMesh from_arrays(const meshes::Arrays &m) {
+    OMesh om;
+    std::vector<typename OMesh::VertexHandle> vh;
+    for (std::size_t v = 0; v < m.n_vertices(); v++) {
+        const double *p = &m.positions[3 * v];
+        vh.push_back(om.add_vertex(typename OMesh::Point(p[0], p[1], p[2])));
+    }
+    for (std::size_t t = 0; t < m.n_triangles(); t++)
+        om.add_face(vh[m.triangles[3 * t]], vh[m.triangles[3 * t + 1]], vh[m.triangles[3 * t + 2]]);
+    return om;
+}
+
+/// Labels by direct C calls on flat arrays.
+struct CLabels {
+    std::size_t count = 0;
+    std::vector<std::uint32_t> vertex, face;
+};
+CLabels c_labels(const std::vector<double> &positions, const std::vector<std::uint32_t> &triangles,
+                 std::uint32_t k) {
+    CLabels r;
+    gcfseg_mesh *h = nullptr;
+    const std::size_t nv = positions.size() / 3, nt = triangles.size() / 3;
+    if (gcfseg_mesh_new(positions.data(), nv, triangles.data(), nt, &h) != GCFSEG_OK) return r;
+    gcfseg_fiedler_params p;
+    gcfseg_fiedler_params_default(&p);
+    p.k = k;
+    if (gcfseg_fiedler_segment(h, &p) == GCFSEG_OK) {
+        r.vertex.resize(nv);
+        r.face.resize(nt);
+        gcfseg_segment_count(h, &r.count);
+        gcfseg_get_labels(h, GCFSEG_VERTEX, r.vertex.data(), nv);
+        gcfseg_get_labels(h, GCFSEG_FACE, r.face.data(), nt);
+    }
+    gcfseg_mesh_free(h);
+    return r;
+}
+
+gcfseg::FiedlerParams params_k(std::uint32_t k) {
+    gcfseg::FiedlerParams p;
+    p.k = k;
+    return p;
+}
+
+template <class OMesh>
+std::vector<int> vertex_property(OMesh &om, const char *name) {
+    auto prop = OpenMesh::getProperty<OpenMesh::VertexHandle, int>(om, name);
+    std::vector<int> out;
+    for (auto v : om.all_vertices()) out.push_back(prop[v]);
+    return out;
+}
+template <class OMesh>
+std::vector<int> face_property(OMesh &om, const char *name) {
+    auto prop = OpenMesh::getProperty<OpenMesh::FaceHandle, int>(om, name);
+    std::vector<int> out;
+    for (auto f : om.all_faces()) out.push_back(prop[f]);
+    return out;
+}
+std::vector<int> as_ints(const std::vector<std::uint32_t> &labels) {
+    std::vector<int> out;
+    for (std::uint32_t l : labels) out.push_back(l == gcfseg::no_label ? -1 : static_cast<int>(l));
+    return out;
+}
+
+// -------------------------------------------------------------------------------------------
+
+void triangle_mesh_arrays_and_labels() {
+    check::section("TriMesh: arrays, labels equal to the C API's, properties, colours");
+    const meshes::Arrays bell = meshes::dumbbell();
+    TriMeshD om = from_arrays<TriMeshD>(bell);
+    const gcfseg::openmesh::TriangleArrays a = gcfseg::openmesh::triangle_arrays(om);
+    // Double points: the arrays are the input, bit for bit, in the same order.
+    CHECK(a.positions.size() == bell.positions.size() &&
+          std::memcmp(a.positions.data(), bell.positions.data(),
+                      bell.positions.size() * sizeof(double)) == 0);
+    CHECK(a.triangles == bell.triangles);
+    CHECK_EQ(a.map.n_faces(), bell.n_triangles());
+    CHECK_EQ(a.map.n_triangles(), bell.n_triangles());
+    CHECK_EQ(a.map.first_triangle.back(), static_cast<std::uint32_t>(bell.n_triangles()));
+
+    gcfseg::openmesh::Converted c = gcfseg::openmesh::to_gcfseg(om);
+    c.mesh.fiedler_segment(params_k(3));
+    gcfseg::openmesh::write_segments(om, c.mesh, c.map);
+    const CLabels ref = c_labels(bell.positions, bell.triangles, 3);
+    CHECK_EQ(c.mesh.segment_count(), ref.count);
+    CHECK_EQ(ref.count, static_cast<std::size_t>(3));
+    CHECK(vertex_property(om, "segment") == as_ints(ref.vertex));
+    CHECK(face_property(om, "segment") == as_ints(ref.face));
+    CHECK(gcfseg::openmesh::face_labels(c.mesh, c.map) == ref.face);
+    // Colours: requested, one per label (the palette), equal within a segment.
+    CHECK(om.has_vertex_colors() && om.has_face_colors());
+    bool colours = true;
+    for (auto f : om.faces())
+        colours = colours && om.color(f) == gcfseg::openmesh::detail::to_mesh_color<TriMeshD>(ref.face[f.idx()]);
+    CHECK(colours);
+    const auto f0 = om.color(om.face_handle(0));
+    const auto flast = om.color(om.face_handle(static_cast<int>(om.n_faces() - 1)));
+    CHECK(f0 != flast); // the two ends are different segments
+    // The properties are persistent (OpenMesh's writers may store them).
+    OpenMesh::FPropHandleT<int> handle;
+    CHECK(om.get_property_handle(handle, "segment") && om.property(handle).persistent());
+
+    // Float points (the default TriMesh): the arrays hold the floats, widened.
+    TriMesh omf = from_arrays<TriMesh>(bell);
+    const auto af = gcfseg::openmesh::triangle_arrays(omf);
+    bool widened = true;
+    for (std::size_t i = 0; i < bell.positions.size(); i++)
+        widened = widened && af.positions[i] == static_cast<double>(static_cast<float>(bell.positions[i]));
+    CHECK(widened);
+    const std::size_t n = gcfseg::openmesh::fiedler_segment(omf, params_k(3));
+    const CLabels reff = c_labels(af.positions, af.triangles, 3);
+    CHECK_EQ(n, reff.count);
+    CHECK(face_property(omf, "segment") == as_ints(reff.face));
+    CHECK(vertex_property(omf, "segment") == as_ints(reff.vertex));
+}
+
+void polygon_mesh() {
+    check::section("PolyMesh: fan triangulation, map, polygon labels by area");
+    // The dumbbell's rings as quads and its caps as one 24-gon each.
+    const int rings = 60, around = 24;
+    const meshes::Arrays bell = meshes::dumbbell(rings, around);
+    PolyMeshD om;
+    std::vector<PolyMeshD::VertexHandle> vh;
+    for (std::size_t v = 0; v < bell.n_vertices(); v++)
+        vh.push_back(om.add_vertex(PolyMeshD::Point(&bell.positions[3 * v])));
+    const auto ring = [&](int i, int j) { return vh[i * around + j % around]; };
+    for (int i = 0; i + 1 < rings; i++)
+        for (int j = 0; j < around; j++)
+            om.add_face(ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+    std::vector<PolyMeshD::VertexHandle> cap0, cap1;
+    for (int j = 0; j < around; j++) {
+        cap0.push_back(ring(0, j));
+        cap1.push_back(ring(rings - 1, around - j));
+    }
+    om.add_face(cap0);
+    om.add_face(cap1);
+    const std::size_t n_quads = std::size_t(rings - 1) * around;
+    CHECK_EQ(om.n_faces(), n_quads + 2);
+
+    const auto a = gcfseg::openmesh::triangle_arrays(om);
+    CHECK_EQ(a.map.n_triangles(), 2 * n_quads + 2 * (around - 2));
+    CHECK_EQ(a.map.first_triangle[1], 2u);
+    CHECK_EQ(a.map.first_triangle[n_quads + 1] - a.map.first_triangle[n_quads],
+             static_cast<std::uint32_t>(around - 2));
+    // Face 0 = (c0, c1, c2, c3) -> (c0, c1, c2), (c0, c2, c3).
+    std::vector<std::uint32_t> quad;
+    for (auto v : om.fv_range(om.face_handle(0))) quad.push_back(v.idx());
+    const std::vector<std::uint32_t> first2(a.triangles.begin(), a.triangles.begin() + 6);
+    CHECK(first2 == (std::vector<std::uint32_t>{quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]}));
+    bool faces_ok = true;
+    for (std::size_t t = 0; t < a.map.n_triangles(); t++) {
+        const std::uint32_t f = a.map.face_of_triangle[t];
+        faces_ok = faces_ok && a.map.first_triangle[f] <= t && t < a.map.first_triangle[f + 1];
+    }
+    CHECK(faces_ok);
+
+    gcfseg::openmesh::Converted c = gcfseg::openmesh::to_gcfseg(om);
+    c.mesh.fiedler_segment(params_k(3));
+    gcfseg::openmesh::write_segments(om, c.mesh, c.map);
+    const CLabels ref = c_labels(a.positions, a.triangles, 3);
+    CHECK(c.mesh.face_labels() == ref.face);
+    CHECK(vertex_property(om, "segment") == as_ints(ref.vertex));
+    // Per polygon: the label covering the largest part of its area (recomputed here).
+    std::vector<int> expected;
+    for (std::size_t f = 0; f < a.map.n_faces(); f++) {
+        std::vector<double> area(ref.count, 0.0);
+        for (std::uint32_t t = a.map.first_triangle[f]; t < a.map.first_triangle[f + 1]; t++)
+            area[ref.face[t]] += a.map.triangle_area[t];
+        std::size_t best = ref.face[a.map.first_triangle[f]];
+        for (std::size_t l = 0; l < area.size(); l++)
+            if (area[l] > area[best]) best = l;
+        expected.push_back(static_cast<int>(best));
+    }
+    CHECK(face_property(om, "segment") == expected);
+
+    // The rule on a hand-made map: a quad split 1 : 2 by area takes the larger label; a tie
+    // takes the first triangle's.
+    gcfseg::openmesh::TriangleMap map;
+    map.first_triangle = {0, 2, 4};
+    map.face_of_triangle = {0, 0, 1, 1};
+    map.triangle_area = {1.0, 2.0, 1.5, 1.5};
+    CHECK(gcfseg::openmesh::face_labels_of_triangles({4, 7, 5, 2}, map) ==
+          (std::vector<std::uint32_t>{7, 5}));
+}
+
+void deleted_faces_and_options() {
+    check::section("deleted faces, property names, RGBA float colours");
+    const meshes::Arrays bell = meshes::dumbbell();
+    TriMesh4f om = from_arrays<TriMesh4f>(bell);
+    om.request_face_status();
+    om.request_edge_status();
+    om.request_halfedge_status();
+    om.request_vertex_status();
+    om.delete_face(om.face_handle(7), false);
+    const auto a = gcfseg::openmesh::triangle_arrays(om);
+    CHECK_EQ(a.map.n_faces(), bell.n_triangles());
+    CHECK_EQ(a.map.n_triangles(), bell.n_triangles() - 1);
+    CHECK_EQ(a.map.first_triangle[7], a.map.first_triangle[8]);
+
+    gcfseg::openmesh::WriteOptions options;
+    options.vertex_property = "";
+    options.face_property = "part";
+    options.vertex_colors = false;
+    CHECK_EQ(gcfseg::openmesh::fiedler_segment(om, params_k(2), options), static_cast<std::size_t>(2));
+    CHECK(!OpenMesh::hasProperty<OpenMesh::VertexHandle, int>(om, "segment"));
+    CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(om, "segment"));
+    CHECK(!om.has_vertex_colors() && om.has_face_colors());
+    const std::vector<int> part = face_property(om, "part");
+    CHECK_EQ(part[7], -1);
+    const CLabels ref = c_labels(a.positions, a.triangles, 2);
+    std::vector<int> expected = as_ints(ref.face);
+    expected.insert(expected.begin() + 7, -1);
+    CHECK(part == expected);
+    CHECK(om.color(om.face_handle(7)) == OpenMesh::Vec4f(0.6f, 0.6f, 0.6f, 1.0f));
+    CHECK(om.color(om.face_handle(0))[3] == 1.0f);
+}
+
+void errors_and_progress() {
+    check::section("errors: exceptions and Results; progress through the adapter's mesh");
+    TriMesh empty;
+    auto r = gcfseg::openmesh::try_to_gcfseg(empty);
+    CHECK(r.status() == gcfseg::Status::InvalidMesh);
+    bool thrown = false;
+    try {
+        gcfseg::openmesh::fiedler_segment(empty);
+    } catch (const gcfseg::Error &e) {
+        thrown = e.status() == gcfseg::Status::InvalidMesh;
+    }
+    CHECK(thrown);
+
+    const meshes::Arrays bell = meshes::dumbbell(), box = meshes::box();
+    TriMesh om = from_arrays<TriMesh>(bell), other = from_arrays<TriMesh>(box);
+    auto c = gcfseg::openmesh::to_gcfseg(om);
+    // Results asked for before a segmentation.
+    CHECK(gcfseg::openmesh::try_write_segments(om, c.mesh, c.map).status() == gcfseg::Status::NotReady);
+    // k too large for the mesh: the C API's InvalidArgument, through the all-in-one form.
+    auto too_many = gcfseg::openmesh::try_fiedler_segment(other, params_k(1000));
+    CHECK(too_many.status() == gcfseg::Status::InvalidArgument && !too_many.message().empty());
+    CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
+
+    int calls = 0;
+    c.mesh.set_progress([&calls](float, const char *) { return ++calls < 2; });
+    CHECK(c.mesh.try_fiedler_segment(params_k(3)).status() == gcfseg::Status::Cancelled);
+    c.mesh.clear_progress();
+    c.mesh.fiedler_segment(params_k(3));
+    // Results written into another mesh than the one they were made from: refused.
+    auto wrong = gcfseg::openmesh::try_write_segments(other, c.mesh, c.map);
+    CHECK(wrong.status() == gcfseg::Status::InvalidArgument);
+    CHECK(wrong.message().find("not the mesh it was made from") != std::string::npos);
+    gcfseg::openmesh::write_segments(om, c.mesh, c.map);
+    CHECK(OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(om, "segment"));
+}
+
+void write_and_read_back() {
+    check::section("a coloured PLY written by OpenMesh, read back");
+    const meshes::Arrays bell = meshes::dumbbell();
+    TriMesh om = from_arrays<TriMesh>(bell);
+    gcfseg::openmesh::fiedler_segment(om, params_k(3));
+    const std::string path = "test_openmesh_out.ply";
+    OpenMesh::IO::Options wopt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceColor;
+    CHECK(OpenMesh::IO::write_mesh(om, path, wopt));
+    TriMesh back;
+    back.request_vertex_colors();
+    back.request_face_colors();
+    OpenMesh::IO::Options ropt = wopt;
+    CHECK(OpenMesh::IO::read_mesh(back, path, ropt));
+    CHECK_EQ(back.n_faces(), om.n_faces());
+    bool same = back.n_faces() == om.n_faces() && ropt.face_has_color();
+    for (auto f : om.faces())
+        same = same && back.color(back.face_handle(f.idx())) == om.color(f);
+    CHECK(same);
+    std::remove(path.c_str());
+}
+
+} // namespace
+
+int main() {
+    triangle_mesh_arrays_and_labels();
+    polygon_mesh();
+    deleted_faces_and_options();
+    errors_and_progress();
+    write_and_read_back();
+    return check::finish();
+}

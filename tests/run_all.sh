@@ -3,9 +3,9 @@
 #   bash tests/run_all.sh
 # Suites: Rust (core and CLI: unit + integration, includes the header-in-sync test), C (API
 # test under valgrind, header stands alone, exported symbols, the README's example), Python
-# (bindings/python, tests/python: pytest in .venv), MeshLab plugin (plugin/meshlab, tests/plugin:
-# meshlabserver under Xvfb against the C API). The C++/OpenMesh layer is a separate issue; its
-# suite joins here when it lands.
+# (bindings/python, tests/python: pytest in .venv), C++ (include/gcfseg.hpp and the OpenMesh
+# adapter: CTest, cross-checks against pymeshlab through .venv, so after Python), MeshLab plugin
+# (plugin/meshlab, tests/plugin: meshlabserver under Xvfb against the C API).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -45,6 +45,9 @@ bash tests/run_c_tests.sh
 
 section "Python: binding against the C API, pymeshlab, threads, Ctrl-C"
 bash tests/run_python_tests.sh
+
+section "C++: wrapper, OpenMesh adapter, cross-checks against pymeshlab, CMake package"
+bash tests/run_cpp_tests.sh
 
 section "MeshLab plugin: meshlabserver scripts against the C API, bad meshes"
 bash tests/run_plugin_tests.sh

@@ -13,7 +13,8 @@
 # 4. configures tests/cpp with CMake and runs CTest: the wrapper against direct C calls, the
 #    wrapper without exceptions, the ABI-mismatch check, the OpenMesh adapter, cross-checks
 #    of OpenMesh-loaded real meshes (OFF, PLY, STL, OBJ) against pymeshlab-loaded ones
-#    segmented through the Python binding, and valgrind runs of the wrapper and adapter tests;
+#    segmented through the Python binding, and valgrind and ASan/UBSan runs of the wrapper
+#    and adapter tests;
 # 5. installs the CMake package into a scratch prefix and builds the README's C++ example
 #    against it twice, with find_package(gcfseg COMPONENTS openmesh) and with pkg-config,
 #    then runs it on a real mesh.
@@ -127,7 +128,7 @@ else
 fi
 
 if [ "$BUILT" -eq 1 ]; then
-    section "CTest: wrapper, no exceptions, ABI mismatch, OpenMesh adapter, cross-checks, valgrind"
+    section "CTest: wrapper, no exceptions, ABI mismatch, OpenMesh adapter, cross-checks, valgrind, ASan"
     t0=$SECONDS
     if ! (cd "$OUT/build" && ctest --output-on-failure -j 2 --timeout 600); then
         failed "CTest (see the output above; logs in $OUT/build/Testing/Temporary/LastTest.log)"

@@ -24,9 +24,31 @@ function(gcfseg_cpp_test name source)
     endif()
 endfunction()
 
-# The wrapper against direct C calls (exceptions, Results, progress, moves).
-gcfseg_cpp_test(test_wrapper test_wrapper.cpp)
+find_package(Threads REQUIRED)
+
+# The wrapper against direct C calls (exceptions, Results, progress, moves, threads).
+gcfseg_cpp_test(test_wrapper test_wrapper.cpp Threads::Threads)
 add_test(NAME wrapper COMMAND test_wrapper)
+
+# The same under AddressSanitizer and UBSan (the C++ side instrumented; LeakSanitizer also
+# sees what libgcfseg allocates through malloc).
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS "-fsanitize=address,undefined")
+set(CMAKE_REQUIRED_LINK_OPTIONS "-fsanitize=address,undefined")
+check_cxx_source_compiles("int main() { return 0; }" GCFSEG_HAVE_ASAN)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LINK_OPTIONS)
+function(gcfseg_asan_test name source)
+    if(GCFSEG_HAVE_ASAN)
+        gcfseg_cpp_test(${name}_asan ${source} ${ARGN})
+        target_compile_options(${name}_asan PRIVATE -fsanitize=address,undefined
+                               -fno-omit-frame-pointer -fno-sanitize-recover=all)
+        target_link_options(${name}_asan PRIVATE -fsanitize=address,undefined)
+        add_test(NAME asan_${name} COMMAND ${name}_asan)
+        set_tests_properties(asan_${name} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
+    endif()
+endfunction()
+gcfseg_asan_test(wrapper test_wrapper.cpp Threads::Threads)
 
 # The same header under -fno-exceptions: only the Result forms.
 gcfseg_cpp_test(test_no_exceptions test_no_exceptions.cpp)
@@ -43,6 +65,7 @@ if(TARGET gcfseg_openmesh)
     # The adapter on meshes built in memory: arrays, triangulation, properties, colours.
     gcfseg_cpp_test(test_openmesh test_openmesh.cpp gcfseg::openmesh)
     add_test(NAME openmesh_adapter COMMAND test_openmesh)
+    gcfseg_asan_test(openmesh_adapter test_openmesh.cpp gcfseg::openmesh)
     list(APPEND _valgrind_tests openmesh_adapter test_openmesh)
 
     gcfseg_cpp_test(openmesh_crosscheck openmesh_crosscheck.cpp gcfseg::openmesh)
@@ -86,6 +109,26 @@ if(TARGET gcfseg_openmesh)
                           k=5 weights=cotangent split=1)
         gcfseg_crosscheck(knight_tri_double "${_data}/decimated-knight.off" --point=double
                           k=3 filter=average_then_absolute window=0.08)
+        # More real meshes where available: pymeshlab's own samples (in its wheel: OBJ with
+        # texture coordinates, PLY and OBJ with unreferenced vertices) and the shared collection
+        # beside the repository (a CAD part, OBJ).
+        execute_process(COMMAND "${GCFSEG_TEST_PYTHON}" -c
+            "import os, pymeshlab; print(os.path.join(os.path.dirname(pymeshlab.__file__), 'tests', 'sample_meshes'))"
+            OUTPUT_VARIABLE _samples OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+        foreach(sample cow.obj bone.ply airplane.obj)
+            if(_samples AND EXISTS "${_samples}/${sample}")
+                string(REPLACE "." "_" _name "pymeshlab_${sample}")
+                gcfseg_crosscheck(${_name} "${_samples}/${sample}" k=4)
+            endif()
+        endforeach()
+        set(_shared "${PROJECT_SOURCE_DIR}/../shared/meshes")
+        foreach(shared fandisk.off spot.obj)
+            if(EXISTS "${_shared}/${shared}")
+                string(REPLACE "." "_" _name "shared_${shared}")
+                gcfseg_crosscheck(${_name} "${_shared}/${shared}" k=4)
+            endif()
+        endforeach()
+
         # Odd meshes: OpenMesh detaches non-manifold spots onto copies of their vertices
         # (several components, boundaries, unreferenced vertices; a non-orientable strip of
         # quads), and merges STL corners.

@@ -246,10 +246,13 @@ int crosscheck(const Options &o) {
     std::vector<std::uint32_t> original(nv, none);
     std::size_t n_exact = 0, n_float = 0, n_unmatched_referenced = 0, n_unreferenced = 0;
     for (std::uint32_t v = 0; v < nv; v++) {
+        // The same index first (a file may hold two vertices at one position), then any.
         const auto key = position_key(&arrays.positions[3 * v]);
         auto e = exact_vertex.find(key);
         auto f = float_vertex.find(key);
-        if (e != exact_vertex.end()) { original[v] = e->second; n_exact++; }
+        if (v < rv && key == position_key(&ref.positions[3 * v])) { original[v] = v; n_exact++; }
+        else if (v < rv && key == position_key(&ref_float[3 * v])) { original[v] = v; n_float++; }
+        else if (e != exact_vertex.end()) { original[v] = e->second; n_exact++; }
         else if (f != float_vertex.end()) { original[v] = f->second; n_float++; }
         if (!referenced[v]) n_unreferenced++;
         else if (original[v] == none) n_unmatched_referenced++;

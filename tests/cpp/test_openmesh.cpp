@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 namespace {
 
 struct DoubleTraits : OpenMesh::DefaultTraits {
@@ -288,7 +290,8 @@ void write_and_read_back() {
     const meshes::Arrays bell = meshes::dumbbell();
     TriMesh om = from_arrays<TriMesh>(bell);
     gcfseg::openmesh::fiedler_segment(om, params_k(3));
-    const std::string path = "test_openmesh_out.ply";
+    // Per process: the plain, ASan and valgrind runs may run at once.
+    const std::string path = "test_openmesh_out_" + std::to_string(getpid()) + ".ply";
     OpenMesh::IO::Options wopt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceColor;
     CHECK(OpenMesh::IO::write_mesh(om, path, wopt));
     TriMesh back;

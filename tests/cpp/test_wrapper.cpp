@@ -1,8 +1,8 @@
 // Tests of include/gcfseg.hpp on generated meshes: the wrapper gives exactly what the C API
 // gives (compared with direct C calls on the same arrays), owns its handle (move semantics;
 // valgrind and ASan runs of this program find no leak), reports failures with the C status
-// and message both as exceptions and as Results, and runs progress callables that cancel,
-// throw, or call back into the busy handle.
+// and message both as exceptions and as Results, runs progress callables that cancel,
+// throw, or call back into the busy handle, and uses handles from several threads.
 #include "gcfseg.hpp"
 
 #include "check.hpp"
@@ -14,6 +14,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -485,6 +486,38 @@ void callable_that_throws() {
     CHECK_EQ(mesh.segment_count(), static_cast<std::size_t>(2));
 }
 
+void threads() {
+    check::section("threads: two handles at once; a busy handle from another thread");
+    const Arrays bell = meshes::dumbbell();
+    const CResults c = c_segment(bell, c_params(3));
+    std::vector<std::uint32_t> a, b;
+    const auto run = [&bell](std::vector<std::uint32_t> &out) {
+        gcfseg::Mesh m(bell.positions, bell.triangles);
+        m.fiedler_segment(params_k(3));
+        out = m.face_labels();
+    };
+    std::thread t1(run, std::ref(a)), t2(run, std::ref(b));
+    t1.join();
+    t2.join();
+    CHECK(a == c.face_labels);
+    CHECK(b == c.face_labels);
+
+    // While a call runs (here: inside its progress callable), another thread gets Busy at once.
+    gcfseg::Mesh mesh(bell.positions, bell.triangles);
+    gcfseg::Status other = gcfseg::Status::Ok;
+    int asked = 0;
+    mesh.set_progress([&](float, const char *) {
+        if (asked++ == 0) {
+            std::thread t([&] { other = mesh.try_segment_count().status(); });
+            t.join();
+        }
+        return true;
+    });
+    mesh.fiedler_segment(params_k(3));
+    CHECK_EQ(other, gcfseg::Status::Busy);
+    CHECK(mesh.face_labels() == c.face_labels);
+}
+
 } // namespace
 
 int main() {
@@ -496,5 +529,6 @@ int main() {
     errors_as_results();
     progress_and_cancel();
     callable_that_throws();
+    threads();
     return check::finish();
 }

@@ -138,11 +138,17 @@ pub fn gcf_segment(
         next_label += (clustering.centroids.len() / emb.dims.max(1)).max(1) as u32;
         clusterings.push((emb, clustering, first));
     }
-    let face_labels = face_labels(mesh, &vertex_labels, &embedding_of, &clusterings);
+    let mut face_labels = face_labels(mesh, &vertex_labels, &embedding_of, &clusterings);
+    let count = drop_faceless_clusters(
+        mesh,
+        &mut vertex_labels,
+        &mut face_labels,
+        next_label as usize,
+    );
     let mut seg = Segmentation {
         vertex_labels,
         face_labels,
-        count: next_label as usize,
+        count,
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
     };
@@ -186,6 +192,54 @@ fn cluster_component(
         kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p)
     })?;
     Ok((emb, clustering))
+}
+
+/// A cluster that labels no face (a few vertices between faces of other clusters, or k larger
+/// than a tiny component allows) is not a segment: its vertices take the label of their
+/// lowest-index incident face, and labels are renumbered without gaps, keeping their order
+/// (as the Fiedler segmentation merges a band without faces). Returns the new count.
+fn drop_faceless_clusters(
+    mesh: &Mesh,
+    vertex_labels: &mut [u32],
+    face_labels: &mut [u32],
+    count: usize,
+) -> usize {
+    let mut has_face = vec![false; count];
+    for &l in face_labels.iter() {
+        has_face[l as usize] = true;
+    }
+    if has_face.iter().all(|&h| h) {
+        return count;
+    }
+    let mut first_face = vec![NO_LABEL; vertex_labels.len()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for &v in t {
+            if first_face[v as usize] == NO_LABEL {
+                first_face[v as usize] = f as u32;
+            }
+        }
+    }
+    let mut renumber = vec![NO_LABEL; count];
+    let mut next = 0u32;
+    for (l, &h) in has_face.iter().enumerate() {
+        if h {
+            renumber[l] = next;
+            next += 1;
+        }
+    }
+    for (v, l) in vertex_labels.iter_mut().enumerate() {
+        if *l != NO_LABEL && !has_face[*l as usize] {
+            *l = face_labels[first_face[v] as usize];
+        }
+    }
+    vertex_labels
+        .iter_mut()
+        .filter(|l| **l != NO_LABEL)
+        .for_each(|l| *l = renumber[*l as usize]);
+    face_labels
+        .iter_mut()
+        .for_each(|l| *l = renumber[*l as usize]);
+    next as usize
 }
 
 /// Scales every point of the embedding to unit length (Ng, Jordan and Weiss 2001) before

@@ -352,3 +352,24 @@ fn too_large_cancel_and_bad_parameters() {
         .unwrap();
     assert!(e.message.contains("time_step"));
 }
+
+#[test]
+fn a_cluster_without_faces_is_merged() {
+    // A tetrahedron asked for 3 segments: k-means can give a vertex a cluster of its own that
+    // no face takes; every reported segment must label at least one face.
+    let tet = RawMesh {
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
+        triangles: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+    };
+    for k in 1..=4 {
+        let s = segment(&tet.to_mesh(), &params(k, MetricMode::Exact, 10));
+        let sizes = gcfseg::labels::label_sizes(&s.face_labels, s.count);
+        assert!(sizes.iter().all(|&c| c > 0), "k = {k}: {sizes:?}");
+        assert!(s.vertex_labels.iter().all(|&l| (l as usize) < s.count));
+    }
+}

@@ -1,0 +1,202 @@
+//! Benchmark (not a test) of the GCF method, issue 4's figures:
+//!  1. flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex meshes (spot,
+//!     elephant, camelhead), all cores, beside the paper's Table 1 (MATLAB, i7-4770);
+//!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
+//!  3. landmark against exact labels where both run (decimated knight, beads), and the
+//!     landmark segmentation end to end at 10k (camelhead) and ~100k (cheburashka subdivided
+//!     twice), with the peak memory of the process.
+//!
+//!   cargo run --release --example bench_gcf [-- --sources N] [--exact-10k] [--skip-100k]
+#[path = "../tests/support/mod.rs"]
+#[allow(dead_code)]
+mod support;
+use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
+use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::{Mesh, Progress};
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn shared(name: &str) -> PathBuf {
+    let p = support::project_root().join("../shared/meshes").join(name);
+    if p.exists() {
+        p
+    } else {
+        support::project_root().join("tests/data").join(name)
+    }
+}
+
+fn peak_rss_mb() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn agreement(a: &[u32], b: &[u32]) -> f64 {
+    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
+    let mut conf = vec![vec![0usize; k]; k];
+    for (&x, &y) in a.iter().zip(b) {
+        conf[x as usize][y as usize] += 1;
+    }
+    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
+    for _ in 0..k {
+        let mut best = (0, 0, 0);
+        for i in 0..k {
+            for j in 0..k {
+                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
+                    best = (conf[i][j], i, j);
+                }
+            }
+        }
+        ua[best.1] = true;
+        ub[best.2] = true;
+        agree += best.0;
+    }
+    agree as f64 / a.len() as f64
+}
+
+fn segment(mesh: &Mesh, p: &GcfParams) -> (Vec<u32>, f64, f64) {
+    let t = Instant::now();
+    let m = compute_gcf_metric(mesh, &p.metric, usize::MAX, &mut Progress::none()).unwrap();
+    let tm = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let s = gcf_segment(mesh, &m, p, usize::MAX, &mut Progress::none()).unwrap();
+    (s.vertex_labels, tm, t.elapsed().as_secs_f64())
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let sources: usize = args
+        .iter()
+        .position(|a| a == "--sources")
+        .map_or(8, |i| args[i + 1].parse().unwrap());
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("GCF benchmark, {threads} threads, 100 flow iterations, heat initial metric");
+    println!("\n1. flow time per vertex (source) per iteration, {sources} sources, median of 3");
+    println!(
+        "   {:<14} {:>7} {:>12} {:>16} {:>8}",
+        "mesh", "n", "gcfseg ms", "paper ms (MATLAB)", "ratio"
+    );
+    let mut per_10k = f64::NAN;
+    let mut n_10k = 0;
+    for (file, paper, paper_label) in [
+        ("spot.obj", 3.123, "3.123 (2.5k)"),
+        ("elephant.obj", 12.35, "12.35 (5k)"),
+        ("camelhead.off", 27.52, "27.52 (10k)"),
+    ] {
+        let raw = support::read_mesh(&shared(file));
+        let mesh = raw.to_mesh();
+        let mut p = GcfParams::default();
+        p.metric.mode = MetricMode::Landmark;
+        p.metric.landmarks = sources;
+        let mut times = vec![];
+        for _ in 0..3 {
+            let t = Instant::now();
+            compute_gcf_metric(&mesh, &p.metric, usize::MAX, &mut Progress::none()).unwrap();
+            times.push(t.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        let ms = times[1] * 1e3 / (sources as f64 * 100.0);
+        println!(
+            "   {:<14} {:>7} {:>12.3} {:>16} {:>7.1}×",
+            file,
+            raw.positions.len(),
+            ms,
+            paper_label,
+            paper / ms
+        );
+        if file == "camelhead.off" {
+            per_10k = ms;
+            n_10k = raw.positions.len();
+        }
+    }
+    println!(
+        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores: {}",
+        if per_10k <= 1.0 { "PASS" } else { "FAIL" }
+    );
+
+    println!("\n2. exact full metric at 10k (camelhead, n = {n_10k})");
+    let projected = per_10k * 1e-3 * 100.0 * n_10k as f64;
+    println!(
+        "   projected from (1): {projected:.0} s ({:.1} min); R needs {} MB",
+        projected / 60.0,
+        8 * n_10k * n_10k >> 20
+    );
+    if args.iter().any(|a| a == "--exact-10k") {
+        let raw = support::read_mesh(&shared("camelhead.off"));
+        let mut p = GcfParams {
+            k: 6,
+            ..GcfParams::default()
+        };
+        p.metric.mode = MetricMode::Exact;
+        let (exact, tm, ts) = segment(&raw.to_mesh(), &p);
+        println!("   measured: metric {tm:.0} s, segmentation {ts:.2} s");
+        p.metric.mode = MetricMode::Landmark;
+        let (landmark, tm, ts) = segment(&raw.to_mesh(), &p);
+        println!(
+            "   landmark: {:.1} s; agreement with exact {:.4}",
+            tm + ts,
+            agreement(&exact, &landmark)
+        );
+    }
+
+    println!("\n3. landmark (64) against exact labels, and landmark end to end");
+    for (name, raw, k) in [
+        (
+            "decimated-knight",
+            support::data_mesh("decimated-knight.off"),
+            6,
+        ),
+        (
+            "beads (3)",
+            support::beads(&[1.0, 0.8, 1.0], 0.6, 0.2, 0.15, 0),
+            3,
+        ),
+    ] {
+        let mesh = raw.to_mesh();
+        let mut p = GcfParams {
+            k,
+            ..GcfParams::default()
+        };
+        p.metric.mode = MetricMode::Exact;
+        let (exact, te, se) = segment(&mesh, &p);
+        p.metric.mode = MetricMode::Landmark;
+        let (landmark, tl, sl) = segment(&mesh, &p);
+        println!(
+            "   {name:<18} n {:>6} k {k}: exact {:.1} s, landmark {:.2} s, agreement {:.4}",
+            raw.positions.len(),
+            te + se,
+            tl + sl,
+            agreement(&exact, &landmark)
+        );
+    }
+    let mut big = vec![(
+        "camelhead 10k",
+        support::read_mesh(&shared("camelhead.off")),
+    )];
+    if !args.iter().any(|a| a == "--skip-100k") {
+        let raw = support::read_mesh(&shared("cheburashka.off"));
+        big.push((
+            "cheburashka ×16",
+            support::subdivide(&support::subdivide(&raw)),
+        ));
+    }
+    for (name, raw) in big {
+        let mesh = raw.to_mesh();
+        let mut p = GcfParams {
+            k: 6,
+            ..GcfParams::default()
+        };
+        p.metric.mode = MetricMode::Landmark;
+        let t = Instant::now();
+        let (_, tm, ts) = segment(&mesh, &p);
+        println!(
+            "   {name:<18} n {:>6}: landmark end to end {:.1} s (metric {tm:.1} s, embedding + k-means {ts:.2} s), peak RSS so far {:.0} MB",
+            raw.positions.len(),
+            t.elapsed().as_secs_f64(),
+            peak_rss_mb()
+        );
+    }
+}

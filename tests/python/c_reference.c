@@ -10,12 +10,21 @@
  *       segments it with gcfseg_fiedler_params_default() changed by the keys
  *         k=U weights=U window=F filter=U split=0|1 thresholds=F,F,...
  *         refine=SEGMENT refine_k=U
+ *       (gcf.FIELD=VALUE keys set fields of gcfseg_gcf_params_default(); with any of them, or
+ *       gcf_metric=1, gcfseg_compute_gcf_metric runs first, for weights=2 = GCFSEG_WEIGHTS_GCF)
  *       and writes OUT.bin: i32 status, then on success the mesh stats (13 x u64/f64), u64
  *       segment count, u32 vertex labels, u32 face labels, f64 Fiedler vector, u64 component
  *       count and, per component, u64 n, window, n_cuts, f64 lambda2, lambda3, u32
  *       multiplicity, u32 vertices[n], f64 sorted[n], second_diff[n], filtered[n], u32
  *       cut_positions[n_cuts], f64 thresholds[n_cuts]; on failure the message (u64 length,
  *       bytes).
+ *   c_reference gcf MESH.bin OUT.bin [FIELD=VALUE...] [distance=SOURCE] [refine=S refine_k=U]
+ *       gcfseg_gcf_segment with gcfseg_gcf_params_default() changed by the keys (k,
+ *       initial_metric, mode, landmarks, iterations, threads, dims, restarts, split_connected,
+ *       time_step, tolerance, feature_weight, sigma, seed), optionally followed by
+ *       gcfseg_fiedler_refine; writes i32 status, then on success u64 segment count, u32 vertex
+ *       labels, u32 face labels; with distance=SOURCE instead gcfseg_gcf_distance: i32 status,
+ *       f64 field[n_vertices]. On failure the message as above.
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -66,6 +75,46 @@ static int layout(void) {
     FIELD(gcfseg_fiedler_profile, cut_capacity);
     FIELD(gcfseg_fiedler_profile, cut_positions);
     FIELD(gcfseg_fiedler_profile, thresholds);
+    printf("sizeof.gcfseg_gcf_params %zu\n", sizeof(gcfseg_gcf_params));
+    FIELD(gcfseg_gcf_params, struct_size);
+    FIELD(gcfseg_gcf_params, k);
+    FIELD(gcfseg_gcf_params, initial_metric);
+    FIELD(gcfseg_gcf_params, mode);
+    FIELD(gcfseg_gcf_params, landmarks);
+    FIELD(gcfseg_gcf_params, iterations);
+    FIELD(gcfseg_gcf_params, threads);
+    FIELD(gcfseg_gcf_params, dims);
+    FIELD(gcfseg_gcf_params, restarts);
+    FIELD(gcfseg_gcf_params, split_connected);
+    FIELD(gcfseg_gcf_params, time_step);
+    FIELD(gcfseg_gcf_params, tolerance);
+    FIELD(gcfseg_gcf_params, feature_weight);
+    FIELD(gcfseg_gcf_params, sigma);
+    FIELD(gcfseg_gcf_params, seed);
+    gcfseg_gcf_params g;
+    if (gcfseg_gcf_params_default(&g) != GCFSEG_OK) return 1;
+    printf("gcf_default.struct_size %zu\n", g.struct_size);
+    printf("gcf_default.k %u\n", g.k);
+    printf("gcf_default.initial_metric %u\n", g.initial_metric);
+    printf("gcf_default.mode %u\n", g.mode);
+    printf("gcf_default.landmarks %u\n", g.landmarks);
+    printf("gcf_default.iterations %u\n", g.iterations);
+    printf("gcf_default.threads %u\n", g.threads);
+    printf("gcf_default.dims %u\n", g.dims);
+    printf("gcf_default.restarts %u\n", g.restarts);
+    printf("gcf_default.split_connected %u\n", g.split_connected);
+    printf("gcf_default.time_step %.17g\n", g.time_step);
+    printf("gcf_default.tolerance %.17g\n", g.tolerance);
+    printf("gcf_default.feature_weight %.17g\n", g.feature_weight);
+    printf("gcf_default.sigma %.17g\n", g.sigma);
+    printf("gcf_default.seed %llu\n", (unsigned long long)g.seed);
+    printf("const.GCFSEG_METRIC_HEAT %d\n", GCFSEG_METRIC_HEAT);
+    printf("const.GCFSEG_METRIC_DIJKSTRA %d\n", GCFSEG_METRIC_DIJKSTRA);
+    printf("const.GCFSEG_METRIC_EUCLIDEAN %d\n", GCFSEG_METRIC_EUCLIDEAN);
+    printf("const.GCFSEG_METRIC_GPS %d\n", GCFSEG_METRIC_GPS);
+    printf("const.GCFSEG_MODE_AUTO %d\n", GCFSEG_MODE_AUTO);
+    printf("const.GCFSEG_MODE_EXACT %d\n", GCFSEG_MODE_EXACT);
+    printf("const.GCFSEG_MODE_LANDMARK %d\n", GCFSEG_MODE_LANDMARK);
     gcfseg_fiedler_params p;
     if (gcfseg_fiedler_params_default(&p) != GCFSEG_OK) return 1;
     printf("default.k %u\n", p.k);
@@ -119,6 +168,27 @@ static int fail(FILE *out, gcfseg_status s) {
     return 0;
 }
 
+/* Sets one field of *g from "key=value"; returns 0 when the key is not a field. */
+static int set_gcf_field(gcfseg_gcf_params *g, const char *key, const char *val) {
+    unsigned long u = strtoul(val, NULL, 10);
+    if (!strcmp(key, "k")) g->k = (uint32_t)u;
+    else if (!strcmp(key, "initial_metric")) g->initial_metric = (uint32_t)u;
+    else if (!strcmp(key, "mode")) g->mode = (uint32_t)u;
+    else if (!strcmp(key, "landmarks")) g->landmarks = (uint32_t)u;
+    else if (!strcmp(key, "iterations")) g->iterations = (uint32_t)u;
+    else if (!strcmp(key, "threads")) g->threads = (uint32_t)u;
+    else if (!strcmp(key, "dims")) g->dims = (uint32_t)u;
+    else if (!strcmp(key, "restarts")) g->restarts = (uint32_t)u;
+    else if (!strcmp(key, "split_connected")) g->split_connected = (uint32_t)u;
+    else if (!strcmp(key, "time_step")) g->time_step = strtod(val, NULL);
+    else if (!strcmp(key, "tolerance")) g->tolerance = strtod(val, NULL);
+    else if (!strcmp(key, "feature_weight")) g->feature_weight = strtod(val, NULL);
+    else if (!strcmp(key, "sigma")) g->sigma = strtod(val, NULL);
+    else if (!strcmp(key, "seed")) g->seed = (uint64_t)strtoull(val, NULL, 10);
+    else return 0;
+    return 1;
+}
+
 static int segment(int argc, char **argv) {
     FILE *in = fopen(argv[2], "rb");
     if (!in) {
@@ -138,6 +208,9 @@ static int segment(int argc, char **argv) {
 
     gcfseg_fiedler_params p;
     gcfseg_fiedler_params_default(&p);
+    gcfseg_gcf_params g;
+    gcfseg_gcf_params_default(&g);
+    int gcf_metric_first = 0;
     double thresholds[256];
     long refine = -1;
     unsigned refine_k = 2;
@@ -153,7 +226,14 @@ static int segment(int argc, char **argv) {
         else if (!strcmp(key, "split")) p.split_connected = (uint32_t)strtoul(val, NULL, 10);
         else if (!strcmp(key, "refine")) refine = strtol(val, NULL, 10);
         else if (!strcmp(key, "refine_k")) refine_k = (unsigned)strtoul(val, NULL, 10);
-        else if (!strcmp(key, "thresholds")) {
+        else if (!strcmp(key, "gcf_metric")) gcf_metric_first = (int)strtol(val, NULL, 10);
+        else if (!strncmp(key, "gcf.", 4)) {
+            if (!set_gcf_field(&g, key + 4, val)) {
+                fprintf(stderr, "c_reference: unknown key %s\n", key);
+                return 2;
+            }
+            gcf_metric_first = 1;
+        } else if (!strcmp(key, "thresholds")) {
             size_t n = 0;
             char *s = (char *)val, *end;
             while (*s && n < 256) {
@@ -171,6 +251,10 @@ static int segment(int argc, char **argv) {
     gcfseg_mesh *m = NULL;
     gcfseg_status s = gcfseg_mesh_new(pos, nv, tri, nf, &m);
     if (s != GCFSEG_OK) return fail(out, s);
+    if (gcf_metric_first) {
+        s = gcfseg_compute_gcf_metric(m, &g);
+        if (s != GCFSEG_OK) return fail(out, s);
+    }
     s = gcfseg_fiedler_segment(m, &p);
     if (s != GCFSEG_OK) return fail(out, s);
     if (refine >= 0) {
@@ -252,9 +336,84 @@ static int segment(int argc, char **argv) {
     return 0;
 }
 
+static int gcf(int argc, char **argv) {
+    FILE *in = fopen(argv[2], "rb");
+    if (!in) {
+        perror(argv[2]);
+        return 2;
+    }
+    uint64_t nv = 0, nf = 0;
+    if (fread(&nv, 8, 1, in) != 1 || fread(&nf, 8, 1, in) != 1) return 2;
+    double *pos = read_all(in, nv * 3 * sizeof(double));
+    uint32_t *tri = read_all(in, nf * 3 * sizeof(uint32_t));
+    fclose(in);
+    FILE *out = fopen(argv[3], "wb");
+    if (!out) {
+        perror(argv[3]);
+        return 2;
+    }
+    gcfseg_gcf_params g;
+    gcfseg_gcf_params_default(&g);
+    long distance = -1, refine = -1;
+    unsigned refine_k = 2;
+    for (int i = 4; i < argc; i++) {
+        char *eq = strchr(argv[i], '=');
+        if (!eq) return 2;
+        *eq = 0;
+        const char *key = argv[i], *val = eq + 1;
+        if (!strcmp(key, "distance")) distance = strtol(val, NULL, 10);
+        else if (!strcmp(key, "refine")) refine = strtol(val, NULL, 10);
+        else if (!strcmp(key, "refine_k")) refine_k = (unsigned)strtoul(val, NULL, 10);
+        else if (!set_gcf_field(&g, key, val)) {
+            fprintf(stderr, "c_reference: unknown key %s\n", key);
+            return 2;
+        }
+    }
+    gcfseg_mesh *m = NULL;
+    gcfseg_status s = gcfseg_mesh_new(pos, nv, tri, nf, &m);
+    if (s != GCFSEG_OK) return fail(out, s);
+    int32_t ok = 0;
+    if (distance >= 0) {
+        double *field = malloc((nv ? nv : 1) * sizeof *field);
+        s = gcfseg_gcf_distance(m, (uint32_t)distance, &g, field, nv);
+        if (s != GCFSEG_OK) return fail(out, s);
+        put(out, &ok, sizeof ok);
+        put(out, field, nv * sizeof *field);
+        free(field);
+    } else {
+        s = gcfseg_gcf_segment(m, &g);
+        if (s != GCFSEG_OK) return fail(out, s);
+        if (refine >= 0) {
+            gcfseg_fiedler_params r;
+            gcfseg_fiedler_params_default(&r);
+            r.k = refine_k;
+            s = gcfseg_fiedler_refine(m, (uint32_t)refine, &r);
+            if (s != GCFSEG_OK) return fail(out, s);
+        }
+        size_t count = 0;
+        if (gcfseg_segment_count(m, &count) != GCFSEG_OK) return 3;
+        uint32_t *vl = malloc((nv ? nv : 1) * sizeof *vl), *fl = malloc((nf ? nf : 1) * sizeof *fl);
+        if (gcfseg_get_labels(m, GCFSEG_VERTEX, vl, nv) != GCFSEG_OK) return 3;
+        if (gcfseg_get_labels(m, GCFSEG_FACE, fl, nf) != GCFSEG_OK) return 3;
+        put(out, &ok, sizeof ok);
+        put_u64(out, count);
+        put(out, vl, nv * sizeof *vl);
+        put(out, fl, nf * sizeof *fl);
+        free(vl);
+        free(fl);
+    }
+    fclose(out);
+    gcfseg_mesh_free(m);
+    free(pos);
+    free(tri);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     if (argc >= 2 && !strcmp(argv[1], "layout")) return layout();
     if (argc >= 4 && !strcmp(argv[1], "segment")) return segment(argc, argv);
-    fprintf(stderr, "usage: c_reference layout | segment MESH.bin OUT.bin [key=value...]\n");
+    if (argc >= 4 && !strcmp(argv[1], "gcf")) return gcf(argc, argv);
+    fprintf(stderr, "usage: c_reference layout | segment MESH.bin OUT.bin [key=value...] | "
+                    "gcf MESH.bin OUT.bin [key=value...]\n");
     return 2;
 }

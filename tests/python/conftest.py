@@ -173,16 +173,37 @@ class CResult:
         return a
 
 
-@pytest.fixture(scope="session")
-def run_c(c_reference, tmp_path_factory):
-    """run_c(vertices, faces, **keys) -> CResult: the C API's result on the same arrays."""
-    workdir = tmp_path_factory.mktemp("c_runs")
+class CGcfResult:
+    """What ``c_reference gcf`` wrote: status and message, then labels or a distance field."""
+
+    def __init__(self, data: bytes, n_vertices: int, n_faces: int, distance: bool):
+        self.status = int(np.frombuffer(data, "<i4", 1)[0])
+        at = 4
+        self.message = ""
+        if self.status != 0:
+            n = int(np.frombuffer(data, "<u8", 1, at)[0])
+            self.message = data[at + 8:at + 8 + n].decode()
+            return
+        if distance:
+            self.field = np.frombuffer(data, "<f8", n_vertices, at)
+            at += 8 * n_vertices
+        else:
+            self.count = int(np.frombuffer(data, "<u8", 1, at)[0])
+            at += 8
+            self.vertex_labels = np.frombuffer(data, "<u4", n_vertices, at)
+            at += 4 * n_vertices
+            self.face_labels = np.frombuffer(data, "<u4", n_faces, at)
+            at += 4 * n_faces
+        assert at == len(data), "c_reference gcf output not fully read"
+
+
+def _c_runner(c_reference, workdir, command):
     counter = [0]
 
-    def run(vertices: np.ndarray, faces: np.ndarray, **keys) -> CResult:
+    def run(vertices: np.ndarray, faces: np.ndarray, **keys):
         counter[0] += 1
-        mesh_bin = workdir / f"mesh{counter[0]}.bin"
-        out_bin = workdir / f"out{counter[0]}.bin"
+        mesh_bin = workdir / f"{command}{counter[0]}.bin"
+        out_bin = workdir / f"{command}{counter[0]}.out"
         v = np.ascontiguousarray(vertices, dtype="<f8")
         f = np.ascontiguousarray(faces, dtype="<u4")
         mesh_bin.write_bytes(struct.pack("<QQ", v.shape[0], f.shape[0]) + v.tobytes() + f.tobytes())
@@ -190,12 +211,30 @@ def run_c(c_reference, tmp_path_factory):
         for key, value in keys.items():
             if key == "thresholds":
                 value = ",".join(repr(float(t)) for t in value)
+            elif isinstance(value, float):
+                value = repr(value)
             args.append(f"{key}={value}")
-        subprocess.run([str(c_reference), "segment", str(mesh_bin), str(out_bin), *args],
+        subprocess.run([str(c_reference), command, str(mesh_bin), str(out_bin), *args],
                        check=True)
-        result = CResult(out_bin.read_bytes())
+        data = out_bin.read_bytes()
         mesh_bin.unlink()
         out_bin.unlink()
-        return result
+        if command == "segment":
+            return CResult(data)
+        return CGcfResult(data, v.shape[0], f.shape[0], "distance" in keys)
 
     return run
+
+
+@pytest.fixture(scope="session")
+def run_c(c_reference, tmp_path_factory):
+    """run_c(vertices, faces, **keys) -> CResult: the C API's result on the same arrays
+    (``gcf.FIELD=value`` keys: compute the GCF metric first)."""
+    return _c_runner(c_reference, tmp_path_factory.mktemp("c_runs"), "segment")
+
+
+@pytest.fixture(scope="session")
+def run_c_gcf(c_reference, tmp_path_factory):
+    """run_c_gcf(vertices, faces, **gcf_fields) -> CGcfResult: gcfseg_gcf_segment (or, with
+    distance=SOURCE, gcfseg_gcf_distance) through the C API on the same arrays."""
+    return _c_runner(c_reference, tmp_path_factory.mktemp("c_gcf_runs"), "gcf")

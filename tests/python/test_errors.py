@@ -179,7 +179,6 @@ def test_invalid_mesh(vertices, faces, needle):
     (dict(window=float("nan")), "window"),
     (dict(thresholds=[0.01, -0.01]), "increasing"),
     (dict(thresholds=[float("nan")]), "finite"),
-    (dict(weights="gcf"), "GCF"),
 ])
 def test_invalid_argument(bunny, kwargs, needle):
     m = gcfseg.Mesh(*bunny)
@@ -358,10 +357,10 @@ def test_internal_error_mapping():
     assert info.value.status_name == "internal error"
 
 
-# -- the GCF API -----------------------------------------------------------------------------------
+# -- the GCF API: see test_gcf.py ------------------------------------------------------------------
 
-def test_gcf_api_is_not_there_yet():
-    m = gcfseg.Mesh(*box_mesh())
-    for call in (m.gcf_metric, m.gcf_segment):
-        with pytest.raises(NotImplementedError, match="no GCF API yet"):
-            call()
+def test_gcf_weights_without_a_metric_are_not_ready(bunny):
+    m = gcfseg.Mesh(*bunny)
+    with raises(gcfseg.NotReadyError, 4) as info:
+        m.fiedler_segment(weights="gcf")
+    assert "GCF" in info.value.message

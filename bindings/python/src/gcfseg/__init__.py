@@ -9,10 +9,10 @@ numpy arrays out, no algorithm in Python. ::
     vertex_labels = mesh.labels(per="vertex")
     profile = mesh.fiedler_profile()             # the paper's Fig. 8 data
     gcfseg.plot.plot_fiedler_profile(profile)    # needs matplotlib
+    labels = mesh.gcf_segment(k=4, mode="landmark")   # the GCF method (paper 1)
+    field = mesh.gcf_distance(0, iterations=0)   # heat-method geodesic distance from vertex 0
 
-Errors are :class:`GcfsegError` subclasses, one per C status. The GCF metric API
-(``Mesh.gcf_metric``, ``Mesh.gcf_segment``) raises NotImplementedError until the C library
-provides it.
+Errors are :class:`GcfsegError` subclasses, one per C status.
 """
 
 from __future__ import annotations
@@ -34,7 +34,18 @@ from .errors import (
     error_for_status,
     status_name,
 )
-from .mesh import FIEDLER_DEFAULTS, FILTERS, NO_LABEL, WEIGHTS, FiedlerProfile, Mesh, MeshInfo
+from .mesh import (
+    FIEDLER_DEFAULTS,
+    FILTERS,
+    GCF_DEFAULTS,
+    INITIAL_METRICS,
+    METRIC_MODES,
+    NO_LABEL,
+    WEIGHTS,
+    FiedlerProfile,
+    Mesh,
+    MeshInfo,
+)
 from .adapters import (
     from_openmesh,
     from_pymeshlab,
@@ -71,6 +82,9 @@ __all__ = [
     "MeshInfo",
     "FiedlerProfile",
     "FIEDLER_DEFAULTS",
+    "GCF_DEFAULTS",
+    "INITIAL_METRICS",
+    "METRIC_MODES",
     "WEIGHTS",
     "FILTERS",
     "NO_LABEL",

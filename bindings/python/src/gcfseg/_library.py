@@ -49,6 +49,7 @@ __all__ = [
     "LibraryNotFoundError",
     "FiedlerParams",
     "FiedlerProfileStruct",
+    "GcfParams",
     "MeshStatsStruct",
     "PROGRESS_FN",
     "lib",
@@ -138,6 +139,28 @@ class FiedlerProfileStruct(Structure):
     ]
 
 
+class GcfParams(Structure):
+    """``gcfseg_gcf_params``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("k", c_uint32),
+        ("initial_metric", c_uint32),
+        ("mode", c_uint32),
+        ("landmarks", c_uint32),
+        ("iterations", c_uint32),
+        ("threads", c_uint32),
+        ("dims", c_uint32),
+        ("restarts", c_uint32),
+        ("split_connected", c_uint32),
+        ("time_step", c_double),
+        ("tolerance", c_double),
+        ("feature_weight", c_double),
+        ("sigma", c_double),
+        ("seed", c_uint64),
+    ]
+
+
 #: ``gcfseg_progress_fn``: ``bool (*)(void *user_data, float fraction, const char *stage)``.
 PROGRESS_FN = CFUNCTYPE(c_bool, c_void_p, c_float, c_char_p)
 
@@ -169,6 +192,11 @@ _PROTOTYPES = {
     "gcfseg_get_fiedler_vector": (c_int, [_MESH_P, POINTER(c_double), c_size_t]),
     "gcfseg_fiedler_component_count": (c_int, [_MESH_P, POINTER(c_size_t)]),
     "gcfseg_get_fiedler_profile": (c_int, [_MESH_P, c_size_t, POINTER(FiedlerProfileStruct)]),
+    "gcfseg_gcf_params_default_sized": (c_int, [POINTER(GcfParams), c_size_t]),
+    "gcfseg_compute_gcf_metric": (c_int, [_MESH_P, POINTER(GcfParams)]),
+    "gcfseg_gcf_segment": (c_int, [_MESH_P, POINTER(GcfParams)]),
+    "gcfseg_gcf_distance": (
+        c_int, [_MESH_P, c_uint32, POINTER(GcfParams), POINTER(c_double), c_size_t]),
 }
 
 

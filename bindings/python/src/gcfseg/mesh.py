@@ -1,4 +1,4 @@
-"""The :class:`Mesh` handle and the result types of the Fiedler segmentation.
+"""The :class:`Mesh` handle, the Fiedler and GCF segmentations and their result types.
 
 Style (closest to pymeshlab and scipy): a :class:`Mesh` owns one C handle; a segmentation is
 a method that computes on the handle, keeps the result there (like a pymeshlab filter applied
@@ -22,7 +22,14 @@ from typing import Any, Literal, Mapping, Optional, Tuple
 import numpy as np
 
 from . import errors as _errors
-from ._library import PROGRESS_FN, FiedlerParams, FiedlerProfileStruct, MeshStatsStruct, lib
+from ._library import (
+    PROGRESS_FN,
+    FiedlerParams,
+    FiedlerProfileStruct,
+    GcfParams,
+    MeshStatsStruct,
+    lib,
+)
 from ._progress import LongCall, ProgressArg
 from .errors import BusyError, check, error_for_status, last_error_message
 
@@ -31,6 +38,9 @@ __all__ = [
     "MeshInfo",
     "FiedlerProfile",
     "FIEDLER_DEFAULTS",
+    "GCF_DEFAULTS",
+    "INITIAL_METRICS",
+    "METRIC_MODES",
     "NO_LABEL",
     "WEIGHTS",
     "FILTERS",
@@ -41,8 +51,9 @@ NO_LABEL: int = 0xFFFFFFFF
 _UINT32_MAX = 0xFFFFFFFF
 _UINT64_MAX = 0xFFFFFFFFFFFFFFFF
 
-#: ``weights=`` names and their ``gcfseg_weights`` values. ``"gcf"`` is reserved by the C API
-#: for the GCF affinity and rejected by this library version (InvalidArgumentError).
+#: ``weights=`` names and their ``gcfseg_weights`` values. ``"gcf"``: the GCF affinity on the
+#: mesh's edges, which needs the GCF metric first (:meth:`Mesh.compute_gcf_metric` or
+#: :meth:`Mesh.gcf_segment`; NotReadyError otherwise).
 WEIGHTS: Mapping[str, int] = MappingProxyType({"unit": 0, "cotangent": 1, "gcf": 2})
 #: ``filter=`` names and their ``gcfseg_profile_filter`` values.
 FILTERS: Mapping[str, int] = MappingProxyType(
@@ -90,6 +101,78 @@ FIEDLER_DEFAULTS: Mapping[str, Any] = MappingProxyType({
     "filter": _name_of(FILTERS, _DEFAULT_PARAMS.filter),
 })
 _D = FIEDLER_DEFAULTS
+
+#: ``initial_metric=`` names and their ``gcfseg_initial_metric`` values.
+INITIAL_METRICS: Mapping[str, int] = MappingProxyType(
+    {"heat": 0, "dijkstra": 1, "euclidean": 2, "gps": 3})
+#: ``mode=`` names and their ``gcfseg_metric_mode`` values.
+METRIC_MODES: Mapping[str, int] = MappingProxyType({"auto": 0, "exact": 1, "landmark": 2})
+
+InitialMetricName = Literal["heat", "dijkstra", "euclidean", "gps"]
+MetricModeName = Literal["auto", "exact", "landmark"]
+
+
+def _read_default_gcf_params() -> GcfParams:
+    """``gcfseg_gcf_params_default_sized`` with our sizeof: never overrun by a newer library;
+    an older one fills less and says so in ``struct_size``."""
+    params = GcfParams()
+    check(lib.gcfseg_gcf_params_default_sized(byref(params), ctypes.sizeof(GcfParams)))
+    return params
+
+
+_DEFAULT_GCF_PARAMS = _read_default_gcf_params()
+
+#: The C defaults of the GCF methods, read from ``gcfseg_gcf_params_default_sized`` when the
+#: package is imported (they are the signatures' defaults too). ``landmarks``, ``dims`` and
+#: ``threads`` of 0 mean the library's choice (64 landmarks, dims = k, all cores).
+GCF_DEFAULTS: Mapping[str, Any] = MappingProxyType({
+    "k": int(_DEFAULT_GCF_PARAMS.k),
+    "initial_metric": _name_of(INITIAL_METRICS, _DEFAULT_GCF_PARAMS.initial_metric),
+    "mode": _name_of(METRIC_MODES, _DEFAULT_GCF_PARAMS.mode),
+    "landmarks": int(_DEFAULT_GCF_PARAMS.landmarks),
+    "iterations": int(_DEFAULT_GCF_PARAMS.iterations),
+    "threads": int(_DEFAULT_GCF_PARAMS.threads),
+    "dims": int(_DEFAULT_GCF_PARAMS.dims),
+    "restarts": int(_DEFAULT_GCF_PARAMS.restarts),
+    "split_connected": bool(_DEFAULT_GCF_PARAMS.split_connected),
+    "time_step": float(_DEFAULT_GCF_PARAMS.time_step),
+    "tolerance": float(_DEFAULT_GCF_PARAMS.tolerance),
+    "feature_weight": float(_DEFAULT_GCF_PARAMS.feature_weight),
+    "sigma": float(_DEFAULT_GCF_PARAMS.sigma),
+    "seed": int(_DEFAULT_GCF_PARAMS.seed),
+})
+_G = GCF_DEFAULTS
+
+_GCF_UINT32 = ("k", "landmarks", "iterations", "threads", "dims", "restarts")
+_GCF_FLOAT = ("time_step", "tolerance", "feature_weight", "sigma")
+
+
+def _gcf_params(**kwargs: Any) -> GcfParams:
+    """The defaults with the given fields changed (names to enum values; ranges of the C
+    types checked here, everything else by the library)."""
+    p = GcfParams.from_buffer_copy(_DEFAULT_GCF_PARAMS)
+    for name, value in kwargs.items():
+        if name in _GCF_UINT32:
+            setattr(p, name, _as_uint(value, name, _UINT32_MAX))
+        elif name in _GCF_FLOAT:
+            setattr(p, name, float(value))
+        elif name == "seed":
+            p.seed = _as_uint(value, "seed", _UINT64_MAX)
+        elif name == "split_connected":
+            p.split_connected = 1 if value else 0
+        elif name == "initial_metric":
+            p.initial_metric = _choice(INITIAL_METRICS, value, "initial_metric")
+        elif name == "mode":
+            p.mode = _choice(METRIC_MODES, value, "mode")
+        else:  # pragma: no cover - a bug of this module
+            raise TypeError(f"unknown GCF parameter {name}")
+    # An older library with a shorter struct would ignore the fields past its size.
+    for name, *_ in GcfParams._fields_:
+        end = getattr(GcfParams, name).offset + getattr(GcfParams, name).size
+        if end > _DEFAULT_GCF_PARAMS.struct_size and getattr(p, name) != getattr(
+                _DEFAULT_GCF_PARAMS, name):
+            raise ValueError(f"{name}: the loaded libgcfseg is too old for this parameter")
+    return p
 
 
 @dataclass(frozen=True)
@@ -387,8 +470,9 @@ class Mesh:
             k: segments per connected component (>= 1); ignored when ``thresholds`` is given.
             window: moving-average window as a fraction of the component's vertex count, in
                 (0, 1); also the least fraction of vertices per band.
-            weights: ``"unit"`` (the paper's topology-only Laplacian) or ``"cotangent"``
-                (cotangent weights with lumped mass).
+            weights: ``"unit"`` (the paper's topology-only Laplacian), ``"cotangent"``
+                (cotangent weights with lumped mass) or ``"gcf"`` (the GCF affinity on the
+                edges; needs :meth:`compute_gcf_metric` or :meth:`gcf_segment` first).
             thresholds: interactive mode: strictly increasing Fiedler values to cut at, for
                 every component (None or empty: choose ``k - 1`` cuts).
             split_connected: split every segment into edge-connected pieces.
@@ -402,8 +486,8 @@ class Mesh:
             The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
         Raises:
-            InvalidArgumentError: k = 0 or too large, window outside (0, 1), bad thresholds,
-                ``weights="gcf"`` (not in this library version).
+            InvalidArgumentError: k = 0 or too large, window outside (0, 1), bad thresholds.
+            NotReadyError: ``weights="gcf"`` without a GCF metric on the mesh.
             TooLargeError, NumericalFailureError, CancelledError, BusyError: see their docs.
         """
         params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
@@ -519,32 +603,150 @@ class Mesh:
             lambda2=float(p.lambda2), lambda3=float(p.lambda3),
             multiplicity=int(p.multiplicity), window=int(p.window))
 
-    # -- the GCF method: not in the C API yet -------------------------------------------------
-    def gcf_metric(self, *args: Any, **kwargs: Any) -> np.ndarray:
-        """The GCF metric of paper 1 (issue 4). Not available yet.
+    # -- the GCF method ---------------------------------------------------------------------
+    def compute_gcf_metric(
+        self,
+        *,
+        initial_metric: InitialMetricName = _G["initial_metric"],
+        mode: MetricModeName = _G["mode"],
+        landmarks: int = _G["landmarks"],
+        iterations: int = _G["iterations"],
+        time_step: float = _G["time_step"],
+        tolerance: float = _G["tolerance"],
+        feature_weight: float = _G["feature_weight"],
+        threads: int = _G["threads"],
+        progress: ProgressArg = None,
+    ) -> None:
+        """Computes the GCF metric R and keeps it on the mesh (``gcfseg_compute_gcf_metric``).
+
+        For every source vertex (every vertex in exact mode, ``landmarks`` farthest-point
+        samples per component in landmark mode) the initial distance is evolved by the
+        geodesic curvature flow (the GCF paper's Sect. 3.2). The metric stays in the C handle
+        (there is no getter): :meth:`gcf_segment` with the same metric arguments reuses it, and
+        ``fiedler_segment(weights="gcf")`` needs it. On failure the earlier metric is kept.
+        This is the long computation: progress, cancel and Ctrl-C as in
+        :meth:`fiedler_segment`; the GIL is released.
+
+        Args:
+            initial_metric: the distance the flow starts from: ``"heat"`` (the heat method,
+                default), ``"dijkstra"`` (along edges), ``"euclidean"``, ``"gps"``.
+            mode: ``"auto"`` (exact up to 1500 vertices per component, landmarks above),
+                ``"exact"`` (8 n^2 bytes per component; :class:`TooLargeError` over the
+                memory limit) or ``"landmark"``.
+            landmarks: sources per component in landmark mode (0: the library's 64).
+            iterations: flow steps (the paper's 100); 0 keeps the initial distance.
+            time_step: time step as a fraction of the component's surface area (scale and
+                resolution free; the paper's h on an n-vertex mesh is about time_step * n).
+            tolerance: early stop when a step changes no value by more than tolerance * the
+                range of the initial distance (0: run every step).
+            feature_weight: strength of the curvature stopping weight that slows the flow at
+                creases (0: off, the paper).
+            threads: worker threads (0: all cores); results do not depend on it.
+            progress: as in :meth:`fiedler_segment`.
 
         Raises:
-            NotImplementedError: the loaded libgcfseg exports no GCF function; this method
-                will wrap it (with the same conventions as :meth:`fiedler_segment`) once the C
-                API has it.
+            InvalidArgumentError: a bad name or value. TooLargeError, CancelledError,
+            BusyError, NumericalFailureError: see their docs.
         """
-        raise NotImplementedError(_gcf_missing("gcf_metric"))
+        params = _gcf_params(initial_metric=initial_metric, mode=mode, landmarks=landmarks,
+                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             feature_weight=feature_weight, threads=threads)
+        self._long_call(lib.gcfseg_compute_gcf_metric, (byref(params),), progress,
+                        "gcf_metric")
 
-    def gcf_segment(self, *args: Any, **kwargs: Any) -> np.ndarray:
-        """GCF segmentation of paper 1 (issue 4). Not available yet.
+    #: The name issue 7 gave it: the same as :meth:`compute_gcf_metric`.
+    gcf_metric = compute_gcf_metric
+
+    def gcf_segment(
+        self,
+        k: int = _G["k"],
+        *,
+        initial_metric: InitialMetricName = _G["initial_metric"],
+        mode: MetricModeName = _G["mode"],
+        landmarks: int = _G["landmarks"],
+        iterations: int = _G["iterations"],
+        time_step: float = _G["time_step"],
+        tolerance: float = _G["tolerance"],
+        feature_weight: float = _G["feature_weight"],
+        sigma: float = _G["sigma"],
+        dims: int = _G["dims"],
+        restarts: int = _G["restarts"],
+        seed: int = _G["seed"],
+        split_connected: bool = _G["split_connected"],
+        threads: int = _G["threads"],
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """Segments the mesh with the GCF metric (``gcfseg_gcf_segment``).
+
+        Computes the metric first unless the mesh holds one with the same metric arguments
+        (``initial_metric`` to ``feature_weight``: see :meth:`compute_gcf_metric`), then the
+        spectral embedding of the Gaussian affinity (eq. 3.12) and k-means into ``k``
+        segments per connected component. The result replaces that of any earlier call and
+        is kept on the mesh (:meth:`labels`, :attr:`segment_count`; :meth:`refine` cuts a
+        segment again; the Fiedler getters raise :class:`NotReadyError`). Defaults are the C
+        defaults (:data:`GCF_DEFAULTS`).
+
+        Args:
+            k: segments per connected component (>= 1).
+            sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,
+                a quarter of the median of the metric).
+            dims: dimension of the spectral embedding (0: k).
+            restarts: k-means runs, the best kept (0: the library's 10).
+            seed: seed of the k-means seeding (same seed, same labels).
+            split_connected: split every segment into edge-connected pieces.
+            others: as in :meth:`compute_gcf_metric`.
+
+        Returns:
+            The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
         Raises:
-            NotImplementedError: see :meth:`gcf_metric`.
+            InvalidArgumentError: k = 0 or too large, a bad name or value. TooLargeError,
+            CancelledError, BusyError, NumericalFailureError: see their docs.
         """
-        raise NotImplementedError(_gcf_missing("gcf_segment"))
+        params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
+                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             feature_weight=feature_weight, sigma=sigma, dims=dims,
+                             restarts=restarts, seed=seed, split_connected=split_connected,
+                             threads=threads)
+        self._long_call(lib.gcfseg_gcf_segment, (byref(params),), progress, "gcf_segment")
+        return self.labels("face")
+
+    def gcf_distance(
+        self,
+        source: int,
+        *,
+        initial_metric: InitialMetricName = _G["initial_metric"],
+        iterations: int = _G["iterations"],
+        time_step: float = _G["time_step"],
+        tolerance: float = _G["tolerance"],
+        feature_weight: float = _G["feature_weight"],
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """One evolved distance field r(source, .) (``gcfseg_gcf_distance``; the paper's Fig. 1).
+
+        The raw field, not relative to the source, whose level sets are what the flow moves;
+        ``iterations=0`` gives the initial distance (e.g. the heat-method geodesic distance).
+        It does not compute or change the stored metric.
+
+        Returns:
+            float64 array of shape ``(n_vertices,)``; +inf outside the source's component and
+            at unreferenced vertices.
+
+        Raises:
+            InvalidArgumentError: ``source`` out of range or referenced by no face, a bad name
+            or value. CancelledError, BusyError: see their docs.
+        """
+        src = _as_uint(source, "source", _UINT32_MAX)
+        params = _gcf_params(initial_metric=initial_metric, iterations=iterations,
+                             time_step=time_step, tolerance=tolerance,
+                             feature_weight=feature_weight)
+        out = np.empty(self.n_vertices, dtype=np.float64)
+        self._long_call(lib.gcfseg_gcf_distance,
+                        (src, byref(params), _ptr(out, c_double), out.shape[0]),
+                        progress, "gcf_distance")
+        return out
 
     def __repr__(self) -> str:
         state = "closed" if self.closed else f"{self.n_vertices} vertices, {self.n_faces} faces"
         return f"<gcfseg.Mesh {state}>"
 
-
-def _gcf_missing(name: str) -> str:
-    version = lib.gcfseg_version().decode()
-    return (f"gcfseg.Mesh.{name}: libgcfseg {version} has no GCF API yet (the GCF metric and "
-            "segmentation are a separate issue); only the Fiedler segmentation is available: "
-            "Mesh.fiedler_segment()")

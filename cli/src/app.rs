@@ -1,10 +1,14 @@
-//! The commands: `gcfseg segment [INPUT]` and `gcfseg info INPUT`.
+//! The commands: `gcfseg segment [INPUT]`, `gcfseg info INPUT` and `gcfseg distance INPUT`.
 
 use crate::io::{self, LoadedMesh};
 use crate::{demo, palette, plot, render};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use gcfseg::curvature_flow::FlowParams;
 use gcfseg::fiedler_profile::ProfileFilter;
 use gcfseg::fiedler_segmentation::ComponentRun;
+use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
+use gcfseg::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
+use gcfseg::geodesic_distance::InitialMetric;
 use gcfseg::{
     ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
     fiedler_segment, refine_segment,
@@ -43,14 +47,91 @@ pub enum Command {
     Segment(SegmentArgs),
     /// Report what the core sees in a mesh: components, boundaries, non-manifold, degenerate
     Info(InfoArgs),
+    /// Write one GCF distance field r(source, ·) (the GCF paper's Fig. 1) as vertex quality
+    /// in a PLY: the initial distance evolved by the geodesic curvature flow
+    Distance(DistanceArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Method {
     /// Fiedler-vector segmentation (the sorted Fiedler vector cut where the mesh narrows)
     Fiedler,
-    /// GCF metric segmentation (not available yet)
+    /// GCF metric segmentation (the initial distance from every vertex or landmark evolved by
+    /// the geodesic curvature flow, spectral embedding, k-means)
     Gcf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// Geodesic distance by the heat method
+    Heat,
+    /// Shortest paths along mesh edges
+    Dijkstra,
+    /// Straight-line distance
+    Euclidean,
+    /// GPS distance (Laplace eigenfunctions scaled by 1/sqrt(lambda))
+    Gps,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Exact up to 1500 vertices per component, landmarks above
+    Auto,
+    /// Every vertex is a source (8 n^2 bytes per component)
+    Exact,
+    /// --landmarks sources by farthest-point sampling, Nystrom extension
+    Landmark,
+}
+
+/// The GCF flow's options, shared by `segment --method gcf` (and `--weights gcf`) and
+/// `distance`. Defaults are the core's (`gcfseg::gcf_segmentation::GcfParams::default()`).
+#[derive(Args, Debug, Clone)]
+pub struct FlowArgs {
+    /// GCF: the initial distance the flow starts from
+    #[arg(long, value_enum, default_value_t = MetricArg::Heat)]
+    pub metric: MetricArg,
+    /// GCF: flow steps (the paper's 100); 0 keeps the initial distance
+    #[arg(long, value_name = "N", default_value_t = FlowParams::default().iterations)]
+    pub iterations: u32,
+    /// GCF: time step as a fraction of a component's surface area (scale and resolution free;
+    /// the paper's h on an n-vertex mesh is about this times n)
+    #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = FlowParams::default().time_step)]
+    pub time_step: f64,
+    /// GCF: stop early when a step changes no value by more than this times the range of the
+    /// initial distance (0: run every step)
+    #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = FlowParams::default().tolerance)]
+    pub tolerance: f64,
+    /// GCF: strength of the curvature stopping weight that slows the flow at creases (0: off,
+    /// the paper)
+    #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = FlowParams::default().feature_weight)]
+    pub feature_weight: f64,
+}
+
+impl FlowArgs {
+    fn initial(&self) -> InitialMetric {
+        match self.metric {
+            MetricArg::Heat => InitialMetric::Heat,
+            MetricArg::Dijkstra => InitialMetric::Dijkstra,
+            MetricArg::Euclidean => InitialMetric::Euclidean,
+            MetricArg::Gps => InitialMetric::Gps,
+        }
+    }
+    fn flow(&self) -> FlowParams {
+        FlowParams {
+            time_step: self.time_step,
+            iterations: self.iterations,
+            tolerance: self.tolerance,
+            feature_weight: self.feature_weight,
+        }
+    }
+    fn metric_name(&self) -> &'static str {
+        match self.metric {
+            MetricArg::Heat => "heat",
+            MetricArg::Dijkstra => "dijkstra",
+            MetricArg::Euclidean => "euclidean",
+            MetricArg::Gps => "gps",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -59,6 +140,8 @@ pub enum WeightsArg {
     Unit,
     /// Cotangent weights with lumped mass: geometry, robust to uneven sampling
     Cotangent,
+    /// The GCF affinity on the edges (computes the GCF metric first; see the GCF options)
+    Gcf,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -93,14 +176,15 @@ pub struct SegmentArgs {
     /// Segmentation method
     #[arg(long, value_enum, default_value_t = Method::Fiedler)]
     pub method: Method,
-    /// Segments per connected component (the paper's k) [default: 3]
+    /// Segments per connected component (the paper's k) [default: 3 for fiedler, 4 for gcf]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the
     /// least fraction of vertices per segment (paper: 0.01 to 0.1)
     #[arg(long, value_name = "FRACTION", default_value_t = 0.05)]
     pub window: f64,
-    /// Laplacian edge weights
+    /// Laplacian edge weights of the Fiedler method (gcf: the GCF affinity, which computes the
+    /// GCF metric first with the GCF options)
     #[arg(long, value_enum, default_value_t = WeightsArg::Unit)]
     pub weights: WeightsArg,
     /// How the second differences of the sorted Fiedler vector are smoothed
@@ -134,6 +218,41 @@ pub struct SegmentArgs {
     /// three-quarter view): y for most graphics meshes, z for scans and CAD parts
     #[arg(long, value_enum, default_value_t = UpArg::Y)]
     pub up: UpArg,
+    #[command(flatten)]
+    pub flow: FlowArgs,
+    /// GCF: exact (every vertex a source) or landmark metric
+    #[arg(long, value_enum, default_value_t = ModeArg::Auto)]
+    pub mode: ModeArg,
+    /// GCF: sources per component in landmark mode (0: the core's 64)
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub landmarks: usize,
+    /// GCF: sigma of the Gaussian affinity in the mesh's length unit (0: per component, a
+    /// quarter of the median of the metric)
+    #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = GcfParams::default().sigma)]
+    pub sigma: f64,
+    /// GCF: worker threads for the metric (0: all cores); results do not depend on it
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
+    /// No progress bar and no result lines on the terminal (errors still go to stderr)
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct DistanceArgs {
+    /// Mesh file: .off, .obj, .ply, .stl
+    pub input: PathBuf,
+    /// The source vertex p (0-based, in the file's vertex order)
+    #[arg(long, value_name = "V")]
+    pub source: usize,
+    /// Folder for the results (created when missing)
+    #[arg(short, long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub flow: FlowArgs,
+    /// Most memory the computation may use (as for segment)
+    #[arg(long, value_name = "SIZE", default_value = "4G", value_parser = parse_size)]
+    pub memory_limit: u64,
     /// No progress bar and no result lines on the terminal (errors still go to stderr)
     #[arg(short, long)]
     pub quiet: bool,
@@ -275,6 +394,7 @@ where
     let result = match &cli.command {
         Command::Segment(a) => segment(a),
         Command::Info(a) => info(a),
+        Command::Distance(a) => distance(a),
     };
     match result {
         Ok(()) => 0,
@@ -510,6 +630,7 @@ fn weights_of(w: WeightsArg) -> Weights {
     match w {
         WeightsArg::Unit => Weights::Unit,
         WeightsArg::Cotangent => Weights::Cotangent,
+        WeightsArg::Gcf => Weights::Gcf,
     }
 }
 
@@ -529,6 +650,8 @@ pub mod outputs {
     pub const PROFILE: &str = "profile.png";
     pub const REFINED_PROFILE: &str = "profile_refined.png";
     pub const SUMMARY: &str = "summary.json";
+    pub const DISTANCE_PLY: &str = "distance.ply";
+    pub const DISTANCE_TXT: &str = "distance.txt";
 }
 
 fn label_text(labels: &[u32]) -> String {
@@ -590,6 +713,176 @@ fn components_json(seg: &Segmentation) -> Value {
     })
 }
 
+/// The GCF parameters as the core used them (0 = the core's choice, as in the C API).
+fn gcf_json(p: &GcfParams, flow: &FlowArgs, mode: ModeArg) -> Value {
+    json!({
+        "metric": flow.metric_name(),
+        "mode": match mode {
+            ModeArg::Auto => "auto",
+            ModeArg::Exact => "exact",
+            ModeArg::Landmark => "landmark",
+        },
+        "landmarks": p.metric.landmarks,
+        "iterations": p.metric.flow.iterations,
+        "time_step": p.metric.flow.time_step,
+        "tolerance": p.metric.flow.tolerance,
+        "feature_weight": p.metric.flow.feature_weight,
+        "sigma": p.sigma,
+        "dims": p.dims,
+        "restarts": p.restarts,
+        "seed": p.seed,
+        "threads": p.metric.threads,
+    })
+}
+
+/// What the metric stage computed, per component: exact or landmarks, sources, flow steps.
+fn metric_json(m: &GcfMetric) -> Value {
+    const SHOWN: usize = 50;
+    let list: Vec<Value> = m
+        .components
+        .iter()
+        .take(SHOWN)
+        .enumerate()
+        .map(|(i, c)| {
+            json!({
+                "component": i,
+                "vertices": c.vertices.len(),
+                "exact": c.exact,
+                "sources": c.sources.len(),
+                "flow_steps": c.steps,
+            })
+        })
+        .collect();
+    json!({
+        "bytes": m.bytes(),
+        "components": m.components.len(),
+        "listed": list.len(),
+        "list": list,
+    })
+}
+
+/// Blue (near) to red (far) through white, in 16 bands so that the level sets show as in the
+/// GCF paper's Fig. 1.
+fn field_colour(t: f64) -> [u8; 3] {
+    if !t.is_finite() {
+        return palette::NO_SEGMENT;
+    }
+    let t = ((t.clamp(0.0, 1.0) * 16.0).floor().min(15.0) + 0.5) / 16.0;
+    let lerp = |a: [f64; 3], b: [f64; 3], u: f64| {
+        [0, 1, 2].map(|i| (a[i] + (b[i] - a[i]) * u).round().clamp(0.0, 255.0) as u8)
+    };
+    let (blue, white, red) = (
+        [49.0, 54.0, 149.0],
+        [247.0, 247.0, 247.0],
+        [165.0, 0.0, 38.0],
+    );
+    if t < 0.5 {
+        lerp(blue, white, t / 0.5)
+    } else {
+        lerp(white, red, (t - 0.5) / 0.5)
+    }
+}
+
+fn distance(a: &DistanceArgs) -> Result<(), Failure> {
+    let total = Instant::now();
+    let mut timings: Vec<(String, f64)> = Vec::new();
+    let t = Instant::now();
+    let input = load(Some(&a.input))?;
+    timings.push(("read".into(), t.elapsed().as_secs_f64()));
+    let t = Instant::now();
+    let mesh = core_mesh(&input.loaded).map_err(|e| core_failure(e, &input.name))?;
+    timings.push(("mesh".into(), t.elapsed().as_secs_f64()));
+    let params = MetricParams {
+        initial: a.flow.initial(),
+        flow: a.flow.flow(),
+        ..MetricParams::default()
+    };
+    let memory_limit = usize::try_from(a.memory_limit).unwrap_or(usize::MAX);
+    let mut clock = StageClock::new();
+    let bar = Bar::new(!a.quiet);
+    let field = {
+        let mut callback = |f: f32, stage: &str| {
+            clock.enter(stage);
+            bar.update("", f, stage);
+            true
+        };
+        let mut progress = Progress::new(&mut callback);
+        gcf_distance(&mesh, a.source, &params, memory_limit, &mut progress)
+    };
+    clock.close();
+    bar.finish();
+    let field = field.map_err(|e| core_failure(e, &input.name))?;
+    timings.append(&mut clock.totals);
+
+    let dir = &a.out;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::runtime(format!("cannot create {}: {e}", dir.display())))?;
+    let t = Instant::now();
+    let finite = field.iter().copied().filter(|x| x.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+        (l.min(x), h.max(x))
+    });
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let rgb: Vec<[u8; 3]> = field
+        .iter()
+        .map(|&x| field_colour((x - lo) / span))
+        .collect();
+    // MeshLab's quality is a float; vertices outside the source's component get -1.
+    let quality: Vec<f32> = field
+        .iter()
+        .map(|&x| if x.is_finite() { x as f32 } else { -1.0 })
+        .collect();
+    let mut ply = Vec::new();
+    io::write_ply_field(
+        &mut ply,
+        &input.loaded.positions,
+        &input.loaded.triangles,
+        &rgb,
+        &quality,
+        &format!(
+            "gcfseg GCF distance field r(p, .) from vertex {} in vertex quality ({} metric, {} flow steps)",
+            a.source,
+            a.flow.metric_name(),
+            a.flow.iterations
+        ),
+    )?;
+    write_file(dir, outputs::DISTANCE_PLY, &ply)?;
+    let mut text = String::with_capacity(field.len() * 20);
+    for x in &field {
+        if x.is_finite() {
+            text.push_str(&format!("{x:e}\n"));
+        } else {
+            text.push_str("inf\n");
+        }
+    }
+    write_file(dir, outputs::DISTANCE_TXT, text.as_bytes())?;
+    timings.push(("write".into(), t.elapsed().as_secs_f64()));
+    timings.push(("total".into(), total.elapsed().as_secs_f64()));
+    if !a.quiet {
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(out, "input: {}", input.name);
+        let _ = writeln!(
+            out,
+            "distance from vertex {} ({} metric, {} flow steps): {} to {}",
+            a.source,
+            a.flow.metric_name(),
+            a.flow.iterations,
+            significant(lo),
+            significant(hi)
+        );
+        let seconds: Vec<String> = timings.iter().map(|(n, t)| format!("{n} {t:.3}")).collect();
+        let _ = writeln!(out, "time (s): {}", seconds.join(", "));
+        let _ = writeln!(
+            out,
+            "wrote into {}: {}, {}",
+            dir.display(),
+            outputs::DISTANCE_PLY,
+            outputs::DISTANCE_TXT
+        );
+    }
+    Ok(())
+}
+
 fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> {
     let path = dir.join(name);
     std::fs::write(&path, bytes)
@@ -599,13 +892,17 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> 
 
 fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     let total = Instant::now();
-    if a.method == Method::Gcf {
+    let gcf_method = a.method == Method::Gcf;
+    if gcf_method && a.thresholds.is_some() {
         return Err(Failure::usage(
-            "--method gcf: the GCF method is not available yet (it comes with its own issue); \
-             use --method fiedler",
+            "--thresholds cuts the Fiedler vector: it needs --method fiedler",
         ));
     }
-    let k = a.k.unwrap_or(DEFAULT_K);
+    let k = a.k.unwrap_or(if gcf_method {
+        GcfParams::default().k
+    } else {
+        DEFAULT_K
+    });
     let mut timings: Vec<(String, f64)> = Vec::new();
     let t = Instant::now();
     let input = load(a.input.as_deref())?;
@@ -634,9 +931,37 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         split_connected: a.split_connected,
         filter: filter_of(a.filter),
     };
+    let gcf_params = GcfParams {
+        metric: MetricParams {
+            initial: a.flow.initial(),
+            flow: a.flow.flow(),
+            mode: match a.mode {
+                ModeArg::Auto => MetricMode::Auto,
+                ModeArg::Exact => MetricMode::Exact,
+                ModeArg::Landmark => MetricMode::Landmark,
+            },
+            landmarks: a.landmarks,
+            threads: a.threads,
+        },
+        k,
+        sigma: a.sigma,
+        split_connected: a.split_connected,
+        ..GcfParams::default()
+    };
+    let needs_metric = gcf_method || params.weights == Weights::Gcf;
+    if needs_metric {
+        // Bad GCF parameters fail at once, not after the metric.
+        let check = if gcf_method {
+            gcf_params.validate(&mesh)
+        } else {
+            gcf_params.metric.validate()
+        };
+        check.map_err(|e| core_failure(e, &input.name))?;
+    }
     let memory_limit = usize::try_from(a.memory_limit).unwrap_or(usize::MAX);
     let mut clock = StageClock::new();
     let bar = Bar::new(!a.quiet);
+    let mut metric: Option<GcfMetric> = None;
     let seg = {
         let mut callback = |f: f32, stage: &str| {
             clock.enter(stage);
@@ -644,13 +969,32 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             true
         };
         let mut progress = Progress::new(&mut callback);
-        fiedler_segment(
-            &mesh,
-            &params,
-            &mut SpectrumCache::default(),
-            memory_limit,
-            &mut progress,
-        )
+        let mut cache = SpectrumCache::default();
+        let mut run = || -> gcfseg::Result<Segmentation> {
+            let share = if gcf_method { 0.95 } else { 0.9 };
+            if needs_metric {
+                let m = progress.within(0.0, share, |p| {
+                    compute_gcf_metric(&mesh, &gcf_params.metric, memory_limit, p)
+                })?;
+                metric = Some(m);
+            }
+            let m = metric.as_ref();
+            let rest = if needs_metric { share } else { 0.0 };
+            if gcf_method {
+                let m = m.expect("metric computed");
+                progress.within(rest, 1.0, |p| {
+                    gcf_segment(&mesh, m, &gcf_params, memory_limit, p)
+                })
+            } else {
+                if let Some(m) = m {
+                    cache.set_gcf_laplacian(gcf_laplacian(&mesh, m)?);
+                }
+                progress.within(rest, 1.0, |p| {
+                    fiedler_segment(&mesh, &params, &mut cache, memory_limit, p)
+                })
+            }
+        };
+        run()
     };
     clock.close();
     let seg = seg.map_err(|e| {
@@ -659,9 +1003,15 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     })?;
     timings.append(&mut clock.totals);
     let first = seg;
+    // Refinement cuts a segment with its own Fiedler vector: the GCF affinity does not apply.
     let refine_params = FiedlerParams {
         k: a.refine_k,
         thresholds: None,
+        weights: if params.weights == Weights::Gcf {
+            Weights::Unit
+        } else {
+            params.weights
+        },
         ..params.clone()
     };
     let refined = match a.refine {
@@ -726,7 +1076,11 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             face_rgb: &face_rgb,
             face_segment: &face_segment,
         }),
-        "gcfseg Fiedler segmentation: segment id in quality and segment (vertex and face)",
+        if gcf_method {
+            "gcfseg GCF segmentation: segment id in quality and segment (vertex and face)"
+        } else {
+            "gcfseg Fiedler segmentation: segment id in quality and segment (vertex and face)"
+        },
     )?;
     write_file(dir, outputs::PLY, &ply)?;
     timings.push(("write_ply".into(), t.elapsed().as_secs_f64()));
@@ -753,6 +1107,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     let weights_name = match a.weights {
         WeightsArg::Unit => "unit",
         WeightsArg::Cotangent => "cotangent",
+        WeightsArg::Gcf => "gcf",
     };
     let how = match (&a.thresholds, a.refine) {
         (Some(t), _) => format!("{} thresholds", t.len()),
@@ -762,8 +1117,13 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         Some(s) => format!(", segment {s} refined into {}", a.refine_k),
         None => String::new(),
     };
+    let method_note = if gcf_method {
+        format!("GCF, {} metric", a.flow.metric_name())
+    } else {
+        format!("Fiedler, {weights_name} weights")
+    };
     let title = format!(
-        "{short_name}: Fiedler, {weights_name} weights, {how}{refine_note}: {} segments",
+        "{short_name}: {method_note}, {how}{refine_note}: {} segments",
         seg.count
     );
     let t = Instant::now();
@@ -793,11 +1153,15 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     let t = Instant::now();
     let mut profiles = Vec::new();
     let plots: Vec<(&Segmentation, &str, String)> = {
-        let mut v = vec![(
-            &first,
-            outputs::PROFILE,
-            format!("{short_name}: Fiedler profile"),
-        )];
+        // A GCF segmentation has no Fiedler profile; its refinement has one.
+        let mut v = Vec::new();
+        if !gcf_method {
+            v.push((
+                &first,
+                outputs::PROFILE,
+                format!("{short_name}: Fiedler profile"),
+            ));
+        }
         if let Some(s) = a.refine {
             v.push((
                 seg,
@@ -844,31 +1208,51 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     files.extend(profiles.iter().copied());
     files.push(outputs::SUMMARY);
     timings.push(("total".into(), total.elapsed().as_secs_f64()));
-    let summary = json!({
-        "gcfseg_version": env!("CARGO_PKG_VERSION"),
-        "input": info,
-        "method": "fiedler",
-        "parameters": {
-            "k": if a.thresholds.is_some() { Value::Null } else { json!(k) },
-            "window": a.window,
-            "weights": weights_name,
-            "filter": match a.filter {
-                FilterArg::AbsoluteThenAverage => "absolute-then-average",
-                FilterArg::AverageThenAbsolute => "average-then-absolute",
-            },
-            "thresholds": a.thresholds,
+    let fiedler_parameters = json!({
+        "k": if a.thresholds.is_some() { Value::Null } else { json!(k) },
+        "window": a.window,
+        "weights": weights_name,
+        "filter": match a.filter {
+            FilterArg::AbsoluteThenAverage => "absolute-then-average",
+            FilterArg::AverageThenAbsolute => "average-then-absolute",
+        },
+        "thresholds": a.thresholds,
+        "split_connected": a.split_connected,
+        "refine": a.refine,
+        "refine_k": a.refine.map(|_| a.refine_k),
+        "memory_limit": a.memory_limit,
+    });
+    let parameters = if gcf_method {
+        json!({
+            "k": k,
             "split_connected": a.split_connected,
             "refine": a.refine,
             "refine_k": a.refine.map(|_| a.refine_k),
+            "refine_window": a.refine.map(|_| a.window),
+            "refine_weights": a.refine.map(|_| weights_name),
             "memory_limit": a.memory_limit,
-        },
+            "gcf": gcf_json(&gcf_params, &a.flow, a.mode),
+        })
+    } else {
+        let mut p = fiedler_parameters;
+        if params.weights == Weights::Gcf {
+            p["gcf"] = gcf_json(&gcf_params, &a.flow, a.mode);
+        }
+        p
+    };
+    let summary = json!({
+        "gcfseg_version": env!("CARGO_PKG_VERSION"),
+        "input": info,
+        "method": if gcf_method { "gcf" } else { "fiedler" },
+        "parameters": parameters,
+        "gcf_metric": metric.as_ref().map(metric_json),
         "segments": {
             "count": seg.count,
             "faces_per_segment": face_sizes,
             "vertices_per_segment": vertex_sizes,
             "unlabelled_vertices": seg.vertex_labels.iter().filter(|&&l| l == NO_LABEL).count(),
         },
-        "components": components_json(&first),
+        "components": if gcf_method { Value::Null } else { components_json(&first) },
         "refined_components": refined.as_ref().map(components_json),
         "timings_seconds": timings.iter().map(|(n, t)| (n.clone(), json!(t))).collect::<serde_json::Map<String, Value>>(),
         "outputs": {

@@ -660,6 +660,64 @@ pub fn write_ply(
     Ok(())
 }
 
+/// PLY of a scalar field on the vertices (e.g. a GCF distance field r(p, ·)): each vertex gets
+/// `red green blue` (uchar) and `quality` (float, the value: MeshLab's per-vertex quality,
+/// pymeshlab's `vertex_scalar_array()`); faces carry only their indices.
+pub fn write_ply_field(
+    out: &mut impl Write,
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    vertex_rgb: &[[u8; 3]],
+    vertex_quality: &[f32],
+    comment: &str,
+) -> Result<()> {
+    let mut ply = Ply::<PlyRow>::new();
+    ply.header.encoding = Encoding::BinaryLittleEndian;
+    if !comment.is_empty() {
+        ply.header.comments.push(comment.to_string());
+    }
+    let scalar =
+        |name: &str, t: ScalarType| PropertyDef::new(name.to_string(), PropertyType::Scalar(t));
+    let mut vertex = ElementDef::new("vertex".to_string());
+    for axis in ["x", "y", "z"] {
+        vertex.properties.add(scalar(axis, ScalarType::Float));
+    }
+    for c in ["red", "green", "blue"] {
+        vertex.properties.add(scalar(c, ScalarType::UChar));
+    }
+    vertex.properties.add(scalar("quality", ScalarType::Float));
+    let mut face = ElementDef::new("face".to_string());
+    face.properties.add(PropertyDef::new(
+        "vertex_indices".to_string(),
+        PropertyType::List(ScalarType::UChar, ScalarType::Int),
+    ));
+    ply.header.elements.add(vertex);
+    ply.header.elements.add(face);
+    let vertices: Vec<PlyRow> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| PlyRow {
+            xyz: *p,
+            rgb: vertex_rgb[i],
+            quality: vertex_quality[i],
+            ..PlyRow::default()
+        })
+        .collect();
+    let faces: Vec<PlyRow> = triangles
+        .iter()
+        .map(|t| PlyRow {
+            write_indices: t.map(|v| v as i32).to_vec(),
+            ..PlyRow::default()
+        })
+        .collect();
+    ply.payload.insert("vertex".to_string(), vertices);
+    ply.payload.insert("face".to_string(), faces);
+    ply_rs_bw::writer::Writer::new()
+        .write_ply(out, &mut ply)
+        .map_err(|e| IoError(format!("cannot write PLY: {e}")))?;
+    Ok(())
+}
+
 // ---------------------------------------------------------------------------------------------
 // STL
 

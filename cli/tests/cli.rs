@@ -540,10 +540,10 @@ fn bad_input_fails_with_one_line() {
     fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
     fails(&["segment", "--window", "1.5"], &dir, 2, "window");
     fails(
-        &["segment", "--weights", "gcf"],
+        &["segment", "--weights", "gcf2"],
         &dir,
         2,
-        "possible values: unit, cotangent",
+        "possible values: unit, cotangent, gcf",
     );
     fails(
         &["segment", "--thresholds=0.2,0.1"],
@@ -582,10 +582,10 @@ fn bad_input_fails_with_one_line() {
         "memory limit",
     );
     fails(
-        &["segment", "--method", "gcf"],
+        &["segment", "--method", "gcf", "--thresholds", "0"],
         &dir,
         2,
-        "not available yet",
+        "needs --method fiedler",
     );
     fails(
         &["segment", "--no-such-option"],
@@ -627,9 +627,17 @@ fn help_explains_every_option() {
         "--memory-limit",
         "--up",
         "--quiet",
+        "--metric",
+        "--mode",
+        "--landmarks <N>",
+        "--iterations <N>",
+        "--time-step <X>",
+        "--sigma <X>",
+        "--feature-weight <X>",
+        "--threads <N>",
     ] {
         assert!(out.contains(option), "{option} not in --help:\n{out}");
     }
     let top = ok(&gcfseg(&["--help"], &std::env::temp_dir()));
-    assert!(top.contains("segment") && top.contains("info"));
+    assert!(top.contains("segment") && top.contains("info") && top.contains("distance"));
 }

@@ -132,7 +132,8 @@ section "meshlabserver loads the plugin"
 # -d writes MeshLab's list of every filter with its parameters.
 xvfb-run -a "$SERVER" -d "$WORK/filters.txt" >"$WORK/dump.log" 2>&1 || true
 for filter in "Fiedler Segmentation (gcfseg)" "Refine Selected Segment (gcfseg Fiedler)" \
-        "Fiedler Vector to Vertex Quality (gcfseg)"; do
+        "Fiedler Vector to Vertex Quality (gcfseg)" "GCF Segmentation (gcfseg)" \
+        "GCF Distance from Vertex to Vertex Quality (gcfseg)"; do
     grep -qF "$filter" "$WORK/filters.txt" 2>/dev/null || { cat "$WORK/dump.log"; die "meshlabserver does not list \"$filter\""; }
     echo "listed: $filter"
 done

@@ -42,6 +42,7 @@ find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATH_SUFFIXES eigen3 REQUIRED)
 add_library(filter_gcfseg MODULE
     filter_gcfseg.cpp
     fiedler_filters.cpp
+    gcf_filters.cpp
     gcfseg_handle.cpp
     mesh_arrays.cpp
     segment_output.cpp)

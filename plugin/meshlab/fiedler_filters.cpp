@@ -18,9 +18,26 @@ const char *const kThresholds = "thresholds";
 const char *const kSegmentLayers = "segmentLayers";
 const char *const kColourByQuality = "colourByQuality";
 
-// Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter).
-// GCFSEG_WEIGHTS_GCF ("GCF affinity") joins the list once the library accepts it.
-QStringList weightChoices() { return {"Unit (topology only)", "Cotangent (geometry)"}; }
+// Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter). Refining works
+// on the Laplacian of one segment's faces, which the GCF affinity does not give: the library
+// refuses GCF weights there, so the refine filter does not offer them.
+QStringList weightChoices(bool withGcf = true)
+{
+    QStringList choices{"Unit (topology only)", "Cotangent (geometry)"};
+    if (withGcf)
+        choices << "GCF affinity (slow: the GCF metric)";
+    return choices;
+}
+
+const char *kWeightsHelp =
+    "Unit: w_ij = 1, topology only (needs a homogeneous mesh). Cotangent: geometric weights with "
+    "lumped mass, for irregular meshes. GCF affinity: the Gaussian affinity of the GCF metric on "
+    "the edges, computed first with the default GCF parameters (geodesic start, 100 flow steps, "
+    "exact up to 1500 vertices per component, landmarks above): the slow choice.";
+const char *kRefineWeightsHelp =
+    "Unit: w_ij = 1, topology only (needs a homogeneous mesh). Cotangent: geometric weights with "
+    "lumped mass, for irregular meshes. (The GCF affinity does not refine: it is a metric of the "
+    "whole component.)";
 QStringList profileFilterChoices()
 {
     return {"Average of |second differences| (the paper)", "|Second difference| of the average"};
@@ -30,7 +47,7 @@ const char *kReference =
     "<br><br>See: <b>\"Spectral-based mesh segmentation\"</b> (the Fiedler-vector method, its "
     "interactive thresholds and iterative refinement), computed by libgcfseg.";
 
-void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK)
+void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, bool gcfWeights)
 {
     parameters.addParam(RichInt(kK, defaultK, "Segments (k)",
         "Number of segments per connected component: k - 1 cuts where the sorted Fiedler vector's "
@@ -38,9 +55,8 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK)
     parameters.addParam(RichFloat(kWindow, 0.05f, "Filter window",
         "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
         "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
-    parameters.addParam(RichEnum(kWeights, 0, weightChoices(), "Laplacian weights",
-        "Unit: w_ij = 1, topology only (needs a homogeneous mesh). Cotangent: geometric weights with "
-        "lumped mass, for irregular meshes."));
+    parameters.addParam(RichEnum(kWeights, 0, weightChoices(gcfWeights), "Laplacian weights",
+                                 gcfWeights ? kWeightsHelp : kRefineWeightsHelp));
     parameters.addParam(RichEnum(kProfileFilter, 0, profileFilterChoices(), "Profile filter",
         "How the second differences of the sorted Fiedler vector are low-passed. The paper's filter "
         "cuts where the mesh is narrowest; the other cuts at the ends of a neck."));
@@ -159,8 +175,8 @@ QString fiedlerRefineInfo()
     return QString(
         "Divide and conquer: cuts the segment of the selected faces again, with the Fiedler vector "
         "of that segment alone (the paper's iterative scheme). Needs a <i>Fiedler Segmentation "
-        "(gcfseg)</i> of this mesh first, with the mesh unchanged since. The first piece keeps the "
-        "segment's id, the others get new ids after the existing ones.") +
+        "(gcfseg)</i> or <i>GCF Segmentation (gcfseg)</i> of this mesh first, with the mesh "
+        "unchanged since. The first piece keeps the segment's id, the others get new ids after the existing ones.") +
         kReference;
 }
 
@@ -174,14 +190,13 @@ QString fiedlerVectorInfo()
         kReference;
 }
 
-void addFiedlerSegmentationParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 3); }
+void addFiedlerSegmentationParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 3, true); }
 
-void addFiedlerRefineParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 2); }
+void addFiedlerRefineParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 2, false); }
 
 void addFiedlerVectorParameters(RichParameterList &parameters)
 {
-    parameters.addParam(RichEnum(kWeights, 0, weightChoices(), "Laplacian weights",
-        "Unit: w_ij = 1, topology only. Cotangent: geometric weights with lumped mass."));
+    parameters.addParam(RichEnum(kWeights, 0, weightChoices(), "Laplacian weights", kWeightsHelp));
     parameters.addParam(RichBool(kColourByQuality, true, "Colour by quality",
         "Also colour the vertices with MeshLab's quality ramp."));
 }
@@ -197,6 +212,8 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
     MeshArrays arrays = meshArraysOf(model.cm);
     GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
     if (!handle)
+        return fail(error);
+    if (choice.params.weights == GCFSEG_WEIGHTS_GCF && !computeDefaultGcfMetric(handle.get(), error))
         return fail(error);
     gcfseg_status status = gcfseg_fiedler_segment(handle.get(), &choice.params);
     if (status != GCFSEG_OK)
@@ -223,11 +240,11 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     auto cached = cache_.find(model.id());
     if (cached == cache_.end())
         return fail("this mesh has no gcfseg segmentation to refine: apply \"Fiedler Segmentation "
-                    "(gcfseg)\" first");
+                    "(gcfseg)\" or \"GCF Segmentation (gcfseg)\" first");
     MeshArrays arrays = meshArraysOf(model.cm);
     if (!sameGeometry(arrays, cached->second.arrays))
         return fail("the mesh changed since its last gcfseg segmentation: apply \"Fiedler "
-                    "Segmentation (gcfseg)\" again");
+                    "Segmentation (gcfseg)\" or \"GCF Segmentation (gcfseg)\" again");
     gcfseg_mesh *handle = cached->second.handle.get();
     Segmentation before;
     uint32_t segment = 0;
@@ -259,6 +276,8 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
     MeshArrays arrays = meshArraysOf(model.cm);
     GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
     if (!handle)
+        return fail(error);
+    if (params.weights == GCFSEG_WEIGHTS_GCF && !computeDefaultGcfMetric(handle.get(), error))
         return fail(error);
     gcfseg_status status = gcfseg_fiedler_segment(handle.get(), &params);
     std::vector<double> field(arrays.vertexCount());

@@ -1,6 +1,7 @@
 #include "filter_gcfseg.h"
 
 #include "fiedler_filters.h"
+#include "gcf_filters.h"
 #include "segment_output.h"
 
 #include <exception>
@@ -8,7 +9,8 @@
 
 FilterGcfsegPlugin::FilterGcfsegPlugin()
 {
-    typeList << FP_FIEDLER_SEGMENTATION << FP_FIEDLER_REFINE << FP_FIEDLER_VECTOR;
+    typeList << FP_FIEDLER_SEGMENTATION << FP_FIEDLER_REFINE << FP_FIEDLER_VECTOR << FP_GCF_SEGMENTATION
+             << FP_GCF_DISTANCE;
     for (FilterIDType id : types())
         actionList << new QAction(filterName(id), this);
 }
@@ -23,6 +25,8 @@ QString FilterGcfsegPlugin::filterName(FilterIDType filter) const
     case FP_FIEDLER_SEGMENTATION: return "Fiedler Segmentation (gcfseg)";
     case FP_FIEDLER_REFINE: return "Refine Selected Segment (gcfseg Fiedler)";
     case FP_FIEDLER_VECTOR: return "Fiedler Vector to Vertex Quality (gcfseg)";
+    case FP_GCF_SEGMENTATION: return "GCF Segmentation (gcfseg)";
+    case FP_GCF_DISTANCE: return "GCF Distance from Vertex to Vertex Quality (gcfseg)";
     }
     return "Unknown gcfseg filter";
 }
@@ -33,18 +37,23 @@ QString FilterGcfsegPlugin::filterInfo(FilterIDType filter) const
     case FP_FIEDLER_SEGMENTATION: return fiedlerSegmentationInfo();
     case FP_FIEDLER_REFINE: return fiedlerRefineInfo();
     case FP_FIEDLER_VECTOR: return fiedlerVectorInfo();
+    case FP_GCF_SEGMENTATION: return gcfSegmentationInfo();
+    case FP_GCF_DISTANCE: return gcfDistanceInfo();
     }
     return "Unknown gcfseg filter";
 }
 
 // Segmentations colour the mesh and write quality: they appear under "Color Creation and
-// Processing" and "Quality Measure and Computations"; the Fiedler vector is a quality field.
+// Processing" and "Quality Measure and Computations"; the Fiedler vector and the GCF distance
+// are quality fields.
 MeshFilterInterface::FilterClass FilterGcfsegPlugin::getClass(QAction *action)
 {
     switch (ID(action)) {
     case FP_FIEDLER_SEGMENTATION:
-    case FP_FIEDLER_REFINE: return FilterClass(FaceColoring | Quality);
-    case FP_FIEDLER_VECTOR: return Quality;
+    case FP_FIEDLER_REFINE:
+    case FP_GCF_SEGMENTATION: return FilterClass(FaceColoring | Quality);
+    case FP_FIEDLER_VECTOR:
+    case FP_GCF_DISTANCE: return Quality;
     }
     return Quality;
 }
@@ -62,14 +71,14 @@ int FilterGcfsegPlugin::getPreConditions(QAction *action) const
 
 int FilterGcfsegPlugin::getRequirements(QAction *action)
 {
-    if (ID(action) == FP_FIEDLER_VECTOR)
+    if (ID(action) == FP_FIEDLER_VECTOR || ID(action) == FP_GCF_DISTANCE)
         return MeshModel::MM_VERTQUALITY;
     return segmentationOutputMask();
 }
 
 int FilterGcfsegPlugin::postCondition(QAction *action) const
 {
-    if (ID(action) == FP_FIEDLER_VECTOR)
+    if (ID(action) == FP_FIEDLER_VECTOR || ID(action) == FP_GCF_DISTANCE)
         return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
     return segmentationOutputMask();
 }
@@ -80,6 +89,8 @@ void FilterGcfsegPlugin::initParameterSet(QAction *action, MeshModel &, RichPara
     case FP_FIEDLER_SEGMENTATION: addFiedlerSegmentationParameters(parameters); break;
     case FP_FIEDLER_REFINE: addFiedlerRefineParameters(parameters); break;
     case FP_FIEDLER_VECTOR: addFiedlerVectorParameters(parameters); break;
+    case FP_GCF_SEGMENTATION: addGcfSegmentationParameters(parameters); break;
+    case FP_GCF_DISTANCE: addGcfDistanceParameters(parameters); break;
     }
 }
 
@@ -112,6 +123,8 @@ bool FilterGcfsegPlugin::dispatch(FilterIDType id, MeshDocument &document,
     case FP_FIEDLER_SEGMENTATION: return applyFiedlerSegmentation(document, parameters, cb);
     case FP_FIEDLER_REFINE: return applyFiedlerRefine(document, parameters, cb);
     case FP_FIEDLER_VECTOR: return applyFiedlerVector(document, parameters, cb);
+    case FP_GCF_SEGMENTATION: return applyGcfSegmentation(document, parameters, cb);
+    case FP_GCF_DISTANCE: return applyGcfDistance(document, parameters, cb);
     }
     return fail("unknown gcfseg filter");
 }

@@ -18,14 +18,15 @@ class FilterGcfsegPlugin : public QObject, public MeshFilterInterface
     Q_INTERFACES(MeshFilterInterface)
 
 public:
-    // One id per menu entry. The GCF filters (GCF segmentation, GCF distance from the selected
-    // vertex) join here once the C API has gcfseg_gcf_*: an id, a row in each switch of
-    // filter_gcfseg.cpp, and their parameters and apply functions in a gcf_filters.cpp beside
-    // fiedler_filters.cpp.
+    // One id per menu entry: a new filter needs an id, a row in each switch of
+    // filter_gcfseg.cpp, and its parameters and apply function (fiedler_filters.cpp,
+    // gcf_filters.cpp).
     enum FilterId {
         FP_FIEDLER_SEGMENTATION,
         FP_FIEDLER_REFINE,
         FP_FIEDLER_VECTOR,
+        FP_GCF_SEGMENTATION,
+        FP_GCF_DISTANCE,
     };
 
     FilterGcfsegPlugin();
@@ -42,7 +43,7 @@ public:
     bool applyFilter(QAction *action, MeshDocument &document, const RichParameterList &parameters,
                      vcg::CallBackPos *cb) override;
 
-    // The last segmentation of a mesh, kept for "Refine Selected Segment": the C API refines
+    // The last segmentation of a mesh (Fiedler or GCF), kept for "Refine Selected Segment": the C API refines
     // the segmentation a handle holds and has no way to be handed labels from outside, so the
     // handle that made them is kept with the geometry it was made from.
     struct CachedSegmentation {
@@ -57,6 +58,10 @@ private:
                             vcg::CallBackPos *cb);
     bool applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
                             vcg::CallBackPos *cb);
+    bool applyGcfSegmentation(MeshDocument &document, const RichParameterList &parameters,
+                              vcg::CallBackPos *cb);
+    bool applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,
+                          vcg::CallBackPos *cb);
     bool dispatch(FilterIDType id, MeshDocument &document, const RichParameterList &parameters,
                   vcg::CallBackPos *cb);
 

@@ -71,6 +71,18 @@ bool setGcfsegProgress(gcfseg_mesh *mesh, vcg::CallBackPos *cb, QString &error)
     return true;
 }
 
+bool computeDefaultGcfMetric(gcfseg_mesh *mesh, QString &error)
+{
+    gcfseg_gcf_params params;
+    gcfseg_gcf_params_default(&params);
+    gcfseg_status status = gcfseg_compute_gcf_metric(mesh, &params);
+    if (status != GCFSEG_OK) {
+        error = gcfsegFailure("the GCF metric for GCF weights", status);
+        return false;
+    }
+    return true;
+}
+
 bool readSegmentation(const gcfseg_mesh *mesh, const MeshArrays &arrays, Segmentation &out,
                       QString &error)
 {

@@ -32,6 +32,10 @@ GcfsegHandle newGcfsegHandle(const MeshArrays &arrays, vcg::CallBackPos *cb, QSt
 // Routes a handle's progress to another MeshLab callback (a later filter call's).
 bool setGcfsegProgress(gcfseg_mesh *mesh, vcg::CallBackPos *cb, QString &error);
 
+// Computes the GCF metric with the library's default GCF parameters on the handle (a no-op when
+// it holds that metric already): what GCFSEG_WEIGHTS_GCF needs before a Fiedler call.
+bool computeDefaultGcfMetric(gcfseg_mesh *mesh, QString &error);
+
 // The labels of the handle's last segmentation, per dense vertex and face.
 struct Segmentation {
     size_t count = 0;

@@ -2,6 +2,7 @@
 
 #include <vcg/complex/append.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace {
@@ -95,6 +96,18 @@ void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vec
     model.updateDataMask(MeshModel::MM_VERTQUALITY | (colour ? MeshModel::MM_VERTCOLOR : 0));
     for (size_t v = 0; v < arrays.vertexCount(); ++v)
         arrays.vertices[v]->Q() = std::isfinite(field[v]) ? float(field[v]) : fill;
-    if (colour)
+    if (!colour)
+        return;
+    // The ramp spans the field's own values, so that `fill` (a vertex the field does not
+    // reach) does not squeeze the colours of the others.
+    float low = INFINITY, high = -INFINITY;
+    for (double value : field)
+        if (std::isfinite(value)) {
+            low = std::min(low, float(value));
+            high = std::max(high, float(value));
+        }
+    if (low <= high)
+        vcg::tri::UpdateColor<CMeshO>::PerVertexQualityRamp(model.cm, low, high);
+    else
         vcg::tri::UpdateColor<CMeshO>::PerVertexQualityRamp(model.cm);
 }

@@ -21,8 +21,9 @@ void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segment
 void addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                       const Segmentation &segmentation, const std::vector<uint32_t> &labels);
 
-// A per-vertex field (the Fiedler vector) as vertex quality; NaN (a vertex the field does not
-// cover) becomes `fill`. With `colour`, vertices are also coloured by MeshLab's quality ramp.
+// A per-vertex field (the Fiedler vector, a GCF distance) as vertex quality; NaN or infinity (a
+// vertex the field does not cover) becomes `fill`. With `colour`, vertices are also coloured by
+// MeshLab's quality ramp over the field's finite values.
 void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vector<double> &field,
                       float fill, bool colour);
 

@@ -1,12 +1,14 @@
 """The gcfseg MeshLab plugin through meshlabserver: each filter runs from an .mlx script on real
 meshes, the PLY that meshlabserver writes is read back with pymeshlab, and its face and vertex
-quality must equal the labels (or the Fiedler vector) that the C API gives for the same arrays
-and parameters. Bad meshes and bad parameters must end in gcfseg's error message and a normal
+quality must equal the labels (or the Fiedler vector, or the GCF distance) that the C API gives
+for the same arrays and parameters (the GCF functions by ctypes, tests/plugin/gcf_reference.py,
+until the binding has them). Bad meshes and bad parameters must end in gcfseg's error message and a normal
 exit of meshlabserver, never a crash.
 
     .venv/bin/python tests/plugin/check_meshlabserver.py MESHLABSERVER WORKDIR
 
 Prints one line per check and "N passed, N failed" at the end; exits 1 when any check failed.
+GCFSEG_PLUGIN_ONLY=REGEX runs only the checks whose name matches (while working on one filter).
 
 Why the PLY's arrays are the reference's input: MeshLab stores float positions, meshlabserver
 writes them to binary PLY unchanged, and the C API widens floats to doubles, so
@@ -14,9 +16,12 @@ writes them to binary PLY unchanged, and the C API widens floats to doubles, so
 passed to gcfseg_mesh_new_float.
 """
 
+import inspect
 import os
+import re
 import subprocess
 import sys
+import time
 import traceback
 from pathlib import Path
 
@@ -24,6 +29,7 @@ import numpy as np
 import pymeshlab
 
 import gcfseg
+import gcf_reference as gcf
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
@@ -35,7 +41,12 @@ WORK = Path(sys.argv[2])
 SEGMENT = "Fiedler Segmentation (gcfseg)"
 REFINE = "Refine Selected Segment (gcfseg Fiedler)"
 VECTOR = "Fiedler Vector to Vertex Quality (gcfseg)"
-WEIGHTS = ("unit", "cotangent")
+GCF_SEGMENT = "GCF Segmentation (gcfseg)"
+GCF_DISTANCE = "GCF Distance from Vertex to Vertex Quality (gcfseg)"
+WEIGHTS = ("unit", "cotangent", "gcf")
+FIEDLER_STAGES = ("laplacian", "labels")
+# GCF segmentation's last stage shown by meshlabserver is k-means ("labels" comes at the same 100%).
+GCF_STAGES = ("gcf-flow", "k-means")
 FILTERS = ("absolute_then_average", "average_then_absolute")
 
 results = {"passed": 0, "failed": 0}
@@ -62,7 +73,8 @@ def fiedler_filter(name, k=3, window=0.05, weights="unit", profile="absolute_the
     return (f' <filter name="{name}">\n'
             + param("RichInt", "k", k)
             + param("RichFloat", "window", window)
-            + enum("weights", WEIGHTS.index(weights), 2)
+            # The refine filter offers no GCF weights (the library does not refine with them).
+            + enum("weights", WEIGHTS.index(weights), 2 if name == REFINE else len(WEIGHTS))
             + enum("profileFilter", FILTERS.index(profile), 2)
             + flag("splitConnected", split)
             + param("RichString", "thresholds", thresholds)
@@ -71,8 +83,47 @@ def fiedler_filter(name, k=3, window=0.05, weights="unit", profile="absolute_the
 
 
 def vector_filter(weights="unit", colour=True):
-    return (f' <filter name="{VECTOR}">\n' + enum("weights", WEIGHTS.index(weights), 2)
+    return (f' <filter name="{VECTOR}">\n' + enum("weights", WEIGHTS.index(weights), len(WEIGHTS))
             + flag("colourByQuality", colour) + " </filter>\n")
+
+
+def flow_params(initial_metric, iterations, time_step, feature_weight):
+    return (enum("initialMetric", gcf.INITIAL_METRICS.index(initial_metric), len(gcf.INITIAL_METRICS))
+            + param("RichInt", "iterations", iterations)
+            + param("RichFloat", "timeStep", time_step)
+            + param("RichFloat", "featureWeight", feature_weight))
+
+
+def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, iterations=100,
+               time_step=0.01, sigma=0.0, feature_weight=0.0, split=False, layers=False):
+    return (f' <filter name="{GCF_SEGMENT}">\n'
+            + param("RichInt", "k", k)
+            + flow_params(initial_metric, iterations, time_step, feature_weight)
+            + enum("mode", gcf.MODES.index(mode), len(gcf.MODES))
+            + param("RichInt", "landmarks", landmarks)
+            + param("RichFloat", "sigma", sigma)
+            + flag("splitConnected", split)
+            + flag("segmentLayers", layers)
+            + " </filter>\n")
+
+
+def distance_filter(vertex=0, initial_metric="heat", iterations=20, time_step=0.01, feature_weight=0.0,
+                    colour=True):
+    return (f' <filter name="{GCF_DISTANCE}">\n'
+            + param("RichInt", "vertex", vertex)
+            + flow_params(initial_metric, iterations, time_step, feature_weight)
+            + flag("colourByQuality", colour) + " </filter>\n")
+
+
+def select_vertices(condition):
+    """MeshLab's own "Conditional Vertex Selection" (muparser; vi is the vertex index)."""
+    return (' <filter name="Conditional Vertex Selection">\n' + param("RichString", "condSelect", condition)
+            + " </filter>\n")
+
+
+def f32(value):
+    """A RichFloat reaches the C API as a float widened to double."""
+    return float(np.float32(value))
 
 
 def select_face_quality(segment):
@@ -127,7 +178,9 @@ def run_server(name, mesh, mlx, layers=(None,)):
         cmd += ["-m", "vq", "fq", "vc", "fc"]
         outputs.append(out)
     cmd += ["-s", str(script_path)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    start = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    proc.elapsed = time.monotonic() - start
     (WORK / f"{name}.log").write_text(proc.stdout + proc.stderr)
     return proc, outputs
 
@@ -154,8 +207,13 @@ def quality_of(labels):
 
 # ---- checks ----
 
+ONLY = os.environ.get("GCFSEG_PLUGIN_ONLY")  # a regex: run only the checks whose name matches
+
+
 def check(name):
     def wrap(fn):
+        if ONLY and not re.search(ONLY, name):
+            return fn
         try:
             detail = fn()
             results["passed"] += 1
@@ -168,14 +226,14 @@ def check(name):
     return wrap
 
 
-def expect_success(proc, outputs):
+def expect_success(proc, outputs, stages=FIEDLER_STAGES):
     assert proc.returncode == 0, f"meshlabserver exited {proc.returncode}:\n{proc.stdout[-2000:]}"
     for out in outputs:
         assert out.is_file(), f"{out} not written"
     # meshlabserver's vcg::CallBackPos prints the stage text of each progress report: the core's
     # progress reached MeshLab's callback.
-    assert "laplacian" in proc.stdout and "labels" in proc.stdout, \
-        "no gcfseg progress stage (laplacian ... labels) in meshlabserver's output"
+    missing = [stage for stage in stages if stage not in proc.stdout]
+    assert not missing, f"no gcfseg progress stage {missing} in meshlabserver's output"
 
 
 def assert_labels_equal(vq, fq, mesh):
@@ -197,13 +255,95 @@ def segmentation_case(name, mesh_path, k=3, window=0.05, weights="unit",
     def _():
         proc, (out,) = run_server(name, mesh_path, script(fiedler_filter(
             SEGMENT, k, window, weights, profile, split, text)))
-        expect_success(proc, [out])
+        expect_success(proc, [out], FIEDLER_STAGES + (("gcf-flow",) if weights == "gcf" else ()))
         v, f, vq, fq = load_ply(out)
         ref = reference_mesh(v, f)
+        if weights == "gcf":
+            gcf.compute_default_metric(ref)  # what the plugin does before GCF weights
         # RichFloat: the window reaches the C API as a float widened to double.
         ref.fiedler_segment(k, window=float(np.float32(window)), weights=weights, filter=profile,
                             split_connected=split, thresholds=thresholds)
+        return assert_labels_equal(vq, fq, ref) + (f", meshlabserver {proc.elapsed:.1f} s" if weights == "gcf" else "")
+
+
+def defaults_of(fn):
+    return {name: p.default for name, p in inspect.signature(fn).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+def gcf_fields(options, filter_fn=None):
+    """The options of a .mlx filter (`filter_fn`'s defaults for those not given: the script sets
+    every parameter) as gcfseg_gcf_params fields, RichFloats as floats."""
+    fields = {**defaults_of(filter_fn or gcf_filter), **options}
+    for name in ("vertex", "colour"):
+        fields.pop(name, None)
+    if "split" in fields:
+        fields["split_connected"] = fields.pop("split")
+    fields.pop("layers", None)
+    for name in ("time_step", "sigma", "feature_weight"):
+        if name in fields:
+            fields[name] = f32(fields[name])
+    return fields
+
+
+def gcf_segmentation_case(name, mesh_path, **options):
+    text = " ".join(f"{key}={value}" for key, value in options.items())
+
+    @check(f"GCF segmentation {name}: {mesh_path.name} {text}")
+    def _():
+        proc, (out,) = run_server(name, mesh_path, script(gcf_filter(**options)))
+        stages = GCF_STAGES if options.get("iterations", 100) else ("k-means",)
+        expect_success(proc, [out], stages)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        start = time.monotonic()
+        gcf.gcf_segment(ref, **gcf_fields(options))
+        reference_time = time.monotonic() - start
+        return (assert_labels_equal(vq, fq, ref)
+                + f"; meshlabserver {proc.elapsed:.1f} s, C API {reference_time:.1f} s")
+
+
+def gcf_refine_case(mesh_path, segment, refine_k, weights, **options):
+    @check(f"refine a GCF segmentation: {mesh_path.name} {options}, select segment {segment}, "
+           f"refine k={refine_k} {weights}")
+    def _():
+        proc, (out,) = run_server("gcf-refine", mesh_path, script(
+            gcf_filter(**options), select_face_quality(segment),
+            fiedler_filter(REFINE, refine_k, weights=weights)))
+        expect_success(proc, [out], GCF_STAGES)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        gcf.gcf_segment(ref, **gcf_fields(options))
+        before = ref.segment_count
+        ref.refine(segment, refine_k, window=f32(0.05), weights=weights)
+        assert ref.segment_count > before, "the reference refinement added no segment"
         return assert_labels_equal(vq, fq, ref)
+
+
+def distance_case(name, mesh_path, vertex=0, select=None, source=None, **flow):
+    """GCF distance from `vertex`, or from the first vertex `select` (a MeshLab condition)
+    selects, which must be `source`."""
+    source = vertex if source is None else source
+
+    @check(f"GCF distance {name}: {mesh_path.name} from vertex {source}"
+           + (f" (selected by {select!r})" if select else "") + f" {flow}")
+    def _():
+        filters = ([select_vertices(select)] if select else []) + [distance_filter(vertex, **flow)]
+        proc, (out,) = run_server("distance-" + name, mesh_path, script(*filters))
+        expect_success(proc, [out], ("gcf-flow",) if flow.get("iterations", 20) else ())
+        log = proc.stdout
+        assert f"GCF distance from vertex {source} " in log, f"the log does not name source vertex {source}"
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        field = gcf.gcf_distance(ref, source, **gcf_fields(flow, distance_filter))
+        # Vertices the field does not reach (other components, no face) get quality -1.
+        expected = np.where(np.isfinite(field), field, -1.0).astype(np.float32).astype(np.float64)
+        assert np.array_equal(vq, expected), \
+            f"vertex quality differs from the C API's GCF distance at {np.flatnonzero(vq != expected)[:10]}"
+        reached = np.isfinite(field)
+        rng = f"[{field[reached].min():.4g}, {field[reached].max():.4g}]"
+        return (f"{len(vq)} vertices equal ({int((~reached).sum())} unreached = -1), range {rng}, "
+                f"meshlabserver {proc.elapsed:.1f} s")
 
 
 def thresholds_for(mesh_path, quantiles):
@@ -264,6 +404,8 @@ def vector_case(mesh_path, weights):
         expect_success(proc, [out])
         v, f, vq, fq = load_ply(out)
         ref = reference_mesh(v, f)
+        if weights == "gcf":
+            gcf.compute_default_metric(ref)
         ref.fiedler_segment(1, weights=weights)
         expected = np.nan_to_num(ref.fiedler_vector(), nan=0.0).astype(np.float32).astype(np.float64)
         assert np.array_equal(vq, expected), \
@@ -276,7 +418,7 @@ def error_case(name, mesh_path, mlx, expected):
     a signal (negative return code) or an abort would be a crash."""
     @check(f"error: {name}")
     def _():
-        proc, (out,) = run_server("error-" + name.split()[0], mesh_path, mlx)
+        proc, (out,) = run_server("error-" + re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-"), mesh_path, mlx)
         log = proc.stdout + proc.stderr
         assert proc.returncode == 255, f"expected meshlabserver's failure exit 255, got {proc.returncode}:\n{log[-1500:]}"
         lines = [line for line in log.splitlines() if line.startswith("gcfseg: ") and expected in line]
@@ -341,6 +483,27 @@ def main():
     vector_case(camel, "unit")
     vector_case(DATA / "fan3.obj", "cotangent")
 
+    # GCF. The exact metric is n flows of `iterations` steps (about a minute for 1500 vertices
+    # at 100 steps on 2 cores): the knight (502 vertices) with few steps, or landmarks.
+    hourglass = DATA / "hourglass_ico.obj"
+    gcf_segmentation_case("knight-landmark", knight, k=4, mode="landmark", landmarks=32, iterations=30)
+    gcf_segmentation_case("knight-exact-split", knight, k=3, mode="exact", iterations=10, time_step=0.02,
+                          split=True)
+    gcf_segmentation_case("knight-euclidean-features", knight, k=5, initial_metric="euclidean",
+                          mode="landmark", landmarks=48, iterations=20, sigma=0.1, feature_weight=1.0)
+    gcf_segmentation_case("knight-dijkstra-no-flow", knight, k=3, initial_metric="dijkstra", mode="exact",
+                          iterations=0)
+    gcf_segmentation_case("hourglass", hourglass, k=2, mode="auto", iterations=10)
+    gcf_refine_case(knight, 0, 2, "cotangent", k=3, mode="landmark", iterations=20)
+    # GCF weights in the Fiedler filter: the default metric (exact on 502 vertices, 100 steps).
+    segmentation_case("knight-gcf-weights", knight, k=3, weights="gcf")
+    vector_case(knight, "gcf")
+    distance_case("index", knight, vertex=17, iterations=50)
+    distance_case("selection", knight, vertex=0, select="(vi == 137) || (vi == 400)", source=137,
+                  initial_metric="dijkstra", iterations=20, time_step=0.02)
+    distance_case("initial-loose-vertex", box_with_loose_vertex(), vertex=0, iterations=0)
+    distance_case("hourglass", hourglass, vertex=0, iterations=10)
+
     nan_box, points = bad_meshes()
     segment = script(fiedler_filter(SEGMENT))
     error_case("NaN coordinate", nan_box, segment, "non-finite coordinate")
@@ -355,6 +518,24 @@ def main():
                'threshold "abc" is not a number')
     error_case("thresholds not increasing", knight, script(fiedler_filter(SEGMENT, thresholds="0.02 -0.01")),
                "invalid argument")
+
+    gcf_fast = dict(mode="landmark", iterations=2)
+    error_case("GCF k = 0", knight, script(gcf_filter(k=0, **gcf_fast)), "k must be at least 1")
+    error_case("GCF k too large", knight, script(gcf_filter(k=100000, **gcf_fast)),
+               "larger than the number of vertices")
+    error_case("GCF time step negative", knight, script(gcf_filter(time_step=-0.01, **gcf_fast)),
+               "time_step is")
+    error_case("GCF sigma negative", knight, script(gcf_filter(sigma=-1.0, **gcf_fast)), "sigma must be")
+    error_case("GCF NaN coordinate", nan_box, script(gcf_filter(**gcf_fast)), "non-finite coordinate")
+    error_case("refine with GCF weights", knight,
+               script(gcf_filter(k=2, **gcf_fast), select_face_quality(0), fiedler_filter(REFINE, 2, weights="gcf")),
+               "use unit or cotangent weights")
+    error_case("GCF distance vertex out of range", knight, script(distance_filter(vertex=502)),
+               "vertex index 502 is out of range")
+    error_case("GCF distance iterations negative", knight, script(distance_filter(iterations=-1)),
+               "iterations must be at least 0")
+    error_case("GCF distance from a loose vertex", box_with_loose_vertex(), script(distance_filter(vertex=12)),
+               "referenced by no triangle")
 
     print(f"{results['passed']} passed, {results['failed']} failed")
     return 1 if results["failed"] else 0

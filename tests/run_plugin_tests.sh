@@ -139,14 +139,18 @@ for filter in "Fiedler Segmentation (gcfseg)" "Refine Selected Segment (gcfseg F
 done
 
 section "meshlabserver runs .mlx scripts on real meshes, results against the C API"
+checks_start=$SECONDS
 set +e
 xvfb-run -a -s "-screen 0 1280x1024x24" "$PY" tests/plugin/check_meshlabserver.py "$SERVER" "$WORK"
 rc=$?
 set -e
 [ "$rc" -eq 0 ] || die "check_meshlabserver.py exited $rc (logs and scripts in $WORK; after $((SECONDS - START)) s)"
+echo "meshlabserver checks in $((SECONDS - checks_start)) s"
 
 section "MeshLab GUI under Xvfb: Filters menu, the filter's dialog, Apply, an error dialog"
+gui_start=$SECONDS
 bash tests/plugin/gui_test.sh "$PREFIX" "$WORK/gui" || die "the GUI test failed (screenshots and logs in $WORK/gui)"
+echo "GUI test in $((SECONDS - gui_start)) s"
 if [ "${GCFSEG_UPDATE_SCREENSHOTS:-0}" = 1 ]; then
     mkdir -p docs/meshlab
     cp "$WORK"/gui/{menu,dialog,segmented,error}.png docs/meshlab/

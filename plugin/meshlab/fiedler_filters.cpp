@@ -210,22 +210,30 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
     if (!readFiedlerChoice(parameters, choice, error))
         return fail(error);
     MeshArrays arrays = meshArraysOf(model.cm);
-    GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
-    if (!handle)
+    const bool gcfWeights = choice.params.weights == GCFSEG_WEIGHTS_GCF;
+    // GCF weights on the unchanged mesh reuse the last segmentation's handle, which keeps the
+    // default metric computed for them (the library skips recomputing it).
+    GcfsegHandle fresh;
+    gcfseg_mesh *handle = gcfWeights ? cachedHandle(model, arrays, cb, error) : nullptr;
+    if (handle == nullptr) {
+        if (!error.isEmpty() || !(fresh = newGcfsegHandle(arrays, cb, error)))
+            return fail(error);
+        handle = fresh.get();
+    }
+    if (gcfWeights && !computeDefaultGcfMetric(handle, error))
         return fail(error);
-    if (choice.params.weights == GCFSEG_WEIGHTS_GCF && !computeDefaultGcfMetric(handle.get(), error))
-        return fail(error);
-    gcfseg_status status = gcfseg_fiedler_segment(handle.get(), &choice.params);
+    gcfseg_status status = gcfseg_fiedler_segment(handle, &choice.params);
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure("Fiedler segmentation", status));
     Segmentation segmentation;
-    if (!readSegmentation(handle.get(), arrays, segmentation, error))
+    if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);
     writeSegmentation(model, arrays, segmentation);
     if (choice.segmentLayers)
         addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
     logSegmentSizes("Fiedler segmentation", segmentation);
-    cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(handle)};
+    if (fresh)
+        cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(fresh)};
     return true;
 }
 

@@ -136,6 +136,16 @@ bool FilterGcfsegPlugin::fail(const QString &message)
     return false;
 }
 
+gcfseg_mesh *FilterGcfsegPlugin::cachedHandle(MeshModel &model, const MeshArrays &arrays,
+                                             vcg::CallBackPos *cb, QString &error)
+{
+    auto cached = cache_.find(model.id());
+    if (cached == cache_.end() || !sameGeometry(arrays, cached->second.arrays))
+        return nullptr;
+    gcfseg_mesh *handle = cached->second.handle.get();
+    return setGcfsegProgress(handle, cb, error) ? handle : nullptr;
+}
+
 void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation &segmentation)
 {
     std::vector<size_t> sizes(segmentation.count, 0);

@@ -68,6 +68,11 @@ private:
     // Sets MeshLab's error message (shown in the GUI's dialog) and logs it as a warning
     // (meshlabserver prints the log, not the message). Returns false, for `return fail(...)`.
     bool fail(const QString &message);
+    // The handle of this mesh's last segmentation when the mesh is unchanged since, its progress
+    // routed to `cb`; else null. It keeps the GCF metric, so GCF calls with other k, sigma,
+    // split... (or GCF weights again) skip the long computation. On failure (error set) null too.
+    gcfseg_mesh *cachedHandle(MeshModel &model, const MeshArrays &arrays, vcg::CallBackPos *cb,
+                              QString &error);
     void logSegmentSizes(const QString &what, const Segmentation &segmentation);
 
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()

@@ -189,22 +189,29 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     params.sigma = double(parameters.getFloat(kSigma));
     params.split_connected = parameters.getBool(kSplitConnected) ? 1 : 0;
     MeshArrays arrays = meshArraysOf(model.cm);
-    GcfsegHandle handle = newGcfsegHandle(arrays, cb, error);
-    if (!handle)
-        return fail(error);
-    gcfseg_status status = gcfseg_gcf_segment(handle.get(), &params);
+    // The library recomputes the metric only when the handle holds none with these metric
+    // parameters: another k or sigma on the unchanged mesh reuses the last one.
+    GcfsegHandle fresh;
+    gcfseg_mesh *handle = cachedHandle(model, arrays, cb, error);
+    if (handle == nullptr) {
+        if (!error.isEmpty() || !(fresh = newGcfsegHandle(arrays, cb, error)))
+            return fail(error);
+        handle = fresh.get();
+    }
+    gcfseg_status status = gcfseg_gcf_segment(handle, &params);
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure("GCF segmentation", status));
     Segmentation segmentation;
-    if (!readSegmentation(handle.get(), arrays, segmentation, error))
+    if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);
     writeSegmentation(model, arrays, segmentation);
     if (parameters.getBool(kSegmentLayers))
         addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
     logSegmentSizes("GCF segmentation", segmentation);
-    // Refine Selected Segment cuts a GCF segment again with this handle (which holds the metric,
-    // for GCF weights).
-    cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(handle)};
+    // Refine Selected Segment cuts a GCF segment again with this handle, and later GCF calls
+    // reuse its metric.
+    if (fresh)
+        cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(fresh)};
     return true;
 }
 

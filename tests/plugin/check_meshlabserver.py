@@ -320,6 +320,24 @@ def gcf_refine_case(mesh_path, segment, refine_k, weights, **options):
         return assert_labels_equal(vq, fq, ref)
 
 
+def reuse_case(name, mesh_path, first, second, reference):
+    """Two filters on the unchanged mesh in one script: the second reuses the first's handle and
+    its GCF metric, so meshlabserver shows no flow step after the second filter starts; its
+    labels must equal `reference(mesh)` on a fresh handle."""
+    @check(f"metric reused: {name}: {mesh_path.name}")
+    def _():
+        proc, (out,) = run_server("reuse-" + name, mesh_path, script(first, second))
+        expect_success(proc, [out], ("gcf-flow",))
+        starts = [m.start() for m in re.finditer(r"filter: (GCF|Fiedler) Segmentation", proc.stdout)]
+        assert len(starts) == 2, f"expected two filter starts in the output, found {len(starts)}"
+        assert "gcf-flow" in proc.stdout[starts[0]:starts[1]], "the first filter ran no flow"
+        assert "gcf-flow" not in proc.stdout[starts[1]:], "the second filter computed the metric again"
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        reference(ref)
+        return assert_labels_equal(vq, fq, ref) + f", meshlabserver {proc.elapsed:.1f} s for both"
+
+
 def distance_case(name, mesh_path, vertex=0, select=None, source=None, **flow):
     """GCF distance from `vertex`, or from the first vertex `select` (a MeshLab condition)
     selects, which must be `source`."""
@@ -495,8 +513,15 @@ def main():
                           iterations=0)
     gcf_segmentation_case("hourglass", hourglass, k=2, mode="auto", iterations=10)
     gcf_refine_case(knight, 0, 2, "cotangent", k=3, mode="landmark", iterations=20)
-    # GCF weights in the Fiedler filter: the default metric (exact on 502 vertices, 100 steps).
-    segmentation_case("knight-gcf-weights", knight, k=3, weights="gcf")
+    exact10 = dict(mode="exact", iterations=10)
+    reuse_case("GCF segmentation, then another k and sigma", knight, gcf_filter(k=3, **exact10),
+               gcf_filter(k=5, sigma=0.05, **exact10),
+               lambda ref: gcf.gcf_segment(ref, **gcf_fields(dict(k=5, sigma=0.05, **exact10))))
+    # GCF weights in the Fiedler filter: the default metric (exact on 502 vertices, 100 steps),
+    # then another k with GCF weights, which keeps that metric.
+    reuse_case("Fiedler with GCF weights, then another k", knight, fiedler_filter(SEGMENT, 3, weights="gcf"),
+               fiedler_filter(SEGMENT, 4, weights="gcf"),
+               lambda ref: (gcf.compute_default_metric(ref), ref.fiedler_segment(4, window=f32(0.05), weights="gcf")))
     vector_case(knight, "gcf")
     distance_case("index", knight, vertex=17, iterations=50)
     distance_case("selection", knight, vertex=0, select="(vi == 137) || (vi == 400)", source=137,

@@ -132,20 +132,25 @@ section "meshlabserver loads the plugin"
 # -d writes MeshLab's list of every filter with its parameters.
 xvfb-run -a "$SERVER" -d "$WORK/filters.txt" >"$WORK/dump.log" 2>&1 || true
 for filter in "Fiedler Segmentation (gcfseg)" "Refine Selected Segment (gcfseg Fiedler)" \
-        "Fiedler Vector to Vertex Quality (gcfseg)"; do
+        "Fiedler Vector to Vertex Quality (gcfseg)" "GCF Segmentation (gcfseg)" \
+        "GCF Distance from Vertex to Vertex Quality (gcfseg)"; do
     grep -qF "$filter" "$WORK/filters.txt" 2>/dev/null || { cat "$WORK/dump.log"; die "meshlabserver does not list \"$filter\""; }
     echo "listed: $filter"
 done
 
 section "meshlabserver runs .mlx scripts on real meshes, results against the C API"
+checks_start=$SECONDS
 set +e
 xvfb-run -a -s "-screen 0 1280x1024x24" "$PY" tests/plugin/check_meshlabserver.py "$SERVER" "$WORK"
 rc=$?
 set -e
 [ "$rc" -eq 0 ] || die "check_meshlabserver.py exited $rc (logs and scripts in $WORK; after $((SECONDS - START)) s)"
+echo "meshlabserver checks in $((SECONDS - checks_start)) s"
 
 section "MeshLab GUI under Xvfb: Filters menu, the filter's dialog, Apply, an error dialog"
+gui_start=$SECONDS
 bash tests/plugin/gui_test.sh "$PREFIX" "$WORK/gui" || die "the GUI test failed (screenshots and logs in $WORK/gui)"
+echo "GUI test in $((SECONDS - gui_start)) s"
 if [ "${GCFSEG_UPDATE_SCREENSHOTS:-0}" = 1 ]; then
     mkdir -p docs/meshlab
     cp "$WORK"/gui/{menu,dialog,segmented,error}.png docs/meshlab/

@@ -236,11 +236,12 @@ impl GroundedCholesky {
         let factor_bytes = symbolic.len_val().saturating_mul(8);
         if factor_bytes.saturating_add(basis_bytes) > memory_limit {
             return Err(Error::too_large(format!(
-                "the Cholesky factor of a {}-vertex component needs {} MB (plus {} MB of Krylov basis), over the memory limit of {} MB",
+                "the Cholesky factor of a {}-vertex component needs {} bytes (plus {} bytes of Krylov basis: {} bytes), over the memory limit of {} bytes",
                 lap.n,
-                factor_bytes >> 20,
-                basis_bytes >> 20,
-                memory_limit >> 20
+                factor_bytes,
+                basis_bytes,
+                factor_bytes.saturating_add(basis_bytes),
+                memory_limit
             )));
         }
         let mut l_values = zeroed_large(symbolic.len_val(), 0.0f64, "Cholesky factor")?;
@@ -531,6 +532,12 @@ fn lanczos_eigenpairs(
     }
     // V, the block being built and its start, and two work columns of Gram–Schmidt.
     let basis_bytes = n.saturating_mul(m + 3 * b + 2).saturating_mul(8);
+    // The basis alone is known before anything is built: refuse before the matrix.
+    if basis_bytes > memory_limit {
+        return Err(Error::too_large(format!(
+            "the Krylov basis of a {n}-vertex component needs {basis_bytes} bytes (plus the Cholesky factor), over the memory limit of {memory_limit} bytes"
+        )));
+    }
     progress.report(0.0, "factorize")?;
     let mut chol = GroundedCholesky::new(lap, memory_limit, basis_bytes)?;
     let mass = &lap.mass;

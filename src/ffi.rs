@@ -595,6 +595,19 @@ unsafe fn mesh_new_impl<F: Copy + Into<f64>>(
             "n_triangles = {n_triangles}: 3 * n_triangles overflows"
         ))
     })?;
+    // Refused before a single coordinate is read or copied (indices and corner ids are 32-bit).
+    if n_vertices >= GCFSEG_NO_LABEL as usize {
+        return Err(Error::too_large(format!(
+            "n_vertices = {n_vertices}: at most {} vertices are supported (indices are 32-bit)",
+            GCFSEG_NO_LABEL - 1
+        )));
+    }
+    if n_indices > u32::MAX as usize {
+        return Err(Error::too_large(format!(
+            "n_triangles = {n_triangles}: at most {} triangles are supported (corner ids are 32-bit)",
+            u32::MAX / 3
+        )));
+    }
     let coords = unsafe { input_slice(positions, n_coords, "positions") }?;
     let indices = unsafe { input_slice(triangles, n_indices, "triangles") }?;
     let mut p = Vec::new();
@@ -777,7 +790,12 @@ pub unsafe extern "C" fn gcfseg_fiedler_params_default_sized(
     })
 }
 
-unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<FiedlerParams> {
+/// `n_vertices`: of the mesh the parameters are for, which bounds `n_thresholds` before the
+/// caller's array is read.
+unsafe fn fiedler_params(
+    params: *const gcfseg_fiedler_params,
+    n_vertices: usize,
+) -> Result<FiedlerParams> {
     let p = if params.is_null() {
         default_fiedler_params()
     } else {
@@ -800,6 +818,13 @@ unsafe fn fiedler_params(params: *const gcfseg_fiedler_params) -> Result<Fiedler
             )));
         }
     };
+    if p.n_thresholds >= n_vertices.max(1) {
+        return Err(Error::invalid_argument(format!(
+            "params.n_thresholds = {}: a mesh of {n_vertices} vertices takes at most {} thresholds (every band needs a vertex)",
+            p.n_thresholds,
+            n_vertices.saturating_sub(1)
+        )));
+    }
     let thresholds = if p.n_thresholds > 0 {
         Some(unsafe { input_slice(p.thresholds, p.n_thresholds, "params.thresholds") }?.to_vec())
     } else {
@@ -851,7 +876,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
-        let params = unsafe { fiedler_params(params) }?;
+        let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
         let state = &mut *guard;
         let seg = with_progress(&state.progress, |p| {
             fiedler_segment(
@@ -881,7 +906,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
-        let params = unsafe { fiedler_params(params) }?;
+        let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
         let state = &mut *guard;
         let current = state.segmentation.as_ref().ok_or_else(|| {
             Error::not_ready("refining needs a segmentation: call gcfseg_fiedler_segment or gcfseg_gcf_segment first")

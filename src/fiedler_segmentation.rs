@@ -148,6 +148,12 @@ pub fn component_spectrum(
     let local = LocalLaplacian::restrict(mesh, lap, &vertices)?;
     let pairs = smallest_nonzero_eigenpairs(&local, EIGENPAIRS, memory_limit, progress)?;
     let (fiedler, multiplicity) = choose_fiedler_vector(mesh, &vertices, &local, &pairs);
+    if let Some(i) = fiedler.iter().position(|u| !u.is_finite()) {
+        return Err(Error::numerical(format!(
+            "the Fiedler vector of the component of vertex {} is not finite at vertex {}",
+            vertices[0], vertices[i]
+        )));
+    }
     Ok(ComponentSpectrum {
         vertices,
         eigenvalues: pairs.values,
@@ -178,9 +184,16 @@ fn choose_fiedler_vector(
     if multiplicity == 1 {
         return (pairs.vectors[0].clone(), 1);
     }
+    // Scaled into [-1, 1]: the axis does not depend on the scale, and coordinates near the
+    // f64 limits (1e300) would overflow the covariance into NaN.
+    let scale = vertices
+        .iter()
+        .map(|&v| mesh.positions[v as usize].abs().max_element())
+        .fold(0.0, f64::max);
+    let scale = if scale > 0.0 { scale } else { 1.0 };
     let points: Vec<DVec3> = vertices
         .iter()
-        .map(|&v| mesh.positions[v as usize])
+        .map(|&v| mesh.positions[v as usize] / scale)
         .collect();
     let axis_coordinate: Vec<f64> = {
         let axis = principal_axis(&points);
@@ -197,7 +210,7 @@ fn choose_fiedler_vector(
         })
         .collect();
     let norm = coefficients.iter().map(|c| c * c).sum::<f64>().sqrt();
-    if norm == 0.0 {
+    if !(norm > 0.0 && norm.is_finite()) {
         return (pairs.vectors[0].clone(), multiplicity);
     }
     let mut u = vec![0.0; n];

@@ -1,0 +1,1613 @@
+/*
+ * The hostile-input catalogue of the gcfseg C API (issue 8): a table of cases, each a misuse
+ * or an odd mesh with its expected outcome — a specific status and a fragment of the message,
+ * or a documented result (labels, counts, untouched buffers). The library must never crash,
+ * abort, read or write out of bounds (this runs natively, under AddressSanitizer + UBSan and
+ * under valgrind memcheck: tests/run_hostile_tests.sh), and must say what went wrong.
+ *
+ * Output: one line per case ("ok" or "FAIL" with what differed), then
+ * "N cases ran, M ended as expected". Exit status 0 only when M == N.
+ *
+ * Counts that overflow are passed with tiny buffers: the library must refuse them before
+ * reading (under ASan a read would be reported). Buffers are otherwise as long as stated:
+ * passing a length longer than the buffer is the caller's bug and cannot be detected.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "gcfseg.h"
+
+#include <float.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------------------------------------------------ */
+/* Case machinery                                                                             */
+/* ------------------------------------------------------------------------------------------ */
+
+static char g_detail[2048];
+
+static void why(const char *fmt, ...) {
+    size_t used = strlen(g_detail);
+    if (used + 4 >= sizeof g_detail) return;
+    if (used) {
+        strcat(g_detail, "; ");
+        used += 2;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(g_detail + used, sizeof g_detail - used, fmt, ap);
+    va_end(ap);
+}
+
+static const char *status_name(int s) {
+    static const char *names[] = {"OK", "NULL_POINTER", "INVALID_MESH", "INVALID_ARGUMENT",
+                                  "NOT_READY", "BUFFER_TOO_SMALL", "TOO_LARGE",
+                                  "NUMERICAL_FAILURE", "CANCELLED", "BUSY", "INTERNAL_ERROR"};
+    return s >= 0 && s <= 10 ? names[s] : "(not a status)";
+}
+
+static char g_message[1024];
+
+/* The call's status must be `expected`; the message must contain `needle` (when not NULL),
+ * be non-empty after a failure and empty after a success. */
+static int expect_impl(int line, const char *call, int got, int expected, const char *needle) {
+    gcfseg_last_error_message(g_message, sizeof g_message);
+    if (got != expected) {
+        why("line %d: %s returned %s, expected %s (message \"%s\")", line, call, status_name(got),
+            status_name(expected), g_message);
+        return 0;
+    }
+    if (expected != GCFSEG_OK && g_message[0] == '\0') {
+        why("line %d: %s: %s without a message", line, call, status_name(got));
+        return 0;
+    }
+    if (expected == GCFSEG_OK && g_message[0] != '\0') {
+        why("line %d: %s: OK but the message is \"%s\"", line, call, g_message);
+        return 0;
+    }
+    if (needle && !strstr(g_message, needle)) {
+        why("line %d: %s: message \"%s\" does not contain \"%s\"", line, call, g_message, needle);
+        return 0;
+    }
+    return 1;
+}
+
+#define EXPECT(expected, needle, call)                                                     \
+    do {                                                                                   \
+        if (!expect_impl(__LINE__, #call, (int)(call), (int)(expected), needle)) return 0; \
+    } while (0)
+#define REQUIRE(cond)                                        \
+    do {                                                     \
+        if (!(cond)) {                                       \
+            why("line %d: %s does not hold", __LINE__, #cond); \
+            return 0;                                        \
+        }                                                    \
+    } while (0)
+
+/* ------------------------------------------------------------------------------------------ */
+/* Meshes                                                                                     */
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    double *pos;
+    uint32_t *tri;
+    size_t nv, nt, cap_v, cap_t;
+} mesh_t;
+
+static void *xrealloc(void *p, size_t n) {
+    void *q = realloc(p, n ? n : 1);
+    if (!q) {
+        fprintf(stderr, "out of memory\n");
+        exit(2);
+    }
+    return q;
+}
+
+static uint32_t vtx(mesh_t *m, double x, double y, double z) {
+    if (m->nv == m->cap_v) {
+        m->cap_v = m->cap_v ? 2 * m->cap_v : 64;
+        m->pos = xrealloc(m->pos, 3 * m->cap_v * sizeof(double));
+    }
+    m->pos[3 * m->nv] = x;
+    m->pos[3 * m->nv + 1] = y;
+    m->pos[3 * m->nv + 2] = z;
+    return (uint32_t)m->nv++;
+}
+
+static void tri(mesh_t *m, uint32_t a, uint32_t b, uint32_t c) {
+    if (m->nt == m->cap_t) {
+        m->cap_t = m->cap_t ? 2 * m->cap_t : 64;
+        m->tri = xrealloc(m->tri, 3 * m->cap_t * sizeof(uint32_t));
+    }
+    m->tri[3 * m->nt] = a;
+    m->tri[3 * m->nt + 1] = b;
+    m->tri[3 * m->nt + 2] = c;
+    m->nt++;
+}
+
+static void mesh_clear(mesh_t *m) {
+    free(m->pos);
+    free(m->tri);
+    memset(m, 0, sizeof *m);
+}
+
+static void add_tet(mesh_t *m, double ox, double oy, double oz) {
+    uint32_t b = (uint32_t)m->nv;
+    vtx(m, ox, oy, oz);
+    vtx(m, ox + 1, oy, oz);
+    vtx(m, ox, oy + 1, oz);
+    vtx(m, ox, oy, oz + 1);
+    tri(m, b, b + 2, b + 1);
+    tri(m, b, b + 1, b + 3);
+    tri(m, b, b + 3, b + 2);
+    tri(m, b + 1, b + 2, b + 3);
+}
+
+/* A closed UV ellipsoid: `rings` rings of `segs` vertices and two poles, radii (1, 1, rz). */
+static void add_sphere(mesh_t *m, unsigned rings, unsigned segs, double rz, double ox) {
+    uint32_t b = (uint32_t)m->nv;
+    vtx(m, ox, 0, -rz);
+    for (unsigned r = 0; r < rings; r++) {
+        double phi = M_PI * (r + 1) / (rings + 1);
+        for (unsigned s = 0; s < segs; s++) {
+            double th = 2 * M_PI * s / segs;
+            vtx(m, ox + sin(phi) * cos(th), sin(phi) * sin(th), -rz * cos(phi));
+        }
+    }
+    uint32_t top = vtx(m, ox, 0, rz);
+#define RING(r, s) (b + 1 + (r) * segs + (s) % segs)
+    for (unsigned s = 0; s < segs; s++) {
+        tri(m, b, RING(0, s + 1), RING(0, s));
+        tri(m, top, RING(rings - 1, s), RING(rings - 1, s + 1));
+    }
+    for (unsigned r = 0; r + 1 < rings; r++) {
+        for (unsigned s = 0; s < segs; s++) {
+            tri(m, RING(r, s), RING(r, s + 1), RING(r + 1, s + 1));
+            tri(m, RING(r, s), RING(r + 1, s + 1), RING(r + 1, s));
+        }
+    }
+#undef RING
+}
+
+/* An open nx x ny grid in the plane z = 0. */
+static void add_grid(mesh_t *m, unsigned nx, unsigned ny) {
+    uint32_t b = (uint32_t)m->nv;
+    for (unsigned j = 0; j < ny; j++)
+        for (unsigned i = 0; i < nx; i++) vtx(m, i, j, 0);
+    for (unsigned j = 0; j + 1 < ny; j++)
+        for (unsigned i = 0; i + 1 < nx; i++) {
+            uint32_t a = b + j * nx + i;
+            tri(m, a, a + 1, a + nx + 1);
+            tri(m, a, a + nx + 1, a + nx);
+        }
+}
+
+/* An elongated ellipsoid (122 vertices: the dense solver) that takes k = 3 easily. */
+static void make_capsule(mesh_t *m) { add_sphere(m, 10, 12, 4.0, 0.0); }
+/* 578 vertices: the sparse (Cholesky + Lanczos) solver. */
+static void make_big(mesh_t *m) { add_sphere(m, 24, 24, 3.0, 0.0); }
+
+static gcfseg_mesh *mk(const mesh_t *m) {
+    gcfseg_mesh *h = NULL;
+    int s = gcfseg_mesh_new(m->pos, m->nv, m->tri, m->nt, &h);
+    if (s != GCFSEG_OK) {
+        char msg[512];
+        gcfseg_last_error_message(msg, sizeof msg);
+        why("gcfseg_mesh_new: %s (%s)", status_name(s), msg);
+        return NULL;
+    }
+    return h;
+}
+
+static gcfseg_fiedler_params params_k(uint32_t k) {
+    gcfseg_fiedler_params p;
+    memset(&p, 0xA5, sizeof p);
+    gcfseg_fiedler_params_default(&p);
+    p.k = k;
+    return p;
+}
+
+static size_t count_of(const gcfseg_mesh *h) {
+    size_t n = 0;
+    if (gcfseg_segment_count(h, &n) != GCFSEG_OK) return (size_t)-1;
+    return n;
+}
+
+/*
+ * The documented result of a successful segmentation: `count` segments; face labels in
+ * [0, count); vertex labels in [0, count) on referenced vertices and GCFSEG_NO_LABEL exactly
+ * on unreferenced ones; the Fiedler vector finite exactly on referenced vertices.
+ * `want_count` 0: any count. Returns the count, or 0 on a violation.
+ */
+static size_t check_result(const gcfseg_mesh *h, const mesh_t *m, size_t want_count) {
+    size_t count = count_of(h);
+    if (count == (size_t)-1 || count == 0) {
+        why("segment count %zu", count);
+        return 0;
+    }
+    if (want_count && count != want_count) {
+        why("%zu segments, expected %zu", count, want_count);
+        return 0;
+    }
+    unsigned char *refd = calloc(m->nv ? m->nv : 1, 1);
+    uint32_t *vl = malloc((m->nv + 1) * sizeof *vl);
+    uint32_t *fl = malloc((m->nt + 1) * sizeof *fl);
+    double *fv = malloc((m->nv + 1) * sizeof *fv);
+    size_t ok = count;
+    for (size_t i = 0; i < 3 * m->nt; i++) refd[m->tri[i]] = 1;
+    if (gcfseg_get_labels(h, GCFSEG_VERTEX, vl, m->nv) != GCFSEG_OK ||
+        gcfseg_get_labels(h, GCFSEG_FACE, fl, m->nt) != GCFSEG_OK ||
+        gcfseg_get_fiedler_vector(h, fv, m->nv) != GCFSEG_OK) {
+        why("a getter failed after a successful segmentation");
+        ok = 0;
+    }
+    for (size_t v = 0; ok && v < m->nv; v++) {
+        if (refd[v] ? vl[v] >= count : vl[v] != GCFSEG_NO_LABEL) {
+            why("vertex %zu (referenced: %d) has label %u of %zu", v, refd[v], vl[v], count);
+            ok = 0;
+        } else if (refd[v] ? !isfinite(fv[v]) : !isnan(fv[v])) {
+            why("vertex %zu (referenced: %d) has Fiedler value %g", v, refd[v], fv[v]);
+            ok = 0;
+        }
+    }
+    for (size_t f = 0; ok && f < m->nt; f++) {
+        if (fl[f] >= count) {
+            why("face %zu has label %u of %zu", f, fl[f], count);
+            ok = 0;
+        }
+    }
+    free(refd);
+    free(vl);
+    free(fl);
+    free(fv);
+    return ok;
+}
+
+/* Segments a mesh with `p` and checks the documented result. */
+static size_t segment_and_check(const mesh_t *m, const gcfseg_fiedler_params *p,
+                                size_t want_count) {
+    gcfseg_mesh *h = mk(m);
+    if (!h) return 0;
+    size_t r = 0;
+    if (expect_impl(__LINE__, "gcfseg_fiedler_segment", (int)gcfseg_fiedler_segment(h, p),
+                    GCFSEG_OK, NULL)) {
+        r = check_result(h, m, want_count);
+    }
+    gcfseg_mesh_free(h);
+    return r;
+}
+
+static size_t needed_from_message(const char *key) {
+    const char *p = strstr(g_message, key);
+    size_t n = 0;
+    if (!p || sscanf(p + strlen(key), "%zu", &n) != 1) return 0;
+    return n;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: gcfseg_mesh_new                                                                     */
+/* ------------------------------------------------------------------------------------------ */
+
+static const double k_tet_pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+static const uint32_t k_tet_tri[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+
+static int null_positions_with_count(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_NULL_POINTER, "positions is NULL but its length is 12",
+           gcfseg_mesh_new(NULL, 4, k_tet_tri, 4, &h));
+    REQUIRE(h == NULL);
+    return 1;
+}
+
+static int null_triangles_with_count(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_NULL_POINTER, "triangles is NULL", gcfseg_mesh_new(k_tet_pos, 4, NULL, 4, &h));
+    REQUIRE(h == NULL);
+    return 1;
+}
+
+static int null_float_positions(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_NULL_POINTER, "positions", gcfseg_mesh_new_float(NULL, 4, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int null_out(void) {
+    EXPECT(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, 4, NULL));
+    return 1;
+}
+
+static int zero_vertices(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "no vertices", gcfseg_mesh_new(k_tet_pos, 0, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int zero_triangles(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "no triangles", gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, 0, &h));
+    return 1;
+}
+
+static int zero_counts_null_arrays(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "no vertices", gcfseg_mesh_new(NULL, 0, NULL, 0, &h));
+    return 1;
+}
+
+static int n_vertices_times_3_overflows(void) {
+    gcfseg_mesh *h = (gcfseg_mesh *)(uintptr_t)1;
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "3 * n_vertices overflows",
+           gcfseg_mesh_new(k_tet_pos, SIZE_MAX / 3 + 1, k_tet_tri, 4, &h));
+    REQUIRE(h == NULL);
+    return 1;
+}
+
+static int n_triangles_times_3_overflows(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "3 * n_triangles overflows",
+           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, SIZE_MAX / 3 + 2, &h));
+    return 1;
+}
+
+/* 3 n fits in size_t, 3 n * sizeof(double) does not. */
+static int coordinate_bytes_overflow(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_TOO_LARGE, "at most 4294967294 vertices",
+           gcfseg_mesh_new(k_tet_pos, SIZE_MAX / 3, k_tet_tri, 4, &h));
+    return 1;
+}
+
+/* 2^32 vertices (no overflow anywhere, 100 GB of coordinates): refused before reading the
+ * 12-double buffer. Regression: the count was checked only after copying the coordinates. */
+static int vertex_count_beyond_32_bits(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_TOO_LARGE, "indices are 32-bit",
+           gcfseg_mesh_new(k_tet_pos, (size_t)1 << 32, k_tet_tri, 4, &h));
+    EXPECT(GCFSEG_TOO_LARGE, "indices are 32-bit",
+           gcfseg_mesh_new(k_tet_pos, UINT32_MAX, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int triangle_count_beyond_32_bit_corners(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_TOO_LARGE, "corner ids are 32-bit",
+           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, (size_t)UINT32_MAX / 3 + 1, &h));
+    return 1;
+}
+
+static int index_out_of_range(void) {
+    uint32_t t[12];
+    memcpy(t, k_tet_tri, sizeof t);
+    t[7] = 4;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "triangle 2 references vertex 4 but there are 4 vertices",
+           gcfseg_mesh_new(k_tet_pos, 4, t, 4, &h));
+    REQUIRE(h == NULL);
+    return 1;
+}
+
+static int index_uint32_max(void) {
+    uint32_t t[12];
+    memcpy(t, k_tet_tri, sizeof t);
+    t[11] = UINT32_MAX;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "references vertex 4294967295",
+           gcfseg_mesh_new(k_tet_pos, 4, t, 4, &h));
+    return 1;
+}
+
+/* n_vertices smaller than the indices used: the last vertex is "out of range". */
+static int vertex_count_too_small(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "but there are 3 vertices",
+           gcfseg_mesh_new(k_tet_pos, 3, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int nan_coordinate(void) {
+    double p[12];
+    memcpy(p, k_tet_pos, sizeof p);
+    p[7] = NAN;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "vertex 2 has a non-finite coordinate",
+           gcfseg_mesh_new(p, 4, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int infinite_coordinate(void) {
+    double p[12];
+    memcpy(p, k_tet_pos, sizeof p);
+    p[0] = -INFINITY;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "vertex 0 has a non-finite coordinate",
+           gcfseg_mesh_new(p, 4, k_tet_tri, 4, &h));
+    return 1;
+}
+
+static int infinite_float_coordinate(void) {
+    float p[12];
+    for (int i = 0; i < 12; i++) p[i] = (float)k_tet_pos[i];
+    p[11] = INFINITY;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "vertex 3 has a non-finite coordinate",
+           gcfseg_mesh_new_float(p, 4, k_tet_tri, 4, &h));
+    return 1;
+}
+
+/* Unreferenced vertices are validated too: a NaN anywhere in the array is refused. */
+static int nan_in_unreferenced_vertex(void) {
+    double p[15];
+    memcpy(p, k_tet_pos, sizeof k_tet_pos);
+    p[12] = 0;
+    p[13] = NAN;
+    p[14] = 0;
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_INVALID_MESH, "vertex 4 has a non-finite", gcfseg_mesh_new(p, 5, k_tet_tri, 4, &h));
+    return 1;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: odd geometry and topology (accepted, with a documented result)                      */
+/* ------------------------------------------------------------------------------------------ */
+
+static int scaled_capsule(double scale, uint32_t weights, int expected, const char *needle,
+                          int same_labels) {
+    mesh_t m = {0}, ref = {0};
+    make_capsule(&m);
+    make_capsule(&ref);
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] *= scale;
+    gcfseg_fiedler_params p = params_k(3);
+    p.weights = weights;
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment", (int)gcfseg_fiedler_segment(h, &p), expected, needle);
+    if (ok && expected == GCFSEG_OK) ok = check_result(h, &m, 3) != 0;
+    if (ok && same_labels) {
+        /* the unit Laplacian ignores geometry except for the sign/axis choice: same labels */
+        gcfseg_mesh *r = mk(&ref);
+        uint32_t *a = malloc(m.nt * sizeof *a), *b = malloc(m.nt * sizeof *b);
+        ok = r && gcfseg_fiedler_segment(r, &p) == GCFSEG_OK &&
+             gcfseg_get_labels(h, GCFSEG_FACE, a, m.nt) == GCFSEG_OK &&
+             gcfseg_get_labels(r, GCFSEG_FACE, b, m.nt) == GCFSEG_OK &&
+             memcmp(a, b, m.nt * sizeof *a) == 0;
+        if (!ok) why("labels differ from the unscaled mesh's");
+        free(a);
+        free(b);
+        gcfseg_mesh_free(r);
+    }
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    mesh_clear(&ref);
+    return ok;
+}
+
+static int huge_coordinates_unit_weights(void) {
+    return scaled_capsule(1e300, GCFSEG_WEIGHTS_UNIT, GCFSEG_OK, NULL, 1);
+}
+
+static int huge_coordinates_cotangent(void) {
+    return scaled_capsule(1e300, GCFSEG_WEIGHTS_COTANGENT, GCFSEG_NUMERICAL_FAILURE,
+                          "cotangent weights overflowed", 0);
+}
+
+static int denormal_coordinates_unit(void) {
+    return scaled_capsule(1e-310, GCFSEG_WEIGHTS_UNIT, GCFSEG_OK, NULL, 1);
+}
+
+/* All areas underflow to zero: every face degenerate, unit scales (documented fallback). */
+static int denormal_coordinates_cotangent(void) {
+    return scaled_capsule(1e-310, GCFSEG_WEIGHTS_COTANGENT, GCFSEG_OK, NULL, 0);
+}
+
+/* Regression (fuzz, seed 1 iteration 5754): a symmetric component (repeated λ2) at 1e300
+ * got a NaN Fiedler vector with GCFSEG_OK: the principal axis overflowed. */
+static int huge_symmetric_tet(void) {
+    mesh_t m = {0};
+    add_tet(&m, 0, 0, 0);
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] *= 1.7e300;
+    gcfseg_fiedler_params p = params_k(1);
+    int ok = segment_and_check(&m, &p, 1) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int mesh_info_of(const mesh_t *m, gcfseg_mesh_stats *st) {
+    gcfseg_mesh *h = mk(m);
+    if (!h) return 0;
+    memset(st, 0, sizeof *st);
+    st->struct_size = sizeof *st;
+    int ok = expect_impl(__LINE__, "gcfseg_mesh_info", (int)gcfseg_mesh_info(h, st), GCFSEG_OK, NULL);
+    gcfseg_mesh_free(h);
+    return ok;
+}
+
+static int huge_coordinates_info(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] *= 1e300;
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    /* the area overflows (documented: +inf), the diagonal is finite */
+    if (ok && !(isinf(st.surface_area) && isfinite(st.bbox_diagonal) && st.n_components == 1)) {
+        why("area %g diagonal %g components %zu", st.surface_area, st.bbox_diagonal, st.n_components);
+        ok = 0;
+    }
+    mesh_clear(&m);
+    return ok;
+}
+
+static int all_vertices_coincident(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    for (size_t v = 0; v < m.nv; v++) {
+        m.pos[3 * v] = 1;
+        m.pos[3 * v + 1] = 2;
+        m.pos[3 * v + 2] = 3;
+    }
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && !(st.n_degenerate_faces == m.nt && st.surface_area == 0 && st.bbox_diagonal == 0)) {
+        why("degenerate %zu of %zu, area %g, diagonal %g", st.n_degenerate_faces, m.nt,
+            st.surface_area, st.bbox_diagonal);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(3);
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0; /* unit weights: topology only */
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    if (ok) ok = segment_and_check(&m, &p, 0) != 0; /* no usable face: unit scales */
+    mesh_clear(&m);
+    return ok;
+}
+
+/* A flat strip whose vertices all lie on one line: every face has zero area. */
+static int zero_area_faces(void) {
+    mesh_t m = {0};
+    add_grid(&m, 30, 2);
+    for (size_t v = 0; v < m.nv; v++) m.pos[3 * v + 1] = 0; /* collapse y */
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && st.n_degenerate_faces != m.nt) {
+        why("%zu degenerate faces of %zu", st.n_degenerate_faces, m.nt);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(2);
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    if (ok) ok = segment_and_check(&m, &p, 2) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Needles: a strip stretched 1e9 times along x (aspect ratio 1e9). */
+static int needle_triangles(void) {
+    mesh_t m = {0};
+    add_grid(&m, 40, 3);
+    for (size_t v = 0; v < m.nv; v++) m.pos[3 * v] *= 1e9;
+    gcfseg_fiedler_params p = params_k(3);
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    int ok = segment_and_check(&m, &p, 3) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int repeated_indices(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    tri(&m, 5, 5, 6);
+    tri(&m, 7, 7, 7);
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && st.n_degenerate_faces < 2) {
+        why("%zu degenerate faces", st.n_degenerate_faces);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(3);
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0;
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* One vertex, one face (0, 0, 0): accepted; k = 1 gives one segment. */
+static int single_point_face(void) {
+    double p[3] = {1, 1, 1};
+    uint32_t t[3] = {0, 0, 0};
+    mesh_t m = {p, t, 1, 1, 0, 0};
+    gcfseg_fiedler_params par = params_k(1);
+    return segment_and_check(&m, &par, 1) != 0;
+}
+
+static int duplicate_faces(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    tri(&m, m.tri[0], m.tri[1], m.tri[2]);
+    tri(&m, m.tri[5], m.tri[4], m.tri[3]); /* reversed */
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && !(st.n_duplicate_faces == 2 && st.n_nonmanifold_edges == 6)) {
+        why("duplicates %zu, non-manifold edges %zu", st.n_duplicate_faces, st.n_nonmanifold_edges);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(3);
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Three fins on one edge of a capsule. */
+static int nonmanifold_edge(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    uint32_t a = m.tri[0], b = m.tri[1];
+    for (int i = 0; i < 3; i++) tri(&m, a, b, vtx(&m, 3 + i, 3, 3));
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && st.n_nonmanifold_edges != 1) {
+        why("non-manifold edges %zu", st.n_nonmanifold_edges);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(3);
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Two capsules sharing one vertex: a bow tie. */
+static int nonmanifold_vertex(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    size_t first = m.nv;
+    add_sphere(&m, 10, 12, 4.0, 2.0);
+    /* glue the second capsule's south pole onto the first's north pole */
+    uint32_t north = (uint32_t)first - 1, south = (uint32_t)first;
+    for (size_t i = 0; i < 3 * m.nt; i++)
+        if (m.tri[i] == south) m.tri[i] = north;
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && !(st.n_nonmanifold_vertices == 1 && st.n_components == 1 &&
+                st.n_unreferenced_vertices == 1)) {
+        why("non-manifold vertices %zu, components %zu, unreferenced %zu",
+            st.n_nonmanifold_vertices, st.n_components, st.n_unreferenced_vertices);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(2);
+    if (ok) ok = segment_and_check(&m, &p, 2) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int unreferenced_vertices(void) {
+    mesh_t m = {0};
+    vtx(&m, 9, 9, 9); /* vertex 0: unreferenced */
+    size_t first = m.nv;
+    make_capsule(&m);
+    for (size_t i = 0; i < 3 * m.nt; i++) m.tri[i] += (uint32_t)first;
+    for (int i = 0; i < 50; i++) vtx(&m, i, -5, 0);
+    gcfseg_fiedler_params p = params_k(3);
+    int ok = segment_and_check(&m, &p, 3) != 0; /* NO_LABEL and NaN on the 51 */
+    mesh_clear(&m);
+    return ok;
+}
+
+static int single_triangle_k1(void) {
+    mesh_t m = {0};
+    vtx(&m, 0, 0, 0);
+    vtx(&m, 1, 0, 0);
+    vtx(&m, 0, 1, 0);
+    tri(&m, 0, 1, 2);
+    gcfseg_fiedler_params p = params_k(1);
+    int ok = segment_and_check(&m, &p, 1) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* One face cannot make two segments with faces: refused, naming the limit. */
+static int single_triangle_k2(void) {
+    mesh_t m = {0};
+    vtx(&m, 0, 0, 0);
+    vtx(&m, 1, 0, 0);
+    vtx(&m, 0, 1, 0);
+    tri(&m, 0, 1, 2);
+    gcfseg_mesh *h = mk(&m);
+    gcfseg_fiedler_params p = params_k(2);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment k=2", (int)gcfseg_fiedler_segment(h, &p),
+                             GCFSEG_INVALID_ARGUMENT, "at most k = 1");
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* k larger than the vertex count. */
+static int single_triangle_k4(void) {
+    mesh_t m = {0};
+    vtx(&m, 0, 0, 0);
+    vtx(&m, 1, 0, 0);
+    vtx(&m, 0, 1, 0);
+    tri(&m, 0, 1, 2);
+    gcfseg_mesh *h = mk(&m);
+    gcfseg_fiedler_params p = params_k(4);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment k=4", (int)gcfseg_fiedler_segment(h, &p),
+                             GCFSEG_INVALID_ARGUMENT, "k = 4 is larger than the number of vertices (3)");
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* 3000 separate triangles: 3000 components, one segment each. */
+static int thousands_of_components(void) {
+    mesh_t m = {0};
+    for (uint32_t c = 0; c < 3000; c++) {
+        uint32_t a = vtx(&m, c, 0, 0);
+        vtx(&m, c + 0.5, 0, 0);
+        vtx(&m, c, 1, 0);
+        tri(&m, a, a + 1, a + 2);
+    }
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && st.n_components != 3000) {
+        why("%zu components", st.n_components);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(1);
+    if (ok) ok = segment_and_check(&m, &p, 3000) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* 2000 tetrahedra and k = 2: k counts per component, each tet gets two segments. */
+static int thousands_of_tets_k2(void) {
+    mesh_t m = {0};
+    for (int c = 0; c < 2000; c++) add_tet(&m, 3.0 * c, 0, 0);
+    gcfseg_fiedler_params p = params_k(2);
+    int ok = segment_and_check(&m, &p, 4000) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+/* A strip (every vertex on the boundary, no interior vertex): cut along its length. */
+static int boundary_only_strip(void) {
+    mesh_t m = {0};
+    add_grid(&m, 80, 2);
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && st.n_boundary_edges != 2 * 79 + 2) {
+        why("%zu boundary edges", st.n_boundary_edges);
+        ok = 0;
+    }
+    gcfseg_fiedler_params p = params_k(4);
+    if (ok) ok = segment_and_check(&m, &p, 4) != 0;
+    p.weights = GCFSEG_WEIGHTS_COTANGENT;
+    if (ok) ok = segment_and_check(&m, &p, 4) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int float_mesh_of_f32_extremes(void) {
+    /* FLT_MAX coordinates are finite as floats and as doubles: accepted; unit weights work */
+    mesh_t m = {0};
+    make_capsule(&m);
+    float *p = malloc(3 * m.nv * sizeof *p);
+    for (size_t i = 0; i < 3 * m.nv; i++) p[i] = (float)(m.pos[i] / 4.0) * FLT_MAX;
+    gcfseg_mesh *h = NULL;
+    int ok = expect_impl(__LINE__, "gcfseg_mesh_new_float",
+                         (int)gcfseg_mesh_new_float(p, m.nv, m.tri, m.nt, &h), GCFSEG_OK, NULL);
+    gcfseg_fiedler_params par = params_k(3);
+    if (ok) ok = expect_impl(__LINE__, "segment", (int)gcfseg_fiedler_segment(h, &par), GCFSEG_OK, NULL);
+    if (ok) ok = check_result(h, &m, 3) != 0;
+    gcfseg_mesh_free(h);
+    free(p);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* The handle copies the input: overwriting the caller's arrays changes nothing. */
+static int handle_copies_input(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    gcfseg_mesh *h = mk(&m);
+    if (!h) return 0;
+    gcfseg_fiedler_params p = params_k(3);
+    uint32_t *a = malloc(m.nt * sizeof *a), *b = malloc(m.nt * sizeof *b);
+    int ok = gcfseg_fiedler_segment(h, &p) == GCFSEG_OK &&
+             gcfseg_get_labels(h, GCFSEG_FACE, a, m.nt) == GCFSEG_OK;
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] = NAN;
+    for (size_t i = 0; i < 3 * m.nt; i++) m.tri[i] = UINT32_MAX;
+    ok = ok && gcfseg_fiedler_segment(h, &p) == GCFSEG_OK &&
+         gcfseg_get_labels(h, GCFSEG_FACE, b, m.nt) == GCFSEG_OK && memcmp(a, b, m.nt * 4) == 0;
+    if (!ok) why("results changed after the caller's arrays were overwritten");
+    free(a);
+    free(b);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: parameters                                                                          */
+/* ------------------------------------------------------------------------------------------ */
+
+/* Runs gcfseg_fiedler_segment(capsule, p) and checks status and message. */
+static int segment_expect(const gcfseg_fiedler_params *p, int expected, const char *needle) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "gcfseg_fiedler_segment", (int)gcfseg_fiedler_segment(h, p),
+                             expected, needle);
+    if (ok && expected == GCFSEG_OK) ok = check_result(h, &m, 0) != 0;
+    if (ok && expected != GCFSEG_OK) {
+        size_t n = 0;
+        ok = expect_impl(__LINE__, "count after a failure", (int)gcfseg_segment_count(h, &n),
+                         GCFSEG_NOT_READY, NULL);
+    }
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+static int k_zero(void) {
+    gcfseg_fiedler_params p = params_k(0);
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k must be at least 1");
+}
+
+static int k_one(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_fiedler_params p = params_k(1);
+    int ok = segment_and_check(&m, &p, 1) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int k_uint32_max(void) {
+    gcfseg_fiedler_params p = params_k(UINT32_MAX);
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k = 4294967295 is larger than the number of vertices");
+}
+
+/* k equal to the vertex count: allowed by the count, refused by the profile. */
+static int k_equal_to_vertex_count(void) {
+    gcfseg_fiedler_params p = params_k(122);
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "is more than the mesh allows");
+}
+
+static int window_zero(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.window = 0;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "window must be a fraction of the vertex count in (0, 1), got 0");
+}
+
+static int window_one(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.window = 1;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "got 1");
+}
+
+static int window_nan(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.window = NAN;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "got NaN");
+}
+
+static int window_negative_and_infinite(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.window = -0.05;
+    if (!segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "window must be")) return 0;
+    p.window = INFINITY;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "got inf");
+}
+
+/* A window below one vertex is rounded up to one vertex. */
+static int window_tiny(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.window = 1e-300;
+    return segment_expect(&p, GCFSEG_OK, NULL);
+}
+
+/* A window of almost the whole component leaves room for one band only. */
+static int window_almost_one(void) {
+    gcfseg_fiedler_params p = params_k(2);
+    p.window = 0.999;
+    if (!segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "more than the mesh allows")) return 0;
+    p.k = 1;
+    return segment_expect(&p, GCFSEG_OK, NULL);
+}
+
+static int thresholds_case(const double *t, size_t n, int expected, const char *needle) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.thresholds = t;
+    p.n_thresholds = n;
+    return segment_expect(&p, expected, needle);
+}
+
+static int thresholds_unsorted(void) {
+    const double t[3] = {-0.01, 0.02, 0.0};
+    return thresholds_case(t, 3, GCFSEG_INVALID_ARGUMENT, "strictly increasing: thresholds[2]");
+}
+
+static int thresholds_equal(void) {
+    const double t[2] = {0.0, 0.0};
+    return thresholds_case(t, 2, GCFSEG_INVALID_ARGUMENT, "strictly increasing");
+}
+
+static int thresholds_nan(void) {
+    const double t[2] = {0.0, NAN};
+    return thresholds_case(t, 2, GCFSEG_INVALID_ARGUMENT, "thresholds[1] is not finite");
+}
+
+static int thresholds_infinite(void) {
+    const double t[1] = {-INFINITY};
+    return thresholds_case(t, 1, GCFSEG_INVALID_ARGUMENT, "thresholds[0] is not finite");
+}
+
+static int thresholds_above_range(void) {
+    const double t[1] = {1e6};
+    return thresholds_case(t, 1, GCFSEG_INVALID_ARGUMENT, "leaves a band empty in component 0");
+}
+
+static int thresholds_below_range(void) {
+    const double t[2] = {-1e6, 0.0};
+    return thresholds_case(t, 2, GCFSEG_INVALID_ARGUMENT, "thresholds[0] = -1000000 leaves a band empty");
+}
+
+/* Thresholds inside the range: the interactive mode works (two segments). */
+static int thresholds_valid(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    const double t[1] = {0.0};
+    gcfseg_fiedler_params p = params_k(3);
+    p.thresholds = t;
+    p.n_thresholds = 1;
+    int ok = segment_and_check(&m, &p, 2) != 0;
+    mesh_clear(&m);
+    return ok;
+}
+
+static int thresholds_null_with_count(void) {
+    return thresholds_case(NULL, 2, GCFSEG_NULL_POINTER, "params.thresholds is NULL but its length is 2");
+}
+
+/* n_thresholds so large that n * 8 overflows, with a 1-element array: refused unread. */
+static int thresholds_count_overflows(void) {
+    const double t[1] = {0.0};
+    return thresholds_case(t, SIZE_MAX / 4, GCFSEG_INVALID_ARGUMENT, "takes at most 121 thresholds");
+}
+
+/* Regression: n_thresholds = 2^59 (no overflow) made the library copy 4 EiB from a 1-element
+ * array (an allocation failure aborts the process); now bounded by the vertex count first. */
+static int thresholds_count_huge(void) {
+    const double t[1] = {0.0};
+    if (!thresholds_case(t, (size_t)1 << 59, GCFSEG_INVALID_ARGUMENT, "takes at most 121 thresholds"))
+        return 0;
+    return thresholds_case(t, 122, GCFSEG_INVALID_ARGUMENT, "params.n_thresholds = 122");
+}
+
+static int weights_unknown(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.weights = 77;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "weights = 77 is not a gcfseg_weights value");
+}
+
+static int filter_unknown(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.filter = 0xFFFFFFFFu;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "filter = 4294967295 is not a gcfseg_profile_filter value");
+}
+
+/* Any non-zero split_connected means yes. */
+static int split_connected_any_nonzero(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.split_connected = 0xFFFFFFFFu;
+    return segment_expect(&p, GCFSEG_OK, NULL);
+}
+
+static int params_null_means_defaults(void) { return segment_expect(NULL, GCFSEG_OK, NULL); }
+
+/* struct_size rule: at least sizeof(size_t) and at most sizeof(gcfseg_fiedler_params); the
+ * fields past struct_size take their defaults (an older, shorter struct). */
+static int params_struct_size_zero(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.struct_size = 0;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "gcfseg_fiedler_params.struct_size is 0");
+}
+
+static int params_struct_size_too_small(void) {
+    gcfseg_fiedler_params p = params_k(3);
+    p.struct_size = sizeof(size_t) - 1;
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "struct_size is 7");
+}
+
+static int params_struct_size_prefix_only(void) {
+    gcfseg_fiedler_params p = params_k(0); /* k = 0 is past struct_size: not read */
+    p.window = NAN;
+    p.struct_size = offsetof(gcfseg_fiedler_params, k);
+    if (!segment_expect(&p, GCFSEG_OK, NULL)) return 0;
+    p.struct_size = offsetof(gcfseg_fiedler_params, k) + sizeof p.k; /* now k is read */
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k must be at least 1");
+}
+
+static int params_struct_size_larger(void) {
+    /* a newer caller's struct: refused (its extra fields would be ignored silently) */
+    unsigned char buf[sizeof(gcfseg_fiedler_params) + 64];
+    memset(buf, 0, sizeof buf);
+    gcfseg_fiedler_params *p = (gcfseg_fiedler_params *)(void *)buf;
+    gcfseg_fiedler_params_default(p);
+    p->struct_size = sizeof(gcfseg_fiedler_params) + 8;
+    if (!segment_expect(p, GCFSEG_INVALID_ARGUMENT, "expects at most")) return 0;
+    p->struct_size = SIZE_MAX;
+    return segment_expect(p, GCFSEG_INVALID_ARGUMENT, "expects at most");
+}
+
+static int params_default_null(void) {
+    EXPECT(GCFSEG_NULL_POINTER, "params is NULL", (gcfseg_fiedler_params_default)(NULL));
+    EXPECT(GCFSEG_NULL_POINTER, "params is NULL", gcfseg_fiedler_params_default_sized(NULL, 64));
+    return 1;
+}
+
+static int params_default_sized_short(void) {
+    unsigned char buf[sizeof(gcfseg_fiedler_params)];
+    memset(buf, 0xA5, sizeof buf);
+    gcfseg_fiedler_params *p = (gcfseg_fiedler_params *)(void *)buf;
+    size_t n = offsetof(gcfseg_fiedler_params, window);
+    EXPECT(GCFSEG_OK, NULL, gcfseg_fiedler_params_default_sized(p, n));
+    REQUIRE(p->struct_size == n && p->k == 3);
+    for (size_t i = n; i < sizeof buf; i++) REQUIRE(buf[i] == 0xA5); /* nothing past n */
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "size = 4", gcfseg_fiedler_params_default_sized(p, 4));
+    /* a larger size than the library's struct: only the library's struct is written */
+    unsigned char big[sizeof(gcfseg_fiedler_params) + 32];
+    memset(big, 0xA5, sizeof big);
+    p = (gcfseg_fiedler_params *)(void *)big;
+    EXPECT(GCFSEG_OK, NULL, gcfseg_fiedler_params_default_sized(p, sizeof big));
+    REQUIRE(p->struct_size == sizeof(gcfseg_fiedler_params));
+    for (size_t i = sizeof(gcfseg_fiedler_params); i < sizeof big; i++) REQUIRE(big[i] == 0xA5);
+    return 1;
+}
+
+static int stats_struct_sizes(void) {
+    gcfseg_mesh *h = NULL;
+    EXPECT(GCFSEG_OK, NULL, gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, 4, &h));
+    unsigned char buf[sizeof(gcfseg_mesh_stats) + 64];
+    gcfseg_mesh_stats *st = (gcfseg_mesh_stats *)(void *)buf;
+    int ok = 1;
+    memset(buf, 0xA5, sizeof buf);
+    st->struct_size = 0;
+    ok = ok && expect_impl(__LINE__, "info size 0", (int)gcfseg_mesh_info(h, st),
+                           GCFSEG_INVALID_ARGUMENT, "struct_size is 0");
+    /* a short (older) struct: only its bytes are written */
+    memset(buf, 0xA5, sizeof buf);
+    st->struct_size = 2 * sizeof(size_t);
+    ok = ok && expect_impl(__LINE__, "info short", (int)gcfseg_mesh_info(h, st), GCFSEG_OK, NULL);
+    ok = ok && st->struct_size == 2 * sizeof(size_t) && st->n_vertices == 4;
+    for (size_t i = 2 * sizeof(size_t); ok && i < sizeof buf; i++) ok = buf[i] == 0xA5;
+    /* a larger (newer) struct: the known part is written, struct_size says how much */
+    memset(buf, 0xA5, sizeof buf);
+    st->struct_size = sizeof buf;
+    ok = ok && expect_impl(__LINE__, "info long", (int)gcfseg_mesh_info(h, st), GCFSEG_OK, NULL);
+    ok = ok && st->struct_size == sizeof(gcfseg_mesh_stats) && st->n_faces == 4;
+    for (size_t i = sizeof(gcfseg_mesh_stats); ok && i < sizeof buf; i++) ok = buf[i] == 0xA5;
+    if (!ok) why("gcfseg_mesh_stats written outside its struct_size");
+    ok = ok && expect_impl(__LINE__, "info NULL", (int)gcfseg_mesh_info(h, NULL),
+                           GCFSEG_NULL_POINTER, "out is NULL");
+    gcfseg_mesh_free(h);
+    return ok;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: results, buffers, NULL handles                                                      */
+/* ------------------------------------------------------------------------------------------ */
+
+static gcfseg_mesh *fresh_capsule(mesh_t *m) {
+    make_capsule(m);
+    return mk(m);
+}
+
+#define WITH_FRESH(body)                                    \
+    mesh_t m = {0};                                         \
+    gcfseg_mesh *h = fresh_capsule(&m);                     \
+    int ok = h != NULL;                                     \
+    if (ok) {                                               \
+        body                                                \
+    }                                                       \
+    gcfseg_mesh_free(h);                                    \
+    mesh_clear(&m);                                         \
+    return ok;
+
+#define T(expected, needle, call) \
+    (ok = ok && expect_impl(__LINE__, #call, (int)(call), (int)(expected), needle))
+
+static int count_before_segmenting(void) {
+    WITH_FRESH(size_t n = 7; T(GCFSEG_NOT_READY, "call gcfseg_fiedler_segment first",
+                                gcfseg_segment_count(h, &n));
+               ok = ok && n == 7;)
+}
+
+static int labels_before_segmenting(void) {
+    WITH_FRESH(uint32_t l[1]; T(GCFSEG_NOT_READY, "no segmentation yet",
+                                 gcfseg_get_labels(h, GCFSEG_FACE, l, 1));)
+}
+
+static int fiedler_before_segmenting(void) {
+    WITH_FRESH(double f[1]; T(GCFSEG_NOT_READY, "no segmentation yet",
+                               gcfseg_get_fiedler_vector(h, f, 1));)
+}
+
+static int components_before_segmenting(void) {
+    WITH_FRESH(size_t n = 0; T(GCFSEG_NOT_READY, NULL, gcfseg_fiedler_component_count(h, &n));)
+}
+
+static int profile_before_segmenting(void) {
+    WITH_FRESH(gcfseg_fiedler_profile pr; memset(&pr, 0, sizeof pr);
+               pr.struct_size = sizeof pr;
+               T(GCFSEG_NOT_READY, NULL, gcfseg_get_fiedler_profile(h, 0, &pr));)
+}
+
+static int refine_before_segmenting(void) {
+    WITH_FRESH(T(GCFSEG_NOT_READY, "refining needs a segmentation", gcfseg_fiedler_refine(h, 0, NULL));)
+}
+
+static int labels_buffer_too_small(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               uint32_t *l = malloc(m.nt * sizeof *l); memset(l, 0xEE, m.nt * sizeof *l);
+               char want[96];
+               snprintf(want, sizeof want, "needs %zu entries but the buffer holds %zu", m.nt, m.nt - 1);
+               T(GCFSEG_BUFFER_TOO_SMALL, want, gcfseg_get_labels(h, GCFSEG_FACE, l, m.nt - 1));
+               for (size_t i = 0; ok && i < m.nt; i++) ok = l[i] == 0xEEEEEEEEu; /* untouched */
+               T(GCFSEG_BUFFER_TOO_SMALL, "needs 122 entries but the buffer holds 0",
+                 gcfseg_get_labels(h, GCFSEG_VERTEX, l, 0));
+               free(l);)
+}
+
+static int labels_null_buffer(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_NULL_POINTER, "labels is NULL", gcfseg_get_labels(h, GCFSEG_FACE, NULL, 1000));
+               T(GCFSEG_NULL_POINTER, "labels is NULL", gcfseg_get_labels(h, GCFSEG_FACE, NULL, 0));)
+}
+
+/* A longer buffer: the labels, and nothing past them. */
+static int labels_buffer_longer(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               uint32_t *l = malloc((m.nv + 10) * sizeof *l); memset(l, 0xEE, (m.nv + 10) * 4);
+               T(GCFSEG_OK, NULL, gcfseg_get_labels(h, GCFSEG_VERTEX, l, m.nv + 10));
+               for (size_t i = m.nv; ok && i < m.nv + 10; i++) ok = l[i] == 0xEEEEEEEEu;
+               if (!ok) why("written past the labels"); free(l);)
+}
+
+static int labels_bad_element(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); uint32_t l[200];
+               T(GCFSEG_INVALID_ARGUMENT, "element = 0", gcfseg_get_labels(h, 0, l, 200));
+               T(GCFSEG_INVALID_ARGUMENT, "element = 3", gcfseg_get_labels(h, 3, l, 200));)
+}
+
+static int fiedler_buffer_too_small(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); double f[121];
+               T(GCFSEG_BUFFER_TOO_SMALL, "needs 122 entries", gcfseg_get_fiedler_vector(h, f, 121));
+               T(GCFSEG_NULL_POINTER, NULL, gcfseg_get_fiedler_vector(h, NULL, 122));)
+}
+
+static int profile_capacity_too_small(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_profile pr;
+               memset(&pr, 0, sizeof pr); pr.struct_size = sizeof pr;
+               double sorted[121]; pr.sorted = sorted; pr.capacity = 121;
+               T(GCFSEG_BUFFER_TOO_SMALL, "profile.capacity needs 122 entries",
+                 gcfseg_get_fiedler_profile(h, 0, &pr));
+               ok = ok && pr.n_vertices == 122 && pr.n_cuts == 2; /* the scalars are filled */
+               uint32_t cuts[1]; pr.sorted = NULL; pr.cut_positions = cuts; pr.cut_capacity = 1;
+               T(GCFSEG_BUFFER_TOO_SMALL, "profile.cut_capacity needs 2 entries",
+                 gcfseg_get_fiedler_profile(h, 0, &pr));)
+}
+
+static int profile_bad_component(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_profile pr;
+               memset(&pr, 0, sizeof pr); pr.struct_size = sizeof pr;
+               T(GCFSEG_INVALID_ARGUMENT, "component 1 does not exist: the last segmentation has 1 components",
+                 gcfseg_get_fiedler_profile(h, 1, &pr));
+               T(GCFSEG_INVALID_ARGUMENT, "does not exist", gcfseg_get_fiedler_profile(h, SIZE_MAX, &pr));
+               T(GCFSEG_NULL_POINTER, "profile is NULL", gcfseg_get_fiedler_profile(h, 0, NULL));)
+}
+
+static int profile_struct_sizes(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               unsigned char buf[sizeof(gcfseg_fiedler_profile) + 32]; memset(buf, 0, sizeof buf);
+               gcfseg_fiedler_profile *pr = (gcfseg_fiedler_profile *)(void *)buf;
+               pr->struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size is 0", gcfseg_get_fiedler_profile(h, 0, pr));
+               memset(buf, 0, sizeof buf); memset(buf + sizeof(gcfseg_fiedler_profile), 0x5A, 32);
+               pr->struct_size = sizeof buf;
+               T(GCFSEG_OK, NULL, gcfseg_get_fiedler_profile(h, 0, pr));
+               ok = ok && pr->struct_size == sizeof(gcfseg_fiedler_profile) && pr->n_vertices == 122;
+               for (size_t i = sizeof(gcfseg_fiedler_profile); ok && i < sizeof buf; i++) ok = buf[i] == 0x5A;)
+}
+
+static int null_handle_everywhere(void) {
+    size_t n = 0;
+    uint32_t l[1];
+    double f[1];
+    gcfseg_mesh_stats st;
+    st.struct_size = sizeof st;
+    gcfseg_fiedler_profile pr;
+    memset(&pr, 0, sizeof pr);
+    pr.struct_size = sizeof pr;
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_segment(NULL, NULL));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_refine(NULL, 0, NULL));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_segment_count(NULL, &n));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_labels(NULL, GCFSEG_FACE, l, 1));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_fiedler_vector(NULL, f, 1));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_component_count(NULL, &n));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_fiedler_profile(NULL, 0, &pr));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_mesh_info(NULL, &st));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_mesh_set_progress(NULL, NULL, NULL));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_mesh_set_memory_limit(NULL, 1));
+    return 1;
+}
+
+static int null_out_pointers(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_segment_count(h, NULL));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_fiedler_component_count(h, NULL));)
+}
+
+static int free_null(void) {
+    gcfseg_mesh_free(NULL); /* documented no-op */
+    EXPECT(GCFSEG_OK, NULL, gcfseg_fiedler_params_default_sized(&(gcfseg_fiedler_params){0}, sizeof(gcfseg_fiedler_params)));
+    return 1;
+}
+
+static int last_error_small_buffers(void) {
+    gcfseg_mesh *h = NULL;
+    gcfseg_mesh_new(NULL, 4, k_tet_tri, 4, &h); /* leaves "positions is NULL but ..." */
+    size_t full = gcfseg_last_error_message(NULL, 0);
+    REQUIRE(full > 10);
+    REQUIRE(gcfseg_last_error_message(NULL, 100) == full); /* NULL buffer, non-zero length */
+    char one[1] = {'x'};
+    REQUIRE(gcfseg_last_error_message(one, 1) == full && one[0] == '\0');
+    char five[8];
+    memset(five, 'x', sizeof five);
+    REQUIRE(gcfseg_last_error_message(five, 5) == full);
+    REQUIRE(memcmp(five, "posi\0xxx", 8) == 0);
+    return 1;
+}
+
+static int status_str_unknown_codes(void) {
+    REQUIRE(strcmp(gcfseg_status_str(-1), "unknown status") == 0);
+    REQUIRE(strcmp(gcfseg_status_str(11), "unknown status") == 0);
+    REQUIRE(strcmp(gcfseg_status_str(INT_MIN), "unknown status") == 0);
+    REQUIRE(strcmp(gcfseg_status_str(INT_MAX), "unknown status") == 0);
+    return 1;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: refinement                                                                          */
+/* ------------------------------------------------------------------------------------------ */
+
+static int refine_bad_segment(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_INVALID_ARGUMENT, "segment 3 does not exist: the current segmentation has 3 segments",
+                 gcfseg_fiedler_refine(h, 3, NULL));
+               T(GCFSEG_INVALID_ARGUMENT, "segment 4294967295 does not exist",
+                 gcfseg_fiedler_refine(h, UINT32_MAX, NULL));
+               ok = ok && count_of(h) == 3;)
+}
+
+static int refine_bad_params(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(0);
+               T(GCFSEG_INVALID_ARGUMENT, "k must be at least 1", gcfseg_fiedler_refine(h, 1, &p));
+               p = params_k(2); p.window = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "window", gcfseg_fiedler_refine(h, 1, &p));
+               p = params_k(2); p.struct_size = 1;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_fiedler_refine(h, 1, &p));
+               ok = ok && count_of(h) == 3 && check_result(h, &m, 3);)
+}
+
+/* Refining a segment into more pieces than it can take. */
+static int refine_too_many_pieces(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(200);
+               T(GCFSEG_INVALID_ARGUMENT, "larger than the number of vertices", gcfseg_fiedler_refine(h, 1, &p));
+               ok = ok && count_of(h) == 3;)
+}
+
+static int refine_then_getters(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(2);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_refine(h, 1, &p)); ok = ok && count_of(h) == 4;
+               size_t nc = 0; T(GCFSEG_OK, NULL, gcfseg_fiedler_component_count(h, &nc));
+               ok = ok && nc == 1;
+               gcfseg_fiedler_profile pr; memset(&pr, 0, sizeof pr); pr.struct_size = sizeof pr;
+               T(GCFSEG_OK, NULL, gcfseg_get_fiedler_profile(h, 0, &pr));
+               ok = ok && pr.n_vertices > 0 && pr.n_vertices < m.nv;)
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: progress callbacks                                                                  */
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    int calls;
+    int cancel_at;         /* cancel on this call (1-based); 0: never */
+    int cancel_at_end;     /* cancel when fraction == 1 */
+    float last_fraction;
+    char last_stage[64];
+    gcfseg_mesh *self;     /* re-enter this handle from the callback */
+    int reentry_status;
+} cb_state;
+
+static bool cb(void *user, float fraction, const char *stage) {
+    cb_state *s = user;
+    s->calls++;
+    s->last_fraction = fraction;
+    snprintf(s->last_stage, sizeof s->last_stage, "%s", stage ? stage : "(null)");
+    if (s->self && s->calls == 1) s->reentry_status = (int)gcfseg_fiedler_segment(s->self, NULL);
+    if (s->cancel_at && s->calls >= s->cancel_at) return false;
+    if (s->cancel_at_end && fraction >= 1.0f) return false;
+    return true;
+}
+
+static int progress_cancel_at_once(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    cb_state s = {0};
+    s.cancel_at = 1;
+    int ok = h != NULL;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
+    T(GCFSEG_CANCELLED, "cancelled by the progress callback during 'factorize'", gcfseg_fiedler_segment(h, NULL));
+    ok = ok && s.calls == 1;
+    size_t n;
+    T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
+    /* the handle is usable afterwards */
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, NULL, NULL));
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+    ok = ok && check_result(h, &m, 3);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Cancelling at the very last report (fraction 1, stage "labels") still cancels: no new
+ * results, the earlier ones stay. */
+static int progress_cancel_at_the_end(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    cb_state s = {0};
+    int ok = h != NULL;
+    gcfseg_fiedler_params p2 = params_k(2);
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p2));
+    s.cancel_at_end = 1;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
+    T(GCFSEG_CANCELLED, "during 'labels'", gcfseg_fiedler_segment(h, NULL));
+    ok = ok && s.last_fraction == 1.0f && strcmp(s.last_stage, "labels") == 0;
+    ok = ok && check_result(h, &m, 2); /* the k = 2 results */
+    memset(&s, 0, sizeof s);
+    s.cancel_at_end = 1;
+    T(GCFSEG_CANCELLED, "during 'labels'", gcfseg_fiedler_refine(h, 0, &p2));
+    ok = ok && check_result(h, &m, 2);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* The callback calls back into its own handle: BUSY inside, the outer call succeeds. */
+static int progress_reenters_handle(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    cb_state s = {0};
+    s.self = h;
+    int ok = h != NULL;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+    ok = ok && s.reentry_status == GCFSEG_BUSY && check_result(h, &m, 3);
+    if (!ok) why("re-entry gave %s", status_name(s.reentry_status));
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: memory limit                                                                        */
+/* ------------------------------------------------------------------------------------------ */
+
+/* Dense path (122 vertices): needs exactly 3 n^2 doubles; the message says how much, and
+ * that very limit is enough. */
+static int memory_limit_dense_exact(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1));
+               T(GCFSEG_TOO_LARGE, "needs 357216 bytes, over the memory limit of 1 bytes",
+                 gcfseg_fiedler_segment(h, NULL));
+               size_t need = needed_from_message("needs ");
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, need - 1));
+               T(GCFSEG_TOO_LARGE, "memory limit", gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, need));
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));)
+}
+
+/* Sparse path (578 vertices): the Krylov basis is refused before anything is built, then the
+ * factor after the symbolic analysis; the totals in the messages are enough. */
+static int memory_limit_sparse_steps(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
+    T(GCFSEG_TOO_LARGE, "the Krylov basis of a 577-vertex component needs", gcfseg_fiedler_segment(h, NULL));
+    size_t basis = needed_from_message("needs ");
+    ok = ok && basis > 1000;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, basis));
+    T(GCFSEG_TOO_LARGE, "the Cholesky factor of a 577-vertex component needs", gcfseg_fiedler_segment(h, NULL));
+    size_t total = needed_from_message("Krylov basis: ");
+    ok = ok && total > basis;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, total - 1));
+    T(GCFSEG_TOO_LARGE, "Cholesky factor", gcfseg_fiedler_segment(h, NULL));
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, total));
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+    ok = ok && check_result(h, &m, 3);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* A refused computation keeps the earlier results; the default limit comes back with 0. */
+static int memory_limit_keeps_results(void) {
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               gcfseg_fiedler_params p = params_k(2); p.weights = GCFSEG_WEIGHTS_COTANGENT;
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 10));
+               T(GCFSEG_TOO_LARGE, "memory limit of 10 bytes", gcfseg_fiedler_segment(h, &p));
+               ok = ok && check_result(h, &m, 3);
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 0));
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p)); ok = ok && check_result(h, &m, 2);)
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+typedef struct {
+    const char *name;
+    const char *expected;
+    int (*run)(void);
+} hostile_case;
+
+#define CASE(fn, expected) {#fn, expected, fn}
+
+static const hostile_case k_cases[] = {
+    /* gcfseg_mesh_new */
+    CASE(null_positions_with_count, "NULL_POINTER naming positions and its length"),
+    CASE(null_triangles_with_count, "NULL_POINTER naming triangles"),
+    CASE(null_float_positions, "NULL_POINTER (float entry point)"),
+    CASE(null_out, "NULL_POINTER naming out"),
+    CASE(zero_vertices, "INVALID_MESH: no vertices"),
+    CASE(zero_triangles, "INVALID_MESH: no triangles"),
+    CASE(zero_counts_null_arrays, "INVALID_MESH: no vertices"),
+    CASE(n_vertices_times_3_overflows, "INVALID_ARGUMENT before reading, *out = NULL"),
+    CASE(n_triangles_times_3_overflows, "INVALID_ARGUMENT before reading"),
+    CASE(coordinate_bytes_overflow, "TOO_LARGE before reading"),
+    CASE(vertex_count_beyond_32_bits, "TOO_LARGE before reading (regression)"),
+    CASE(triangle_count_beyond_32_bit_corners, "TOO_LARGE before reading"),
+    CASE(index_out_of_range, "INVALID_MESH naming triangle, vertex and count"),
+    CASE(index_uint32_max, "INVALID_MESH"),
+    CASE(vertex_count_too_small, "INVALID_MESH"),
+    CASE(nan_coordinate, "INVALID_MESH naming the vertex"),
+    CASE(infinite_coordinate, "INVALID_MESH naming the vertex"),
+    CASE(infinite_float_coordinate, "INVALID_MESH (float entry point)"),
+    CASE(nan_in_unreferenced_vertex, "INVALID_MESH: every vertex is validated"),
+    /* geometry and topology */
+    CASE(huge_coordinates_unit_weights, "OK, the unscaled mesh's labels"),
+    CASE(huge_coordinates_cotangent, "NUMERICAL_FAILURE: weights overflowed"),
+    CASE(huge_coordinates_info, "area +inf, finite diagonal"),
+    CASE(huge_symmetric_tet, "OK, finite Fiedler vector (regression)"),
+    CASE(denormal_coordinates_unit, "OK, the unscaled mesh's labels"),
+    CASE(denormal_coordinates_cotangent, "OK (degenerate faces, unit scales)"),
+    CASE(all_vertices_coincident, "info: all degenerate; OK with unit and cotangent weights"),
+    CASE(zero_area_faces, "OK, 2 segments"),
+    CASE(needle_triangles, "OK, 3 segments"),
+    CASE(repeated_indices, "info counts them degenerate; OK"),
+    CASE(single_point_face, "OK, 1 segment"),
+    CASE(duplicate_faces, "info: 2 duplicates, 6 non-manifold edges; OK"),
+    CASE(nonmanifold_edge, "info: 1 non-manifold edge; OK"),
+    CASE(nonmanifold_vertex, "info: 1 non-manifold vertex; OK"),
+    CASE(unreferenced_vertices, "OK, NO_LABEL and NaN on unreferenced vertices"),
+    CASE(single_triangle_k1, "OK, 1 segment"),
+    CASE(single_triangle_k2, "INVALID_ARGUMENT: at most k = 1"),
+    CASE(single_triangle_k4, "INVALID_ARGUMENT: k larger than the vertex count"),
+    CASE(thousands_of_components, "OK, 3000 segments"),
+    CASE(thousands_of_tets_k2, "OK, 4000 segments (k per component)"),
+    CASE(boundary_only_strip, "OK, 4 segments, unit and cotangent"),
+    CASE(float_mesh_of_f32_extremes, "OK"),
+    CASE(handle_copies_input, "results independent of the caller's arrays"),
+    /* parameters */
+    CASE(k_zero, "INVALID_ARGUMENT: k must be at least 1"),
+    CASE(k_one, "OK, 1 segment"),
+    CASE(k_uint32_max, "INVALID_ARGUMENT"),
+    CASE(k_equal_to_vertex_count, "INVALID_ARGUMENT: more than the mesh allows"),
+    CASE(window_zero, "INVALID_ARGUMENT"),
+    CASE(window_one, "INVALID_ARGUMENT"),
+    CASE(window_nan, "INVALID_ARGUMENT"),
+    CASE(window_negative_and_infinite, "INVALID_ARGUMENT"),
+    CASE(window_tiny, "OK (one vertex)"),
+    CASE(window_almost_one, "INVALID_ARGUMENT for k = 2, OK for k = 1"),
+    CASE(thresholds_unsorted, "INVALID_ARGUMENT: strictly increasing"),
+    CASE(thresholds_equal, "INVALID_ARGUMENT: strictly increasing"),
+    CASE(thresholds_nan, "INVALID_ARGUMENT: not finite"),
+    CASE(thresholds_infinite, "INVALID_ARGUMENT: not finite"),
+    CASE(thresholds_above_range, "INVALID_ARGUMENT: leaves a band empty"),
+    CASE(thresholds_below_range, "INVALID_ARGUMENT: leaves a band empty"),
+    CASE(thresholds_valid, "OK, 2 segments"),
+    CASE(thresholds_null_with_count, "NULL_POINTER"),
+    CASE(thresholds_count_overflows, "INVALID_ARGUMENT before reading"),
+    CASE(thresholds_count_huge, "INVALID_ARGUMENT before reading (regression)"),
+    CASE(weights_unknown, "INVALID_ARGUMENT"),
+    CASE(filter_unknown, "INVALID_ARGUMENT"),
+    CASE(split_connected_any_nonzero, "OK"),
+    CASE(params_null_means_defaults, "OK"),
+    CASE(params_struct_size_zero, "INVALID_ARGUMENT"),
+    CASE(params_struct_size_too_small, "INVALID_ARGUMENT"),
+    CASE(params_struct_size_prefix_only, "OK: fields past struct_size take defaults"),
+    CASE(params_struct_size_larger, "INVALID_ARGUMENT: larger than this version's struct"),
+    CASE(params_default_null, "NULL_POINTER"),
+    CASE(params_default_sized_short, "only `size` bytes written"),
+    CASE(stats_struct_sizes, "0 refused; short and long structs written up to their size"),
+    /* results, buffers, handles */
+    CASE(count_before_segmenting, "NOT_READY, out untouched"),
+    CASE(labels_before_segmenting, "NOT_READY"),
+    CASE(fiedler_before_segmenting, "NOT_READY"),
+    CASE(components_before_segmenting, "NOT_READY"),
+    CASE(profile_before_segmenting, "NOT_READY"),
+    CASE(refine_before_segmenting, "NOT_READY"),
+    CASE(labels_buffer_too_small, "BUFFER_TOO_SMALL with both lengths, buffer untouched"),
+    CASE(labels_null_buffer, "NULL_POINTER"),
+    CASE(labels_buffer_longer, "OK, nothing written past the labels"),
+    CASE(labels_bad_element, "INVALID_ARGUMENT"),
+    CASE(fiedler_buffer_too_small, "BUFFER_TOO_SMALL"),
+    CASE(profile_capacity_too_small, "BUFFER_TOO_SMALL, scalars filled"),
+    CASE(profile_bad_component, "INVALID_ARGUMENT"),
+    CASE(profile_struct_sizes, "0 refused; a longer struct written up to sizeof"),
+    CASE(null_handle_everywhere, "NULL_POINTER from every function"),
+    CASE(null_out_pointers, "NULL_POINTER"),
+    CASE(free_null, "no-op"),
+    CASE(last_error_small_buffers, "truncated, NUL-terminated, full length returned"),
+    CASE(status_str_unknown_codes, "\"unknown status\""),
+    /* refinement */
+    CASE(refine_bad_segment, "INVALID_ARGUMENT, results kept"),
+    CASE(refine_bad_params, "INVALID_ARGUMENT, results kept"),
+    CASE(refine_too_many_pieces, "INVALID_ARGUMENT, results kept"),
+    CASE(refine_then_getters, "OK, 4 segments, profile of the refined part"),
+    /* progress */
+    CASE(progress_cancel_at_once, "CANCELLED at the first report, handle usable"),
+    CASE(progress_cancel_at_the_end, "CANCELLED at fraction 1, earlier results kept"),
+    CASE(progress_reenters_handle, "BUSY inside the callback, outer call OK"),
+    /* memory limit */
+    CASE(memory_limit_dense_exact, "TOO_LARGE naming the bytes needed; that limit suffices"),
+    CASE(memory_limit_sparse_steps, "TOO_LARGE for the basis, then the factor; totals suffice"),
+    CASE(memory_limit_keeps_results, "TOO_LARGE, earlier results kept, 0 = default"),
+};
+
+int main(int argc, char **argv) {
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    const char *only = argc > 1 ? argv[1] : NULL;
+    size_t n = sizeof k_cases / sizeof k_cases[0], ran = 0, passed = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (only && !strstr(k_cases[i].name, only)) continue;
+        g_detail[0] = '\0';
+        int ok = k_cases[i].run();
+        ran++;
+        if (ok) {
+            passed++;
+            printf("ok   %-40s %s\n", k_cases[i].name, k_cases[i].expected);
+        } else {
+            printf("FAIL %-40s expected: %s\n     %s\n", k_cases[i].name, k_cases[i].expected,
+                   g_detail[0] ? g_detail : "(no detail)");
+        }
+    }
+    printf("%zu cases ran, %zu ended as expected\n", ran, passed);
+    return passed == ran && ran > 0 ? 0 : 1;
+}

@@ -595,7 +595,21 @@ unsafe fn mesh_new_impl<F: Copy + Into<f64>>(
             "n_triangles = {n_triangles}: 3 * n_triangles overflows"
         ))
     })?;
-    // Refused before a single coordinate is read or copied (indices and corner ids are 32-bit).
+    // Refused before a single coordinate is read or copied: byte sizes that overflow (like
+    // input_slice, which comes later), then counts beyond 32-bit indices and corner ids.
+    for (len, size, name) in [
+        (n_coords, std::mem::size_of::<F>(), "positions"),
+        (n_indices, std::mem::size_of::<u32>(), "triangles"),
+    ] {
+        if len
+            .checked_mul(size)
+            .is_none_or(|b| b > isize::MAX as usize)
+        {
+            return Err(Error::invalid_argument(format!(
+                "{name}: length {len} overflows the address space"
+            )));
+        }
+    }
     if n_vertices >= GCFSEG_NO_LABEL as usize {
         return Err(Error::too_large(format!(
             "n_vertices = {n_vertices}: at most {} vertices are supported (indices are 32-bit)",

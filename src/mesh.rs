@@ -238,10 +238,7 @@ impl Topology {
             n_unreferenced_vertices: referenced.iter().filter(|&&r| !r).count(),
             surface_area: triangles
                 .iter()
-                .map(|tri| {
-                    let p = tri.map(|v| positions[v as usize]);
-                    0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
-                })
+                .map(|tri| face_area(tri.map(|v| positions[v as usize])))
                 .sum(),
             bbox_diagonal: bbox_diagonal(positions, &referenced),
         };
@@ -292,6 +289,21 @@ fn count_duplicate_faces(triangles: &[[u32; 3]]) -> Result<usize> {
     Ok(keys.windows(2).filter(|w| w[0] == w[1]).count())
 }
 
+/// A face's area; when that overflows, computed again on coordinates scaled into [-1, 1], so
+/// that huge coordinates (1e300) give +inf (the area itself overflows), never the NaN of
+/// inf − inf.
+fn face_area(p: [DVec3; 3]) -> f64 {
+    let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+    if a.is_finite() {
+        return a;
+    }
+    let s = p.iter().map(|q| q.abs().max_element()).fold(0.0, f64::max);
+    let q = p.map(|x| x / s);
+    0.5 * (q[1] - q[0]).cross(q[2] - q[0]).length() * s * s
+}
+
+/// The referenced vertices' bounding-box diagonal, scaled like `face_area`: finite whenever
+/// it is representable.
 fn bbox_diagonal(positions: &[DVec3], referenced: &[bool]) -> f64 {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -299,7 +311,15 @@ fn bbox_diagonal(positions: &[DVec3], referenced: &[bool]) -> f64 {
         lo = lo.min(*p);
         hi = hi.max(*p);
     }
-    if lo.x > hi.x { 0.0 } else { (hi - lo).length() }
+    if lo.x > hi.x {
+        return 0.0;
+    }
+    let d = (hi - lo).length();
+    if d.is_finite() {
+        return d;
+    }
+    let s = lo.abs().max_element().max(hi.abs().max_element());
+    (hi / s - lo / s).length() * s
 }
 
 /// The sub-mesh made of some faces of a mesh: its vertices are those the faces reference,

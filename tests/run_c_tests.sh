@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The C API tests: builds the cdylib, checks that include/gcfseg.h compiles on its own as C and
-# as C++, compiles and runs tests/c/test_api.c natively and under valgrind, and checks that the
-# shared library exports exactly the functions the header declares.
+# as C++, compiles and runs tests/c/test_api.c natively and under valgrind, runs the hostile-input
+# catalogue tests/c/test_hostile.c natively, under valgrind and under ASan + UBSan, and checks
+# that the shared library exports exactly the functions the header declares.
 #
 # Run from the project root:  bash tests/run_c_tests.sh
 # Needs cargo, cc, c++, nm and valgrind (valgrind is installed with apt-get when missing and
@@ -36,6 +37,9 @@ finish() {
     section "summary"
     if [ -f "$OUT/test_api.log" ]; then
         grep -E '^[0-9]+ passed, [0-9]+ failed$' "$OUT/test_api.log" || true
+    fi
+    if [ -f "$OUT/test_hostile.log" ]; then
+        grep -E '^[0-9]+ cases ran, [0-9]+ ended as expected$' "$OUT/test_hostile.log" || true
     fi
     if [ ${#FAILURES[@]} -gt 0 ]; then
         printf '%d check(s) FAILED:\n' "${#FAILURES[@]}"
@@ -128,6 +132,48 @@ if [ -x "$OUT/test_api" ]; then
         echo "valgrind: no errors, no definite or indirect leaks"
     fi
     echo "(valgrind run: $((SECONDS - t0))s)"
+fi
+
+section "the hostile-input catalogue tests/c/test_hostile.c: native, ASan + UBSan, valgrind"
+# Each case: a misuse or an odd mesh with its exact status and message, or its documented result.
+rm -f "$OUT"/test_hostile "$OUT"/test_hostile_asan "$OUT"/test_hostile*.log
+hostile_run() { # name, log, command...: the run must exit 0 and print "N cases ran, N ended as expected"
+    local name="$1" log="$2"
+    shift 2
+    local t0=$SECONDS status=0
+    "$@" >"$log" 2>&1 || status=$?
+    grep -Ev '^ok ' "$log" || true
+    if [ "$status" -ne 0 ]; then
+        failed "test_hostile ($name): exit status $status (see $log)"
+    elif ! grep -Eq '^([0-9]+) cases ran, \1 ended as expected$' "$log"; then
+        failed "test_hostile ($name): not every case ended as expected (see $log)"
+    fi
+    echo "($name: $((SECONDS - t0))s)"
+}
+if cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g \
+    -Iinclude tests/c/test_hostile.c -o "$OUT/test_hostile" \
+    -L"$LIB_DIR" -lgcfseg -lpthread -lm -Wl,-rpath,"$LIB_DIR"; then
+    hostile_run native "$OUT/test_hostile.log" "$OUT/test_hostile"
+    # valgrind: the catalogue without its heavy cases (--light: dense eigen solves take a second
+    # each under valgrind; they run natively and under ASan); definite and indirect leaks are errors.
+    hostile_run "valgrind, --light" "$OUT/test_hostile.valgrind.log" \
+        valgrind --leak-check=full --errors-for-leak-kinds=definite,indirect \
+        --show-leak-kinds=definite,indirect --error-exitcode=1 --quiet "$OUT/test_hostile" --light
+    grep -E '^==[0-9]+==' "$OUT/test_hostile.valgrind.log" | head -n 40 || true
+else
+    failed "tests/c/test_hostile.c does not compile"
+fi
+# AddressSanitizer + UBSan on the C side (the library's allocations go through the sanitizer's
+# malloc: leaks, double frees and out-of-bounds writes into the caller's buffers are caught).
+if cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -fsanitize=address,undefined \
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined \
+    -Iinclude tests/c/test_hostile.c -o "$OUT/test_hostile_asan" \
+    -L"$LIB_DIR" -lgcfseg -lpthread -lm -Wl,-rpath,"$LIB_DIR" 2>"$OUT/test_hostile_asan.build.log"; then
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=1 \
+        hostile_run "ASan + UBSan" "$OUT/test_hostile.asan.log" "$OUT/test_hostile_asan"
+else
+    cat "$OUT/test_hostile_asan.build.log"
+    failed "tests/c/test_hostile.c does not compile with -fsanitize=address,undefined"
 fi
 
 section "the README's C example compiles and runs"

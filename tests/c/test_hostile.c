@@ -2,14 +2,17 @@
  * The hostile-input catalogue of the gcfseg C API (issue 8): a table of cases, each a misuse
  * or an odd mesh with its expected outcome — a specific status and a fragment of the message,
  * or a documented result (labels, counts, untouched buffers). The library must never crash,
- * abort, read or write out of bounds (this runs natively, under AddressSanitizer + UBSan and
- * under valgrind memcheck: tests/run_hostile_tests.sh), and must say what went wrong.
+ * abort, read or write out of bounds (tests/run_c_tests.sh runs this natively, under
+ * AddressSanitizer + UBSan, and without its heavy cases under valgrind memcheck), and must say
+ * what went wrong. The README's "Hostile input" table lists the cases.
  *
- * Output: one line per case ("ok" or "FAIL" with what differed), then
- * "N cases ran, M ended as expected". Exit status 0 only when M == N.
+ * Usage: test_hostile [--light] [SUBSTRING] (--light skips the cases marked HEAVY; SUBSTRING
+ * runs the cases whose name contains it). Output: one line per case ("ok" or "FAIL" with what
+ * differed, and its time), then "N cases ran, M ended as expected". Exit status 0 only when
+ * M == N.
  *
  * Counts that overflow are passed with tiny buffers: the library must refuse them before
- * reading (under ASan a read would be reported). Buffers are otherwise as long as stated:
+ * reading (under valgrind a read would be reported). Buffers are otherwise as long as stated:
  * passing a length longer than the buffer is the caller's bug and cannot be detected.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -26,6 +29,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -361,11 +365,16 @@ static int n_triangles_times_3_overflows(void) {
     return 1;
 }
 
-/* 3 n fits in size_t, 3 n * sizeof(double) does not. */
+/* 3 n fits in size_t, 3 n * sizeof(double) does not: a count overflow too (checked before the
+ * 32-bit limit below, which it also exceeds). */
 static int coordinate_bytes_overflow(void) {
     gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_TOO_LARGE, "at most 4294967294 vertices",
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "positions: length 18446744073709551615 overflows the address space",
            gcfseg_mesh_new(k_tet_pos, SIZE_MAX / 3, k_tet_tri, 4, &h));
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "positions: length",
+           gcfseg_mesh_new_float((const float *)k_tet_pos, SIZE_MAX / 8, k_tet_tri, 4, &h));
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "triangles: length",
+           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, SIZE_MAX / 6, &h));
     return 1;
 }
 
@@ -769,30 +778,91 @@ static int thousands_of_components(void) {
     return ok;
 }
 
-/* 2000 tetrahedra and k = 2: k counts per component, each tet gets two segments. */
+/* 2000 tetrahedra and k = 2: k counts per component, and a tetrahedron's profile (4 vertices,
+ * a 1-vertex window) has no separated maximum, so no component can take k = 2: refused. */
 static int thousands_of_tets_k2(void) {
     mesh_t m = {0};
     for (int c = 0; c < 2000; c++) add_tet(&m, 3.0 * c, 0, 0);
     gcfseg_fiedler_params p = params_k(2);
-    int ok = segment_and_check(&m, &p, 4000) != 0;
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment k=2", (int)gcfseg_fiedler_segment(h, &p),
+                             GCFSEG_INVALID_ARGUMENT, "(4 vertices, window 1 vertices) has only 0 separated maxima");
+    if (ok) ok = strstr(g_message, "so at most k = 1") != NULL;
+    gcfseg_mesh_free(h);
     mesh_clear(&m);
     return ok;
 }
 
-/* A strip (every vertex on the boundary, no interior vertex): cut along its length. */
+/* The same 2000 tetrahedra plus a capsule, k = 3: the capsule takes 3 bands, every
+ * tetrahedron as many as its profile allows (one): 2003 segments, the capsule's first. */
+static int thousands_of_tets_and_a_capsule(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    size_t capsule_faces = m.nt;
+    for (int c = 0; c < 2000; c++) add_tet(&m, 10.0 + 3.0 * c, 0, 0);
+    gcfseg_fiedler_params p = params_k(3);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment k=3", (int)gcfseg_fiedler_segment(h, &p), GCFSEG_OK, NULL);
+    if (ok) ok = check_result(h, &m, 2003) != 0;
+    if (ok) {
+        uint32_t *fl = malloc(m.nt * sizeof *fl);
+        ok = gcfseg_get_labels(h, GCFSEG_FACE, fl, m.nt) == GCFSEG_OK;
+        for (size_t f = 0; ok && f < m.nt; f++) {
+            /* labels numbered by component (smallest vertex first): capsule 0..2, tet c: 3 + c */
+            uint32_t want_lo = f < capsule_faces ? 0 : (uint32_t)(3 + (f - capsule_faces) / 4);
+            uint32_t want_hi = f < capsule_faces ? 2 : want_lo;
+            if (fl[f] < want_lo || fl[f] > want_hi) {
+                why("face %zu has label %u, expected %u..%u", f, fl[f], want_lo, want_hi);
+                ok = 0;
+            }
+        }
+        free(fl);
+    }
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* A strip (every vertex on the boundary, no interior vertex): natural boundary conditions,
+ * nothing special; the Fiedler vector runs along the strip, so k = 2 cuts it across: the face
+ * labels change once along x (faces 2i + 1 and 2i, centroids at x = i + 1/3 and i + 2/3),
+ * with unit and cotangent weights. */
+static int strip_cut_across(const mesh_t *m, uint32_t weights) {
+    gcfseg_fiedler_params p = params_k(2);
+    p.weights = weights;
+    gcfseg_mesh *h = mk(m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "segment", (int)gcfseg_fiedler_segment(h, &p), GCFSEG_OK, NULL);
+    if (ok) ok = check_result(h, m, 2) != 0;
+    if (ok) {
+        uint32_t *fl = malloc(m->nt * sizeof *fl);
+        ok = gcfseg_get_labels(h, GCFSEG_FACE, fl, m->nt) == GCFSEG_OK;
+        /* in increasing centroid x: faces 1, 0, 3, 2, 5, 4, ... */
+        size_t changes = 0;
+        for (size_t i = 1; ok && i < m->nt; i++) changes += fl[i ^ 1] != fl[(i - 1) ^ 1];
+        if (ok && changes != 1) {
+            why("weights %u: the labels change %zu times along the strip", weights, changes);
+            ok = 0;
+        }
+        free(fl);
+    }
+    gcfseg_mesh_free(h);
+    return ok;
+}
+
 static int boundary_only_strip(void) {
     mesh_t m = {0};
     add_grid(&m, 80, 2);
     gcfseg_mesh_stats st;
     int ok = mesh_info_of(&m, &st);
-    if (ok && st.n_boundary_edges != 2 * 79 + 2) {
-        why("%zu boundary edges", st.n_boundary_edges);
+    if (ok && (st.n_boundary_edges != 2 * 79 + 2 || st.n_components != 1)) {
+        why("%zu boundary edges, %zu components", st.n_boundary_edges, st.n_components);
         ok = 0;
     }
-    gcfseg_fiedler_params p = params_k(4);
-    if (ok) ok = segment_and_check(&m, &p, 4) != 0;
-    p.weights = GCFSEG_WEIGHTS_COTANGENT;
-    if (ok) ok = segment_and_check(&m, &p, 4) != 0;
+    if (ok) ok = strip_cut_across(&m, GCFSEG_WEIGHTS_UNIT);
+    if (ok) ok = strip_cut_across(&m, GCFSEG_WEIGHTS_COTANGENT);
     mesh_clear(&m);
     return ok;
 }
@@ -1362,8 +1432,8 @@ static int progress_cancel_at_once(void) {
     s.cancel_at = 1;
     int ok = h != NULL;
     T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
-    T(GCFSEG_CANCELLED, "cancelled by the progress callback during 'factorize'", gcfseg_fiedler_segment(h, NULL));
-    ok = ok && s.calls == 1;
+    T(GCFSEG_CANCELLED, "cancelled by the progress callback during 'laplacian'", gcfseg_fiedler_segment(h, NULL));
+    ok = ok && s.calls == 1 && s.last_fraction == 0.0f && strcmp(s.last_stage, "laplacian") == 0;
     size_t n;
     T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
     /* the handle is usable afterwards */
@@ -1441,11 +1511,11 @@ static int memory_limit_sparse_steps(void) {
     gcfseg_mesh *h = mk(&m);
     int ok = h != NULL;
     T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
-    T(GCFSEG_TOO_LARGE, "the Krylov basis of a 577-vertex component needs", gcfseg_fiedler_segment(h, NULL));
+    T(GCFSEG_TOO_LARGE, "the Krylov basis of a 578-vertex component needs", gcfseg_fiedler_segment(h, NULL));
     size_t basis = needed_from_message("needs ");
     ok = ok && basis > 1000;
     T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, basis));
-    T(GCFSEG_TOO_LARGE, "the Cholesky factor of a 577-vertex component needs", gcfseg_fiedler_segment(h, NULL));
+    T(GCFSEG_TOO_LARGE, "the Cholesky factor of a 578-vertex component needs", gcfseg_fiedler_segment(h, NULL));
     size_t total = needed_from_message("Krylov basis: ");
     ok = ok && total > basis;
     T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, total - 1));
@@ -1475,9 +1545,11 @@ typedef struct {
     const char *name;
     const char *expected;
     int (*run)(void);
+    int heavy; /* a second or more under valgrind (dense eigen solves, thousands of components) */
 } hostile_case;
 
-#define CASE(fn, expected) {#fn, expected, fn}
+#define CASE(fn, expected) {#fn, expected, fn, 0}
+#define HEAVY(fn, expected) {#fn, expected, fn, 1}
 
 static const hostile_case k_cases[] = {
     /* gcfseg_mesh_new */
@@ -1490,7 +1562,7 @@ static const hostile_case k_cases[] = {
     CASE(zero_counts_null_arrays, "INVALID_MESH: no vertices"),
     CASE(n_vertices_times_3_overflows, "INVALID_ARGUMENT before reading, *out = NULL"),
     CASE(n_triangles_times_3_overflows, "INVALID_ARGUMENT before reading"),
-    CASE(coordinate_bytes_overflow, "TOO_LARGE before reading"),
+    CASE(coordinate_bytes_overflow, "INVALID_ARGUMENT before reading: byte size overflows"),
     CASE(vertex_count_beyond_32_bits, "TOO_LARGE before reading (regression)"),
     CASE(triangle_count_beyond_32_bit_corners, "TOO_LARGE before reading"),
     CASE(index_out_of_range, "INVALID_MESH naming triangle, vertex and count"),
@@ -1501,27 +1573,28 @@ static const hostile_case k_cases[] = {
     CASE(infinite_float_coordinate, "INVALID_MESH (float entry point)"),
     CASE(nan_in_unreferenced_vertex, "INVALID_MESH: every vertex is validated"),
     /* geometry and topology */
-    CASE(huge_coordinates_unit_weights, "OK, the unscaled mesh's labels"),
+    HEAVY(huge_coordinates_unit_weights, "OK, the unscaled mesh's labels"),
     CASE(huge_coordinates_cotangent, "NUMERICAL_FAILURE: weights overflowed"),
     CASE(huge_coordinates_info, "area +inf, finite diagonal"),
     CASE(huge_symmetric_tet, "OK, finite Fiedler vector (regression)"),
-    CASE(denormal_coordinates_unit, "OK, the unscaled mesh's labels"),
+    HEAVY(denormal_coordinates_unit, "OK, the unscaled mesh's labels"),
     CASE(denormal_coordinates_cotangent, "OK (degenerate faces, unit scales)"),
-    CASE(all_vertices_coincident, "info: all degenerate; OK with unit and cotangent weights"),
+    HEAVY(all_vertices_coincident, "info: all degenerate; OK with unit and cotangent weights"),
     CASE(zero_area_faces, "OK, 2 segments"),
     CASE(needle_triangles, "OK, 3 segments"),
-    CASE(repeated_indices, "info counts them degenerate; OK"),
+    HEAVY(repeated_indices, "info counts them degenerate; OK"),
     CASE(single_point_face, "OK, 1 segment"),
     CASE(duplicate_faces, "info: 2 duplicates, 6 non-manifold edges; OK"),
     CASE(nonmanifold_edge, "info: 1 non-manifold edge; OK"),
-    CASE(nonmanifold_vertex, "info: 1 non-manifold vertex; OK"),
+    HEAVY(nonmanifold_vertex, "info: 1 non-manifold vertex; OK"),
     CASE(unreferenced_vertices, "OK, NO_LABEL and NaN on unreferenced vertices"),
     CASE(single_triangle_k1, "OK, 1 segment"),
     CASE(single_triangle_k2, "INVALID_ARGUMENT: at most k = 1"),
     CASE(single_triangle_k4, "INVALID_ARGUMENT: k larger than the vertex count"),
-    CASE(thousands_of_components, "OK, 3000 segments"),
-    CASE(thousands_of_tets_k2, "OK, 4000 segments (k per component)"),
-    CASE(boundary_only_strip, "OK, 4 segments, unit and cotangent"),
+    HEAVY(thousands_of_components, "OK, 3000 segments"),
+    HEAVY(thousands_of_tets_and_a_capsule, "OK, 3 + 2000 segments (k per component, as many as each allows)"),
+    HEAVY(thousands_of_tets_k2, "INVALID_ARGUMENT: no component takes k = 2, at most k = 1"),
+    HEAVY(boundary_only_strip, "OK, k = 2 cuts across the strip, unit and cotangent"),
     CASE(float_mesh_of_f32_extremes, "OK"),
     CASE(handle_copies_input, "results independent of the caller's arrays"),
     /* parameters */
@@ -1534,7 +1607,7 @@ static const hostile_case k_cases[] = {
     CASE(window_nan, "INVALID_ARGUMENT"),
     CASE(window_negative_and_infinite, "INVALID_ARGUMENT"),
     CASE(window_tiny, "OK (one vertex)"),
-    CASE(window_almost_one, "INVALID_ARGUMENT for k = 2, OK for k = 1"),
+    HEAVY(window_almost_one, "INVALID_ARGUMENT for k = 2, OK for k = 1"),
     CASE(thresholds_unsorted, "INVALID_ARGUMENT: strictly increasing"),
     CASE(thresholds_equal, "INVALID_ARGUMENT: strictly increasing"),
     CASE(thresholds_nan, "INVALID_ARGUMENT: not finite"),
@@ -1583,31 +1656,43 @@ static const hostile_case k_cases[] = {
     CASE(refine_then_getters, "OK, 4 segments, profile of the refined part"),
     /* progress */
     CASE(progress_cancel_at_once, "CANCELLED at the first report, handle usable"),
-    CASE(progress_cancel_at_the_end, "CANCELLED at fraction 1, earlier results kept"),
+    HEAVY(progress_cancel_at_the_end, "CANCELLED at fraction 1, earlier results kept"),
     CASE(progress_reenters_handle, "BUSY inside the callback, outer call OK"),
     /* memory limit */
     CASE(memory_limit_dense_exact, "TOO_LARGE naming the bytes needed; that limit suffices"),
     CASE(memory_limit_sparse_steps, "TOO_LARGE for the basis, then the factor; totals suffice"),
-    CASE(memory_limit_keeps_results, "TOO_LARGE, earlier results kept, 0 = default"),
+    HEAVY(memory_limit_keeps_results, "TOO_LARGE, earlier results kept, 0 = default"),
 };
 
 int main(int argc, char **argv) {
     setvbuf(stdout, NULL, _IOLBF, 0);
-    const char *only = argc > 1 ? argv[1] : NULL;
-    size_t n = sizeof k_cases / sizeof k_cases[0], ran = 0, passed = 0;
+    /* test_hostile [--light] [SUBSTRING]: --light skips the heavy cases (for valgrind, where a
+     * dense eigen solve takes a second; they run natively and under ASan). */
+    int light = argc > 1 && strcmp(argv[1], "--light") == 0;
+    const char *only = argc > 1 + light ? argv[1 + light] : NULL;
+    size_t n = sizeof k_cases / sizeof k_cases[0], ran = 0, passed = 0, skipped = 0;
     for (size_t i = 0; i < n; i++) {
         if (only && !strstr(k_cases[i].name, only)) continue;
+        if (light && k_cases[i].heavy) {
+            skipped++;
+            continue;
+        }
         g_detail[0] = '\0';
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
         int ok = k_cases[i].run();
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        double ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
         ran++;
         if (ok) {
             passed++;
-            printf("ok   %-40s %s\n", k_cases[i].name, k_cases[i].expected);
+            printf("ok   %-40s %7.1f ms  %s\n", k_cases[i].name, ms, k_cases[i].expected);
         } else {
-            printf("FAIL %-40s expected: %s\n     %s\n", k_cases[i].name, k_cases[i].expected,
-                   g_detail[0] ? g_detail : "(no detail)");
+            printf("FAIL %-40s %7.1f ms  expected: %s\n     %s\n", k_cases[i].name, ms,
+                   k_cases[i].expected, g_detail[0] ? g_detail : "(no detail)");
         }
     }
+    if (skipped) printf("(%zu heavy cases skipped: --light)\n", skipped);
     printf("%zu cases ran, %zu ended as expected\n", ran, passed);
     return passed == ran && ran > 0 ? 0 : 1;
 }

@@ -227,30 +227,53 @@ pub fn prominences(f: &[f64], peaks: &[usize]) -> Vec<f64> {
 /// first moved to the largest jump of the sorted vector within a quarter window of the peak,
 /// and the threshold put in the middle of that jump: vertices with (nearly) equal Fiedler
 /// values — one isoline, e.g. a ring of a symmetric tube — then never straddle a cut, and
-/// round-off cannot move a vertex across it. A quarter window keeps cuts apart by at least
-/// half a window, so no band is empty.
+/// round-off cannot move a vertex across it. When every jump within reach is a tie (round-off
+/// inside an isoline longer than half a window, e.g. the ring at a pinch: a non-manifold
+/// vertex joining two tubes), the cut moves on to the nearer end of that isoline. A quarter
+/// window keeps cuts apart by at least half a window, so no band is empty (a band that an
+/// isoline's end leaves without a face is merged later).
 pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
     let peaks = largest_separated_maxima(&p.filtered, p.window, count);
     // At least one step: on a tiny profile the peak of |d| can sit on either side of its jump.
     let reach = (p.window / 4).max(1);
     let n = p.sorted.len();
     let jump = |i: usize| p.sorted[i] - p.sorted[i - 1];
+    // Jumps up to this are round-off between (nearly) equal values: one isoline.
+    let tie = 1e-9 * (p.sorted[n - 1] - p.sorted[0]);
     let mut positions: Vec<usize> = peaks
         .iter()
         .map(|&peak| {
             let (lo, hi) = (peak.saturating_sub(reach).max(1), (peak + reach).min(n - 1));
             // Largest jump; among equal jumps the one nearest the peak, then the earlier.
-            (lo..=hi)
+            let best = (lo..=hi)
                 .max_by(|&a, &b| {
                     jump(a)
                         .total_cmp(&jump(b))
                         .then(b.abs_diff(peak).cmp(&a.abs_diff(peak)))
                         .then(b.cmp(&a))
                 })
-                .unwrap_or(peak)
+                .unwrap_or(peak);
+            if jump(best) > tie {
+                return best;
+            }
+            // Inside an isoline: its nearer end (then the larger jump, then the earlier).
+            let left = (1..best).rev().find(|&i| jump(i) > tie);
+            let right = (best + 1..n).find(|&i| jump(i) > tie);
+            [left, right]
+                .into_iter()
+                .flatten()
+                .min_by(|&a, &b| {
+                    a.abs_diff(peak)
+                        .cmp(&b.abs_diff(peak))
+                        .then(jump(b).total_cmp(&jump(a)))
+                        .then(a.cmp(&b))
+                })
+                .unwrap_or(best)
         })
         .collect();
-    // Two peaks a window apart can only snap onto the same jump when the window is 1 vertex.
+    // Two peaks a window apart can only snap onto the same jump when the window is 1 vertex,
+    // or onto the same end of an isoline.
+    positions.sort_unstable();
     positions.dedup();
     let thresholds = positions
         .iter()

@@ -22,6 +22,7 @@
 #include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -290,6 +291,19 @@ static size_t segment_and_check(const mesh_t *m, const gcfseg_fiedler_params *p,
     }
     gcfseg_mesh_free(h);
     return r;
+}
+
+/* The face labels of `m` segmented with `p` on a fresh handle (NULL on failure; free it). */
+static uint32_t *face_labels(const mesh_t *m, const gcfseg_fiedler_params *p) {
+    gcfseg_mesh *h = mk(m);
+    uint32_t *fl = malloc((m->nt ? m->nt : 1) * sizeof *fl);
+    if (!h || gcfseg_fiedler_segment(h, p) != GCFSEG_OK ||
+        gcfseg_get_labels(h, GCFSEG_FACE, fl, m->nt) != GCFSEG_OK) {
+        free(fl);
+        fl = NULL;
+    }
+    gcfseg_mesh_free(h);
+    return fl;
 }
 
 static size_t needed_from_message(const char *key) {
@@ -652,6 +666,13 @@ static int duplicate_faces(void) {
     gcfseg_fiedler_params p = params_k(3);
     p.weights = GCFSEG_WEIGHTS_COTANGENT;
     if (ok) ok = segment_and_check(&m, &p, 3) != 0;
+    /* a duplicate is labelled like its original (a face's band comes from its centroid) */
+    uint32_t *fl = ok ? face_labels(&m, &p) : NULL;
+    if (ok && !(fl && fl[m.nt - 2] == fl[0] && fl[m.nt - 1] == fl[1])) {
+        why("duplicate faces labelled unlike their originals");
+        ok = 0;
+    }
+    free(fl);
     mesh_clear(&m);
     return ok;
 }
@@ -694,6 +715,16 @@ static int nonmanifold_vertex(void) {
     }
     gcfseg_fiedler_params p = params_k(2);
     if (ok) ok = segment_and_check(&m, &p, 2) != 0;
+    /* the pinch is the neck: k = 2 separates the two capsules, face for face */
+    uint32_t *fl = ok ? face_labels(&m, &p) : NULL;
+    size_t half = m.nt / 2;
+    for (size_t f = 0; ok && fl && f < m.nt; f++) {
+        if (fl[f] != fl[f < half ? 0 : half] || fl[0] == fl[half]) {
+            why("face %zu has label %u: the cut is not at the shared vertex", f, fl[f]);
+            ok = 0;
+        }
+    }
+    free(fl);
     mesh_clear(&m);
     return ok;
 }
@@ -1486,6 +1517,278 @@ static int progress_reenters_handle(void) {
     return ok;
 }
 
+/* Cancelled in the middle of the Lanczos iteration (report 5 of about 30): the factor and the
+ * Krylov basis built so far are freed (valgrind's leak check and ASan's LeakSanitizer would
+ * report them), no result appears, and the next call succeeds. */
+static int progress_cancel_mid_solve(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    cb_state s = {0};
+    s.cancel_at = 5;
+    int ok = h != NULL;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
+    T(GCFSEG_CANCELLED, "cancelled by the progress callback during 'lanczos'", gcfseg_fiedler_segment(h, NULL));
+    ok = ok && s.calls == 5 && s.last_fraction > 0.0f && s.last_fraction < 1.0f;
+    size_t n;
+    T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
+    s.cancel_at = 0;
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+    ok = ok && check_result(h, &m, 3);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Cases: threads                                                                             */
+/* ------------------------------------------------------------------------------------------ */
+
+#define N_WORKERS 8
+
+typedef struct {
+    const mesh_t *m;
+    uint32_t weights, k;
+    pthread_barrier_t *start;
+    int status;
+    size_t count;
+    uint32_t *fl;
+    double *fv;
+} own_job;
+
+static void *own_handle_worker(void *arg) {
+    own_job *j = arg;
+    gcfseg_mesh *h = NULL;
+    j->status = (int)gcfseg_mesh_new(j->m->pos, j->m->nv, j->m->tri, j->m->nt, &h);
+    pthread_barrier_wait(j->start);
+    if (j->status != GCFSEG_OK) return NULL;
+    gcfseg_fiedler_params p = params_k(j->k);
+    p.weights = j->weights;
+    j->status = (int)gcfseg_fiedler_segment(h, &p);
+    gcfseg_segment_count(h, &j->count);
+    j->fl = malloc(j->m->nt * sizeof *j->fl);
+    j->fv = malloc(j->m->nv * sizeof *j->fv);
+    gcfseg_get_labels(h, GCFSEG_FACE, j->fl, j->m->nt);
+    gcfseg_get_fiedler_vector(h, j->fv, j->m->nv);
+    gcfseg_mesh_free(h);
+    return NULL;
+}
+
+/* 8 threads, each with its own handle (the sparse path, unit and cotangent weights, k = 2..5),
+ * started together: labels and Fiedler vectors bit for bit those of one thread alone. */
+static int many_threads_own_handles(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    pthread_barrier_t start;
+    pthread_barrier_init(&start, NULL, N_WORKERS);
+    own_job jobs[N_WORKERS], ref[N_WORKERS];
+    pthread_t th[N_WORKERS];
+    memset(jobs, 0, sizeof jobs);
+    for (int i = 0; i < N_WORKERS; i++) {
+        jobs[i].m = &m;
+        jobs[i].weights = i % 2 ? GCFSEG_WEIGHTS_COTANGENT : GCFSEG_WEIGHTS_UNIT;
+        jobs[i].k = 2 + (uint32_t)(i / 2) % 4;
+        jobs[i].start = &start;
+    }
+    memcpy(ref, jobs, sizeof jobs);
+    int ok = 1;
+    for (int i = 0; i < N_WORKERS; i++) ok = ok && pthread_create(&th[i], NULL, own_handle_worker, &jobs[i]) == 0;
+    for (int i = 0; ok && i < N_WORKERS; i++) pthread_join(th[i], NULL);
+    pthread_barrier_destroy(&start);
+    if (!ok) {
+        why("pthread_create failed");
+        mesh_clear(&m);
+        return 0;
+    }
+    /* one thread alone, one job after the other */
+    pthread_barrier_t solo;
+    pthread_barrier_init(&solo, NULL, 1);
+    for (int i = 0; i < N_WORKERS; i++) {
+        ref[i].start = &solo;
+        own_handle_worker(&ref[i]);
+    }
+    pthread_barrier_destroy(&solo);
+    for (int i = 0; i < N_WORKERS; i++) {
+        if (ok && (jobs[i].status != GCFSEG_OK || ref[i].status != GCFSEG_OK ||
+                   jobs[i].count != jobs[i].k || ref[i].count != jobs[i].k)) {
+            why("job %d: %s / %s, %zu / %zu segments for k = %u", i, status_name(jobs[i].status),
+                status_name(ref[i].status), jobs[i].count, ref[i].count, jobs[i].k);
+            ok = 0;
+        }
+        if (ok && (memcmp(jobs[i].fl, ref[i].fl, m.nt * sizeof *jobs[i].fl) != 0 ||
+                   memcmp(jobs[i].fv, ref[i].fv, m.nv * sizeof *jobs[i].fv) != 0)) {
+            why("job %d: labels or Fiedler vector differ from the single-threaded run", i);
+            ok = 0;
+        }
+        free(jobs[i].fl);
+        free(jobs[i].fv);
+        free(ref[i].fl);
+        free(ref[i].fv);
+    }
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Two threads on one handle. Thread A segments; its progress callback, at its first report,
+ * lets thread B run and waits until B is done. B's calls on the busy handle (segment, refine,
+ * count, labels, info, set_progress, set_memory_limit) all get BUSY with a message, and
+ * change nothing; A then finishes with its own correct result. Free is not tried: freeing a
+ * handle in use is the caller's bug (documented). */
+typedef struct {
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    int phase; /* 0: A not yet in its callback, 1: B may run, 2: B done */
+    gcfseg_mesh *h;
+    int b_status[7];
+    char b_message[256];
+} busy_pair;
+
+static bool busy_cb(void *user, float fraction, const char *stage) {
+    (void)fraction;
+    (void)stage;
+    busy_pair *bp = user;
+    pthread_mutex_lock(&bp->mu);
+    if (bp->phase == 0) {
+        bp->phase = 1;
+        pthread_cond_broadcast(&bp->cv);
+        while (bp->phase != 2) pthread_cond_wait(&bp->cv, &bp->mu);
+    }
+    pthread_mutex_unlock(&bp->mu);
+    return true;
+}
+
+static void *busy_b(void *arg) {
+    busy_pair *bp = arg;
+    pthread_mutex_lock(&bp->mu);
+    while (bp->phase != 1) pthread_cond_wait(&bp->cv, &bp->mu);
+    pthread_mutex_unlock(&bp->mu);
+    gcfseg_fiedler_params p = params_k(2);
+    size_t n = 0;
+    uint32_t l[1];
+    gcfseg_mesh_stats st;
+    memset(&st, 0, sizeof st);
+    st.struct_size = sizeof st;
+    bp->b_status[0] = (int)gcfseg_fiedler_segment(bp->h, &p);
+    gcfseg_last_error_message(bp->b_message, sizeof bp->b_message);
+    bp->b_status[1] = (int)gcfseg_fiedler_refine(bp->h, 0, &p);
+    bp->b_status[2] = (int)gcfseg_segment_count(bp->h, &n);
+    bp->b_status[3] = (int)gcfseg_get_labels(bp->h, GCFSEG_FACE, l, 1);
+    bp->b_status[4] = (int)gcfseg_mesh_info(bp->h, &st);
+    bp->b_status[5] = (int)gcfseg_mesh_set_progress(bp->h, NULL, NULL);
+    bp->b_status[6] = (int)gcfseg_mesh_set_memory_limit(bp->h, 1);
+    pthread_mutex_lock(&bp->mu);
+    bp->phase = 2;
+    pthread_cond_broadcast(&bp->cv);
+    pthread_mutex_unlock(&bp->mu);
+    return NULL;
+}
+
+static int two_threads_one_handle(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    busy_pair bp;
+    memset(&bp, 0, sizeof bp);
+    pthread_mutex_init(&bp.mu, NULL);
+    pthread_cond_init(&bp.cv, NULL);
+    bp.h = mk(&m);
+    int ok = bp.h != NULL;
+    gcfseg_mesh *h = bp.h;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, busy_cb, &bp));
+    pthread_t b;
+    ok = ok && pthread_create(&b, NULL, busy_b, &bp) == 0;
+    gcfseg_fiedler_params p = params_k(3);
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p)); /* thread A: this one */
+    if (ok) pthread_join(b, NULL);
+    for (int i = 0; ok && i < 7; i++) {
+        if (bp.b_status[i] != GCFSEG_BUSY) {
+            why("thread B's call %d returned %s, expected BUSY", i, status_name(bp.b_status[i]));
+            ok = 0;
+        }
+    }
+    if (ok && !strstr(bp.b_message, "another call is running on this mesh handle")) {
+        why("thread B's message \"%s\" does not say the handle is in use", bp.b_message);
+        ok = 0;
+    }
+    /* A's result is intact: k = 3, and B's memory limit of 1 byte was not applied */
+    ok = ok && check_result(h, &m, 3);
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, NULL, NULL));
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p));
+    gcfseg_mesh_free(h);
+    pthread_mutex_destroy(&bp.mu);
+    pthread_cond_destroy(&bp.cv);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Two threads hammer one handle without any synchronisation (segment with k = 2 or 3, read the
+ * labels): every call returns OK or BUSY, and whatever a reader gets after an OK is a whole
+ * segmentation (labels within its count), never a mix. */
+typedef struct {
+    gcfseg_mesh *h;
+    const mesh_t *m;
+    uint32_t k;
+    int ok_calls, busy_calls, bad;
+    char bad_what[200];
+} hammer_job;
+
+static void *hammer(void *arg) {
+    hammer_job *j = arg;
+    gcfseg_fiedler_params p = params_k(j->k);
+    uint32_t *fl = malloc(j->m->nt * sizeof *fl);
+    for (int it = 0; it < 12 && !j->bad; it++) {
+        int s = (int)gcfseg_fiedler_segment(j->h, &p);
+        if (s == GCFSEG_BUSY) {
+            j->busy_calls++;
+            continue;
+        }
+        if (s != GCFSEG_OK) {
+            j->bad = 1;
+            snprintf(j->bad_what, sizeof j->bad_what, "segment returned %s", status_name(s));
+            break;
+        }
+        j->ok_calls++;
+        s = (int)gcfseg_get_labels(j->h, GCFSEG_FACE, fl, j->m->nt);
+        if (s == GCFSEG_BUSY) continue;
+        uint32_t max = 0;
+        for (size_t f = 0; f < j->m->nt; f++) max = fl[f] > max ? fl[f] : max;
+        /* the other thread may have replaced the result in between: 2 or 3 segments */
+        if (s != GCFSEG_OK || (max != 1 && max != 2)) {
+            j->bad = 1;
+            snprintf(j->bad_what, sizeof j->bad_what, "labels: %s, largest label %u", status_name(s), max);
+        }
+    }
+    free(fl);
+    return NULL;
+}
+
+static int two_threads_hammer_one_handle(void) {
+    mesh_t m = {0};
+    make_big(&m);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    hammer_job a = {h, &m, 2, 0, 0, 0, ""}, b = {h, &m, 3, 0, 0, 0, ""};
+    pthread_t ta, tb;
+    ok = ok && pthread_create(&ta, NULL, hammer, &a) == 0 && pthread_create(&tb, NULL, hammer, &b) == 0;
+    if (ok) {
+        pthread_join(ta, NULL);
+        pthread_join(tb, NULL);
+    }
+    if (ok && (a.bad || b.bad)) {
+        why("%s%s", a.bad_what, b.bad_what);
+        ok = 0;
+    }
+    if (ok && a.ok_calls + b.ok_calls == 0) {
+        why("no call succeeded");
+        ok = 0;
+    }
+    /* the final result is one of the two, whole */
+    size_t count = count_of(h);
+    ok = ok && (count == 2 || count == 3) && check_result(h, &m, count);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* Cases: memory limit                                                                        */
 /* ------------------------------------------------------------------------------------------ */
@@ -1658,6 +1961,11 @@ static const hostile_case k_cases[] = {
     CASE(progress_cancel_at_once, "CANCELLED at the first report, handle usable"),
     HEAVY(progress_cancel_at_the_end, "CANCELLED at fraction 1, earlier results kept"),
     CASE(progress_reenters_handle, "BUSY inside the callback, outer call OK"),
+    CASE(progress_cancel_mid_solve, "CANCELLED during 'lanczos', memory freed, handle usable"),
+    /* threads */
+    HEAVY(many_threads_own_handles, "8 threads, own handles: bit for bit the serial results"),
+    CASE(two_threads_one_handle, "BUSY for every call of the second thread, first intact"),
+    HEAVY(two_threads_hammer_one_handle, "OK or BUSY only, results never mixed"),
     /* memory limit */
     CASE(memory_limit_dense_exact, "TOO_LARGE naming the bytes needed; that limit suffices"),
     CASE(memory_limit_sparse_steps, "TOO_LARGE for the basis, then the factor; totals suffice"),

@@ -239,7 +239,10 @@ pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
     let n = p.sorted.len();
     let jump = |i: usize| p.sorted[i] - p.sorted[i - 1];
     // Jumps up to this are round-off between (nearly) equal values: one isoline.
-    let tie = 1e-9 * (p.sorted[n - 1] - p.sorted[0]);
+    let tie = match (p.sorted.first(), p.sorted.last()) {
+        (Some(lo), Some(hi)) => 1e-9 * (hi - lo),
+        _ => 0.0,
+    };
     let mut positions: Vec<usize> = peaks
         .iter()
         .map(|&peak| {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The C API tests: builds the cdylib, checks that include/gcfseg.h compiles on its own as C and
-# as C++, compiles and runs tests/c/test_api.c natively and under valgrind, runs the hostile-input
-# catalogue tests/c/test_hostile.c natively, under valgrind and under ASan + UBSan, and checks
-# that the shared library exports exactly the functions the header declares.
+# as C++, compiles and runs tests/c/test_api.c natively, under valgrind and under ASan + UBSan,
+# runs the hostile-input catalogue tests/c/test_hostile.c natively, under ASan + UBSan and
+# (without its heavy cases) under valgrind, and checks that the shared library exports exactly
+# the functions the header declares.
 #
 # Run from the project root:  bash tests/run_c_tests.sh
 # Needs cargo, cc, c++, nm and valgrind (valgrind is installed with apt-get when missing and
@@ -132,6 +133,23 @@ if [ -x "$OUT/test_api" ]; then
         echo "valgrind: no errors, no definite or indirect leaks"
     fi
     echo "(valgrind run: $((SECONDS - t0))s)"
+
+    section "run test_api under AddressSanitizer + UBSan"
+    t0=$SECONDS
+    status=0
+    if cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -fsanitize=address,undefined \
+        -fno-omit-frame-pointer -fno-sanitize-recover=undefined \
+        -Iinclude tests/c/test_api.c -o "$OUT/test_api_asan" \
+        -L"$LIB_DIR" -lgcfseg -lpthread -lm -Wl,-rpath,"$LIB_DIR"; then
+        ASAN_OPTIONS=detect_leaks=1:exitcode=1 "$OUT/test_api_asan" >"$OUT/test_api.asan.log" 2>&1 || status=$?
+        grep -E '^(FAIL|[0-9]+ passed)|Sanitizer|runtime error' "$OUT/test_api.asan.log" | head -n 40 || true
+        if [ "$status" -ne 0 ] || ! grep -Eq '^[0-9]+ passed, 0 failed$' "$OUT/test_api.asan.log"; then
+            failed "test_api under ASan + UBSan: exit status $status (see $OUT/test_api.asan.log)"
+        fi
+    else
+        failed "tests/c/test_api.c does not compile with -fsanitize=address,undefined"
+    fi
+    echo "(ASan run: $((SECONDS - t0))s)"
 fi
 
 section "the hostile-input catalogue tests/c/test_hostile.c: native, ASan + UBSan, valgrind"

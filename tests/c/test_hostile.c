@@ -235,6 +235,9 @@ static size_t count_of(const gcfseg_mesh *h) {
  * on unreferenced ones; the Fiedler vector finite exactly on referenced vertices.
  * `want_count` 0: any count. Returns the count, or 0 on a violation.
  */
+/* After gcfseg_gcf_segment: no Fiedler vector (NOT_READY), labels checked as usual. */
+static int g_gcf_result;
+
 static size_t check_result(const gcfseg_mesh *h, const mesh_t *m, size_t want_count) {
     size_t count = count_of(h);
     if (count == (size_t)-1 || count == 0) {
@@ -251,12 +254,16 @@ static size_t check_result(const gcfseg_mesh *h, const mesh_t *m, size_t want_co
     double *fv = malloc((m->nv + 1) * sizeof *fv);
     size_t ok = count;
     for (size_t i = 0; i < 3 * m->nt; i++) refd[m->tri[i]] = 1;
+    int fiedler_status = (int)gcfseg_get_fiedler_vector(h, fv, m->nv);
     if (gcfseg_get_labels(h, GCFSEG_VERTEX, vl, m->nv) != GCFSEG_OK ||
         gcfseg_get_labels(h, GCFSEG_FACE, fl, m->nt) != GCFSEG_OK ||
-        gcfseg_get_fiedler_vector(h, fv, m->nv) != GCFSEG_OK) {
-        why("a getter failed after a successful segmentation");
+        fiedler_status != (g_gcf_result ? GCFSEG_NOT_READY : GCFSEG_OK)) {
+        why("a getter failed after a successful segmentation (Fiedler vector: %s)",
+            status_name(fiedler_status));
         ok = 0;
     }
+    if (g_gcf_result) /* no Fiedler values to check */
+        for (size_t v = 0; v < m->nv; v++) fv[v] = refd[v] ? 0.0 : NAN;
     for (size_t v = 0; ok && v < m->nv; v++) {
         if (refd[v] ? vl[v] >= count : vl[v] != GCFSEG_NO_LABEL) {
             why("vertex %zu (referenced: %d) has label %u of %zu", v, refd[v], vl[v], count);
@@ -731,13 +738,17 @@ static int nonmanifold_vertex(void) {
 
 static int unreferenced_vertices(void) {
     mesh_t m = {0};
-    vtx(&m, 9, 9, 9); /* vertex 0: unreferenced */
-    size_t first = m.nv;
+    vtx(&m, 9, 9, 9); /* vertex 0: unreferenced (the capsule's indices start at 1) */
     make_capsule(&m);
-    for (size_t i = 0; i < 3 * m.nt; i++) m.tri[i] += (uint32_t)first;
     for (int i = 0; i < 50; i++) vtx(&m, i, -5, 0);
+    gcfseg_mesh_stats st;
+    int ok = mesh_info_of(&m, &st);
+    if (ok && !(st.n_unreferenced_vertices == 51 && st.n_components == 1)) {
+        why("%zu unreferenced vertices, %zu components", st.n_unreferenced_vertices, st.n_components);
+        ok = 0;
+    }
     gcfseg_fiedler_params p = params_k(3);
-    int ok = segment_and_check(&m, &p, 3) != 0; /* NO_LABEL and NaN on the 51 */
+    if (ok) ok = segment_and_check(&m, &p, 3) != 0; /* NO_LABEL and NaN on the 51 */
     mesh_clear(&m);
     return ok;
 }
@@ -1231,7 +1242,7 @@ static gcfseg_mesh *fresh_capsule(mesh_t *m) {
     (ok = ok && expect_impl(__LINE__, #call, (int)(call), (int)(expected), needle))
 
 static int count_before_segmenting(void) {
-    WITH_FRESH(size_t n = 7; T(GCFSEG_NOT_READY, "call gcfseg_fiedler_segment first",
+    WITH_FRESH(size_t n = 7; T(GCFSEG_NOT_READY, "no segmentation yet",
                                 gcfseg_segment_count(h, &n));
                ok = ok && n == 7;)
 }
@@ -1843,6 +1854,142 @@ static int memory_limit_keeps_results(void) {
 }
 
 /* ------------------------------------------------------------------------------------------ */
+/* Cases: the GCF API                                                                         */
+/* ------------------------------------------------------------------------------------------ */
+
+static gcfseg_gcf_params gcf_k(uint32_t k) {
+    gcfseg_gcf_params p;
+    memset(&p, 0xA5, sizeof p);
+    gcfseg_gcf_params_default(&p);
+    p.k = k;
+    p.iterations = 2; /* a short flow: these cases are about the boundary, not the metric */
+    return p;
+}
+
+static int gcf_params_default_null(void) {
+    EXPECT(GCFSEG_NULL_POINTER, "params is NULL", (gcfseg_gcf_params_default)(NULL));
+    EXPECT(GCFSEG_NULL_POINTER, "params is NULL", gcfseg_gcf_params_default_sized(NULL, 64));
+    unsigned char buf[sizeof(gcfseg_gcf_params) + 16];
+    memset(buf, 0xA5, sizeof buf);
+    EXPECT(GCFSEG_OK, NULL, gcfseg_gcf_params_default_sized((gcfseg_gcf_params *)(void *)buf, 16));
+    for (size_t i = 16; i < sizeof buf; i++) REQUIRE(buf[i] == 0xA5);
+    return 1;
+}
+
+static int gcf_bad_params(void) {
+    WITH_FRESH(gcfseg_gcf_params p = gcf_k(0);
+               T(GCFSEG_INVALID_ARGUMENT, "k", gcfseg_gcf_segment(h, &p));
+               p = gcf_k(3); p.initial_metric = 99;
+               T(GCFSEG_INVALID_ARGUMENT, "initial_metric", gcfseg_gcf_segment(h, &p));
+               p = gcf_k(3); p.mode = 7;
+               T(GCFSEG_INVALID_ARGUMENT, "mode", gcfseg_gcf_segment(h, &p));
+               p = gcf_k(3); p.time_step = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "time_step", gcfseg_compute_gcf_metric(h, &p));
+               p = gcf_k(3); p.tolerance = -1;
+               T(GCFSEG_INVALID_ARGUMENT, "tolerance", gcfseg_compute_gcf_metric(h, &p));
+               p = gcf_k(3); p.sigma = INFINITY;
+               T(GCFSEG_INVALID_ARGUMENT, "sigma", gcfseg_gcf_segment(h, &p));
+               p = gcf_k(3); p.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_gcf_segment(h, &p));
+               p = gcf_k(3); p.struct_size = sizeof p + 8;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_compute_gcf_metric(h, &p));
+               size_t n; T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));)
+}
+
+static int gcf_weights_without_metric(void) {
+    WITH_FRESH(gcfseg_fiedler_params p = params_k(2); p.weights = GCFSEG_WEIGHTS_GCF;
+               T(GCFSEG_NOT_READY, "gcfseg_compute_gcf_metric", gcfseg_fiedler_segment(h, &p));)
+}
+
+static int gcf_null_handle_and_buffers(void) {
+    gcfseg_gcf_params p = gcf_k(2);
+    double d[4];
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_compute_gcf_metric(NULL, &p));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_gcf_segment(NULL, &p));
+    EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_gcf_distance(NULL, 0, &p, d, 4));
+    return 1;
+}
+
+static int gcf_distance_bad_source_and_buffer(void) {
+    WITH_FRESH(gcfseg_gcf_params p = gcf_k(2); double *d = malloc(m.nv * sizeof *d);
+               T(GCFSEG_INVALID_ARGUMENT, "vertex", gcfseg_gcf_distance(h, (uint32_t)m.nv, &p, d, m.nv));
+               T(GCFSEG_INVALID_ARGUMENT, "vertex", gcfseg_gcf_distance(h, UINT32_MAX, &p, d, m.nv));
+               T(GCFSEG_BUFFER_TOO_SMALL, "buffer holds 3", gcfseg_gcf_distance(h, 0, &p, d, 3));
+               T(GCFSEG_NULL_POINTER, "out", gcfseg_gcf_distance(h, 0, &p, NULL, m.nv));
+               T(GCFSEG_OK, NULL, gcfseg_gcf_distance(h, 0, &p, d, m.nv));
+               for (size_t v = 0; ok && v < m.nv; v++) ok = isfinite(d[v]) && d[v] >= 0;
+               free(d);)
+}
+
+/* The exact metric needs 8 n^2 bytes per component: refused with the size, before allocating. */
+static int gcf_exact_metric_memory_limit(void) {
+    WITH_FRESH(gcfseg_gcf_params p = gcf_k(3); p.mode = GCFSEG_MODE_EXACT;
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
+               T(GCFSEG_TOO_LARGE, "memory limit", gcfseg_compute_gcf_metric(h, &p));
+               ok = ok && strstr(g_message, "bytes") != NULL;
+               T(GCFSEG_TOO_LARGE, "memory limit", gcfseg_gcf_segment(h, &p));
+               size_t n; T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 0));
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 3); g_gcf_result = 0;)
+}
+
+/* Cancelled during the metric at once: CANCELLED, nothing stored; then it works. */
+static int gcf_cancel_at_once(void) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    gcfseg_mesh *h = mk(&m);
+    cb_state s = {0};
+    s.cancel_at = 1;
+    int ok = h != NULL;
+    gcfseg_gcf_params p = gcf_k(3);
+    T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &s));
+    T(GCFSEG_CANCELLED, "cancelled by the progress callback", gcfseg_gcf_segment(h, &p));
+    size_t n;
+    T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
+    gcfseg_fiedler_params fp = params_k(2);
+    fp.weights = GCFSEG_WEIGHTS_GCF;
+    s.cancel_at = 0;
+    T(GCFSEG_NOT_READY, "gcfseg_compute_gcf_metric", gcfseg_fiedler_segment(h, &fp)); /* no metric kept */
+    T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+    g_gcf_result = 1;
+    ok = ok && check_result(h, &m, 3);
+    g_gcf_result = 0;
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &fp));
+    ok = ok && check_result(h, &m, 2);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Odd meshes through GCF: several components (k per component), unreferenced vertices,
+ * degenerate and duplicate faces: accepted, the documented result. */
+static int gcf_odd_mesh(void) {
+    mesh_t m = {0};
+    vtx(&m, 9, 9, 9); /* unreferenced (the capsule's indices start at 1) */
+    make_capsule(&m);
+    tri(&m, m.tri[0], m.tri[1], m.tri[2]); /* duplicate */
+    tri(&m, m.tri[3], m.tri[3], m.tri[4]); /* repeated index */
+    add_tet(&m, 20, 0, 0);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    gcfseg_gcf_params p = gcf_k(2);
+    T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+    g_gcf_result = 1;
+    ok = ok && check_result(h, &m, 0);
+    g_gcf_result = 0;
+    size_t count = count_of(h);
+    /* min(k, n) per component: 2 + 2 (one of the tetrahedron's two holds vertices only) */
+    if (ok && count != 4) {
+        why("%zu segments, expected 2 + 2", count);
+        ok = 0;
+    }
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* ------------------------------------------------------------------------------------------ */
 
 typedef struct {
     const char *name;
@@ -1970,6 +2117,15 @@ static const hostile_case k_cases[] = {
     CASE(memory_limit_dense_exact, "TOO_LARGE naming the bytes needed; that limit suffices"),
     CASE(memory_limit_sparse_steps, "TOO_LARGE for the basis, then the factor; totals suffice"),
     HEAVY(memory_limit_keeps_results, "TOO_LARGE, earlier results kept, 0 = default"),
+    /* the GCF API */
+    CASE(gcf_params_default_null, "NULL_POINTER; a short struct written up to its size"),
+    CASE(gcf_bad_params, "INVALID_ARGUMENT naming the field, nothing computed"),
+    CASE(gcf_weights_without_metric, "GCFSEG_WEIGHTS_GCF before a metric: NOT_READY"),
+    CASE(gcf_null_handle_and_buffers, "NULL_POINTER"),
+    CASE(gcf_distance_bad_source_and_buffer, "INVALID_ARGUMENT, BUFFER_TOO_SMALL, NULL_POINTER; then OK"),
+    HEAVY(gcf_exact_metric_memory_limit, "TOO_LARGE in bytes before allocating; 0 = default works"),
+    HEAVY(gcf_cancel_at_once, "CANCELLED, no metric kept, handle usable"),
+    HEAVY(gcf_odd_mesh, "OK: components, unreferenced, duplicate, repeated index"),
 };
 
 int main(int argc, char **argv) {

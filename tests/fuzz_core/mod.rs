@@ -657,9 +657,105 @@ pub fn run_one(seed: u64, iteration: u64, stats: &mut Stats) {
             ));
         }
     }
+    // The GCF API, now and then on small meshes (the metric costs n sources x iterations).
+    if nv <= 300 && rng.chance(0.12) {
+        gcf_calls(&mut ctx, &mut rng, handle, nv, nt, &refd);
+    }
     unsafe {
         gcfseg_mesh_free(handle);
         drop(Box::from_raw(cancel_box));
+    }
+}
+
+/// Random GCF parameters (a short flow), a segmentation or a metric, and a distance field.
+fn gcf_calls(
+    ctx: &mut Ctx,
+    rng: &mut Rng,
+    handle: *mut gcfseg_mesh,
+    nv: usize,
+    nt: usize,
+    refd: &[bool],
+) {
+    let mut p: gcfseg_gcf_params = unsafe { std::mem::zeroed() };
+    unsafe { gcfseg_gcf_params_default(&mut p) };
+    p.k = match rng.below(8) {
+        0 => 0,
+        1 => rng.next() as u32,
+        _ => 1 + rng.below(5) as u32,
+    };
+    p.iterations = rng.below(4) as u32;
+    p.threads = 1 + rng.below(2) as u32;
+    if rng.chance(0.3) {
+        p.initial_metric = rng.below(5) as u32;
+    }
+    if rng.chance(0.3) {
+        p.mode = rng.below(4) as u32;
+    }
+    if rng.chance(0.2) {
+        p.landmarks = rng.pick(&[1, 2, 3, 1000, u32::MAX]);
+    }
+    if rng.chance(0.15) {
+        p.time_step = odd_value(rng);
+    }
+    if rng.chance(0.1) {
+        p.sigma = odd_value(rng).abs();
+    }
+    if rng.chance(0.1) {
+        p.tolerance = rng.pick(&[-1.0, 0.5, f64::NAN]);
+    }
+    if rng.chance(0.1) {
+        p.dims = rng.pick(&[1, 2, 50, u32::MAX]);
+    }
+    if rng.chance(0.05) {
+        p.struct_size = rng.pick(&[0, 8, std::mem::size_of::<gcfseg_gcf_params>() + 8]);
+    }
+    let s = if rng.chance(0.3) {
+        ctx.status("gcfseg_compute_gcf_metric", unsafe {
+            gcfseg_compute_gcf_metric(handle, &p)
+        })
+    } else {
+        ctx.status("gcfseg_gcf_segment", unsafe {
+            gcfseg_gcf_segment(handle, &p)
+        })
+    };
+    if s == gcfseg_status::GCFSEG_OK {
+        let mut count = 0usize;
+        if unsafe { gcfseg_segment_count(handle, &mut count) } == gcfseg_status::GCFSEG_OK {
+            let mut fl = vec![u32::MAX; nt];
+            let mut vl = vec![u32::MAX; nv];
+            unsafe {
+                gcfseg_get_labels(handle, 2, fl.as_mut_ptr(), nt);
+                gcfseg_get_labels(handle, 1, vl.as_mut_ptr(), nv);
+            }
+            if let Some(f) = fl.iter().position(|&l| l as usize >= count) {
+                ctx.finding(format!("GCF: face {f} label {} of {count}", fl[f]));
+            }
+            if let Some(v) = (0..nv).find(|&v| {
+                refd[v] != (vl[v] != NO_LABEL_U32) || (refd[v] && vl[v] as usize >= count)
+            }) {
+                ctx.finding(format!("GCF: vertex {v} label {} of {count}", vl[v]));
+            }
+        }
+    }
+    let source = if rng.chance(0.2) {
+        rng.next() as u32
+    } else {
+        rng.below(nv as u64) as u32
+    };
+    let len = if rng.chance(0.1) {
+        rng.below(nv as u64) as usize
+    } else {
+        nv
+    };
+    let mut d = vec![-7.0f64; len + 2];
+    let s = ctx.status("gcfseg_gcf_distance", unsafe {
+        gcfseg_gcf_distance(handle, source, &p, d.as_mut_ptr(), len)
+    });
+    if d[len..].iter().any(|&x| x != -7.0) {
+        ctx.finding("gcf_distance wrote past the buffer".into());
+    }
+    if s == gcfseg_status::GCFSEG_OK && d[..nv].iter().any(|&x| x.is_nan() || x < 0.0) {
+        ctx.finding("gcf_distance: a negative or NaN distance".into());
     }
 }
 

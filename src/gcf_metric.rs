@@ -172,19 +172,22 @@ pub fn compute_gcf_metric(
     if needed > memory_limit {
         let n = mesh.n_vertices();
         return Err(Error::too_large(format!(
-            "the GCF metric of this {n}-vertex mesh in {} mode needs {} MB ({}), over the memory limit of {} MB: use landmark mode or raise the limit",
+            "the GCF metric of this {n}-vertex mesh in {} mode needs {needed} bytes ({}), over the memory limit of {memory_limit} bytes: {}",
             match params.mode {
                 MetricMode::Exact => "exact",
                 MetricMode::Landmark => "landmark",
                 MetricMode::Auto => "auto",
             },
-            needed >> 20,
             if params.mode == MetricMode::Exact {
                 "8 bytes × n² per component"
             } else {
                 "8 bytes × sources × n per component"
             },
-            memory_limit >> 20
+            if params.mode == MetricMode::Landmark {
+                "use fewer landmarks or raise the limit"
+            } else {
+                "use landmark mode or raise the limit"
+            }
         )));
     }
     let lists = component_vertices(mesh);

@@ -297,9 +297,7 @@ impl CholeskyPattern {
         let factor_bytes = symbolic.len_val().saturating_mul(8);
         if factor_bytes > memory_limit {
             return Err(Error::too_large(format!(
-                "the Cholesky factor of a {n}-vertex component needs {} MB, over the memory limit of {} MB",
-                factor_bytes >> 20,
-                memory_limit >> 20
+                "the Cholesky factor of a {n}-vertex component needs {factor_bytes} bytes, over the memory limit of {memory_limit} bytes"
             )));
         }
         let supernodes = Supernodes::extract(&symbolic, &order);

@@ -123,9 +123,7 @@ impl CutAffinity {
         let bytes = nnz.saturating_mul(12);
         if bytes > memory_limit {
             return Err(Error::too_large(format!(
-                "the cut affinity of a {n}-vertex component has {nnz} entries ({} MB), over the memory limit of {} MB",
-                bytes >> 20,
-                memory_limit >> 20
+                "the cut affinity of a {n}-vertex component has {nnz} entries ({bytes} bytes), over the memory limit of {memory_limit} bytes"
             )));
         }
         let mut row_start = try_vec(n + 1, 0usize, "affinity rows")?;
@@ -218,9 +216,7 @@ fn lanczos_top_eigenpairs(
     let bytes = n.saturating_mul(max_basis + 1).saturating_mul(8);
     if bytes > memory_limit {
         return Err(Error::too_large(format!(
-            "the Lanczos basis of a {n}-vertex component needs {} MB, over the memory limit of {} MB",
-            bytes >> 20,
-            memory_limit >> 20
+            "the Lanczos basis of a {n}-vertex component needs {bytes} bytes, over the memory limit of {memory_limit} bytes"
         )));
     }
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(max_basis);

@@ -1925,8 +1925,11 @@ static int gcf_distance_bad_source_and_buffer(void) {
 static int gcf_exact_metric_memory_limit(void) {
     WITH_FRESH(gcfseg_gcf_params p = gcf_k(3); p.mode = GCFSEG_MODE_EXACT;
                T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
-               T(GCFSEG_TOO_LARGE, "memory limit", gcfseg_compute_gcf_metric(h, &p));
-               ok = ok && strstr(g_message, "bytes") != NULL;
+               T(GCFSEG_TOO_LARGE, "in exact mode needs 119072 bytes (8 bytes \xc3\x97 n\xc2\xb2 per component), over the memory limit of 1000 bytes",
+                 gcfseg_compute_gcf_metric(h, &p));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 119071));
+               T(GCFSEG_TOO_LARGE, "needs 119072 bytes", gcfseg_compute_gcf_metric(h, &p));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
                T(GCFSEG_TOO_LARGE, "memory limit", gcfseg_gcf_segment(h, &p));
                size_t n; T(GCFSEG_NOT_READY, NULL, gcfseg_segment_count(h, &n));
                T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 0));

@@ -1982,10 +1982,29 @@ static int gcf_odd_mesh(void) {
     ok = ok && check_result(h, &m, 0);
     g_gcf_result = 0;
     size_t count = count_of(h);
-    /* min(k, n) per component: 2 + 2 (one of the tetrahedron's two holds vertices only) */
-    if (ok && count != 4) {
-        why("%zu segments, expected 2 + 2", count);
+    /* k per component, but a cluster that labels no face is merged: 2 on the capsule and 1 or
+     * 2 on the tetrahedron, every segment with at least one face. */
+    if (ok && count != 3 && count != 4) {
+        why("%zu segments, expected 2 + 1 or 2 + 2", count);
         ok = 0;
+    }
+    if (ok) {
+        uint32_t *fl = calloc(m.nt, sizeof *fl);
+        int *seen = calloc(count, sizeof *seen);
+        if (!fl || !seen || gcfseg_get_labels(h, GCFSEG_FACE, fl, m.nt) != GCFSEG_OK) {
+            why("face labels unavailable");
+            ok = 0;
+        } else {
+            for (size_t f = 0; f < m.nt; f++)
+                if (fl[f] < count) seen[fl[f]] = 1;
+            for (size_t l = 0; l < count; l++)
+                if (!seen[l]) {
+                    why("segment %zu labels no face", l);
+                    ok = 0;
+                }
+        }
+        free(fl);
+        free(seen);
     }
     gcfseg_mesh_free(h);
     mesh_clear(&m);

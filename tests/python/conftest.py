@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 import os
 import shutil
+import signal
 import struct
 import subprocess
 from pathlib import Path
@@ -23,6 +24,12 @@ import numpy as np
 import pytest
 
 import gcfseg
+
+# A shell starts background jobs (`cmd &`, nohup, some CI runners) with SIGINT ignored, and
+# Python then installs no KeyboardInterrupt handler: the Ctrl-C tests would see nothing. The
+# suite restores Python's default handler so they test the binding, not how it was launched.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DATA_DIR = REPO_ROOT / "tests" / "data"

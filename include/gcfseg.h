@@ -253,6 +253,60 @@ typedef struct gcfseg_gcf_params {
   uint64_t seed;
 } gcfseg_gcf_params;
 
+// One segment of the last segmentation as a mesh of its own (`gcfseg_get_segment_mesh`): the
+// faces labelled `segment` in increasing face order, and the vertices they reference in
+// increasing vertex order (a vertex on a cut is in every segment with a face around it), so
+// `triangles` are the caller's triangles re-indexed. The counts are filled on every call; an
+// array is filled where its pointer is non-NULL, and then needs its capacity: call once with
+// NULL arrays to learn the sizes.
+typedef struct gcfseg_segment_mesh {
+  // Set by the caller to sizeof(gcfseg_segment_mesh).
+  size_t struct_size;
+  // Out: vertices and faces of the segment.
+  size_t n_vertices;
+  size_t n_faces;
+  // In: capacity of `vertices`.
+  size_t vertex_capacity;
+  // Out: the caller's vertex id of each local vertex.
+  uint32_t *vertices;
+  // In: capacity of `faces`, in faces (`triangles` holds 3 × face_capacity indices).
+  size_t face_capacity;
+  // Out: the caller's face id of each local triangle.
+  uint32_t *faces;
+  // Out: 3 local vertex indices (into `vertices`) per face.
+  uint32_t *triangles;
+} gcfseg_segment_mesh;
+
+// Every cut curve of the last segmentation (`gcfseg_get_boundaries`): chains of mesh edges
+// between faces of two different labels a < b (mesh border edges are not cuts; an edge of a
+// non-manifold fan with several labels is on the curve of every pair). A curve stops where
+// three or more segments meet and where it reaches the mesh border (open); otherwise it is
+// a loop (closed: its last vertex joins its first, no vertex repeated). Its first edge runs
+// the way the winding of its face in segment a does (segment a on the left of the curve on
+// an outward-oriented mesh). Curves come in order of (a, b), open before closed, then first
+// vertex; a loop starts at its smallest vertex. Counts are filled on every call; an array is
+// filled where its pointer is non-NULL and then needs its capacity: call once with NULL
+// arrays to learn the sizes.
+typedef struct gcfseg_boundaries {
+  // Set by the caller to sizeof(gcfseg_boundaries).
+  size_t struct_size;
+  // Out: number of curves, and of points over all curves.
+  size_t n_curves;
+  size_t n_points;
+  // In: capacity of the per-curve arrays, in curves.
+  size_t curve_capacity;
+  // Out: the two labels of each curve (2 per curve, the smaller first).
+  uint32_t *labels;
+  // Out: 1 for a closed curve, 0 for an open one.
+  uint32_t *closed;
+  // Out: number of points of each curve; curve i's points follow those of curves < i.
+  size_t *point_counts;
+  // In: capacity of `points`.
+  size_t point_capacity;
+  // Out: the vertex ids of all curves, one after the other.
+  uint32_t *points;
+} gcfseg_boundaries;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -387,6 +441,17 @@ enum gcfseg_status gcfseg_gcf_distance(const struct gcfseg_mesh *mesh,
                                        const struct gcfseg_gcf_params *params,
                                        double *out,
                                        size_t len);
+
+// Fills `*out` with segment `segment` of the last segmentation (Fiedler or GCF) as a mesh:
+// see `gcfseg_segment_mesh`. `segment` must be below `gcfseg_segment_count`.
+enum gcfseg_status gcfseg_get_segment_mesh(const struct gcfseg_mesh *mesh,
+                                           uint32_t segment,
+                                           struct gcfseg_segment_mesh *out);
+
+// Fills `*out` with the cut curves of the last segmentation (Fiedler or GCF): see
+// `gcfseg_boundaries`. One segment gives no curve.
+enum gcfseg_status gcfseg_get_boundaries(const struct gcfseg_mesh *mesh,
+                                         struct gcfseg_boundaries *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -8,6 +8,7 @@
 //! 3.10–3.11), [`geodesic_distance`] (initial metrics), [`curvature_flow`] (eq. 3.9),
 //! [`gcf_metric`] (R over all sources or landmarks), [`spectral_embedding`] (eq. 3.12, N,
 //! Y = Λ^½ E), [`kmeans`] and [`gcf_segmentation`]; [`sparse_cholesky`] is their factorisation.
+//! [`segment_export`] turns labels into per-segment meshes and cut curves.
 //! [`ffi`] is the C boundary and nothing else.
 
 pub mod curvature_flow;
@@ -24,6 +25,7 @@ pub mod labels;
 pub mod laplacian;
 pub mod mesh;
 pub mod progress;
+pub mod segment_export;
 pub mod sparse_cholesky;
 pub mod spectral_embedding;
 pub mod surface_operators;

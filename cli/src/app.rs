@@ -236,6 +236,22 @@ pub struct SegmentArgs {
     /// No progress bar and no result lines on the terminal (errors still go to stderr)
     #[arg(short, long)]
     pub quiet: bool,
+    /// Also write every segment as a mesh of its own into DIR (segment_0.ply, …: its faces,
+    /// re-indexed, and the vertices they use) and the cut curves between segments as OBJ
+    /// polylines (boundaries.obj: `l` lines, a closed curve repeats its first point)
+    #[arg(long, value_name = "DIR")]
+    pub export_segments: Option<PathBuf>,
+    /// File format of --export-segments' meshes
+    #[arg(long, value_enum, default_value_t = ExportFormat::Ply, requires = "export_segments")]
+    pub export_format: ExportFormat,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExportFormat {
+    /// Binary PLY
+    Ply,
+    /// Wavefront OBJ
+    Obj,
 }
 
 #[derive(Args, Debug)]
@@ -883,6 +899,77 @@ fn distance(a: &DistanceArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `--export-segments DIR`: one mesh file per segment and the cut curves in boundaries.obj.
+fn export_segments(
+    dir: &Path,
+    mesh: &Mesh,
+    seg: &Segmentation,
+    format: ExportFormat,
+) -> Result<(), Failure> {
+    use gcfseg::segment_export::{segment_boundaries, segment_mesh};
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::runtime(format!("cannot create {}: {e}", dir.display())))?;
+    let to_array = |v: &u32| mesh.positions[*v as usize].to_array();
+    for s in 0..seg.count as u32 {
+        let part =
+            segment_mesh(mesh, &seg.face_labels, s).map_err(|e| Failure::runtime(e.message))?;
+        let positions: Vec<[f64; 3]> = part.vertices.iter().map(to_array).collect();
+        let mut bytes = Vec::new();
+        let name = match format {
+            ExportFormat::Ply => {
+                io::write_ply(
+                    &mut bytes,
+                    &positions,
+                    &part.triangles,
+                    true,
+                    None,
+                    &format!("gcfseg segment {s}"),
+                )?;
+                format!("segment_{s}.ply")
+            }
+            ExportFormat::Obj => {
+                io::write_obj(&mut bytes, &positions, &part.triangles)
+                    .map_err(|e| Failure::runtime(e.to_string()))?;
+                format!("segment_{s}.obj")
+            }
+        };
+        write_file(dir, &name, &bytes)?;
+    }
+    let curves =
+        segment_boundaries(mesh, &seg.face_labels).map_err(|e| Failure::runtime(e.message))?;
+    let mut text = String::from(
+        "# gcfseg cut curves: one `l` polyline per curve, after a comment with the labels of\n\
+         # the segments on either side (the first on the left); a closed curve repeats its\n\
+         # first point. Vertices are the curves' points, in order.\n",
+    );
+    for c in &curves {
+        for &v in &c.vertices {
+            let p = mesh.positions[v as usize];
+            text.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+        }
+    }
+    let mut first = 1usize;
+    for c in &curves {
+        let n = c.vertices.len();
+        text.push_str(&format!(
+            "# segments {} {} {}\nl",
+            c.labels[0],
+            c.labels[1],
+            if c.closed { "closed" } else { "open" }
+        ));
+        for i in 0..n {
+            text.push_str(&format!(" {}", first + i));
+        }
+        if c.closed {
+            text.push_str(&format!(" {first}"));
+        }
+        text.push('\n');
+        first += n;
+    }
+    write_file(dir, "boundaries.obj", text.as_bytes())?;
+    Ok(())
+}
+
 fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> {
     let path = dir.join(name);
     std::fs::write(&path, bytes)
@@ -1096,6 +1183,11 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         label_text(&seg.vertex_labels).as_bytes(),
     )?;
     timings.push(("write_labels".into(), t.elapsed().as_secs_f64()));
+    if let Some(export_dir) = &a.export_segments {
+        let t = Instant::now();
+        export_segments(export_dir, &mesh, seg, a.export_format)?;
+        timings.push(("export_segments".into(), t.elapsed().as_secs_f64()));
+    }
 
     let short_name = match &input.path {
         Some(p) => p

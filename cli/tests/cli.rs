@@ -635,9 +635,77 @@ fn help_explains_every_option() {
         "--sigma <X>",
         "--feature-weight <X>",
         "--threads <N>",
+        "--export-segments <DIR>",
+        "--export-format",
     ] {
         assert!(out.contains(option), "{option} not in --help:\n{out}");
     }
     let top = ok(&gcfseg(&["--help"], &std::env::temp_dir()));
     assert!(top.contains("segment") && top.contains("info") && top.contains("distance"));
+}
+
+#[test]
+fn export_segments_writes_one_mesh_per_segment_and_the_cut_curves() {
+    let dir = scratch("export");
+    ok(&gcfseg(
+        &[
+            "segment",
+            "--quiet",
+            "--export-segments",
+            "parts",
+            "--export-format",
+            "obj",
+        ],
+        &dir,
+    ));
+    let loaded = default_loaded();
+    let seg = segment_with_core(&loaded, &FiedlerParams::default());
+    assert_eq!(seg.count, 3);
+    // The parts, read back, hold every face of the input once, at its own position.
+    let mut faces = Vec::new();
+    for s in 0..seg.count {
+        let part = read_mesh(&dir.join(format!("parts/segment_{s}.obj"))).unwrap();
+        for t in &part.triangles {
+            faces.push(t.map(|v| part.positions[v as usize].map(|c| c as f32)));
+        }
+        assert_eq!(
+            part.triangles.len(),
+            seg.face_labels.iter().filter(|&&l| l as usize == s).count()
+        );
+    }
+    let mut expected: Vec<_> = loaded
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| loaded.positions[v as usize].map(|c| c as f32)))
+        .collect();
+    let key = |t: &[[f32; 3]; 3]| t.map(|p| p.map(f32::to_bits));
+    faces.sort_by_key(key);
+    expected.sort_by_key(key);
+    assert!(faces == expected);
+    // Three beads in a row: two closed cuts, 0|1 and 1|2.
+    let text = std::fs::read_to_string(dir.join("parts/boundaries.obj")).unwrap();
+    let comments: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("# segments"))
+        .collect();
+    assert_eq!(comments, ["# segments 0 1 closed", "# segments 1 2 closed"]);
+    let lines: Vec<Vec<usize>> = text
+        .lines()
+        .filter(|l| l.starts_with("l "))
+        .map(|l| l[2..].split(' ').map(|i| i.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    for l in &lines {
+        assert_eq!(l.first(), l.last());
+    }
+    let n_v = text.lines().filter(|l| l.starts_with("v ")).count();
+    assert_eq!(n_v, lines.iter().map(|l| l.len() - 1).sum::<usize>());
+    // PLY, the default format.
+    ok(&gcfseg(
+        &["segment", "--quiet", "--export-segments", "ply"],
+        &dir,
+    ));
+    for s in 0..3 {
+        assert!(dir.join(format!("ply/segment_{s}.ply")).is_file());
+    }
 }

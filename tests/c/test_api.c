@@ -2137,6 +2137,140 @@ static void test_gcf(void) {
     mesh_clear(&m);
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Segment export: per-segment meshes and cut curves                                          */
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_segment_export(void) {
+    section("segment export: gcfseg_get_segment_mesh, gcfseg_get_boundaries");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_segment_mesh sm;
+    memset(&sm, 0, sizeof sm);
+    sm.struct_size = sizeof sm;
+    gcfseg_boundaries bd;
+    memset(&bd, 0, sizeof bd);
+    bd.struct_size = sizeof bd;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_segment_mesh(h, 0, &sm));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_boundaries(h, &bd));
+
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    size_t count = segment_count(h);
+    CHECK(count == 2);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+
+    /* Sizes first, then the arrays; the segments reassemble the mesh face by face. */
+    unsigned char *seen = xmalloc(m.nt);
+    memset(seen, 0, m.nt);
+    size_t total_faces = 0;
+    for (uint32_t s = 0; s < count; s++) {
+        memset(&sm, 0, sizeof sm);
+        sm.struct_size = sizeof sm;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, s, &sm));
+        CHECK(sm.struct_size == sizeof sm);
+        CHECK(sm.n_vertices > 0 && sm.n_faces > 0);
+        size_t nv = sm.n_vertices, nf = sm.n_faces;
+        uint32_t *verts = xmalloc(nv * sizeof(uint32_t));
+        uint32_t *faces = xmalloc(nf * sizeof(uint32_t));
+        uint32_t *tris = xmalloc(3 * nf * sizeof(uint32_t));
+        sm.vertices = verts;
+        sm.vertex_capacity = nv;
+        sm.faces = faces;
+        sm.triangles = tris;
+        sm.face_capacity = nf - 1;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_segment_mesh(h, s, &sm));
+        CHECK(sm.n_faces == nf); /* the counts are filled even then */
+        sm.face_capacity = nf;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, s, &sm));
+        int ok = 1;
+        for (size_t i = 0; i + 1 < nv; i++) ok &= verts[i] < verts[i + 1];
+        for (size_t i = 0; i < nf; i++) {
+            uint32_t f = faces[i];
+            ok &= f < m.nt && fl[f] == s && !seen[f];
+            if (f >= m.nt) break;
+            seen[f] = 1;
+            for (int k = 0; k < 3; k++) {
+                ok &= tris[3 * i + k] < nv && verts[tris[3 * i + k]] == m.tri[3 * f + k];
+            }
+        }
+        CHECK(ok);
+        total_faces += nf;
+        /* Only the triangles (faces NULL) is fine too. */
+        sm.faces = NULL;
+        sm.vertices = NULL;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, s, &sm));
+        free(verts);
+        free(faces);
+        free(tris);
+    }
+    CHECK(total_faces == m.nt);
+    free(seen);
+
+    /* One closed loop around the neck, between segments 0 and 1. */
+    memset(&bd, 0, sizeof bd);
+    bd.struct_size = sizeof bd;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_boundaries(h, &bd));
+    CHECK(bd.n_curves == 1);
+    if (bd.n_curves == 1 && bd.n_points >= 3) {
+        size_t np = bd.n_points;
+        uint32_t labels[2] = {7, 7}, closed = 7, *points = xmalloc(np * sizeof(uint32_t));
+        size_t npc = 0;
+        bd.curve_capacity = 1;
+        bd.labels = labels;
+        bd.closed = &closed;
+        bd.point_counts = &npc;
+        bd.points = points;
+        bd.point_capacity = np - 1;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_boundaries(h, &bd));
+        bd.point_capacity = np;
+        bd.curve_capacity = 0;
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_boundaries(h, &bd));
+        bd.curve_capacity = 1;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_boundaries(h, &bd));
+        CHECK(labels[0] == 0 && labels[1] == 1 && closed == 1 && npc == np);
+        /* Every point between the spheres' centres (z = -2, 2), at the neck. */
+        int on_neck = 1;
+        for (size_t i = 0; i < np; i++) {
+            const double *q = m.pos + 3 * points[i];
+            on_neck &= fabs(q[2]) < 2.0;
+        }
+        CHECK(on_neck);
+        free(points);
+    }
+
+    /* Rejected inputs, each with its own status. */
+    memset(&sm, 0, sizeof sm);
+    sm.struct_size = sizeof sm;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_segment_mesh(h, (uint32_t)count, &sm));
+    CHECK(strstr(errmsg(), "segment 2 does not exist") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_segment_mesh(h, 0, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_segment_mesh(NULL, 0, &sm));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_boundaries(h, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_boundaries(NULL, &bd));
+    sm.struct_size = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_segment_mesh(h, 0, &sm));
+    memset(&bd, 0, sizeof bd);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_boundaries(h, &bd));
+
+    /* One segment: the whole mesh, no boundary. */
+    p.k = 1;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    memset(&sm, 0, sizeof sm);
+    sm.struct_size = sizeof sm;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, 0, &sm));
+    CHECK(sm.n_vertices == m.nv && sm.n_faces == m.nt);
+    memset(&bd, 0, sizeof bd);
+    bd.struct_size = sizeof bd;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_boundaries(h, &bd));
+    CHECK(bd.n_curves == 0 && bd.n_points == 0);
+
+    free(fl);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 int main(void) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_versions_and_strings();
@@ -2156,6 +2290,7 @@ int main(void) {
     test_numerical_failure();
     test_determinism_and_threads();
     test_gcf();
+    test_segment_export();
 
     section("every status code was returned");
     for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {

@@ -27,6 +27,8 @@ STRUCTS = {
     "gcfseg_mesh_stats": L.MeshStatsStruct,
     "gcfseg_fiedler_params": L.FiedlerParams,
     "gcfseg_fiedler_profile": L.FiedlerProfileStruct,
+    "gcfseg_segment_mesh": L.SegmentMeshStruct,
+    "gcfseg_boundaries": L.BoundariesStruct,
 }
 
 

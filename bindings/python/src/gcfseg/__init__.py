@@ -42,9 +42,11 @@ from .mesh import (
     METRIC_MODES,
     NO_LABEL,
     WEIGHTS,
+    Boundary,
     FiedlerProfile,
     Mesh,
     MeshInfo,
+    SegmentMesh,
 )
 from .adapters import (
     from_openmesh,
@@ -81,6 +83,8 @@ __all__ = [
     "Mesh",
     "MeshInfo",
     "FiedlerProfile",
+    "SegmentMesh",
+    "Boundary",
     "FIEDLER_DEFAULTS",
     "GCF_DEFAULTS",
     "INITIAL_METRICS",

@@ -139,6 +139,37 @@ class FiedlerProfileStruct(Structure):
     ]
 
 
+class SegmentMeshStruct(Structure):
+    """``gcfseg_segment_mesh``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("n_vertices", c_size_t),
+        ("n_faces", c_size_t),
+        ("vertex_capacity", c_size_t),
+        ("vertices", POINTER(c_uint32)),
+        ("face_capacity", c_size_t),
+        ("faces", POINTER(c_uint32)),
+        ("triangles", POINTER(c_uint32)),
+    ]
+
+
+class BoundariesStruct(Structure):
+    """``gcfseg_boundaries``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("n_curves", c_size_t),
+        ("n_points", c_size_t),
+        ("curve_capacity", c_size_t),
+        ("labels", POINTER(c_uint32)),
+        ("closed", POINTER(c_uint32)),
+        ("point_counts", POINTER(c_size_t)),
+        ("point_capacity", c_size_t),
+        ("points", POINTER(c_uint32)),
+    ]
+
+
 class GcfParams(Structure):
     """``gcfseg_gcf_params``."""
 
@@ -197,6 +228,8 @@ _PROTOTYPES = {
     "gcfseg_gcf_segment": (c_int, [_MESH_P, POINTER(GcfParams)]),
     "gcfseg_gcf_distance": (
         c_int, [_MESH_P, c_uint32, POINTER(GcfParams), POINTER(c_double), c_size_t]),
+    "gcfseg_get_segment_mesh": (c_int, [_MESH_P, c_uint32, POINTER(SegmentMeshStruct)]),
+    "gcfseg_get_boundaries": (c_int, [_MESH_P, POINTER(BoundariesStruct)]),
 }
 
 

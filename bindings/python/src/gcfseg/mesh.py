@@ -24,6 +24,8 @@ import numpy as np
 from . import errors as _errors
 from ._library import (
     PROGRESS_FN,
+    BoundariesStruct,
+    SegmentMeshStruct,
     FiedlerParams,
     FiedlerProfileStruct,
     GcfParams,
@@ -37,6 +39,8 @@ __all__ = [
     "Mesh",
     "MeshInfo",
     "FiedlerProfile",
+    "SegmentMesh",
+    "Boundary",
     "FIEDLER_DEFAULTS",
     "GCF_DEFAULTS",
     "INITIAL_METRICS",
@@ -231,6 +235,39 @@ class FiedlerProfile:
     @property
     def n_cuts(self) -> int:
         return int(self.cut_positions.shape[0])
+
+
+@dataclass(frozen=True)
+class SegmentMesh:
+    """One segment as a mesh of its own (:meth:`Mesh.segment_mesh`).
+
+    ``vertices`` (``(n, 3)`` float64) and ``faces`` (``(m, 3)`` uint32, indexing ``vertices``)
+    form the segment's mesh; ``vertex_ids[i]`` is local vertex ``i``'s index in the whole mesh,
+    ``face_ids[j]`` local face ``j``'s, so ``vertex_ids[faces]`` are the whole mesh's
+    ``faces[face_ids]`` exactly.
+    """
+
+    segment: int
+    vertices: np.ndarray
+    faces: np.ndarray
+    vertex_ids: np.ndarray
+    face_ids: np.ndarray
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """One cut curve between segments ``labels[0] < labels[1]`` (:meth:`Mesh.boundaries`).
+
+    ``vertex_ids`` are mesh vertices along the curve, joined by mesh edges; ``points`` their
+    positions. A closed curve does not repeat its first point. The first edge follows the
+    winding of its face in segment ``labels[0]`` (that segment is on the left, seen from
+    outside an outward-oriented mesh).
+    """
+
+    labels: Tuple[int, int]
+    closed: bool
+    vertex_ids: np.ndarray
+    points: np.ndarray
 
 
 def _as_uint(value: Any, name: str, maximum: int) -> int:
@@ -602,6 +639,80 @@ class Mesh:
             filtered=filtered, cut_positions=cut_positions, thresholds=thresholds,
             lambda2=float(p.lambda2), lambda3=float(p.lambda3),
             multiplicity=int(p.multiplicity), window=int(p.window))
+
+    # -- segment export ---------------------------------------------------------------------
+    def segment_mesh(self, segment: int) -> "SegmentMesh":
+        """Segment ``segment`` of the last segmentation as a mesh of its own
+        (``gcfseg_get_segment_mesh``): the faces with that label in increasing face order,
+        re-indexed onto the vertices they use (in increasing vertex order; a vertex on a cut
+        is in every segment with a face around it). See :class:`SegmentMesh`.
+
+        Raises :class:`NotReadyError` before a segmentation, :class:`InvalidArgumentError`
+        for a segment that does not exist."""
+        s = _as_uint(segment, "segment", _UINT32_MAX)
+        p = SegmentMeshStruct()
+        p.struct_size = ctypes.sizeof(SegmentMeshStruct)
+        self._call(lib.gcfseg_get_segment_mesh, s, byref(p))  # sizes first
+        nv, nf = int(p.n_vertices), int(p.n_faces)
+        vertex_ids = np.empty(nv, dtype=np.uint32)
+        face_ids = np.empty(nf, dtype=np.uint32)
+        triangles = np.empty((nf, 3), dtype=np.uint32)
+        p.vertex_capacity = nv
+        p.vertices = _ptr(vertex_ids, c_uint32)
+        p.face_capacity = nf
+        p.faces = _ptr(face_ids, c_uint32)
+        p.triangles = _ptr(triangles, c_uint32)
+        self._call(lib.gcfseg_get_segment_mesh, s, byref(p))
+        if int(p.n_vertices) != nv or int(p.n_faces) != nf:
+            raise BusyError(9, "the segmentation changed while a segment was read "
+                               "(another thread segmented this mesh)")
+        vertices = self._vertices[vertex_ids.astype(np.intp)]
+        for a in (vertex_ids, face_ids, triangles, vertices):
+            a.flags.writeable = False
+        return SegmentMesh(segment=s, vertices=vertices, faces=triangles,
+                           vertex_ids=vertex_ids, face_ids=face_ids)
+
+    def segment_meshes(self) -> "list[Tuple[np.ndarray, np.ndarray]]":
+        """Every segment of the last segmentation as ``(vertices, faces)``: ``(n, 3)`` float64
+        positions and ``(m, 3)`` uint32 triangles indexing them, in segment order (see
+        :meth:`segment_mesh` for the ids into this mesh)."""
+        return [(m.vertices, m.faces)
+                for m in (self.segment_mesh(s) for s in range(self.segment_count))]
+
+    def boundaries(self) -> "list[Boundary]":
+        """The cut curves of the last segmentation (``gcfseg_get_boundaries``): chains of mesh
+        edges between faces of two labels, as open polylines (ending where three segments
+        meet or at the mesh border) and closed loops. See :class:`Boundary`; one segment
+        gives ``[]``."""
+        p = BoundariesStruct()
+        p.struct_size = ctypes.sizeof(BoundariesStruct)
+        self._call(lib.gcfseg_get_boundaries, byref(p))  # sizes first
+        nc, npts = int(p.n_curves), int(p.n_points)
+        labels = np.empty((nc, 2), dtype=np.uint32)
+        closed = np.empty(nc, dtype=np.uint32)
+        counts = np.empty(nc, dtype=np.uintp)
+        points = np.empty(npts, dtype=np.uint32)
+        p.curve_capacity = nc
+        p.labels = _ptr(labels, c_uint32)
+        p.closed = _ptr(closed, c_uint32)
+        p.point_counts = _ptr(counts, c_size_t)
+        p.point_capacity = npts
+        p.points = _ptr(points, c_uint32)
+        self._call(lib.gcfseg_get_boundaries, byref(p))
+        if int(p.n_curves) != nc or int(p.n_points) != npts:
+            raise BusyError(9, "the segmentation changed while its boundaries were read "
+                               "(another thread segmented this mesh)")
+        out = []
+        start = 0
+        for i in range(nc):
+            ids = points[start:start + int(counts[i])].copy()
+            start += int(counts[i])
+            xyz = self._vertices[ids.astype(np.intp)]
+            ids.flags.writeable = False
+            xyz.flags.writeable = False
+            out.append(Boundary(labels=(int(labels[i, 0]), int(labels[i, 1])),
+                                closed=bool(closed[i]), vertex_ids=ids, points=xyz))
+        return out
 
     # -- the GCF method ---------------------------------------------------------------------
     def compute_gcf_metric(

@@ -8,7 +8,8 @@
 //! 3.10–3.11), [`geodesic_distance`] (initial metrics), [`curvature_flow`] (eq. 3.9),
 //! [`gcf_metric`] (R over all sources or landmarks), [`spectral_embedding`] (eq. 3.12, N,
 //! Y = Λ^½ E), [`kmeans`] and [`gcf_segmentation`]; [`sparse_cholesky`] is their factorisation.
-//! [`segment_export`] turns labels into per-segment meshes and cut curves.
+//! [`isotropic_remeshing`] homogenises a mesh and [`homogenised_segmentation`] segments
+//! that and carries the labels back; [`segment_export`] turns labels into per-segment meshes and cut curves.
 //! [`ffi`] is the C boundary and nothing else.
 
 pub mod curvature_flow;
@@ -20,6 +21,8 @@ pub mod fiedler_segmentation;
 pub mod gcf_metric;
 pub mod gcf_segmentation;
 pub mod geodesic_distance;
+pub mod homogenised_segmentation;
+pub mod isotropic_remeshing;
 pub mod kmeans;
 pub mod labels;
 pub mod laplacian;

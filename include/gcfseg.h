@@ -307,6 +307,21 @@ typedef struct gcfseg_boundaries {
   uint32_t *points;
 } gcfseg_boundaries;
 
+// Parameters of `gcfseg_isotropic_remesh` and `gcfseg_fiedler_segment_homogenised`. Fill with
+// `gcfseg_remesh_params_default_sized(&p, sizeof p)`, then change fields.
+typedef struct gcfseg_remesh_params {
+  // sizeof(gcfseg_remesh_params), set by the default function.
+  size_t struct_size;
+  // Target edge length L in the mesh's unit; 0 (default): that of an equilateral mesh of
+  // the input's area and vertex count, at most 2 % of the bounding-box diagonal.
+  double target_edge_length;
+  // Split, collapse, flip, relax and project rounds, >= 1. Default 10.
+  uint32_t iterations;
+  // Edges whose faces meet at a dihedral angle above this (degrees, in [0, 180]) are kept,
+  // as are border and non-manifold edges. Default 30.
+  double feature_angle_deg;
+} gcfseg_remesh_params;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -452,6 +467,40 @@ enum gcfseg_status gcfseg_get_segment_mesh(const struct gcfseg_mesh *mesh,
 // `gcfseg_boundaries`. One segment gives no curve.
 enum gcfseg_status gcfseg_get_boundaries(const struct gcfseg_mesh *mesh,
                                          struct gcfseg_boundaries *out);
+
+// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+// `struct_size` to the number of bytes filled.
+enum gcfseg_status gcfseg_remesh_params_default_sized(struct gcfseg_remesh_params *params,
+                                                      size_t size);
+
+// Remeshes the handle's mesh isotropically (NULL params: the defaults) into a new handle
+// `*out` (free it with `gcfseg_mesh_free`; NULL on failure), which can be segmented like any
+// other. Degenerate faces with a repeated index are dropped, unreferenced vertices not
+// carried over; features (see `gcfseg_remesh_params`) keep their vertices in place.
+// `GCFSEG_TOO_LARGE` when L would make more than 50 M faces.
+enum gcfseg_status gcfseg_isotropic_remesh(const struct gcfseg_mesh *mesh,
+                                           const struct gcfseg_remesh_params *params,
+                                           struct gcfseg_mesh **out);
+
+// Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
+// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
+// The counts are those of `gcfseg_mesh_info`.
+enum gcfseg_status gcfseg_mesh_get_geometry(const struct gcfseg_mesh *mesh,
+                                            double *positions,
+                                            size_t positions_len,
+                                            uint32_t *triangles,
+                                            size_t triangles_len);
+
+// The Fiedler segmentation of the isotropically remeshed mesh (NULL params: the defaults),
+// with labels for the handle's own vertices and faces: a face takes the label of the
+// remeshed face nearest its centroid, a vertex that of the remeshed face nearest it (ties:
+// the lowest remeshed face); segments no face receives are dropped and the rest renumbered.
+// `gcfseg_get_fiedler_vector` then gives the remeshed Fiedler vector interpolated at each
+// vertex; the profile belongs to the remeshed mesh and is not kept
+// (`gcfseg_fiedler_component_count` gives 0). `params.weights` must be unit or cotangent.
+enum gcfseg_status gcfseg_fiedler_segment_homogenised(struct gcfseg_mesh *mesh,
+                                                      const struct gcfseg_fiedler_params *params,
+                                                      const struct gcfseg_remesh_params *remesh);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -1521,6 +1521,192 @@ pub unsafe extern "C" fn gcfseg_get_boundaries(
     })
 }
 
+// ---- Isotropic remeshing and homogenised Fiedler segmentation (issue 10) -------------------
+
+use crate::homogenised_segmentation::fiedler_segment_homogenised;
+use crate::isotropic_remeshing::{RemeshParams, isotropic_remesh};
+
+/// Parameters of `gcfseg_isotropic_remesh` and `gcfseg_fiedler_segment_homogenised`. Fill with
+/// `gcfseg_remesh_params_default_sized(&p, sizeof p)`, then change fields.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_remesh_params {
+    /// sizeof(gcfseg_remesh_params), set by the default function.
+    pub struct_size: usize,
+    /// Target edge length L in the mesh's unit; 0 (default): that of an equilateral mesh of
+    /// the input's area and vertex count, at most 2 % of the bounding-box diagonal.
+    pub target_edge_length: f64,
+    /// Split, collapse, flip, relax and project rounds, >= 1. Default 10.
+    pub iterations: u32,
+    /// Edges whose faces meet at a dihedral angle above this (degrees, in [0, 180]) are kept,
+    /// as are border and non-manifold edges. Default 30.
+    pub feature_angle_deg: f64,
+}
+
+fn default_remesh_params() -> gcfseg_remesh_params {
+    let d = RemeshParams::default();
+    gcfseg_remesh_params {
+        struct_size: std::mem::size_of::<gcfseg_remesh_params>(),
+        target_edge_length: d.target_edge_length,
+        iterations: d.iterations as u32,
+        feature_angle_deg: d.feature_angle_deg,
+    }
+}
+
+/// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
+/// `struct_size` to the number of bytes filled.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_remesh_params_default_sized(
+    params: *mut gcfseg_remesh_params,
+    size: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        if size < std::mem::size_of::<usize>() {
+            return Err(Error::invalid_argument(format!(
+                "size = {size}: pass sizeof(gcfseg_remesh_params)"
+            )));
+        }
+        unsafe {
+            *(params as *mut usize) = size;
+            write_versioned(params, default_remesh_params(), "gcfseg_remesh_params")
+        }
+    })
+}
+
+unsafe fn remesh_params(params: *const gcfseg_remesh_params) -> Result<RemeshParams> {
+    let p = if params.is_null() {
+        default_remesh_params()
+    } else {
+        unsafe {
+            read_versioned(
+                params,
+                default_remesh_params(),
+                "gcfseg_remesh_params",
+                false,
+            )
+        }?
+    };
+    if !(p.target_edge_length >= 0.0 && p.target_edge_length.is_finite()) {
+        return Err(Error::invalid_argument(format!(
+            "target_edge_length = {}: it must be finite and >= 0 (0: the default)",
+            p.target_edge_length
+        )));
+    }
+    if p.iterations == 0 {
+        return Err(Error::invalid_argument("iterations = 0: at least 1"));
+    }
+    if !(0.0..=180.0).contains(&p.feature_angle_deg) {
+        return Err(Error::invalid_argument(format!(
+            "feature_angle_deg = {}: it must be in [0, 180]",
+            p.feature_angle_deg
+        )));
+    }
+    Ok(RemeshParams {
+        target_edge_length: p.target_edge_length,
+        iterations: p.iterations as usize,
+        feature_angle_deg: p.feature_angle_deg,
+    })
+}
+
+/// Remeshes the handle's mesh isotropically (NULL params: the defaults) into a new handle
+/// `*out` (free it with `gcfseg_mesh_free`; NULL on failure), which can be segmented like any
+/// other. Degenerate faces with a repeated index are dropped, unreferenced vertices not
+/// carried over; features (see `gcfseg_remesh_params`) keep their vertices in place.
+/// `GCFSEG_TOO_LARGE` when L would make more than 50 M faces.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_isotropic_remesh(
+    mesh: *const gcfseg_mesh,
+    params: *const gcfseg_remesh_params,
+    out: *mut *mut gcfseg_mesh,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        unsafe { *out = std::ptr::null_mut() };
+        let state = lock(mesh)?;
+        let params = unsafe { remesh_params(params) }?;
+        let remeshed = isotropic_remesh(&state.mesh, &params)?;
+        let handle = new_handle(remeshed.mesh.positions, remeshed.mesh.triangles)?;
+        unsafe { *out = handle };
+        Ok(())
+    })
+}
+
+/// Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
+/// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
+/// The counts are those of `gcfseg_mesh_info`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
+    mesh: *const gcfseg_mesh,
+    positions: *mut f64,
+    positions_len: usize,
+    triangles: *mut u32,
+    triangles_len: usize,
+) -> gcfseg_status {
+    boundary(|| {
+        let state = lock(mesh)?;
+        let m = &state.mesh;
+        if positions.is_null() && triangles.is_null() {
+            return Err(null("positions and triangles"));
+        }
+        if !positions.is_null() {
+            check_capacity(3 * m.n_vertices(), positions_len, "positions")?;
+        }
+        if !triangles.is_null() {
+            check_capacity(3 * m.triangles.len(), triangles_len, "triangles")?;
+        }
+        if !positions.is_null() {
+            let out = unsafe { std::slice::from_raw_parts_mut(positions, 3 * m.n_vertices()) };
+            for (o, p) in out.chunks_exact_mut(3).zip(&m.positions) {
+                o.copy_from_slice(&p.to_array());
+            }
+        }
+        if !triangles.is_null() {
+            unsafe { std::slice::from_raw_parts_mut(triangles, 3 * m.triangles.len()) }
+                .copy_from_slice(m.triangles.as_flattened());
+        }
+        Ok(())
+    })
+}
+
+/// The Fiedler segmentation of the isotropically remeshed mesh (NULL params: the defaults),
+/// with labels for the handle's own vertices and faces: a face takes the label of the
+/// remeshed face nearest its centroid, a vertex that of the remeshed face nearest it (ties:
+/// the lowest remeshed face); segments no face receives are dropped and the rest renumbered.
+/// `gcfseg_get_fiedler_vector` then gives the remeshed Fiedler vector interpolated at each
+/// vertex; the profile belongs to the remeshed mesh and is not kept
+/// (`gcfseg_fiedler_component_count` gives 0). `params.weights` must be unit or cotangent.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
+    mesh: *mut gcfseg_mesh,
+    params: *const gcfseg_fiedler_params,
+    remesh: *const gcfseg_remesh_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut guard = lock(mesh)?;
+        let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
+        let remesh = unsafe { remesh_params(remesh) }?;
+        if params.weights == Weights::Gcf {
+            return Err(Error::invalid_argument(
+                "the homogenised segmentation computes its own mesh: use unit or cotangent weights",
+            ));
+        }
+        let state = &mut *guard;
+        let result = with_progress(&state.progress, |p| {
+            fiedler_segment_homogenised(&state.mesh, &params, &remesh, state.memory_limit, p)
+        })?;
+        let mut seg = result.segmentation;
+        seg.components.clear();
+        state.segmentation = Some(seg);
+        state.segmented_by_gcf = false;
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2271,6 +2271,119 @@ static void test_segment_export(void) {
     mesh_clear(&m);
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Isotropic remeshing and the homogenised Fiedler segmentation                               */
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_remeshing(void) {
+    section("remeshing: gcfseg_isotropic_remesh, gcfseg_mesh_get_geometry, "
+            "gcfseg_fiedler_segment_homogenised");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_remesh_params rp;
+    memset(&rp, 0xA5, sizeof rp);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_remesh_params_default_sized(&rp, sizeof rp));
+    CHECK(rp.struct_size == sizeof rp && rp.target_edge_length == 0.0 && rp.iterations == 10 &&
+          rp.feature_angle_deg == 30.0);
+    rp.target_edge_length = 0.25;
+
+    gcfseg_mesh *r = (gcfseg_mesh *)&m; /* must be reset to NULL on failure */
+    rp.iterations = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_isotropic_remesh(h, &rp, &r));
+    CHECK(r == NULL);
+    rp.iterations = 5;
+    rp.target_edge_length = -1.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_isotropic_remesh(h, &rp, &r));
+    rp.target_edge_length = 0.25;
+    rp.feature_angle_deg = 200.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_isotropic_remesh(h, &rp, &r));
+    rp.feature_angle_deg = 30.0;
+    rp.struct_size = sizeof rp + 8;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_isotropic_remesh(h, &rp, &r));
+    rp.struct_size = sizeof rp;
+    rp.target_edge_length = 1e-6;
+    CHECK_STATUS(GCFSEG_TOO_LARGE, gcfseg_isotropic_remesh(h, &rp, &r));
+    rp.target_edge_length = 0.25;
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_isotropic_remesh(h, &rp, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_isotropic_remesh(NULL, &rp, &r));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_remesh_params_default_sized(NULL, sizeof rp));
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_remesh_params_default_sized(&rp, 1));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_remesh_params_default_sized(&rp, sizeof rp));
+    rp.target_edge_length = 0.25;
+
+    CHECK_STATUS(GCFSEG_OK, gcfseg_isotropic_remesh(h, &rp, &r));
+    CHECK(r != NULL);
+    if (r) {
+        gcfseg_mesh_stats st;
+        memset(&st, 0, sizeof st);
+        st.struct_size = sizeof st;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(r, &st));
+        CHECK(st.n_components == 1 && st.n_boundary_edges == 0 && st.n_faces > 0);
+        double *pos = xmalloc(3 * st.n_vertices * sizeof(double));
+        uint32_t *tri = xmalloc(3 * st.n_faces * sizeof(uint32_t));
+        CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL,
+                     gcfseg_mesh_get_geometry(r, pos, 3 * st.n_vertices - 1, tri, 3 * st.n_faces));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_get_geometry(r, NULL, 0, NULL, 0));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_get_geometry(NULL, pos, 3, tri, 3));
+        CHECK_STATUS(GCFSEG_OK,
+                     gcfseg_mesh_get_geometry(r, pos, 3 * st.n_vertices, tri, 3 * st.n_faces));
+        /* Mean edge length near L (each face's three edges, interior edges counted twice). */
+        double sum = 0.0;
+        for (size_t f = 0; f < st.n_faces; f++) {
+            for (int k = 0; k < 3; k++) {
+                const double *a = pos + 3 * tri[3 * f + k], *b = pos + 3 * tri[3 * f + (k + 1) % 3];
+                sum += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                            (a[2] - b[2]) * (a[2] - b[2]));
+            }
+        }
+        double mean = sum / (3.0 * (double)st.n_faces);
+        CHECK(mean > 0.2 && mean < 0.3);
+        /* The remeshed handle is a mesh like any other. */
+        gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(r, &p));
+        CHECK(segment_count(r) == 2);
+        free(pos);
+        free(tri);
+        gcfseg_mesh_free(r);
+    }
+
+    /* The homogenised segmentation labels the caller's own mesh. */
+    gcfseg_fiedler_params p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+    CHECK(segment_count(h) == 2);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    CHECK(labels_valid(fl, m.nt, 2, NULL) && labels_valid(vl, m.nv, 2, NULL));
+    /* The two spheres (z < -2 and z > 2) are in different segments. */
+    int split = 1;
+    for (size_t v = 0; v < m.nv; v++) {
+        double z = m.pos[3 * v + 2];
+        if (z < -2.0) split &= vl[v] == vl[0];
+        if (z > 2.0) split &= vl[v] != vl[0];
+    }
+    CHECK(split);
+    double *fv = get_fiedler(h, m.nv);
+    int finite = 1;
+    for (size_t v = 0; v < m.nv; v++) finite &= isfinite(fv[v]);
+    CHECK(finite);
+    size_t nc = 7;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_component_count(h, &nc));
+    CHECK(nc == 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment_homogenised(h, NULL, NULL));
+    p.weights = GCFSEG_WEIGHTS_GCF;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+    p.weights = GCFSEG_WEIGHTS_UNIT;
+    rp.iterations = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_fiedler_segment_homogenised(NULL, &p, NULL));
+    free(fl);
+    free(vl);
+    free(fv);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 int main(void) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_versions_and_strings();
@@ -2291,6 +2404,7 @@ int main(void) {
     test_determinism_and_threads();
     test_gcf();
     test_segment_export();
+    test_remeshing();
 
     section("every status code was returned");
     for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {

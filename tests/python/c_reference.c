@@ -94,6 +94,11 @@ static int layout(void) {
     FIELD(gcfseg_boundaries, point_counts);
     FIELD(gcfseg_boundaries, point_capacity);
     FIELD(gcfseg_boundaries, points);
+    printf("sizeof.gcfseg_remesh_params %zu\n", sizeof(gcfseg_remesh_params));
+    FIELD(gcfseg_remesh_params, struct_size);
+    FIELD(gcfseg_remesh_params, target_edge_length);
+    FIELD(gcfseg_remesh_params, iterations);
+    FIELD(gcfseg_remesh_params, feature_angle_deg);
     printf("sizeof.gcfseg_gcf_params %zu\n", sizeof(gcfseg_gcf_params));
     FIELD(gcfseg_gcf_params, struct_size);
     FIELD(gcfseg_gcf_params, k);

@@ -170,6 +170,17 @@ class BoundariesStruct(Structure):
     ]
 
 
+class RemeshParams(Structure):
+    """``gcfseg_remesh_params``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("target_edge_length", c_double),
+        ("iterations", c_uint32),
+        ("feature_angle_deg", c_double),
+    ]
+
+
 class GcfParams(Structure):
     """``gcfseg_gcf_params``."""
 
@@ -230,6 +241,12 @@ _PROTOTYPES = {
         c_int, [_MESH_P, c_uint32, POINTER(GcfParams), POINTER(c_double), c_size_t]),
     "gcfseg_get_segment_mesh": (c_int, [_MESH_P, c_uint32, POINTER(SegmentMeshStruct)]),
     "gcfseg_get_boundaries": (c_int, [_MESH_P, POINTER(BoundariesStruct)]),
+    "gcfseg_remesh_params_default_sized": (c_int, [POINTER(RemeshParams), c_size_t]),
+    "gcfseg_isotropic_remesh": (c_int, [_MESH_P, POINTER(RemeshParams), POINTER(_MESH_P)]),
+    "gcfseg_mesh_get_geometry": (
+        c_int, [_MESH_P, POINTER(c_double), c_size_t, POINTER(c_uint32), c_size_t]),
+    "gcfseg_fiedler_segment_homogenised": (
+        c_int, [_MESH_P, POINTER(FiedlerParams), POINTER(RemeshParams)]),
 }
 
 

@@ -25,6 +25,7 @@ from . import errors as _errors
 from ._library import (
     PROGRESS_FN,
     BoundariesStruct,
+    RemeshParams,
     SegmentMeshStruct,
     FiedlerParams,
     FiedlerProfileStruct,
@@ -639,6 +640,66 @@ class Mesh:
             filtered=filtered, cut_positions=cut_positions, thresholds=thresholds,
             lambda2=float(p.lambda2), lambda3=float(p.lambda3),
             multiplicity=int(p.multiplicity), window=int(p.window))
+
+    # -- isotropic remeshing ----------------------------------------------------------------
+    @staticmethod
+    def _remesh_params(target_edge_length, iterations, feature_angle_deg) -> RemeshParams:
+        p = RemeshParams()
+        check(lib.gcfseg_remesh_params_default_sized(byref(p), ctypes.sizeof(RemeshParams)))
+        p.target_edge_length = float(target_edge_length)
+        p.iterations = _as_uint(iterations, "iterations", _UINT32_MAX)
+        p.feature_angle_deg = float(feature_angle_deg)
+        return p
+
+    def isotropic_remesh(self, target_edge_length: float = 0.0, *, iterations: int = 10,
+                         feature_angle_deg: float = 30.0) -> "Mesh":
+        """A new :class:`Mesh`, this one remeshed isotropically (``gcfseg_isotropic_remesh``):
+        edges near ``target_edge_length`` (0: that of an equilateral mesh of this area and
+        vertex count, at most 2 % of the bounding-box diagonal), valences near 6, vertices on
+        this surface; edges sharper than ``feature_angle_deg``, borders and non-manifold
+        edges kept in place."""
+        p = self._remesh_params(target_edge_length, iterations, feature_angle_deg)
+        out = c_void_p()
+        self._call(lib.gcfseg_isotropic_remesh, byref(p), byref(out))
+        try:
+            stats = MeshStatsStruct()
+            stats.struct_size = ctypes.sizeof(MeshStatsStruct)
+            check(lib.gcfseg_mesh_info(out, byref(stats)))
+            nv, nf = int(stats.n_vertices), int(stats.n_faces)
+            vertices = np.empty((nv, 3), dtype=np.float64)
+            faces = np.empty((nf, 3), dtype=np.uint32)
+            check(lib.gcfseg_mesh_get_geometry(out, _ptr(vertices, c_double), 3 * nv,
+                                               _ptr(faces, c_uint32), 3 * nf))
+        finally:
+            lib.gcfseg_mesh_free(out)
+        return Mesh(vertices, faces)
+
+    def fiedler_segment_homogenised(
+        self,
+        k: int = _D["k"],
+        *,
+        window: float = _D["window"],
+        weights: WeightsName = _D["weights"],
+        thresholds: Optional[Any] = None,
+        split_connected: bool = _D["split_connected"],
+        filter: FilterName = _D["filter"],
+        target_edge_length: float = 0.0,
+        iterations: int = 10,
+        feature_angle_deg: float = 30.0,
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """:meth:`fiedler_segment` of the isotropically remeshed mesh (see
+        :meth:`isotropic_remesh` for the remeshing keywords), with the labels carried back to
+        this mesh (``gcfseg_fiedler_segment_homogenised``): a face takes the label of the
+        remeshed face nearest its centroid, a vertex that of the remeshed face nearest it.
+        :meth:`fiedler_vector` is then interpolated from the remeshed mesh; there is no
+        profile (:attr:`fiedler_component_count` is 0). Returns the per-face labels."""
+        params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
+        rp = self._remesh_params(target_edge_length, iterations, feature_angle_deg)
+        self._long_call(lib.gcfseg_fiedler_segment_homogenised, (byref(params), byref(rp)),
+                        progress, "fiedler_segment_homogenised")
+        del keep
+        return self.labels("face")
 
     # -- segment export ---------------------------------------------------------------------
     def segment_mesh(self, segment: int) -> "SegmentMesh":

@@ -440,8 +440,20 @@ pub fn feature_edges(mesh: &Mesh, angle_deg: f64) -> HashSet<(u32, u32)> {
 }
 
 /// Remeshes `mesh` towards edges of length L (see the module doc). Degenerate faces with a
-/// repeated index are dropped first; unreferenced vertices are not carried over.
+/// repeated index are dropped first; unreferenced vertices are not carried over. Fails with
+/// `InvalidMesh` when no face is left, or when the default L is asked of a zero-area surface.
 pub fn isotropic_remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed> {
+    let proper = |t: &&[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+    if !mesh.triangles.iter().any(|t| proper(&t)) {
+        return Err(Error::invalid_mesh(
+            "every triangle repeats a vertex index: there is no surface to remesh",
+        ));
+    }
+    if params.target_edge_length == 0.0 && !(mesh.topology.info.surface_area > 0.0) {
+        return Err(Error::invalid_mesh(
+            "the surface has zero area: give a target edge length",
+        ));
+    }
     let l = if params.target_edge_length > 0.0 {
         params.target_edge_length
     } else {

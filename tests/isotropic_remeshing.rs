@@ -264,3 +264,64 @@ fn homogenising_makes_the_uneven_segmentation_agree_with_the_even_one() {
         );
     }
 }
+
+#[test]
+fn odd_meshes_have_a_defined_result() {
+    // An open grid (border), a far second component, a zero-area face, a face with a repeated
+    // index, an unreferenced vertex and a non-manifold fin on the grid's edge (0, 1).
+    let g = support::grid(6, 6);
+    let mut p: Vec<DVec3> = g.positions.iter().map(|q| DVec3::from_array(*q)).collect();
+    let mut t = g.triangles.clone();
+    let b = p.len() as u32;
+    p.extend([
+        DVec3::new(5.0, 0.0, 0.0),
+        DVec3::new(6.0, 0.0, 0.0),
+        DVec3::new(5.0, 1.0, 0.0),
+        DVec3::new(5.5, 0.0, 0.0), // on the edge (b, b + 1): a zero-area face
+        DVec3::new(0.1, 0.0, 0.5), // the fin's apex
+        DVec3::new(9.0, 9.0, 9.0), // unreferenced
+    ]);
+    t.push([b, b + 1, b + 2]);
+    t.push([b, b + 3, b + 1]);
+    t.push([b, b, b + 2]);
+    t.push([0, 1, b + 4]);
+    let input = Mesh::new(p, t).unwrap();
+    let params = RemeshParams {
+        target_edge_length: 0.1,
+        ..RemeshParams::default()
+    };
+    let out = isotropic_remesh(&input, &params).unwrap();
+    let info = out.mesh.topology.info;
+    assert!(out.mesh.positions.iter().all(|q| q.is_finite()));
+    assert_eq!(info.n_components, 2, "{info:?}");
+    assert_eq!(info.n_unreferenced_vertices, 0);
+    // The grid's border and the fin stay where they were: every input border vertex is kept.
+    for (i, q) in g.positions.iter().enumerate().take(7) {
+        assert!(
+            out.mesh.positions.contains(&DVec3::from_array(*q)),
+            "border vertex {i} moved"
+        );
+    }
+    let seg = fiedler_segment_homogenised(
+        &input,
+        &FiedlerParams::default(),
+        &params,
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    let s = &seg.segmentation;
+    assert_eq!(s.vertex_labels[input.n_vertices() - 1], gcfseg::NO_LABEL);
+    assert!(s.face_labels.iter().all(|&l| (l as usize) < s.count));
+    assert!(
+        s.vertex_labels[..input.n_vertices() - 1]
+            .iter()
+            .all(|&l| (l as usize) < s.count)
+    );
+    // A mesh of only repeated-index faces has nothing left to remesh.
+    let only = Mesh::new(vec![DVec3::ZERO, DVec3::X], vec![[0, 0, 1]]).unwrap();
+    let e = isotropic_remesh(&only, &RemeshParams::default())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, gcfseg::ErrorKind::InvalidMesh);
+}

@@ -42,6 +42,14 @@
 // Memory limit of a new handle: 4 GiB.
 #define GCFSEG_DEFAULT_MEMORY_LIMIT 4294967296
 
+// A peak is a neck, for the automatic k, when its prominence is at least this many times
+// `peak_level` (the mean of the filtered differences). Measured (unit and cotangent weights,
+// window 0.05): the necks of generated bead chains and dumbbells stand 3.0–9.9 times the mean
+// above their bases and every other peak of theirs under 0.6; a sphere's highest peak 1.8
+// (no neck); the knight 3.5 (unit; cotangent 4.6 and 2.7), the bunny 2.3 (cotangent 2.0),
+// the camel's head 1.0 (cotangent 2.2 and 1.2).
+#define NECK_PROMINENCE 2.0
+
 // Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
 // and `gcfseg_last_error_message` says which element or argument caused it.
 typedef enum gcfseg_status {
@@ -163,7 +171,8 @@ typedef bool (*gcfseg_progress_fn)(void *user_data, float fraction, const char *
 typedef struct gcfseg_fiedler_params {
   // sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
   size_t struct_size;
-  // Segments per connected component (the paper's k), >= 1. Default 3.
+  // Segments per connected component (the paper's k). Default 3. 0: chosen per component
+  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
   uint32_t k;
   // A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
   uint32_t weights;
@@ -252,6 +261,69 @@ typedef struct gcfseg_gcf_params {
   // Seed of the k-means seeding. Same seed, same labels.
   uint64_t seed;
 } gcfseg_gcf_params;
+
+// The four measures of the Princeton Segmentation Benchmark (Chen, Golovinskiy, Funkhouser
+// 2009) between two face labelings of one mesh, as `gcfseg_compare_segmentations` reports
+// them: `a` is the segmentation under test, `b` the reference. All are 0 for identical
+// labelings (and for labelings that differ only in their label values).
+typedef struct gcfseg_quality {
+  // Set by the caller to sizeof(gcfseg_quality); only that many bytes are written.
+  size_t struct_size;
+  // 1 - Rand Index over unordered face pairs, counted by faces (the benchmark), in [0, 1].
+  double rand_index_error;
+  // Hamming distance (missing_rate + false_alarm_rate) / 2, weighted by face area.
+  double hamming_distance;
+  // Rm: area of each segment of b outside its best-overlapping segment of a, summed, over
+  // the total area (over-segmenting a raises it).
+  double missing_rate;
+  // Rf: the same with a and b swapped (under-segmenting a raises it).
+  double false_alarm_rate;
+  // Global and Local Consistency Error, counted by faces; 0 when one labeling refines the
+  // other.
+  double gce;
+  double lce;
+  // Mean graph-geodesic distance (Dijkstra along edges) from the cut vertices of each
+  // labeling to the nearest cut vertex of the other, both sides pooled, over
+  // `average_radius`. 0 when neither has a cut; +infinity when a cut vertex reaches no cut
+  // of the other labeling (it has none, or none in that connected component).
+  double cut_discrepancy;
+  // Area-weighted mean distance of the surface (face centroids) to its area centroid.
+  double average_radius;
+  // Distinct labels of a and of b.
+  size_t n_segments_a;
+  size_t n_segments_b;
+  // Vertices on the cuts of a and of b (endpoints of edges between differently labelled
+  // faces).
+  size_t n_cut_vertices_a;
+  size_t n_cut_vertices_b;
+} gcfseg_quality;
+
+// The candidate cuts of one component's Fiedler profile, the evidence behind the automatic k
+// (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
+// ranked as they take them (by decreasing topographic prominence, each at least a window
+// from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
+// at every peak whose prominence is at least `neck_ratio * level`. Scalars are filled on
+// every call; the arrays where non-NULL, and then need `capacity >= n_peaks`.
+typedef struct gcfseg_fiedler_peaks {
+  // Set by the caller to sizeof(gcfseg_fiedler_peaks).
+  size_t struct_size;
+  // Out: number of candidate peaks.
+  size_t n_peaks;
+  // Out: the scale of the prominences, the mean of the filtered differences a window in
+  // from each end of the profile.
+  double level;
+  // Out: the rule's ratio (2): a peak is a neck when prominence >= neck_ratio * level.
+  double neck_ratio;
+  // Out: the segments the automatic k gives this component: 1 + the number of necks
+  // (before bands without a face are merged, which only tiny components see).
+  size_t automatic_k;
+  // In: capacity of the two arrays.
+  size_t capacity;
+  // Out: peak positions (indices into the sorted profile arrays), in ranked order.
+  uint32_t *positions;
+  // Out: their prominences, in the unit of the filtered differences (non-increasing).
+  double *prominences;
+} gcfseg_fiedler_peaks;
 
 #ifdef __cplusplus
 extern "C" {
@@ -387,6 +459,23 @@ enum gcfseg_status gcfseg_gcf_distance(const struct gcfseg_mesh *mesh,
                                        const struct gcfseg_gcf_params *params,
                                        double *out,
                                        size_t len);
+
+// Compares two per-face labelings of `mesh` (`n_faces` labels each, any uint32 values; only
+// equality matters) with the Princeton benchmark's measures, into `*out` (whose
+// `struct_size` the caller sets). `labels_a` is the segmentation under test, `labels_b` the
+// reference (ground truth): only the missing and false-alarm rates depend on which is which.
+// Needs no segmentation on the handle.
+enum gcfseg_status gcfseg_compare_segmentations(const struct gcfseg_mesh *mesh,
+                                                const uint32_t *labels_a,
+                                                const uint32_t *labels_b,
+                                                size_t n_faces,
+                                                struct gcfseg_quality *out);
+
+// Fills `*peaks` with the ranked candidate cuts of `component` of the last Fiedler
+// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
+                                            size_t component,
+                                            struct gcfseg_fiedler_peaks *peaks);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -227,7 +227,8 @@ pub struct gcfseg_gcf_params {
 pub struct gcfseg_fiedler_params {
     /// sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
     pub struct_size: usize,
-    /// Segments per connected component (the paper's k), >= 1. Default 3.
+    /// Segments per connected component (the paper's k). Default 3. 0: chosen per component
+    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
     pub k: u32,
     /// A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
     pub weights: u32,
@@ -1334,6 +1335,183 @@ pub unsafe extern "C" fn gcfseg_gcf_distance(
             )
         })?;
         out.copy_from_slice(&field);
+        Ok(())
+    })
+}
+
+/// The four measures of the Princeton Segmentation Benchmark (Chen, Golovinskiy, Funkhouser
+/// 2009) between two face labelings of one mesh, as `gcfseg_compare_segmentations` reports
+/// them: `a` is the segmentation under test, `b` the reference. All are 0 for identical
+/// labelings (and for labelings that differ only in their label values).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_quality {
+    /// Set by the caller to sizeof(gcfseg_quality); only that many bytes are written.
+    pub struct_size: usize,
+    /// 1 - Rand Index over unordered face pairs, counted by faces (the benchmark), in [0, 1].
+    pub rand_index_error: f64,
+    /// Hamming distance (missing_rate + false_alarm_rate) / 2, weighted by face area.
+    pub hamming_distance: f64,
+    /// Rm: area of each segment of b outside its best-overlapping segment of a, summed, over
+    /// the total area (over-segmenting a raises it).
+    pub missing_rate: f64,
+    /// Rf: the same with a and b swapped (under-segmenting a raises it).
+    pub false_alarm_rate: f64,
+    /// Global and Local Consistency Error, counted by faces; 0 when one labeling refines the
+    /// other.
+    pub gce: f64,
+    pub lce: f64,
+    /// Mean graph-geodesic distance (Dijkstra along edges) from the cut vertices of each
+    /// labeling to the nearest cut vertex of the other, both sides pooled, over
+    /// `average_radius`. 0 when neither has a cut; +infinity when a cut vertex reaches no cut
+    /// of the other labeling (it has none, or none in that connected component).
+    pub cut_discrepancy: f64,
+    /// Area-weighted mean distance of the surface (face centroids) to its area centroid.
+    pub average_radius: f64,
+    /// Distinct labels of a and of b.
+    pub n_segments_a: usize,
+    pub n_segments_b: usize,
+    /// Vertices on the cuts of a and of b (endpoints of edges between differently labelled
+    /// faces).
+    pub n_cut_vertices_a: usize,
+    pub n_cut_vertices_b: usize,
+}
+
+/// Compares two per-face labelings of `mesh` (`n_faces` labels each, any uint32 values; only
+/// equality matters) with the Princeton benchmark's measures, into `*out` (whose
+/// `struct_size` the caller sets). `labels_a` is the segmentation under test, `labels_b` the
+/// reference (ground truth): only the missing and false-alarm rates depend on which is which.
+/// Needs no segmentation on the handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_compare_segmentations(
+    mesh: *const gcfseg_mesh,
+    labels_a: *const u32,
+    labels_b: *const u32,
+    n_faces: usize,
+    out: *mut gcfseg_quality,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let size = unsafe { *(out as *const usize) };
+        if size < std::mem::size_of::<usize>() {
+            return Err(Error::invalid_argument(format!(
+                "out.struct_size is {size}: set it to sizeof(gcfseg_quality)"
+            )));
+        }
+        let state = lock(mesh)?;
+        let n = state.mesh.triangles.len();
+        if n_faces != n {
+            return Err(Error::invalid_argument(format!(
+                "n_faces = {n_faces} but the mesh has {n} faces: give one label per face"
+            )));
+        }
+        let a = unsafe { input_slice(labels_a, n_faces, "labels_a") }?;
+        let b = unsafe { input_slice(labels_b, n_faces, "labels_b") }?;
+        let q = crate::segmentation_quality::compare(&state.mesh, a, b)?;
+        let value = gcfseg_quality {
+            struct_size: std::mem::size_of::<gcfseg_quality>(),
+            rand_index_error: q.rand_index_error,
+            hamming_distance: q.hamming_distance,
+            missing_rate: q.missing_rate,
+            false_alarm_rate: q.false_alarm_rate,
+            gce: q.gce,
+            lce: q.lce,
+            cut_discrepancy: q.cut_discrepancy,
+            average_radius: q.average_radius,
+            n_segments_a: q.n_segments_a,
+            n_segments_b: q.n_segments_b,
+            n_cut_vertices_a: q.n_cut_vertices_a,
+            n_cut_vertices_b: q.n_cut_vertices_b,
+        };
+        unsafe { write_versioned(out, value, "gcfseg_quality") }
+    })
+}
+
+/// The candidate cuts of one component's Fiedler profile, the evidence behind the automatic k
+/// (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
+/// ranked as they take them (by decreasing topographic prominence, each at least a window
+/// from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
+/// at every peak whose prominence is at least `neck_ratio * level`. Scalars are filled on
+/// every call; the arrays where non-NULL, and then need `capacity >= n_peaks`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_fiedler_peaks {
+    /// Set by the caller to sizeof(gcfseg_fiedler_peaks).
+    pub struct_size: usize,
+    /// Out: number of candidate peaks.
+    pub n_peaks: usize,
+    /// Out: the scale of the prominences, the mean of the filtered differences a window in
+    /// from each end of the profile.
+    pub level: f64,
+    /// Out: the rule's ratio (2): a peak is a neck when prominence >= neck_ratio * level.
+    pub neck_ratio: f64,
+    /// Out: the segments the automatic k gives this component: 1 + the number of necks
+    /// (before bands without a face are merged, which only tiny components see).
+    pub automatic_k: usize,
+    /// In: capacity of the two arrays.
+    pub capacity: usize,
+    /// Out: peak positions (indices into the sorted profile arrays), in ranked order.
+    pub positions: *mut u32,
+    /// Out: their prominences, in the unit of the filtered differences (non-increasing).
+    pub prominences: *mut f64,
+}
+
+/// Fills `*peaks` with the ranked candidate cuts of `component` of the last Fiedler
+/// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
+    mesh: *const gcfseg_mesh,
+    component: usize,
+    peaks: *mut gcfseg_fiedler_peaks,
+) -> gcfseg_status {
+    boundary(|| {
+        if peaks.is_null() {
+            return Err(null("peaks"));
+        }
+        let state = lock(mesh)?;
+        let seg = fiedler_segmentation(&state)?;
+        let c = seg.components.get(component).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "component {component} does not exist: the last segmentation has {} components",
+                seg.components.len()
+            ))
+        })?;
+        let empty = gcfseg_fiedler_peaks {
+            struct_size: std::mem::size_of::<gcfseg_fiedler_peaks>(),
+            n_peaks: 0,
+            level: 0.0,
+            neck_ratio: 0.0,
+            automatic_k: 0,
+            capacity: 0,
+            positions: std::ptr::null_mut(),
+            prominences: std::ptr::null_mut(),
+        };
+        let mut p = unsafe { read_versioned(peaks, empty, "gcfseg_fiedler_peaks", true) }?;
+        let n = c.peaks.len();
+        p.n_peaks = n;
+        p.level = c.peak_level;
+        p.neck_ratio = crate::fiedler_profile::NECK_PROMINENCE;
+        p.automatic_k = 1 + crate::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level);
+        unsafe { write_versioned(peaks, p, "gcfseg_fiedler_peaks") }?;
+        if !(p.positions.is_null() && p.prominences.is_null()) {
+            check_capacity(n, p.capacity, "peaks.capacity")?;
+        }
+        unsafe {
+            if !p.positions.is_null() {
+                let out = std::slice::from_raw_parts_mut(p.positions, n);
+                for (o, peak) in out.iter_mut().zip(&c.peaks) {
+                    *o = peak.position as u32;
+                }
+            }
+            if !p.prominences.is_null() {
+                let out = std::slice::from_raw_parts_mut(p.prominences, n);
+                for (o, peak) in out.iter_mut().zip(&c.peaks) {
+                    *o = peak.prominence;
+                }
+            }
+        }
         Ok(())
     })
 }

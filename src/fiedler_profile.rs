@@ -133,9 +133,31 @@ pub fn moving_average(d: &[f64], window: usize) -> Vec<f64> {
 /// neck (its ripples are all high); by prominence a second cut needs a valley between, i.e.
 /// another neck. Returned ascending.
 pub fn largest_separated_maxima(filtered: &[f64], window: usize, count: usize) -> Vec<usize> {
+    let mut chosen: Vec<usize> = ranked_peaks(filtered, window)
+        .into_iter()
+        .take(count)
+        .map(|p| p.position)
+        .collect();
+    chosen.sort_unstable();
+    chosen
+}
+
+/// A candidate cut: a local maximum of the filtered differences and its prominence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Peak {
+    /// Index into the sorted profile.
+    pub position: usize,
+    pub prominence: f64,
+}
+
+/// Every candidate cut in the order the automatic cuts take them (see
+/// `largest_separated_maxima`): local maxima at least `window` samples from the ends, by
+/// decreasing prominence (then height, then position), each at least `window` samples from
+/// every one before it; the first k − 1 are the cuts for k segments.
+pub fn ranked_peaks(filtered: &[f64], window: usize) -> Vec<Peak> {
     let n = filtered.len();
     let w = window.max(1);
-    if n < 3 || count == 0 || n <= 2 * w {
+    if n < 3 || n <= 2 * w {
         return vec![];
     }
     // The admissible stretch: peaks and their bases are looked for inside it only, so the
@@ -157,16 +179,16 @@ pub fn largest_separated_maxima(filtered: &[f64], window: usize, count: usize) -
             .then(f[peaks[b]].total_cmp(&f[peaks[a]]))
             .then(peaks[a].cmp(&peaks[b]))
     });
-    let mut chosen: Vec<usize> = Vec::new();
-    for c in order.into_iter().map(|k| peaks[k] + lo) {
-        if chosen.len() == count {
-            break;
-        }
-        if chosen.iter().all(|&p| p.abs_diff(c) >= w) {
-            chosen.push(c);
+    let mut chosen: Vec<Peak> = Vec::new();
+    for k in order {
+        let c = peaks[k] + lo;
+        if chosen.iter().all(|p| p.position.abs_diff(c) >= w) {
+            chosen.push(Peak {
+                position: c,
+                prominence: prominence[k],
+            });
         }
     }
-    chosen.sort_unstable();
     chosen
 }
 
@@ -233,7 +255,11 @@ pub fn prominences(f: &[f64], peaks: &[usize]) -> Vec<f64> {
 /// window keeps cuts apart by at least half a window, so no band is empty (a band that an
 /// isoline's end leaves without a face is merged later).
 pub fn automatic_cuts(p: &Profile, count: usize) -> Cuts {
-    let peaks = largest_separated_maxima(&p.filtered, p.window, count);
+    cuts_at_peaks(p, &largest_separated_maxima(&p.filtered, p.window, count))
+}
+
+/// Step 8 at given peak positions (ascending), as `automatic_cuts` places them.
+pub fn cuts_at_peaks(p: &Profile, peaks: &[usize]) -> Cuts {
     // At least one step: on a tiny profile the peak of |d| can sit on either side of its jump.
     let reach = (p.window / 4).max(1);
     let n = p.sorted.len();
@@ -333,4 +359,32 @@ pub fn given_cuts(p: &Profile, thresholds: &[f64], component: usize) -> Result<C
 /// Band of a Fiedler value.
 pub fn band(thresholds: &[f64], u: f64) -> u32 {
     thresholds.partition_point(|t| *t <= u) as u32
+}
+
+/// A peak is a neck, for the automatic k, when its prominence is at least this many times
+/// `peak_level` (the mean of the filtered differences). Measured (unit and cotangent weights,
+/// window 0.05): the necks of generated bead chains and dumbbells stand 3.0–9.9 times the mean
+/// above their bases and every other peak of theirs under 0.6; a sphere's highest peak 1.8
+/// (no neck); the knight 3.5 (unit; cotangent 4.6 and 2.7), the bunny 2.3 (cotangent 2.0),
+/// the camel's head 1.0 (cotangent 2.2 and 1.2).
+pub const NECK_PROMINENCE: f64 = 2.0;
+
+/// The scale prominences are measured against: the mean of the filtered differences over the
+/// admissible stretch (`window` samples in from each end), 0 when there is none. Dividing by it
+/// makes the rule free of the Fiedler vector's normalisation and of the mesh's resolution.
+pub fn peak_level(filtered: &[f64], window: usize) -> f64 {
+    let (n, w) = (filtered.len(), window.max(1));
+    if n <= 2 * w {
+        return 0.0;
+    }
+    filtered[w..n - w].iter().sum::<f64>() / (n - 2 * w) as f64
+}
+
+/// The automatic k's rule (k = 1 + this): how many of the ranked peaks have a prominence of at
+/// least `NECK_PROMINENCE` × `level` (the ranking is by prominence, so they come first).
+pub fn automatic_cut_count(peaks: &[Peak], level: f64) -> usize {
+    peaks
+        .iter()
+        .take_while(|p| p.prominence > 0.0 && p.prominence >= NECK_PROMINENCE * level)
+        .count()
 }

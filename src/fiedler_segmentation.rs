@@ -12,7 +12,7 @@
 
 use crate::eigen::{Eigenpairs, smallest_nonzero_eigenpairs};
 use crate::error::{Error, Result};
-use crate::fiedler_profile::{self, Cuts, Profile, ProfileFilter, band};
+use crate::fiedler_profile::{self, Cuts, Peak, Profile, ProfileFilter, band};
 use crate::labels::{face_values, split_connected};
 use crate::laplacian::{Laplacian, LocalLaplacian, Weights, laplacian};
 use crate::mesh::{Mesh, NO_LABEL, sub_mesh};
@@ -29,7 +29,10 @@ pub const REPEATED_GAP: f64 = 1e-6;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct FiedlerParams {
-    /// Bands per component (the paper's k); ignored when `thresholds` is given.
+    /// Bands per component (the paper's k); ignored when `thresholds` is given. 0: chosen per
+    /// component: one cut at every peak of the filtered profile whose prominence is at least
+    /// `fiedler_profile::NECK_PROMINENCE` times the profile's mean level
+    /// (`fiedler_profile::automatic_cut_count`); `ComponentRun::peaks` holds the evidence.
     pub k: usize,
     /// Moving-average window as a fraction of the component's vertex count (paper: 1–10 %).
     pub window: f64,
@@ -65,7 +68,6 @@ impl FiedlerParams {
         }
         match &self.thresholds {
             Some(t) => fiedler_profile::validate_thresholds(t),
-            None if self.k == 0 => Err(Error::invalid_argument("k must be at least 1")),
             None if self.k > mesh.n_vertices() => Err(Error::invalid_argument(format!(
                 "k = {} is larger than the number of vertices ({})",
                 self.k,
@@ -95,6 +97,11 @@ pub struct ComponentRun {
     pub spectrum: Arc<ComponentSpectrum>,
     pub profile: Profile,
     pub cuts: Cuts,
+    /// Every candidate cut of the profile, ranked as the automatic cuts take them (the first
+    /// k − 1 are the cuts for k), with its prominence: the evidence behind an automatic k.
+    pub peaks: Vec<Peak>,
+    /// The scale of the prominences (`fiedler_profile::peak_level`).
+    pub peak_level: f64,
     /// Label of this component's first band.
     pub first_label: u32,
 }
@@ -311,14 +318,24 @@ fn label_components(
         }
         let window = fiedler_profile::window_vertices(s.vertices.len(), params.window);
         let profile = fiedler_profile::profile(&s.fiedler, window, params.filter);
+        let peaks = fiedler_profile::ranked_peaks(&profile.filtered, profile.window);
+        let peak_level = fiedler_profile::peak_level(&profile.filtered, profile.window);
         let cuts = match &params.thresholds {
             Some(t) => fiedler_profile::given_cuts(&profile, t, c)?,
+            None if params.k == 0 => {
+                let count = fiedler_profile::automatic_cut_count(&peaks, peak_level);
+                let mut at: Vec<usize> = peaks[..count].iter().map(|p| p.position).collect();
+                at.sort_unstable();
+                fiedler_profile::cuts_at_peaks(&profile, &at)
+            }
             None => fiedler_profile::automatic_cuts(&profile, params.k - 1),
         };
         components.push(ComponentRun {
             spectrum: s.clone(),
             profile,
             cuts,
+            peaks,
+            peak_level,
             first_label: 0,
         });
     }

@@ -24,6 +24,7 @@ pub mod labels;
 pub mod laplacian;
 pub mod mesh;
 pub mod progress;
+pub mod segmentation_quality;
 pub mod sparse_cholesky;
 pub mod spectral_embedding;
 pub mod surface_operators;

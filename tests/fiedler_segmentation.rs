@@ -173,7 +173,6 @@ fn given_thresholds_reproduce_the_automatic_cut_and_are_validated() {
 fn invalid_parameters_are_rejected_with_their_reason() {
     let mesh = support::data_mesh("decimated-knight.off").to_mesh();
     for (p, needle) in [
-        (params(0), "k must be at least 1"),
         (params(10_000), "larger than the number of vertices"),
         (params(400), "more than the mesh allows"),
         (

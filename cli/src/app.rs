@@ -1,4 +1,5 @@
-//! The commands: `gcfseg segment [INPUT]`, `gcfseg info INPUT` and `gcfseg distance INPUT`.
+//! The commands: `gcfseg segment [INPUT]`, `gcfseg info INPUT`, `gcfseg distance INPUT` and
+//! `gcfseg quality INPUT LABELS --ground-truth FILE`.
 
 use crate::io::{self, LoadedMesh};
 use crate::{demo, palette, plot, render};
@@ -50,6 +51,9 @@ pub enum Command {
     /// Write one GCF distance field r(source, ·) (the GCF paper's Fig. 1) as vertex quality
     /// in a PLY: the initial distance evolved by the geodesic curvature flow
     Distance(DistanceArgs),
+    /// Compare a face labeling with a reference (ground truth): the Princeton Segmentation
+    /// Benchmark's Rand Index error, Hamming distance, consistency errors and cut discrepancy
+    Quality(QualityArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -176,7 +180,9 @@ pub struct SegmentArgs {
     /// Segmentation method
     #[arg(long, value_enum, default_value_t = Method::Fiedler)]
     pub method: Method,
-    /// Segments per connected component (the paper's k) [default: 3 for fiedler, 4 for gcf]
+    /// Segments per connected component (the paper's k); fiedler: 0 chooses it per component
+    /// from the prominences of the profile's peaks (summary.json lists them) [default: 3 for
+    /// fiedler, 4 for gcf]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the
@@ -256,6 +262,21 @@ pub struct DistanceArgs {
     /// No progress bar and no result lines on the terminal (errors still go to stderr)
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct QualityArgs {
+    /// Mesh file: .off, .obj, .ply, .stl
+    pub input: PathBuf,
+    /// The labeling under test: one label per face (per triangle of a triangulated polygon)
+    /// per line, as `segment` writes labels.seg; the Princeton benchmark's .seg format
+    pub labels: PathBuf,
+    /// The reference labeling (ground truth), same format
+    #[arg(long, value_name = "FILE.seg")]
+    pub ground_truth: PathBuf,
+    /// Print the measures as JSON
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -395,6 +416,7 @@ where
         Command::Segment(a) => segment(a),
         Command::Info(a) => info(a),
         Command::Distance(a) => distance(a),
+        Command::Quality(a) => quality(a),
     };
     match result {
         Ok(()) => 0,
@@ -476,6 +498,101 @@ fn info_json(input: &Input, mesh: &Mesh) -> Value {
         "surface_area": i.surface_area,
         "bbox_diagonal": i.bbox_diagonal,
     })
+}
+
+/// A .seg file: one non-negative integer label per line (blank lines ignored).
+fn read_seg(path: &Path, n_faces: usize) -> Result<Vec<u32>, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::runtime(format!("cannot read {}: {e}", path.display())))?;
+    let mut labels = Vec::with_capacity(n_faces);
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() {
+            continue;
+        }
+        let l: u32 = t.parse().map_err(|_| {
+            Failure::runtime(format!(
+                "{}:{}: '{t}' is not a face label (a non-negative integer)",
+                path.display(),
+                i + 1
+            ))
+        })?;
+        labels.push(l);
+    }
+    if labels.len() != n_faces {
+        return Err(Failure::runtime(format!(
+            "{}: {} labels but the mesh has {n_faces} faces (triangles)",
+            path.display(),
+            labels.len()
+        )));
+    }
+    Ok(labels)
+}
+
+fn quality(a: &QualityArgs) -> Result<(), Failure> {
+    let input = load(Some(&a.input))?;
+    let mesh = core_mesh(&input.loaded).map_err(|e| core_failure(e, &input.name))?;
+    let n = mesh.triangles.len();
+    let labels = read_seg(&a.labels, n)?;
+    let truth = read_seg(&a.ground_truth, n)?;
+    let q = gcfseg::segmentation_quality::compare(&mesh, &labels, &truth)
+        .map_err(|e| core_failure(e, &input.name))?;
+    let finite = |x: f64| {
+        if x.is_finite() {
+            json!(x)
+        } else {
+            json!("inf")
+        }
+    };
+    let j = json!({
+        "input": input.name,
+        "labels": a.labels.display().to_string(),
+        "ground_truth": a.ground_truth.display().to_string(),
+        "faces": n,
+        "segments": q.n_segments_a,
+        "ground_truth_segments": q.n_segments_b,
+        "rand_index_error": q.rand_index_error,
+        "hamming_distance": q.hamming_distance,
+        "missing_rate": q.missing_rate,
+        "false_alarm_rate": q.false_alarm_rate,
+        "gce": q.gce,
+        "lce": q.lce,
+        "cut_discrepancy": finite(q.cut_discrepancy),
+        "average_radius": q.average_radius,
+        "cut_vertices": q.n_cut_vertices_a,
+        "ground_truth_cut_vertices": q.n_cut_vertices_b,
+    });
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let _ = writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&j).unwrap_or_default()
+        );
+        return Ok(());
+    }
+    let lines = [
+        format!("input: {} ({n} faces)", input.name),
+        format!(
+            "segments: {} (ground truth: {})",
+            q.n_segments_a, q.n_segments_b
+        ),
+        format!("rand index error: {:.4}", q.rand_index_error),
+        format!(
+            "hamming distance: {:.4} (missing rate {:.4}, false alarm rate {:.4})",
+            q.hamming_distance, q.missing_rate, q.false_alarm_rate
+        ),
+        format!("consistency error: global {:.4}, local {:.4}", q.gce, q.lce),
+        format!(
+            "cut discrepancy: {:.4} (average radius {})",
+            q.cut_discrepancy,
+            significant(q.average_radius)
+        ),
+    ];
+    for l in lines {
+        let _ = writeln!(out, "{l}");
+    }
+    Ok(())
 }
 
 fn info(a: &InfoArgs) -> Result<(), Failure> {
@@ -703,6 +820,11 @@ fn components_json(seg: &Segmentation) -> Value {
                 "cut_positions": c.cuts.positions,
                 "thresholds": c.cuts.thresholds,
                 "first_segment": c.first_label,
+                // The evidence of the automatic k (-k 0): the ranked candidate cuts.
+                "automatic_k": 1 + gcfseg::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level),
+                "peak_level": c.peak_level,
+                "peak_prominences": c.peaks.iter().take(10).map(|p| p.prominence).collect::<Vec<_>>(),
+                "peak_positions": c.peaks.iter().take(10).map(|p| p.position).collect::<Vec<_>>(),
             })
         })
         .collect();

@@ -536,7 +536,12 @@ fn bad_input_fails_with_one_line() {
         fails(&[cmd, "garbage.ply"], &dir, 1, "not a PLY file");
         fails(&[cmd, "index.obj"], &dir, 1, "index value out of range");
     }
-    fails(&["segment", "-k", "0"], &dir, 2, "k must be at least 1");
+    fails(
+        &["segment", "-k", "0", "--method", "gcf"],
+        &dir,
+        2,
+        "k must be at least 1",
+    );
     fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
     fails(&["segment", "--window", "1.5"], &dir, 2, "window");
     fails(
@@ -640,4 +645,93 @@ fn help_explains_every_option() {
     }
     let top = ok(&gcfseg(&["--help"], &std::env::temp_dir()));
     assert!(top.contains("segment") && top.contains("info") && top.contains("distance"));
+}
+
+#[test]
+fn quality_compares_a_labeling_with_a_ground_truth() {
+    let dir = scratch("quality");
+    let bunny = bunny();
+    let b = bunny.to_str().unwrap();
+    for (k, out) in [("0", "auto"), ("4", "four")] {
+        ok(&gcfseg(&["segment", b, "-k", k, "-q", "--out", out], &dir));
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("auto/summary.json")).unwrap())
+            .unwrap();
+    let c = &summary["components"]["list"][0];
+    let auto_count = read_labels(&dir.join("auto/labels.seg"))
+        .iter()
+        .max()
+        .map_or(0, |m| m + 1) as u64;
+    assert_eq!(c["automatic_k"].as_u64(), Some(auto_count));
+    assert!(
+        c["peak_prominences"]
+            .as_array()
+            .is_some_and(|p| !p.is_empty())
+    );
+
+    let same = ok(&gcfseg(
+        &[
+            "quality",
+            b,
+            "four/labels.seg",
+            "--ground-truth",
+            "four/labels.seg",
+            "--json",
+        ],
+        &dir,
+    ));
+    let j: serde_json::Value = serde_json::from_str(&same).unwrap();
+    for key in [
+        "rand_index_error",
+        "hamming_distance",
+        "gce",
+        "lce",
+        "cut_discrepancy",
+    ] {
+        assert_eq!(j[key].as_f64(), Some(0.0), "{key}");
+    }
+    let text = ok(&gcfseg(
+        &[
+            "quality",
+            b,
+            "auto/labels.seg",
+            "--ground-truth",
+            "four/labels.seg",
+        ],
+        &dir,
+    ));
+    assert!(text.contains("rand index error: "), "{text}");
+    assert!(
+        text.contains("segments: ") && text.contains("(ground truth: 4)"),
+        "{text}"
+    );
+
+    std::fs::write(dir.join("short.seg"), "0\n1\n").unwrap();
+    let bad = gcfseg(
+        &[
+            "quality",
+            b,
+            "short.seg",
+            "--ground-truth",
+            "four/labels.seg",
+        ],
+        &dir,
+    );
+    assert_eq!(bad.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(stderr.contains("2 labels but the mesh has"), "{stderr}");
+    std::fs::write(dir.join("word.seg"), "0\nx\n").unwrap();
+    let bad = gcfseg(
+        &[
+            "quality",
+            b,
+            "word.seg",
+            "--ground-truth",
+            "four/labels.seg",
+        ],
+        &dir,
+    );
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("word.seg:2"));
 }

@@ -1086,9 +1086,9 @@ static void test_segment_arguments(void) {
     CHECK(count == 3);
     uint32_t *before = get_labels(h, GCFSEG_FACE, m.nt);
 
-    p = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
+    p = params_k(100000, GCFSEG_WEIGHTS_UNIT, 0); /* k = 0 is the automatic k */
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    CHECK(strstr(errmsg(), "k") != NULL);
+    CHECK(strstr(errmsg(), "k = 100000") != NULL);
     p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
     p.window = 0.0;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
@@ -1954,7 +1954,7 @@ static void test_determinism_and_threads(void) {
         jobs[i].inherited_error_len = (size_t)-1;
     }
     /* Leave an error message on this thread; the workers must not see it, nor change it. */
-    gcfseg_fiedler_params bad = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
+    gcfseg_fiedler_params bad = params_k(100000, GCFSEG_WEIGHTS_UNIT, 0);
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(jobs[0].handle, &bad));
     size_t main_error_len = gcfseg_last_error_message(NULL, 0);
     CHECK(main_error_len > 0);
@@ -2137,6 +2137,143 @@ static void test_gcf(void) {
     mesh_clear(&m);
 }
 
+/* gcfseg_compare_segmentations on a 5 x 5-vertex grid (4 x 4 unit squares, 32 faces; square
+ * (x, y) holds faces 2 (4 y + x) and 2 (4 y + x) + 1), against values worked out by hand. */
+static uint32_t grid_column_label(size_t face, unsigned cut) {
+    unsigned x = (unsigned)(face / 2) % 4;
+    return x >= cut ? 1u : 0u;
+}
+
+static void test_compare_segmentations(void) {
+    section("segmentation quality: gcfseg_compare_segmentations");
+    mesh_t m = {0};
+    add_grid(&m, 5);
+    CHECK(m.nt == 32);
+    gcfseg_mesh *h = new_handle(&m);
+    uint32_t a[32], b[32], one[32], renamed[32];
+    for (size_t f = 0; f < 32; f++) {
+        a[f] = grid_column_label(f, 1);   /* 8 | 24 faces */
+        b[f] = grid_column_label(f, 2);   /* 16 | 16 faces */
+        one[f] = 9;                       /* a single segment */
+        renamed[f] = b[f] ? 4000000000u : 17u;
+    }
+    gcfseg_quality q;
+    memset(&q, 0xff, sizeof q);
+    q.struct_size = sizeof q;
+
+    /* Identical labelings, and the same one under other label values: all zero. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_compare_segmentations(h, b, renamed, 32, &q));
+    CHECK(q.struct_size == sizeof q);
+    CHECK(q.rand_index_error == 0.0 && q.hamming_distance == 0.0 && q.missing_rate == 0.0 &&
+          q.false_alarm_rate == 0.0 && q.gce == 0.0 && q.lce == 0.0 && q.cut_discrepancy == 0.0);
+    CHECK(q.n_segments_a == 2 && q.n_segments_b == 2);
+    CHECK(q.n_cut_vertices_a == 5 && q.n_cut_vertices_b == 5);
+    CHECK(q.average_radius > 0.0);
+
+    /* A split against no split: 1 - RI = (2 C(16,2) + C(32,2) - 4 C(16,2)) / C(32,2) = 256/496;
+     * Rm = 1/2 (over-segmented), Rf = 0, GCE = LCE = 0 (one refines the other), no cut to
+     * reach: +inf. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_compare_segmentations(h, b, one, 32, &q));
+    CHECK(fabs(q.rand_index_error - 256.0 / 496.0) < 1e-12);
+    CHECK(fabs(q.missing_rate - 0.5) < 1e-12 && fabs(q.false_alarm_rate) < 1e-12);
+    CHECK(fabs(q.hamming_distance - 0.25) < 1e-12);
+    CHECK(q.gce == 0.0 && q.lce == 0.0);
+    CHECK(isinf(q.cut_discrepancy));
+
+    /* Cuts at x = 1 and x = 2: Rm = Rf = 1/4, every cut vertex 1 from the other cut. GCE:
+     * min(8 (1 - 8/24) + 16 (1 - 16/24), 16 (1 - 8/16)) / 32 = min(32/3, 8) / 32 = 1/4. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_compare_segmentations(h, a, b, 32, &q));
+    CHECK(fabs(q.missing_rate - 0.25) < 1e-12 && fabs(q.false_alarm_rate - 0.25) < 1e-12);
+    CHECK(fabs(q.gce - 0.25) < 1e-12);
+    CHECK(q.lce > 0.0 && q.lce <= q.gce);
+    CHECK(fabs(q.cut_discrepancy * q.average_radius - 1.0) < 1e-12);
+
+    /* An older caller's shorter struct: only its part is written. */
+    {
+        struct {
+            size_t struct_size;
+            double rand_index_error;
+        } old = {sizeof old, -1.0};
+        CHECK_STATUS(GCFSEG_OK,
+                     gcfseg_compare_segmentations(h, a, b, 32, (gcfseg_quality *)(void *)&old));
+        CHECK(old.struct_size == sizeof old);
+        CHECK(old.rand_index_error > 0.0 && old.rand_index_error < 1.0);
+    }
+
+    /* Each rejected input with its own status and message. */
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_compare_segmentations(NULL, a, b, 32, &q));
+    CHECK(strstr(errmsg(), "mesh") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_compare_segmentations(h, NULL, b, 32, &q));
+    CHECK(strstr(errmsg(), "labels_a") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_compare_segmentations(h, a, NULL, 32, &q));
+    CHECK(strstr(errmsg(), "labels_b") != NULL);
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_compare_segmentations(h, a, b, 32, NULL));
+    CHECK(strstr(errmsg(), "out") != NULL);
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_compare_segmentations(h, a, b, 31, &q));
+    CHECK(strstr(errmsg(), "32 faces") != NULL);
+    q.struct_size = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_compare_segmentations(h, a, b, 32, &q));
+    CHECK(strstr(errmsg(), "struct_size") != NULL);
+
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
+/* k = 0 (automatic) and gcfseg_get_fiedler_peaks, its evidence, on the small dumbbell. */
+static void test_automatic_k(void) {
+    section("automatic k: k = 0 and gcfseg_get_fiedler_peaks");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_fiedler_peaks pk;
+    memset(&pk, 0, sizeof pk);
+    pk.struct_size = sizeof pk;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_peaks(h, 0, &pk));
+
+    gcfseg_fiedler_params p = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    size_t count = segment_count(h);
+    CHECK(count >= 2);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_peaks(h, 0, &pk));
+    CHECK(pk.struct_size == sizeof pk);
+    CHECK(pk.n_peaks >= count - 1);
+    CHECK(pk.automatic_k == count);
+    CHECK(pk.neck_ratio == 2.0 && pk.level > 0.0);
+
+    uint32_t *pos = xmalloc(pk.n_peaks * sizeof(uint32_t));
+    double *prom = xmalloc(pk.n_peaks * sizeof(double));
+    pk.positions = pos;
+    pk.prominences = prom;
+    pk.capacity = pk.n_peaks - 1;
+    CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_fiedler_peaks(h, 0, &pk));
+    pk.capacity = pk.n_peaks;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_peaks(h, 0, &pk));
+    for (size_t i = 0; i < pk.n_peaks; i++) {
+        CHECK(pos[i] < m.nv);
+        if (i > 0) CHECK(prom[i] <= prom[i - 1]);
+        /* The rule: the first automatic_k - 1 peaks are necks, the next is not. */
+        if (i + 1 < pk.automatic_k) CHECK(prom[i] >= pk.neck_ratio * pk.level);
+        if (i + 1 == pk.automatic_k) CHECK(prom[i] < pk.neck_ratio * pk.level);
+    }
+    /* The same evidence after a given k. */
+    p.k = 2;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+    gcfseg_fiedler_peaks again = pk;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_peaks(h, 0, &again));
+    CHECK(again.automatic_k == pk.automatic_k && again.n_peaks == pk.n_peaks);
+
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_peaks(h, 0, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_peaks(NULL, 0, &pk));
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_peaks(h, 1, &pk));
+    CHECK(strstr(errmsg(), "component 1") != NULL);
+    pk.struct_size = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_peaks(h, 0, &pk));
+    free(pos);
+    free(prom);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 int main(void) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_versions_and_strings();
@@ -2156,6 +2293,8 @@ int main(void) {
     test_numerical_failure();
     test_determinism_and_threads();
     test_gcf();
+    test_compare_segmentations();
+    test_automatic_k();
 
     section("every status code was returned");
     for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {

@@ -972,9 +972,10 @@ static int segment_expect(const gcfseg_fiedler_params *p, int expected, const ch
     return ok;
 }
 
+/* k = 0: the automatic k (one cut per prominent peak of the profile). */
 static int k_zero(void) {
     gcfseg_fiedler_params p = params_k(0);
-    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k must be at least 1");
+    return segment_expect(&p, GCFSEG_OK, NULL);
 }
 
 static int k_one(void) {
@@ -1144,12 +1145,12 @@ static int params_struct_size_too_small(void) {
 }
 
 static int params_struct_size_prefix_only(void) {
-    gcfseg_fiedler_params p = params_k(0); /* k = 0 is past struct_size: not read */
+    gcfseg_fiedler_params p = params_k(UINT32_MAX); /* past struct_size: not read */
     p.window = NAN;
     p.struct_size = offsetof(gcfseg_fiedler_params, k);
     if (!segment_expect(&p, GCFSEG_OK, NULL)) return 0;
     p.struct_size = offsetof(gcfseg_fiedler_params, k) + sizeof p.k; /* now k is read */
-    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k must be at least 1");
+    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k = 4294967295 is larger");
 }
 
 static int params_struct_size_larger(void) {
@@ -1415,8 +1416,8 @@ static int refine_bad_segment(void) {
 }
 
 static int refine_bad_params(void) {
-    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(0);
-               T(GCFSEG_INVALID_ARGUMENT, "k must be at least 1", gcfseg_fiedler_refine(h, 1, &p));
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(UINT32_MAX);
+               T(GCFSEG_INVALID_ARGUMENT, "is larger than the number of vertices", gcfseg_fiedler_refine(h, 1, &p));
                p = params_k(2); p.window = NAN;
                T(GCFSEG_INVALID_ARGUMENT, "window", gcfseg_fiedler_refine(h, 1, &p));
                p = params_k(2); p.struct_size = 1;
@@ -2070,7 +2071,7 @@ static const hostile_case k_cases[] = {
     CASE(float_mesh_of_f32_extremes, "OK"),
     CASE(handle_copies_input, "results independent of the caller's arrays"),
     /* parameters */
-    CASE(k_zero, "INVALID_ARGUMENT: k must be at least 1"),
+    CASE(k_zero, "OK: the automatic k"),
     CASE(k_one, "OK, 1 segment"),
     CASE(k_uint32_max, "INVALID_ARGUMENT"),
     CASE(k_equal_to_vertex_count, "INVALID_ARGUMENT: more than the mesh allows"),

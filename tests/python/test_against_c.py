@@ -27,6 +27,8 @@ STRUCTS = {
     "gcfseg_mesh_stats": L.MeshStatsStruct,
     "gcfseg_fiedler_params": L.FiedlerParams,
     "gcfseg_fiedler_profile": L.FiedlerProfileStruct,
+    "gcfseg_quality": L.QualityStruct,
+    "gcfseg_fiedler_peaks": L.FiedlerPeaksStruct,
 }
 
 
@@ -137,7 +139,7 @@ PARAM_SETS = {
     "k4-avgabs-split-window": dict(k=4, filter="average_then_absolute", split_connected=True,
                                    window=0.08),
     "k2-window-small": dict(k=2, window=0.01),
-    "k0-error": dict(k=0),
+    "k0-automatic": dict(k=0),
     "window-error": dict(window=1.0),
     "gcf-weights-error": dict(weights="gcf"),
 }

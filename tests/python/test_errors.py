@@ -172,7 +172,6 @@ def test_invalid_mesh(vertices, faces, needle):
 # -- GCFSEG_INVALID_ARGUMENT ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, needle", [
-    (dict(k=0), "k must be at least 1"),
     (dict(k=100000), "k = 100000"),
     (dict(window=0.0), "window"),
     (dict(window=1.0), "window"),
@@ -198,7 +197,7 @@ def test_invalid_argument_after_segmentation(bunny):
     with raises(gcfseg.InvalidArgumentError, 3):
         m.refine(99)
     with raises(gcfseg.InvalidArgumentError, 3):
-        m.fiedler_segment(k=0)
+        m.fiedler_segment(window=1.0)
     np.testing.assert_array_equal(m.labels(), before)  # earlier results kept
     # The raw C API: an unknown element value.
     out = np.empty(m.n_faces, dtype=np.uint32)

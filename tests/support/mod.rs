@@ -425,3 +425,21 @@ pub fn beads(radii: &[f64], gap: f64, neck: f64, step: f64, segments: usize) -> 
     let _ = segments;
     revolution_homogeneous(&rings, z0, z1, step)
 }
+
+/// Ground truth of `beads(radii, gap, ..)`: per face, the bead its centroid belongs to, the
+/// parts meeting in the middle of each neck (z of the centroid against the gaps' midpoints).
+pub fn beads_ground_truth(raw: &RawMesh, radii: &[f64], gap: f64) -> Vec<u32> {
+    let mut cuts = Vec::new();
+    let mut top = radii[0];
+    for r in &radii[1..] {
+        cuts.push(top + 0.5 * gap);
+        top += gap + 2.0 * r;
+    }
+    raw.triangles
+        .iter()
+        .map(|t| {
+            let z = t.iter().map(|&v| raw.positions[v as usize][2]).sum::<f64>() / 3.0;
+            cuts.iter().filter(|&&c| z > c).count() as u32
+        })
+        .collect()
+}

@@ -11,6 +11,7 @@ numpy arrays out, no algorithm in Python. ::
     gcfseg.plot.plot_fiedler_profile(profile)    # needs matplotlib
     labels = mesh.gcf_segment(k=4, mode="landmark")   # the GCF method (paper 1)
     field = mesh.gcf_distance(0, iterations=0)   # heat-method geodesic distance from vertex 0
+    q = gcfseg.compare(mesh, labels, truth)      # Princeton benchmark measures vs ground truth
 
 Errors are :class:`GcfsegError` subclasses, one per C status.
 """
@@ -42,9 +43,12 @@ from .mesh import (
     METRIC_MODES,
     NO_LABEL,
     WEIGHTS,
+    FiedlerPeaks,
     FiedlerProfile,
     Mesh,
     MeshInfo,
+    Quality,
+    compare,
 )
 from .adapters import (
     from_openmesh,
@@ -81,6 +85,9 @@ __all__ = [
     "Mesh",
     "MeshInfo",
     "FiedlerProfile",
+    "FiedlerPeaks",
+    "Quality",
+    "compare",
     "FIEDLER_DEFAULTS",
     "GCF_DEFAULTS",
     "INITIAL_METRICS",

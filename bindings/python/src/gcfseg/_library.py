@@ -161,6 +161,41 @@ class GcfParams(Structure):
     ]
 
 
+class QualityStruct(Structure):
+    """``gcfseg_quality``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("rand_index_error", c_double),
+        ("hamming_distance", c_double),
+        ("missing_rate", c_double),
+        ("false_alarm_rate", c_double),
+        ("gce", c_double),
+        ("lce", c_double),
+        ("cut_discrepancy", c_double),
+        ("average_radius", c_double),
+        ("n_segments_a", c_size_t),
+        ("n_segments_b", c_size_t),
+        ("n_cut_vertices_a", c_size_t),
+        ("n_cut_vertices_b", c_size_t),
+    ]
+
+
+class FiedlerPeaksStruct(Structure):
+    """``gcfseg_fiedler_peaks``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("n_peaks", c_size_t),
+        ("level", c_double),
+        ("neck_ratio", c_double),
+        ("automatic_k", c_size_t),
+        ("capacity", c_size_t),
+        ("positions", POINTER(c_uint32)),
+        ("prominences", POINTER(c_double)),
+    ]
+
+
 #: ``gcfseg_progress_fn``: ``bool (*)(void *user_data, float fraction, const char *stage)``.
 PROGRESS_FN = CFUNCTYPE(c_bool, c_void_p, c_float, c_char_p)
 
@@ -197,6 +232,11 @@ _PROTOTYPES = {
     "gcfseg_gcf_segment": (c_int, [_MESH_P, POINTER(GcfParams)]),
     "gcfseg_gcf_distance": (
         c_int, [_MESH_P, c_uint32, POINTER(GcfParams), POINTER(c_double), c_size_t]),
+    "gcfseg_compare_segmentations": (
+        c_int,
+        [_MESH_P, POINTER(c_uint32), POINTER(c_uint32), c_size_t, POINTER(QualityStruct)],
+    ),
+    "gcfseg_get_fiedler_peaks": (c_int, [_MESH_P, c_size_t, POINTER(FiedlerPeaksStruct)]),
 }
 
 

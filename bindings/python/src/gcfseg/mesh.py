@@ -25,8 +25,10 @@ from . import errors as _errors
 from ._library import (
     PROGRESS_FN,
     FiedlerParams,
+    FiedlerPeaksStruct,
     FiedlerProfileStruct,
     GcfParams,
+    QualityStruct,
     MeshStatsStruct,
     lib,
 )
@@ -231,6 +233,48 @@ class FiedlerProfile:
     @property
     def n_cuts(self) -> int:
         return int(self.cut_positions.shape[0])
+
+
+@dataclass(frozen=True)
+class Quality:
+    """The Princeton Segmentation Benchmark's measures between two face labelings
+    (``gcfseg_quality``): ``a`` the segmentation under test, ``b`` the reference. All are 0
+    for identical labelings; only the missing and false-alarm rates depend on the order."""
+
+    #: 1 - Rand Index over face pairs, counted by faces, in [0, 1].
+    rand_index_error: float
+    #: (missing_rate + false_alarm_rate) / 2, by face area.
+    hamming_distance: float
+    #: Rm: raised by over-segmenting ``a``.
+    missing_rate: float
+    #: Rf: raised by under-segmenting ``a``.
+    false_alarm_rate: float
+    #: Global and Local Consistency Error, counted by faces.
+    gce: float
+    lce: float
+    #: Pooled mean graph-geodesic distance between the two cut sets over ``average_radius``
+    #: (0 without cuts, inf when a cut cannot reach the other labeling's).
+    cut_discrepancy: float
+    average_radius: float
+    n_segments_a: int
+    n_segments_b: int
+    n_cut_vertices_a: int
+    n_cut_vertices_b: int
+
+
+@dataclass(frozen=True)
+class FiedlerPeaks:
+    """The ranked candidate cuts of one component's Fiedler profile
+    (``gcfseg_get_fiedler_peaks``), the evidence behind ``k=0``: ``positions`` index the
+    profile's sorted arrays, ``prominences`` are non-increasing; the automatic k cuts at every
+    peak with ``prominence >= neck_ratio * level`` and gives ``automatic_k`` segments."""
+
+    component: int
+    positions: np.ndarray
+    prominences: np.ndarray
+    level: float
+    neck_ratio: float
+    automatic_k: int
 
 
 def _as_uint(value: Any, name: str, maximum: int) -> int:
@@ -467,7 +511,9 @@ class Mesh:
         the C defaults (:data:`FIEDLER_DEFAULTS`).
 
         Args:
-            k: segments per connected component (>= 1); ignored when ``thresholds`` is given.
+            k: segments per connected component; 0 chooses it per component from the
+                prominences of the profile's peaks (:meth:`fiedler_peaks`); ignored when
+                ``thresholds`` is given.
             window: moving-average window as a fraction of the component's vertex count, in
                 (0, 1); also the least fraction of vertices per band.
             weights: ``"unit"`` (the paper's topology-only Laplacian), ``"cotangent"``
@@ -486,7 +532,7 @@ class Mesh:
             The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
         Raises:
-            InvalidArgumentError: k = 0 or too large, window outside (0, 1), bad thresholds.
+            InvalidArgumentError: k too large, window outside (0, 1), bad thresholds.
             NotReadyError: ``weights="gcf"`` without a GCF metric on the mesh.
             TooLargeError, NumericalFailureError, CancelledError, BusyError: see their docs.
         """
@@ -602,6 +648,53 @@ class Mesh:
             filtered=filtered, cut_positions=cut_positions, thresholds=thresholds,
             lambda2=float(p.lambda2), lambda3=float(p.lambda3),
             multiplicity=int(p.multiplicity), window=int(p.window))
+
+    def fiedler_peaks(self, component: int = 0) -> FiedlerPeaks:
+        """The ranked candidate cuts of one component of the last Fiedler segmentation and
+        the automatic k they give (see :class:`FiedlerPeaks`), whatever k that segmentation
+        was given. Raises :class:`NotReadyError` before a segmentation."""
+        c = _as_uint(component, "component", 2**63 - 1)
+        p = FiedlerPeaksStruct()
+        p.struct_size = ctypes.sizeof(FiedlerPeaksStruct)
+        self._call(lib.gcfseg_get_fiedler_peaks, c, byref(p))  # sizes first
+        n = int(p.n_peaks)
+        positions = np.empty(n, dtype=np.uint32)
+        prominences = np.empty(n, dtype=np.float64)
+        p.capacity = n
+        p.positions = _ptr(positions, c_uint32)
+        p.prominences = _ptr(prominences, c_double)
+        self._call(lib.gcfseg_get_fiedler_peaks, c, byref(p))
+        if int(p.n_peaks) != n:
+            raise BusyError(9, "the segmentation changed while its peaks were read "
+                               "(another thread segmented this mesh)")
+        positions.flags.writeable = False
+        prominences.flags.writeable = False
+        return FiedlerPeaks(component=c, positions=positions, prominences=prominences,
+                            level=float(p.level), neck_ratio=float(p.neck_ratio),
+                            automatic_k=int(p.automatic_k))
+
+    def compare(self, labels_a: Any, labels_b: Any) -> Quality:
+        """The Princeton benchmark's measures between two per-face labelings of this mesh
+        (``gcfseg_compare_segmentations``): ``labels_a`` under test, ``labels_b`` the
+        reference, each ``(n_faces,)`` of non-negative integers (only equality matters).
+        Needs no segmentation. Raises ``ValueError`` for a wrong shape or a value outside
+        uint32."""
+        arrays = []
+        for name, labels in (("labels_a", labels_a), ("labels_b", labels_b)):
+            a = np.asarray(labels)
+            if a.shape != (self.n_faces,):
+                raise ValueError(f"{name} has shape {a.shape}: give one label per face "
+                                 f"({self.n_faces},)")
+            if a.size and not np.issubdtype(a.dtype, np.integer):
+                raise ValueError(f"{name} must hold integers, not {a.dtype}")
+            if a.size and (a.min() < 0 or a.max() > 2**32 - 1):
+                raise ValueError(f"{name} holds values outside uint32")
+            arrays.append(np.ascontiguousarray(a, dtype=np.uint32))
+        q = QualityStruct()
+        q.struct_size = ctypes.sizeof(QualityStruct)
+        self._call(lib.gcfseg_compare_segmentations, _ptr(arrays[0], c_uint32),
+                   _ptr(arrays[1], c_uint32), self.n_faces, byref(q))
+        return Quality(**{f.name: getattr(q, f.name) for f in fields(Quality)})
 
     # -- the GCF method ---------------------------------------------------------------------
     def compute_gcf_metric(
@@ -750,3 +843,9 @@ class Mesh:
         state = "closed" if self.closed else f"{self.n_vertices} vertices, {self.n_faces} faces"
         return f"<gcfseg.Mesh {state}>"
 
+
+
+def compare(mesh: Mesh, labels_a: Any, labels_b: Any) -> Quality:
+    """The Princeton benchmark's measures between two per-face labelings of ``mesh``
+    (:meth:`Mesh.compare`): ``labels_a`` under test, ``labels_b`` the reference."""
+    return mesh.compare(labels_a, labels_b)

@@ -1,0 +1,67 @@
+"""gcfseg.compare (the Princeton benchmark's measures) and the automatic k (k=0)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import gcfseg
+
+
+def grid(n=5):
+    """n x n vertices, (n-1)^2 unit squares of two faces; square (x, y) holds faces
+    2 ((n-1) y + x) and the next."""
+    xs, ys = np.meshgrid(np.arange(n), np.arange(n))
+    v = np.c_[xs.ravel(), ys.ravel(), np.zeros(n * n)]
+    f = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            a = i * n + j
+            f += [[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]
+    return v, np.array(f)
+
+
+def column_labels(cut, n=5):
+    x = (np.arange(2 * (n - 1) ** 2) // 2) % (n - 1)
+    return (x >= cut).astype(np.int64)
+
+
+def test_hand_computed_values():
+    mesh = gcfseg.Mesh(*grid())
+    a, b = column_labels(1), column_labels(2)
+    same = gcfseg.compare(mesh, b, 1000 - b)  # renamed labels
+    assert same.rand_index_error == same.gce == same.lce == same.cut_discrepancy == 0.0
+    assert same.hamming_distance == 0.0 and same.n_segments_a == 2
+    q = gcfseg.compare(mesh, a, b)
+    assert q.missing_rate == pytest.approx(0.25) and q.false_alarm_rate == pytest.approx(0.25)
+    assert q.gce == pytest.approx(0.25)
+    assert q.cut_discrepancy * q.average_radius == pytest.approx(1.0)
+    one = gcfseg.compare(mesh, b, np.zeros_like(b))
+    assert one.rand_index_error == pytest.approx(256 / 496)
+    assert one.missing_rate == pytest.approx(0.5) and one.false_alarm_rate == 0.0
+    assert math.isinf(one.cut_discrepancy)
+
+
+def test_rejected_labelings():
+    mesh = gcfseg.Mesh(*grid())
+    with pytest.raises(ValueError, match="labels_b has shape"):
+        mesh.compare(column_labels(1), column_labels(1)[:-1])
+    with pytest.raises(ValueError, match="integers"):
+        mesh.compare(column_labels(1).astype(float), column_labels(1))
+    with pytest.raises(ValueError, match="uint32"):
+        mesh.compare(column_labels(1) - 1, column_labels(1))
+
+
+def test_automatic_k_and_its_evidence(bunny):
+    mesh = gcfseg.Mesh(*bunny)
+    labels = mesh.fiedler_segment(k=0)
+    peaks = mesh.fiedler_peaks()
+    assert mesh.segment_count == peaks.automatic_k == len(np.unique(labels))
+    assert peaks.neck_ratio == 2.0 and peaks.level > 0
+    assert np.all(np.diff(peaks.prominences) <= 0)
+    necks = peaks.prominences >= peaks.neck_ratio * peaks.level
+    assert necks.sum() == peaks.automatic_k - 1
+    # A given k keeps the same evidence.
+    mesh.fiedler_segment(k=4)
+    again = mesh.fiedler_peaks()
+    np.testing.assert_array_equal(again.positions, peaks.positions)

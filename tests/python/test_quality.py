@@ -6,6 +6,12 @@ import numpy as np
 import pytest
 
 import gcfseg
+from conftest import data_meshes, load_arrays
+
+
+@pytest.fixture()
+def bunny():
+    return load_arrays(data_meshes()[0])  # tests/data/bunny.off
 
 
 def grid(n=5):

@@ -42,13 +42,18 @@
 // Memory limit of a new handle: 4 GiB.
 #define GCFSEG_DEFAULT_MEMORY_LIMIT 4294967296
 
-// A peak is a neck, for the automatic k, when its prominence is at least this many times
-// `peak_level` (the mean of the filtered differences). Measured (unit and cotangent weights,
-// window 0.05): the necks of generated bead chains and dumbbells stand 3.0–9.9 times the mean
-// above their bases and every other peak of theirs under 0.6; a sphere's highest peak 1.8
-// (no neck); the knight 3.5 (unit; cotangent 4.6 and 2.7), the bunny 2.3 (cotangent 2.0),
-// the camel's head 1.0 (cotangent 2.2 and 1.2).
-#define NECK_PROMINENCE 2.0
+// The automatic k's floor: only peaks at least this many times `peak_level` prominent can be
+// necks.
+#define PEAK_FLOOR 1.0
+
+// The automatic k's gap: the necks are the ranked peaks before the largest relative drop of
+// prominence (among the peaks above the floor), when that drop is at least this ratio.
+// Measured (unit and cotangent weights, window 0.05), prominence over `peak_level`: the necks
+// of generated bead chains and dumbbells 1.8–9.9, their other peaks at most 0.6 (drop ≥ 3.4);
+// a sphere's peaks 1.8, 0.95, … (drop 1.85: k = 1); the knight 3.5 then 0.47 (unit; cotangent
+// 4.6, 2.7, 1.0, 0.4), the bunny 2.3 then 0.73, the camel's head 0.98 (unit; cotangent 2.2,
+// 1.2, 0.35).
+#define NECK_GAP 2.0
 
 // Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
 // and `gcfseg_last_error_message` says which element or argument caused it.
@@ -302,8 +307,10 @@ typedef struct gcfseg_quality {
 // (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
 // ranked as they take them (by decreasing topographic prominence, each at least a window
 // from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
-// at every peak whose prominence is at least `neck_ratio * level`. Scalars are filled on
-// every call; the arrays where non-NULL, and then need `capacity >= n_peaks`.
+// at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the peaks
+// of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at none).
+// Scalars are filled on every call; the arrays where non-NULL, and then need
+// `capacity >= n_peaks`.
 typedef struct gcfseg_fiedler_peaks {
   // Set by the caller to sizeof(gcfseg_fiedler_peaks).
   size_t struct_size;
@@ -312,8 +319,10 @@ typedef struct gcfseg_fiedler_peaks {
   // Out: the scale of the prominences, the mean of the filtered differences a window in
   // from each end of the profile.
   double level;
-  // Out: the rule's ratio (2): a peak is a neck when prominence >= neck_ratio * level.
-  double neck_ratio;
+  // Out: the rule's floor (1): only peaks of prominence >= floor_ratio * level count.
+  double floor_ratio;
+  // Out: the rule's least gap (2) between the last neck's prominence and the next one's.
+  double gap_ratio;
   // Out: the segments the automatic k gives this component: 1 + the number of necks
   // (before bands without a face are merged, which only tiny components see).
   size_t automatic_k;

@@ -1433,8 +1433,10 @@ pub unsafe extern "C" fn gcfseg_compare_segmentations(
 /// (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
 /// ranked as they take them (by decreasing topographic prominence, each at least a window
 /// from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
-/// at every peak whose prominence is at least `neck_ratio * level`. Scalars are filled on
-/// every call; the arrays where non-NULL, and then need `capacity >= n_peaks`.
+/// at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the peaks
+/// of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at none).
+/// Scalars are filled on every call; the arrays where non-NULL, and then need
+/// `capacity >= n_peaks`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct gcfseg_fiedler_peaks {
@@ -1445,8 +1447,10 @@ pub struct gcfseg_fiedler_peaks {
     /// Out: the scale of the prominences, the mean of the filtered differences a window in
     /// from each end of the profile.
     pub level: f64,
-    /// Out: the rule's ratio (2): a peak is a neck when prominence >= neck_ratio * level.
-    pub neck_ratio: f64,
+    /// Out: the rule's floor (1): only peaks of prominence >= floor_ratio * level count.
+    pub floor_ratio: f64,
+    /// Out: the rule's least gap (2) between the last neck's prominence and the next one's.
+    pub gap_ratio: f64,
     /// Out: the segments the automatic k gives this component: 1 + the number of necks
     /// (before bands without a face are merged, which only tiny components see).
     pub automatic_k: usize,
@@ -1482,7 +1486,8 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
             struct_size: std::mem::size_of::<gcfseg_fiedler_peaks>(),
             n_peaks: 0,
             level: 0.0,
-            neck_ratio: 0.0,
+            floor_ratio: 0.0,
+            gap_ratio: 0.0,
             automatic_k: 0,
             capacity: 0,
             positions: std::ptr::null_mut(),
@@ -1492,7 +1497,8 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
         let n = c.peaks.len();
         p.n_peaks = n;
         p.level = c.peak_level;
-        p.neck_ratio = crate::fiedler_profile::NECK_PROMINENCE;
+        p.floor_ratio = crate::fiedler_profile::PEAK_FLOOR;
+        p.gap_ratio = crate::fiedler_profile::NECK_GAP;
         p.automatic_k = 1 + crate::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level);
         unsafe { write_versioned(peaks, p, "gcfseg_fiedler_peaks") }?;
         if !(p.positions.is_null() && p.prominences.is_null()) {

@@ -361,13 +361,17 @@ pub fn band(thresholds: &[f64], u: f64) -> u32 {
     thresholds.partition_point(|t| *t <= u) as u32
 }
 
-/// A peak is a neck, for the automatic k, when its prominence is at least this many times
-/// `peak_level` (the mean of the filtered differences). Measured (unit and cotangent weights,
-/// window 0.05): the necks of generated bead chains and dumbbells stand 3.0–9.9 times the mean
-/// above their bases and every other peak of theirs under 0.6; a sphere's highest peak 1.8
-/// (no neck); the knight 3.5 (unit; cotangent 4.6 and 2.7), the bunny 2.3 (cotangent 2.0),
-/// the camel's head 1.0 (cotangent 2.2 and 1.2).
-pub const NECK_PROMINENCE: f64 = 2.0;
+/// The automatic k's floor: only peaks at least this many times `peak_level` prominent can be
+/// necks.
+pub const PEAK_FLOOR: f64 = 1.0;
+/// The automatic k's gap: the necks are the ranked peaks before the largest relative drop of
+/// prominence (among the peaks above the floor), when that drop is at least this ratio.
+/// Measured (unit and cotangent weights, window 0.05), prominence over `peak_level`: the necks
+/// of generated bead chains and dumbbells 1.8–9.9, their other peaks at most 0.6 (drop ≥ 3.4);
+/// a sphere's peaks 1.8, 0.95, … (drop 1.85: k = 1); the knight 3.5 then 0.47 (unit; cotangent
+/// 4.6, 2.7, 1.0, 0.4), the bunny 2.3 then 0.73, the camel's head 0.98 (unit; cotangent 2.2,
+/// 1.2, 0.35).
+pub const NECK_GAP: f64 = 2.0;
 
 /// The scale prominences are measured against: the mean of the filtered differences over the
 /// admissible stretch (`window` samples in from each end), 0 when there is none. Dividing by it
@@ -380,11 +384,28 @@ pub fn peak_level(filtered: &[f64], window: usize) -> f64 {
     filtered[w..n - w].iter().sum::<f64>() / (n - 2 * w) as f64
 }
 
-/// The automatic k's rule (k = 1 + this): how many of the ranked peaks have a prominence of at
-/// least `NECK_PROMINENCE` × `level` (the ranking is by prominence, so they come first).
+/// The automatic k's rule (k = 1 + this): of the ranked peaks whose prominence is at least
+/// `PEAK_FLOOR` × `level`, those before the largest ratio between one peak's prominence and the
+/// next one's (the next may be below the floor; none counts as 0), provided that ratio is at
+/// least `NECK_GAP`; otherwise none. Prominences separate necks from ripples by their gap
+/// rather than by a fixed height, because a chain's outer necks stand lower than its inner
+/// ones (the sorted Fiedler vector is flatter towards its ends).
 pub fn automatic_cut_count(peaks: &[Peak], level: f64) -> usize {
-    peaks
+    let candidates = peaks
         .iter()
-        .take_while(|p| p.prominence > 0.0 && p.prominence >= NECK_PROMINENCE * level)
-        .count()
+        .take_while(|p| p.prominence > 0.0 && p.prominence >= PEAK_FLOOR * level)
+        .count();
+    let mut best = (0usize, 0.0f64);
+    for i in 0..candidates {
+        let next = peaks.get(i + 1).map_or(0.0, |p| p.prominence);
+        let ratio = if next > 0.0 {
+            peaks[i].prominence / next
+        } else {
+            f64::INFINITY
+        };
+        if ratio > best.1 {
+            best = (i + 1, ratio);
+        }
+    }
+    if best.1 >= NECK_GAP { best.0 } else { 0 }
 }

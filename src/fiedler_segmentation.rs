@@ -30,8 +30,7 @@ pub const REPEATED_GAP: f64 = 1e-6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct FiedlerParams {
     /// Bands per component (the paper's k); ignored when `thresholds` is given. 0: chosen per
-    /// component: one cut at every peak of the filtered profile whose prominence is at least
-    /// `fiedler_profile::NECK_PROMINENCE` times the profile's mean level
+    /// component from the gap in the prominences of the filtered profile's peaks
     /// (`fiedler_profile::automatic_cut_count`); `ComponentRun::peaks` holds the evidence.
     pub k: usize,
     /// Moving-average window as a fraction of the component's vertex count (paper: 1–10 %).

@@ -28,18 +28,20 @@ fn automatic_k_counts_the_beads() {
         (&[1.0, 0.8, 1.0][..], 0.25),
         (&[1.0, 0.8, 1.0][..], 0.12),
         (&[1.0, 0.8, 1.0, 0.9][..], 0.2),
+        (&[0.9, 1.1, 0.7, 1.0, 0.8][..], 0.25),
+        (&[0.9, 1.1, 0.7, 1.0, 0.8][..], 0.15),
     ] {
         let raw = support::beads(radii, 0.6, 0.2, step, 0);
         let truth = support::beads_ground_truth(&raw, radii, 0.6);
         for weights in [Weights::Unit, Weights::Cotangent] {
             let seg = automatic(&raw, weights);
             assert_eq!(seg.count, radii.len(), "{radii:?} step {step} {weights:?}");
-            // The evidence: the necks' prominences stand well above the rule's bar, the
-            // next peak well below it.
+            // The evidence: the last neck stands above the floor, and far above the next
+            // peak (a gap well beyond the rule's).
             let c = &seg.components[0];
-            let bar = gcfseg::fiedler_profile::NECK_PROMINENCE * c.peak_level;
-            assert!(c.peaks[radii.len() - 2].prominence > 1.4 * bar);
-            assert!(c.peaks[radii.len() - 1].prominence < 0.5 * bar);
+            let (last, next) = (&c.peaks[radii.len() - 2], &c.peaks[radii.len() - 1]);
+            assert!(last.prominence >= gcfseg::fiedler_profile::PEAK_FLOOR * c.peak_level);
+            assert!(last.prominence > 1.5 * gcfseg::fiedler_profile::NECK_GAP * next.prominence);
             // And the cuts are in the necks: the parts are the beads.
             let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
             assert!(

@@ -2238,7 +2238,7 @@ static void test_automatic_k(void) {
     CHECK(pk.struct_size == sizeof pk);
     CHECK(pk.n_peaks >= count - 1);
     CHECK(pk.automatic_k == count);
-    CHECK(pk.neck_ratio == 2.0 && pk.level > 0.0);
+    CHECK(pk.floor_ratio == 1.0 && pk.gap_ratio == 2.0 && pk.level > 0.0);
 
     uint32_t *pos = xmalloc(pk.n_peaks * sizeof(uint32_t));
     double *prom = xmalloc(pk.n_peaks * sizeof(double));
@@ -2251,9 +2251,10 @@ static void test_automatic_k(void) {
     for (size_t i = 0; i < pk.n_peaks; i++) {
         CHECK(pos[i] < m.nv);
         if (i > 0) CHECK(prom[i] <= prom[i - 1]);
-        /* The rule: the first automatic_k - 1 peaks are necks, the next is not. */
-        if (i + 1 < pk.automatic_k) CHECK(prom[i] >= pk.neck_ratio * pk.level);
-        if (i + 1 == pk.automatic_k) CHECK(prom[i] < pk.neck_ratio * pk.level);
+        /* The rule: the necks stand above the floor, and a gap of at least gap_ratio
+         * follows the last one. */
+        if (i + 1 < pk.automatic_k) CHECK(prom[i] >= pk.floor_ratio * pk.level);
+        if (i + 1 == pk.automatic_k && i > 0) CHECK(prom[i - 1] >= pk.gap_ratio * prom[i]);
     }
     /* The same evidence after a given k. */
     p.k = 2;

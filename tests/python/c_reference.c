@@ -109,7 +109,8 @@ static int layout(void) {
     FIELD(gcfseg_fiedler_peaks, struct_size);
     FIELD(gcfseg_fiedler_peaks, n_peaks);
     FIELD(gcfseg_fiedler_peaks, level);
-    FIELD(gcfseg_fiedler_peaks, neck_ratio);
+    FIELD(gcfseg_fiedler_peaks, floor_ratio);
+    FIELD(gcfseg_fiedler_peaks, gap_ratio);
     FIELD(gcfseg_fiedler_peaks, automatic_k);
     FIELD(gcfseg_fiedler_peaks, capacity);
     FIELD(gcfseg_fiedler_peaks, positions);

@@ -63,10 +63,14 @@ def test_automatic_k_and_its_evidence(bunny):
     labels = mesh.fiedler_segment(k=0)
     peaks = mesh.fiedler_peaks()
     assert mesh.segment_count == peaks.automatic_k == len(np.unique(labels))
-    assert peaks.neck_ratio == 2.0 and peaks.level > 0
+    assert peaks.floor_ratio == 1.0 and peaks.gap_ratio == 2.0 and peaks.level > 0
     assert np.all(np.diff(peaks.prominences) <= 0)
-    necks = peaks.prominences >= peaks.neck_ratio * peaks.level
-    assert necks.sum() == peaks.automatic_k - 1
+    cuts = peaks.automatic_k - 1
+    if cuts > 0:  # the necks stand above the floor, and a gap follows the last one
+        assert peaks.prominences[cuts - 1] >= peaks.floor_ratio * peaks.level
+        if cuts < len(peaks.prominences):
+            gap = peaks.prominences[cuts - 1] / peaks.prominences[cuts]
+            assert gap >= peaks.gap_ratio
     # A given k keeps the same evidence.
     mesh.fiedler_segment(k=4)
     again = mesh.fiedler_peaks()

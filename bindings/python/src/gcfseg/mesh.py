@@ -267,13 +267,16 @@ class FiedlerPeaks:
     """The ranked candidate cuts of one component's Fiedler profile
     (``gcfseg_get_fiedler_peaks``), the evidence behind ``k=0``: ``positions`` index the
     profile's sorted arrays, ``prominences`` are non-increasing; the automatic k cuts at every
-    peak with ``prominence >= neck_ratio * level`` and gives ``automatic_k`` segments."""
+    peak before the largest ratio ``prominences[i] / prominences[i + 1]`` among the peaks of
+    prominence ``>= floor_ratio * level``, when that ratio is ``>= gap_ratio``, and gives
+    ``automatic_k`` segments."""
 
     component: int
     positions: np.ndarray
     prominences: np.ndarray
     level: float
-    neck_ratio: float
+    floor_ratio: float
+    gap_ratio: float
     automatic_k: int
 
 
@@ -670,7 +673,8 @@ class Mesh:
         positions.flags.writeable = False
         prominences.flags.writeable = False
         return FiedlerPeaks(component=c, positions=positions, prominences=prominences,
-                            level=float(p.level), neck_ratio=float(p.neck_ratio),
+                            level=float(p.level), floor_ratio=float(p.floor_ratio),
+                            gap_ratio=float(p.gap_ratio),
                             automatic_k=int(p.automatic_k))
 
     def compare(self, labels_a: Any, labels_b: Any) -> Quality:

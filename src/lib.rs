@@ -29,6 +29,7 @@ pub mod laplacian;
 pub mod mesh;
 pub mod progress;
 pub mod segment_export;
+pub mod segmentation_quality;
 pub mod sparse_cholesky;
 pub mod spectral_embedding;
 pub mod surface_operators;

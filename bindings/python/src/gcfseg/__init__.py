@@ -11,6 +11,7 @@ numpy arrays out, no algorithm in Python. ::
     gcfseg.plot.plot_fiedler_profile(profile)    # needs matplotlib
     labels = mesh.gcf_segment(k=4, mode="landmark")   # the GCF method (paper 1)
     field = mesh.gcf_distance(0, iterations=0)   # heat-method geodesic distance from vertex 0
+    q = gcfseg.compare(mesh, labels, truth)      # Princeton benchmark measures vs ground truth
 
 Errors are :class:`GcfsegError` subclasses, one per C status.
 """
@@ -43,9 +44,12 @@ from .mesh import (
     NO_LABEL,
     WEIGHTS,
     Boundary,
+    FiedlerPeaks,
     FiedlerProfile,
     Mesh,
     MeshInfo,
+    Quality,
+    compare,
     SegmentMesh,
 )
 from .adapters import (
@@ -82,6 +86,9 @@ def abi_version() -> int:
 __all__ = [
     "Mesh",
     "MeshInfo",
+    "FiedlerPeaks",
+    "Quality",
+    "compare",
     "FiedlerProfile",
     "SegmentMesh",
     "Boundary",

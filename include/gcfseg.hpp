@@ -27,8 +27,15 @@
  * Threads: as in C, different Mesh objects may be used from different threads at once; a
  * second call on a busy handle fails with Status::Busy.
  *
- * The GCF method (gcfseg_gcf_params_default, gcfseg_gcf_segment, ...) is not in the C API
- * yet; its wrapper goes where the "GCF method" comments below say.
+ * The GCF method: gcfseg::GcfParams (the C defaults, taken from gcfseg_gcf_params_default),
+ * compute_gcf_metric(params), gcf_segment(params) (then face_labels() / vertex_labels(), as
+ * after fiedler_segment) and gcf_distance(source, params), each with its try_ form; a stored
+ * metric makes Weights::Gcf usable in fiedler_segment (NotReady before one).
+ *
+ *   gcfseg::GcfParams gcf;                     // the C defaults
+ *   gcf.mode = gcfseg::MetricMode::Landmark;   // or: gcfseg::GcfParams().with_k(4).with_...
+ *   mesh.gcf_segment(gcf);
+ *   std::vector<double> r = mesh.gcf_distance(0, gcf);   // +inf outside vertex 0's component
  */
 #ifndef GCFSEG_HPP
 #define GCFSEG_HPP
@@ -209,7 +216,9 @@ inline Result<void> status_result(gcfseg_status status) {
 enum class Weights : std::uint32_t {
     Unit = GCFSEG_WEIGHTS_UNIT,           ///< w_ij = 1: the paper's topology-only Laplacian
     Cotangent = GCFSEG_WEIGHTS_COTANGENT, ///< cotangent weights, lumped mass
-    Gcf = GCFSEG_WEIGHTS_GCF,             ///< reserved for the GCF affinity; rejected for now
+    /// the GCF metric's affinity on edges: needs compute_gcf_metric (or gcf_segment) on the
+    /// handle first, NotReady before
+    Gcf = GCFSEG_WEIGHTS_GCF,
 };
 
 /// Values of FiedlerParams::filter (gcfseg_profile_filter).
@@ -233,6 +242,103 @@ struct FiedlerParams {
     std::vector<double> thresholds;       ///< interactive mode: cut at these Fiedler values
     bool split_connected = false;         ///< split segments into edge-connected pieces
     ProfileFilter filter = ProfileFilter::AbsoluteThenAverage;
+};
+
+/// Values of GcfParams::initial_metric (gcfseg_initial_metric): the distance the flow starts from.
+enum class InitialMetric : std::uint32_t {
+    Heat = GCFSEG_METRIC_HEAT,           ///< geodesic distance by the heat method (the default)
+    Dijkstra = GCFSEG_METRIC_DIJKSTRA,   ///< shortest paths along edges
+    Euclidean = GCFSEG_METRIC_EUCLIDEAN, ///< straight-line distance
+    Gps = GCFSEG_METRIC_GPS,             ///< GPS distance (Laplace eigenfunctions)
+};
+
+/// Values of GcfParams::mode (gcfseg_metric_mode).
+enum class MetricMode : std::uint32_t {
+    Auto = GCFSEG_MODE_AUTO,         ///< exact up to 1500 vertices per component, landmarks above
+    Exact = GCFSEG_MODE_EXACT,       ///< every vertex a source (8 n^2 bytes per component)
+    Landmark = GCFSEG_MODE_LANDMARK, ///< farthest-point landmarks, Nystrom extension
+};
+
+namespace detail {
+/// The library's GCF defaults, by the sized function with this header's sizeof (the macro
+/// gcfseg_gcf_params_default). A library with a shorter struct fills only its part; the rest
+/// stays zero (which the library then never reads).
+inline gcfseg_gcf_params gcf_defaults() noexcept {
+    gcfseg_gcf_params c{};
+    c.struct_size = sizeof c;
+    (void)gcfseg_gcf_params_default(&c); // fails only for NULL or a size below struct_size's
+    return c;
+}
+} // namespace detail
+
+/// Parameters of compute_gcf_metric, gcf_segment and gcf_distance: the fields of
+/// gcfseg_gcf_params (gcfseg.h documents each) without struct_size, enums typed. A default
+/// GcfParams holds the library's defaults (gcfseg_gcf_params_default, called by the
+/// constructor); set fields directly or chain the with_ setters:
+///     auto p = gcfseg::GcfParams().with_k(3).with_mode(gcfseg::MetricMode::Landmark);
+struct GcfParams {
+    std::uint32_t k;                 ///< segments per connected component, >= 1 (default 4)
+    InitialMetric initial_metric;    ///< default Heat
+    MetricMode mode;                 ///< default Auto
+    std::uint32_t landmarks;         ///< per component in landmark mode; 0: 64
+    std::uint32_t iterations;        ///< flow steps (default 100); 0: the initial metric
+    std::uint32_t threads;           ///< worker threads, 0: all cores; results do not depend on it
+    std::uint32_t dims;              ///< spectral embedding dimension; 0: k
+    std::uint32_t restarts;          ///< k-means runs; 0: 10
+    bool split_connected;            ///< split segments into edge-connected pieces
+    double time_step;                ///< fraction of the component's area (default 0.01), > 0
+    double tolerance;                ///< early stop, relative to the initial range; 0: every step
+    double feature_weight;           ///< curvature stopping weight, 0 = off
+    double sigma;                    ///< affinity width in mesh units; 0: per component, automatic
+    std::uint64_t seed;              ///< k-means seeding; same seed, same labels
+
+    /// The library's defaults.
+    GcfParams() : GcfParams(detail::gcf_defaults()) {}
+    /// The values of a C struct (fields beyond its struct_size keep the library's defaults).
+    explicit GcfParams(const gcfseg_gcf_params &c)
+        : k(c.k), initial_metric(static_cast<InitialMetric>(c.initial_metric)),
+          mode(static_cast<MetricMode>(c.mode)), landmarks(c.landmarks),
+          iterations(c.iterations), threads(c.threads), dims(c.dims), restarts(c.restarts),
+          split_connected(c.split_connected != 0), time_step(c.time_step),
+          tolerance(c.tolerance), feature_weight(c.feature_weight), sigma(c.sigma),
+          seed(c.seed) {}
+
+    /// The C struct: the library's defaults first (so fields a newer library appends keep
+    /// their defaults), then these values.
+    gcfseg_gcf_params to_c() const noexcept {
+        gcfseg_gcf_params c = detail::gcf_defaults();
+        c.k = k;
+        c.initial_metric = static_cast<std::uint32_t>(initial_metric);
+        c.mode = static_cast<std::uint32_t>(mode);
+        c.landmarks = landmarks;
+        c.iterations = iterations;
+        c.threads = threads;
+        c.dims = dims;
+        c.restarts = restarts;
+        c.split_connected = split_connected ? 1u : 0u;
+        c.time_step = time_step;
+        c.tolerance = tolerance;
+        c.feature_weight = feature_weight;
+        c.sigma = sigma;
+        c.seed = seed;
+        return c;
+    }
+
+    // Chainable setters, one per field.
+    GcfParams &with_k(std::uint32_t v) { k = v; return *this; }
+    GcfParams &with_initial_metric(InitialMetric v) { initial_metric = v; return *this; }
+    GcfParams &with_mode(MetricMode v) { mode = v; return *this; }
+    GcfParams &with_landmarks(std::uint32_t v) { landmarks = v; return *this; }
+    GcfParams &with_iterations(std::uint32_t v) { iterations = v; return *this; }
+    GcfParams &with_threads(std::uint32_t v) { threads = v; return *this; }
+    GcfParams &with_dims(std::uint32_t v) { dims = v; return *this; }
+    GcfParams &with_restarts(std::uint32_t v) { restarts = v; return *this; }
+    GcfParams &with_split_connected(bool v) { split_connected = v; return *this; }
+    GcfParams &with_time_step(double v) { time_step = v; return *this; }
+    GcfParams &with_tolerance(double v) { tolerance = v; return *this; }
+    GcfParams &with_feature_weight(double v) { feature_weight = v; return *this; }
+    GcfParams &with_sigma(double v) { sigma = v; return *this; }
+    GcfParams &with_seed(std::uint64_t v) { seed = v; return *this; }
 };
 
 /// What a mesh is made of (gcfseg_mesh_stats without struct_size).
@@ -280,6 +386,11 @@ inline gcfseg_fiedler_params to_c(const FiedlerParams &p) {
 /// pointer to it, so it lives on the heap and moves with the Mesh without moving itself.
 struct ProgressState {
     ProgressFunction function;
+    /// The callable cancelled (returned false or threw) during the running call: the library
+    /// may report once more before it stops (the GCF flow's worker threads finish their
+    /// step), and those reports are answered false without calling the callable again.
+    /// Reset when the call returns.
+    bool stopped = false;
 #if GCFSEG_HPP_EXCEPTIONS
     std::exception_ptr exception;
 #endif
@@ -289,16 +400,18 @@ struct ProgressState {
 /// (it must not unwind through the Rust frames that called us).
 inline bool progress_trampoline(void *user_data, float fraction, const char *stage) noexcept {
     auto *state = static_cast<ProgressState *>(user_data);
+    if (state->stopped) return false;
 #if GCFSEG_HPP_EXCEPTIONS
     try {
-        return state->function(fraction, stage ? stage : "");
+        state->stopped = !state->function(fraction, stage ? stage : "");
     } catch (...) {
         state->exception = std::current_exception();
-        return false;
+        state->stopped = true;
     }
 #else
-    return state->function(fraction, stage ? stage : "");
+    state->stopped = !state->function(fraction, stage ? stage : "");
 #endif
+    return !state->stopped;
 }
 
 /// Any callable as a ProgressFunction; one that cannot be copied (a lambda owning a
@@ -316,8 +429,10 @@ ProgressFunction to_progress_function(F &&callable) {
     }
 }
 
-/// After a call: rethrows what the callable threw during it, if anything.
+/// After a call: ends its cancellation, and rethrows what the callable threw during it, if
+/// anything.
 inline void rethrow_progress_exception(ProgressState *state) {
+    if (state) state->stopped = false;
 #if GCFSEG_HPP_EXCEPTIONS
     if (state && state->exception) {
         std::exception_ptr e = std::move(state->exception);
@@ -456,9 +571,34 @@ public:
     }
 
     // -- GCF method -----------------------------------------------------------------------------
-    // The wrappers of gcfseg_gcf_params_default / gcfseg_gcf_segment /
-    // gcfseg_compute_gcf_metric / gcfseg_gcf_distance go here (a GcfParams struct beside
-    // FiedlerParams, try_ and throwing forms like the Fiedler ones) once the C API has them.
+
+    /// Computes the GCF metric and keeps it in the handle (for gcf_segment and Weights::Gcf);
+    /// fields that do not change the metric (k, sigma, dims, restarts, seed, split_connected,
+    /// threads) are ignored. The long computation: reports progress, can be cancelled; on
+    /// failure the earlier metric stays.
+    Result<void> try_compute_gcf_metric(const GcfParams &params = {}) {
+        const gcfseg_gcf_params c = params.to_c();
+        return finish_long_call(gcfseg_compute_gcf_metric(handle_, &c));
+    }
+    /// Segments by the GCF metric (computed first unless the handle holds one with the same
+    /// metric parameters): k segments per component. The labels then come from face_labels()
+    /// and vertex_labels() as after fiedler_segment; fiedler_refine can refine them.
+    Result<void> try_gcf_segment(const GcfParams &params = {}) {
+        const gcfseg_gcf_params c = params.to_c();
+        return finish_long_call(gcfseg_gcf_segment(handle_, &c));
+    }
+    /// One evolved distance field r(source, .), one value per vertex (+inf outside the
+    /// source's component and on unreferenced vertices); needs no stored metric and changes
+    /// nothing in the handle.
+    Result<std::vector<double>> try_gcf_distance(std::uint32_t source,
+                                                 const GcfParams &params = {}) const {
+        const gcfseg_gcf_params c = params.to_c();
+        std::vector<double> out(n_vertices_);
+        Result<void> r = finish_long_call(
+            gcfseg_gcf_distance(handle_, source, &c, out.data(), out.size()));
+        if (!r) return detail::Failure{r.status(), r.message()};
+        return out;
+    }
 
     // -- results --------------------------------------------------------------------------------
 
@@ -544,6 +684,11 @@ public:
     void fiedler_refine(std::uint32_t segment, const FiedlerParams &params = {}) {
         try_fiedler_refine(segment, params).value();
     }
+    void compute_gcf_metric(const GcfParams &params = {}) { try_compute_gcf_metric(params).value(); }
+    void gcf_segment(const GcfParams &params = {}) { try_gcf_segment(params).value(); }
+    std::vector<double> gcf_distance(std::uint32_t source, const GcfParams &params = {}) const {
+        return try_gcf_distance(source, params).value();
+    }
     MeshInfo info() const { return try_info().value(); }
     std::size_t segment_count() const { return try_segment_count().value(); }
     std::vector<std::uint32_t> labels(Element element) const { return try_labels(element).value(); }
@@ -574,7 +719,7 @@ private:
 
     /// The status of a call that may have run the progress callable, after rethrowing what
     /// the callable threw (the exception explains the Cancelled status better than it does).
-    Result<void> finish_long_call(gcfseg_status status) {
+    Result<void> finish_long_call(gcfseg_status status) const {
         Result<void> r = detail::status_result(status);
         detail::rethrow_progress_exception(progress_.get());
         return r;

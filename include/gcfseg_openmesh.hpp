@@ -9,6 +9,9 @@
  *   converted.mesh.fiedler_segment(params);
  *   gcfseg::openmesh::write_segments(om, converted.mesh, converted.map);
  *   // om now has int properties "segment" on vertices and faces, and colours.
+ *   gcfseg::openmesh::gcf_segment(om, gcf_params);        // the GCF method, all in one
+ *   gcfseg::openmesh::gcf_distance(om, om.vertex_handle(0), gcf_params);
+ *   // om now has a double vertex property "gcf_distance" (+inf where it does not reach).
  *
  * What gcfseg is given:
  *  - vertices: every vertex handle of the mesh, by idx() (deleted ones too, until
@@ -249,7 +252,62 @@ Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params
     return converted->mesh.try_segment_count();
 }
 
-// GCF method: an all-in-one gcf_segment(mesh, GcfParams) goes here with the C API's.
+/// All in one, the GCF method: segments `mesh` with gcf_segment(params) and writes the
+/// results into it as fiedler_segment does; returns the number of segments.
+/// (Fiedler segmentation with Weights::Gcf needs a metric on the gcfseg mesh first: use
+/// to_gcfseg, compute_gcf_metric, fiedler_segment and write_segments; the all-in-one
+/// fiedler_segment makes a fresh mesh and gets NotReady.)
+template <class OMesh>
+Result<std::size_t> try_gcf_segment(OMesh &mesh, const GcfParams &params = {},
+                                    const WriteOptions &options = {}) {
+    auto converted = try_to_gcfseg(mesh);
+    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
+    auto segmented = converted->mesh.try_gcf_segment(params);
+    if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
+    auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
+    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
+    return converted->mesh.try_segment_count();
+}
+
+/// Writes one value per vertex (a gcf_distance result, by vertex idx) into `mesh` as the
+/// double vertex property `name` (persistent), made when missing.
+template <class OMesh>
+Result<void> try_write_vertex_values(OMesh &mesh, const std::vector<double> &values,
+                                     const std::string &name = "gcf_distance") {
+    detail::check_mesh_type<OMesh>();
+    if (values.size() != mesh.n_vertices())
+        return gcfseg::detail::Failure{
+            Status::InvalidArgument, std::to_string(values.size()) + " values for a mesh of " +
+                                         std::to_string(mesh.n_vertices()) + " vertices"};
+    if (name.empty())
+        return gcfseg::detail::Failure{Status::InvalidArgument, "empty property name"};
+    auto prop = OpenMesh::getOrMakeProperty<OpenMesh::VertexHandle, double>(mesh, name.c_str());
+    for (auto v : mesh.all_vertices()) prop[v] = values[static_cast<std::size_t>(v.idx())];
+    prop.set_persistent(true);
+    return {};
+}
+
+/// All in one: the evolved distance field r(source, .) of gcf_distance on `mesh`, written
+/// as the double vertex property `name` (+inf on vertices outside the source's component,
+/// on unreferenced and on deleted ones) and returned (by vertex idx).
+template <class OMesh>
+Result<std::vector<double>> try_gcf_distance(OMesh &mesh, OpenMesh::VertexHandle source,
+                                             const GcfParams &params = {},
+                                             const std::string &name = "gcf_distance") {
+    detail::check_mesh_type<OMesh>();
+    if (!source.is_valid() || static_cast<std::size_t>(source.idx()) >= mesh.n_vertices())
+        return gcfseg::detail::Failure{
+            Status::InvalidArgument, "source vertex handle " + std::to_string(source.idx()) +
+                                         " is not a vertex of the mesh (" +
+                                         std::to_string(mesh.n_vertices()) + " vertices)"};
+    auto converted = try_to_gcfseg(mesh);
+    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
+    auto distance = converted->mesh.try_gcf_distance(static_cast<std::uint32_t>(source.idx()), params);
+    if (!distance) return gcfseg::detail::Failure{distance.status(), distance.message()};
+    auto written = try_write_vertex_values(mesh, *distance, name);
+    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
+    return std::move(distance).value();
+}
 
 #if GCFSEG_HPP_EXCEPTIONS
 // The throwing forms.
@@ -269,6 +327,21 @@ template <class OMesh>
 std::size_t fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
                             const WriteOptions &options = {}) {
     return try_fiedler_segment(mesh, params, options).value();
+}
+template <class OMesh>
+std::size_t gcf_segment(OMesh &mesh, const GcfParams &params = {}, const WriteOptions &options = {}) {
+    return try_gcf_segment(mesh, params, options).value();
+}
+template <class OMesh>
+void write_vertex_values(OMesh &mesh, const std::vector<double> &values,
+                         const std::string &name = "gcf_distance") {
+    try_write_vertex_values(mesh, values, name).value();
+}
+template <class OMesh>
+std::vector<double> gcf_distance(OMesh &mesh, OpenMesh::VertexHandle source,
+                                 const GcfParams &params = {},
+                                 const std::string &name = "gcf_distance") {
+    return try_gcf_distance(mesh, source, params, name).value();
 }
 #endif
 

@@ -17,6 +17,7 @@ function(gcfseg_cpp_test name source)
     set_target_properties(${name} PROPERTIES CXX_EXTENSIONS OFF)
     target_compile_options(${name} PRIVATE ${_warnings})
     target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+    target_compile_definitions(${name} PRIVATE GCFSEG_TEST_DATA="${_data}")
     if("${ARGN}" MATCHES "openmesh")
         # GCC 12 at -O2 warns inside OpenMesh's PropertyT<VectorT>::push_back (its VectorT
         # default constructor leaves the values uninitialised on purpose): not our code.
@@ -50,6 +51,11 @@ function(gcfseg_asan_test name source)
 endfunction()
 gcfseg_asan_test(wrapper test_wrapper.cpp Threads::Threads)
 
+# The GCF wrappers against direct C calls on the knight (few flow steps: seconds).
+gcfseg_cpp_test(test_gcf test_gcf.cpp)
+add_test(NAME gcf_wrapper COMMAND test_gcf)
+gcfseg_asan_test(gcf_wrapper test_gcf.cpp)
+
 # The same header under -fno-exceptions: only the Result forms.
 gcfseg_cpp_test(test_no_exceptions test_no_exceptions.cpp)
 target_compile_options(test_no_exceptions PRIVATE -fno-exceptions)
@@ -59,7 +65,7 @@ add_test(NAME no_exceptions COMMAND test_no_exceptions)
 gcfseg_cpp_test(test_abi_mismatch test_abi_mismatch.cpp)
 add_test(NAME abi_mismatch COMMAND test_abi_mismatch)
 
-set(_valgrind_tests wrapper test_wrapper)
+set(_valgrind_tests wrapper test_wrapper gcf_wrapper test_gcf)
 
 if(TARGET gcfseg_openmesh)
     # The adapter on meshes built in memory: arrays, triangulation, properties, colours.

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <string>
 #include <vector>
 
 namespace meshes {
@@ -60,6 +62,24 @@ inline Arrays dumbbell(int rings = 60, int around = 24) {
     for (int j = 0; j < around; j++) {
         m.triangles.insert(m.triangles.end(), {left, ring(0, j), ring(0, j + 1)});
         m.triangles.insert(m.triangles.end(), {right, ring(rings - 1, j + 1), ring(rings - 1, j)});
+    }
+    return m;
+}
+/// A triangle-only ASCII OFF file, as the project's test meshes in tests/data are (no
+/// comments, one "3 a b c" line per face); an empty Arrays when the file is not that.
+inline Arrays read_off(const std::string &path) {
+    Arrays m;
+    std::ifstream in(path);
+    std::string magic;
+    std::size_t nv = 0, nf = 0, ne = 0;
+    if (!(in >> magic >> nv >> nf >> ne) || magic != "OFF") return {};
+    m.positions.resize(3 * nv);
+    for (double &x : m.positions)
+        if (!(in >> x)) return {};
+    for (std::size_t f = 0; f < nf; f++) {
+        std::uint32_t n = 0, a = 0, b = 0, c = 0;
+        if (!(in >> n >> a >> b >> c) || n != 3) return {};
+        m.triangles.insert(m.triangles.end(), {a, b, c});
     }
     return m;
 }

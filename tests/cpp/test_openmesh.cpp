@@ -307,6 +307,104 @@ void write_and_read_back() {
     std::remove(path.c_str());
 }
 
+void gcf_segment_and_distance() {
+    check::section("GCF through the adapter: labels and distance as properties, equal to C calls");
+    // The knight read by OpenMesh (OFF, float points): compared with C calls on the arrays
+    // the adapter gives gcfseg (the floats, widened).
+    TriMesh om;
+    CHECK(OpenMesh::IO::read_mesh(om, GCFSEG_TEST_DATA "/decimated-knight.off"));
+    CHECK_EQ(om.n_vertices(), static_cast<std::size_t>(502));
+    const auto a = gcfseg::openmesh::triangle_arrays(om);
+    const gcfseg::GcfParams fast = gcfseg::GcfParams()
+                                       .with_k(4)
+                                       .with_mode(gcfseg::MetricMode::Landmark)
+                                       .with_landmarks(16)
+                                       .with_iterations(10);
+    const gcfseg_gcf_params c_fast = fast.to_c();
+
+    gcfseg_mesh *h = nullptr;
+    CHECK_EQ(gcfseg_mesh_new(a.positions.data(), a.positions.size() / 3, a.triangles.data(),
+                             a.triangles.size() / 3, &h),
+             GCFSEG_OK);
+    CHECK_EQ(gcfseg_gcf_segment(h, &c_fast), GCFSEG_OK);
+    std::size_t count = 0;
+    gcfseg_segment_count(h, &count);
+    std::vector<std::uint32_t> vertex(om.n_vertices()), face(om.n_faces());
+    gcfseg_get_labels(h, GCFSEG_VERTEX, vertex.data(), vertex.size());
+    gcfseg_get_labels(h, GCFSEG_FACE, face.data(), face.size());
+    std::vector<double> distance(om.n_vertices());
+    CHECK_EQ(gcfseg_gcf_distance(h, 17, &c_fast, distance.data(), distance.size()), GCFSEG_OK);
+    // Fiedler with GCF weights after the metric (gcf_segment stored it).
+    gcfseg_fiedler_params fp;
+    gcfseg_fiedler_params_default(&fp);
+    fp.k = 3;
+    fp.weights = GCFSEG_WEIGHTS_GCF;
+    CHECK_EQ(gcfseg_fiedler_segment(h, &fp), GCFSEG_OK);
+    std::vector<std::uint32_t> gcf_weight_faces(om.n_faces());
+    gcfseg_get_labels(h, GCFSEG_FACE, gcf_weight_faces.data(), gcf_weight_faces.size());
+    gcfseg_mesh_free(h);
+
+    // All in one: properties and colours, as fiedler_segment writes them.
+    CHECK_EQ(gcfseg::openmesh::gcf_segment(om, fast), count);
+    CHECK(count >= 4);
+    CHECK(vertex_property(om, "segment") == as_ints(vertex));
+    CHECK(face_property(om, "segment") == as_ints(face));
+    CHECK(om.has_face_colors() && om.has_vertex_colors());
+    CHECK(om.color(om.face_handle(0)) == gcfseg::openmesh::detail::to_mesh_color<TriMesh>(face[0]));
+
+    // The distance as a persistent double vertex property, bit for bit the C one.
+    const std::vector<double> r = gcfseg::openmesh::gcf_distance(om, om.vertex_handle(17), fast);
+    CHECK(r.size() == distance.size() &&
+          std::memcmp(r.data(), distance.data(), r.size() * sizeof(double)) == 0);
+    auto prop = OpenMesh::getProperty<OpenMesh::VertexHandle, double>(om, "gcf_distance");
+    bool same = true;
+    for (auto v : om.all_vertices())
+        same = same && std::memcmp(&prop[v], &distance[v.idx()], sizeof(double)) == 0;
+    CHECK(same);
+    OpenMesh::VPropHandleT<double> dh;
+    CHECK(om.get_property_handle(dh, "gcf_distance") && om.property(dh).persistent());
+    // Another name; the Result form.
+    auto named = gcfseg::openmesh::try_gcf_distance(om, om.vertex_handle(17), fast, "r17");
+    CHECK(named.ok() && OpenMesh::hasProperty<OpenMesh::VertexHandle, double>(om, "r17"));
+
+    // Fiedler with GCF weights through the adapter: a metric on the converted mesh first.
+    auto c = gcfseg::openmesh::to_gcfseg(om);
+    gcfseg::FiedlerParams gcf_weights;
+    gcf_weights.k = 3;
+    gcf_weights.weights = gcfseg::Weights::Gcf;
+    CHECK(c.mesh.try_fiedler_segment(gcf_weights).status() == gcfseg::Status::NotReady);
+    CHECK(gcfseg::openmesh::try_fiedler_segment(om, gcf_weights).status() == gcfseg::Status::NotReady);
+    c.mesh.compute_gcf_metric(fast);
+    c.mesh.fiedler_segment(gcf_weights);
+    gcfseg::openmesh::write_segments(om, c.mesh, c.map);
+    CHECK(face_property(om, "segment") == as_ints(gcf_weight_faces));
+
+    // Errors: bad parameters, a bad source handle, values of the wrong length.
+    TriMesh other = from_arrays<TriMesh>(meshes::box());
+    auto bad = gcfseg::openmesh::try_gcf_segment(other, gcfseg::GcfParams(fast).with_time_step(0));
+    CHECK(bad.status() == gcfseg::Status::InvalidArgument && !bad.message().empty());
+    CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
+    bool thrown = false;
+    try {
+        gcfseg::openmesh::gcf_segment(other, gcfseg::GcfParams(fast).with_k(0));
+    } catch (const gcfseg::Error &e) {
+        thrown = e.status() == gcfseg::Status::InvalidArgument;
+    }
+    CHECK(thrown);
+    auto no_vertex = gcfseg::openmesh::try_gcf_distance(other, OpenMesh::VertexHandle(), fast);
+    CHECK(no_vertex.status() == gcfseg::Status::InvalidArgument);
+    CHECK(gcfseg::openmesh::try_gcf_distance(other, OpenMesh::VertexHandle(12), fast).status() ==
+          gcfseg::Status::InvalidArgument);
+    CHECK(gcfseg::openmesh::try_gcf_distance(other, other.vertex_handle(0),
+                                             gcfseg::GcfParams().with_time_step(-1))
+              .status() == gcfseg::Status::InvalidArgument);
+    CHECK(!OpenMesh::hasProperty<OpenMesh::VertexHandle, double>(other, "gcf_distance"));
+    CHECK(gcfseg::openmesh::try_write_vertex_values(other, std::vector<double>(3, 0.0)).status() ==
+          gcfseg::Status::InvalidArgument);
+    gcfseg::openmesh::write_vertex_values(other, std::vector<double>(12, 1.5), "ones");
+    CHECK(OpenMesh::getProperty<OpenMesh::VertexHandle, double>(other, "ones")[other.vertex_handle(11)] == 1.5);
+}
+
 } // namespace
 
 int main() {
@@ -315,5 +413,6 @@ int main() {
     deleted_faces_and_options();
     errors_and_progress();
     write_and_read_back();
+    gcf_segment_and_distance();
     return check::finish();
 }

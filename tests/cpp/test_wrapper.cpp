@@ -303,8 +303,8 @@ void errors_as_exceptions() {
     p.thresholds = {0.5, 0.1};
     CHECK_EQ(error_of([&] { mesh.fiedler_segment(p); }).first, gcfseg::Status::InvalidArgument);
     p = gcfseg::FiedlerParams();
-    p.weights = gcfseg::Weights::Gcf;
-    CHECK_EQ(error_of([&] { mesh.fiedler_segment(p); }).first, gcfseg::Status::InvalidArgument);
+    p.weights = gcfseg::Weights::Gcf; // no GCF metric on the handle yet (test_gcf.cpp: after one)
+    CHECK_EQ(error_of([&] { mesh.fiedler_segment(p); }).first, gcfseg::Status::NotReady);
     p.weights = static_cast<gcfseg::Weights>(77);
     CHECK_EQ(error_of([&] { mesh.fiedler_segment(p); }).first, gcfseg::Status::InvalidArgument);
     CHECK_EQ(error_of([&] { mesh.fiedler_profile(0); }).first, gcfseg::Status::NotReady);

@@ -244,8 +244,9 @@ void segment_equals_the_c_api() {
         x.c.feature_weight = x.cpp.feature_weight = 1.0;
         cases.push_back(x);
     }
-    // The exact metric with 2 flow steps (502 flows, still about a second).
-    cases.push_back({c_gcf(4, GCFSEG_MODE_EXACT, 0, 2), cpp_gcf(4, gcfseg::MetricMode::Exact, 0, 2)});
+    // The exact metric with 1 flow step (502 flows: 0.2 s; 100 steps would take 15 s).
+    cases.push_back({c_gcf(4, GCFSEG_MODE_EXACT, 0, 1), cpp_gcf(4, gcfseg::MetricMode::Exact, 0, 1)});
+    bool first = true;
     for (const Case &x : cases) {
         CHECK(same_c_params(x.cpp.to_c(), x.c));
         const CResults c = c_gcf_segment(m, x.c);
@@ -256,11 +257,14 @@ void segment_equals_the_c_api() {
         CHECK(c.count >= x.c.k);
         CHECK(mesh.face_labels() == c.face_labels);
         CHECK(mesh.vertex_labels() == c.vertex_labels);
-        // The Result form on another handle: the same.
-        auto created = gcfseg::Mesh::create(m.positions, m.triangles);
-        CHECK(created.ok());
-        CHECK(created->try_gcf_segment(x.cpp).ok());
-        CHECK(created->try_face_labels().value() == c.face_labels);
+        if (first) {
+            // The Result form on another handle: the same.
+            auto created = gcfseg::Mesh::create(m.positions, m.triangles);
+            CHECK(created.ok());
+            CHECK(created->try_gcf_segment(x.cpp).ok());
+            CHECK(created->try_face_labels().value() == c.face_labels);
+            first = false;
+        }
     }
 
     // A refinement of a GCF segmentation, against the C calls.

@@ -236,7 +236,7 @@ constexpr std::uint32_t no_label = GCFSEG_NO_LABEL;
 /// Parameters of fiedler_segment and fiedler_refine. The defaults are the C defaults (a test
 /// checks them against gcfseg_fiedler_params_default); gcfseg.h documents each field.
 struct FiedlerParams {
-    std::uint32_t k = 3;                  ///< segments per connected component, >= 1
+    std::uint32_t k = 3;                  ///< segments per connected component; 0: chosen from the profile (automatic k)
     Weights weights = Weights::Unit;
     double window = 0.05;                 ///< moving-average window, fraction in (0, 1)
     std::vector<double> thresholds;       ///< interactive mode: cut at these Fiedler values

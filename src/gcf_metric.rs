@@ -352,7 +352,11 @@ fn run_sources(
             Ok(steps)
         };
     let progress = std::cell::RefCell::new(progress);
+    // Once stopped (a cancel, or a worker's error) the caller's callback is not called again.
     let report = || {
+        if stop.load(Ordering::Relaxed) {
+            return false;
+        }
         let f = finished.load(Ordering::Relaxed) as f32 / total;
         if progress.borrow_mut().report(f, "gcf-flow").is_err() {
             stop.store(true, Ordering::Relaxed);

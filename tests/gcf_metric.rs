@@ -330,6 +330,25 @@ fn too_large_cancel_and_bad_parameters() {
     .err()
     .unwrap();
     assert_eq!(e.kind, ErrorKind::Cancelled);
+    // The callback that said stop is not called again, whatever the thread count.
+    for threads in [1, 2] {
+        // Stop at the third report, inside the flow (the first ones are setup and start).
+        let (mut calls, mut calls_after_cancel) = (0, 0);
+        let mut cb = |_: f32, _: &str| {
+            calls += 1;
+            if calls > 3 {
+                calls_after_cancel += 1;
+            }
+            calls < 3
+        };
+        let mut q = p.metric;
+        q.threads = threads;
+        let e = compute_gcf_metric(&mesh, &q, usize::MAX, &mut Progress::new(&mut cb))
+            .err()
+            .unwrap();
+        assert_eq!(e.kind, ErrorKind::Cancelled);
+        assert_eq!(calls_after_cancel, 0, "threads = {threads}");
+    }
     let m = metric(&mesh, &params(3, MetricMode::Landmark, 5));
     for bad in [
         GcfParams { k: 0, ..p },

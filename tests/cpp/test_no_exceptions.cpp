@@ -25,7 +25,7 @@ int main() {
     CHECK(mesh.try_face_labels().status() == gcfseg::Status::NotReady);
 
     gcfseg::FiedlerParams params;
-    params.k = 0;
+    params.k = 100000; // more than the vertices (k = 0 means automatic k)
     gcfseg::Result<void> r = mesh.try_fiedler_segment(params);
     CHECK(r.status() == gcfseg::Status::InvalidArgument && !r.message().empty());
 

@@ -293,7 +293,7 @@ void errors_as_exceptions() {
     auto e = error_of([&] { mesh.face_labels(); });
     CHECK_EQ(e.first, gcfseg::Status::NotReady);
     CHECK(!e.second.empty());
-    e = error_of([&] { mesh.fiedler_segment(params_k(0)); });
+    e = error_of([&] { mesh.fiedler_segment(params_k(100000)); });
     CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);
     CHECK(e.second.find('k') != std::string::npos);
     gcfseg::FiedlerParams p;
@@ -353,7 +353,7 @@ void errors_as_results() {
     gcfseg::Mesh &mesh = *created;
     auto labels = mesh.try_face_labels();
     CHECK_EQ(labels.status(), gcfseg::Status::NotReady);
-    gcfseg::Result<void> done = mesh.try_fiedler_segment(params_k(0));
+    gcfseg::Result<void> done = mesh.try_fiedler_segment(params_k(100000));
     CHECK_EQ(done.status(), gcfseg::Status::InvalidArgument);
     CHECK(!done.message().empty());
     CHECK(mesh.try_fiedler_segment(params_k(2)).ok());

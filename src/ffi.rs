@@ -502,6 +502,28 @@ unsafe fn write_versioned<T: Copy>(p: *mut T, value: T, name: &str) -> Result<()
     Ok(())
 }
 
+/// The body of every `*_params_default_sized`: writes the first `size` bytes (the caller's
+/// sizeof) of `defaults` and sets `struct_size` to the number of bytes written.
+unsafe fn write_defaults_sized<T: Copy>(
+    p: *mut T,
+    size: usize,
+    defaults: T,
+    name: &str,
+) -> Result<()> {
+    if p.is_null() {
+        return Err(null("params"));
+    }
+    if size < std::mem::size_of::<usize>() {
+        return Err(Error::invalid_argument(format!(
+            "size = {size}: pass sizeof({name})"
+        )));
+    }
+    unsafe {
+        *(p as *mut usize) = size;
+        write_versioned(p, defaults, name)
+    }
+}
+
 /// The library's version, "MAJOR.MINOR.PATCH", a static string.
 #[unsafe(no_mangle)]
 pub extern "C" fn gcfseg_version() -> *const c_char {
@@ -789,19 +811,13 @@ pub unsafe extern "C" fn gcfseg_fiedler_params_default_sized(
     params: *mut gcfseg_fiedler_params,
     size: usize,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        if size < std::mem::size_of::<usize>() {
-            return Err(Error::invalid_argument(format!(
-                "size = {size}: pass sizeof(gcfseg_fiedler_params)"
-            )));
-        }
-        unsafe {
-            *(params as *mut usize) = size;
-            write_versioned(params, default_fiedler_params(), "gcfseg_fiedler_params")
-        }
+    boundary(|| unsafe {
+        write_defaults_sized(
+            params,
+            size,
+            default_fiedler_params(),
+            "gcfseg_fiedler_params",
+        )
     })
 }
 
@@ -1158,19 +1174,8 @@ pub unsafe extern "C" fn gcfseg_gcf_params_default_sized(
     params: *mut gcfseg_gcf_params,
     size: usize,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        if size < std::mem::size_of::<usize>() {
-            return Err(Error::invalid_argument(format!(
-                "size = {size}: pass sizeof(gcfseg_gcf_params)"
-            )));
-        }
-        unsafe {
-            *(params as *mut usize) = size;
-            write_versioned(params, default_gcf_params(), "gcfseg_gcf_params")
-        }
+    boundary(|| unsafe {
+        write_defaults_sized(params, size, default_gcf_params(), "gcfseg_gcf_params")
     })
 }
 
@@ -1561,19 +1566,13 @@ pub unsafe extern "C" fn gcfseg_remesh_params_default_sized(
     params: *mut gcfseg_remesh_params,
     size: usize,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        if size < std::mem::size_of::<usize>() {
-            return Err(Error::invalid_argument(format!(
-                "size = {size}: pass sizeof(gcfseg_remesh_params)"
-            )));
-        }
-        unsafe {
-            *(params as *mut usize) = size;
-            write_versioned(params, default_remesh_params(), "gcfseg_remesh_params")
-        }
+    boundary(|| unsafe {
+        write_defaults_sized(
+            params,
+            size,
+            default_remesh_params(),
+            "gcfseg_remesh_params",
+        )
     })
 }
 

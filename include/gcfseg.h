@@ -42,19 +42,6 @@
 // Memory limit of a new handle: 4 GiB.
 #define GCFSEG_DEFAULT_MEMORY_LIMIT 4294967296
 
-// The automatic k's floor: only peaks at least this many times `peak_level` prominent can be
-// necks.
-#define PEAK_FLOOR 1.0
-
-// The automatic k's gap: the necks are the ranked peaks before the largest relative drop of
-// prominence (among the peaks above the floor), when that drop is at least this ratio.
-// Measured (unit and cotangent weights, window 0.05), prominence over `peak_level`: the necks
-// of generated bead chains and dumbbells 1.8–9.9, their other peaks at most 0.6 (drop ≥ 3.4);
-// a sphere's peaks 1.8, 0.95, … (drop 1.85: k = 1); the knight 3.5 then 0.47 (unit; cotangent
-// 4.6, 2.7, 1.0, 0.4), the bunny 2.3 then 0.73, the camel's head 0.98 (unit; cotangent 2.2,
-// 1.2, 0.35).
-#define NECK_GAP 2.0
-
 // Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
 // and `gcfseg_last_error_message` says which element or argument caused it.
 typedef enum gcfseg_status {
@@ -321,8 +308,9 @@ typedef struct gcfseg_boundaries {
   uint32_t *points;
 } gcfseg_boundaries;
 
-// Parameters of `gcfseg_isotropic_remesh` and `gcfseg_fiedler_segment_homogenised`. Fill with
-// `gcfseg_remesh_params_default_sized(&p, sizeof p)`, then change fields.
+// Parameters of `gcfseg_isotropic_remesh`, `gcfseg_fiedler_segment_homogenised` and
+// `gcfseg_gcf_segment_homogenised`. Fill with `gcfseg_remesh_params_default(&p)` (the header's
+// macro: `gcfseg_remesh_params_default_sized(&p, sizeof p)`), then change fields.
 typedef struct gcfseg_remesh_params {
   // sizeof(gcfseg_remesh_params), set by the default function.
   size_t struct_size;
@@ -558,7 +546,11 @@ enum gcfseg_status gcfseg_remesh_params_default_sized(struct gcfseg_remesh_param
 // `*out` (free it with `gcfseg_mesh_free`; NULL on failure), which can be segmented like any
 // other. Degenerate faces with a repeated index are dropped, unreferenced vertices not
 // carried over; features (see `gcfseg_remesh_params`) keep their vertices in place.
-// `GCFSEG_TOO_LARGE` when L would make more than 50 M faces.
+// `GCFSEG_TOO_LARGE`, before anything is allocated, when L would make more than 50 M faces
+// or need more than the handle's memory limit (about 200 bytes per face). Progress goes to
+// the handle's callback (stage "remesh", then per round "remesh-split", "remesh-collapse",
+// "remesh-flip", "remesh-relax", "remesh-project", at least every 4096 edges or vertices); a
+// false from it ends the call with `GCFSEG_CANCELLED`, `*out` NULL and the handle unchanged.
 enum gcfseg_status gcfseg_isotropic_remesh(const struct gcfseg_mesh *mesh,
                                            const struct gcfseg_remesh_params *params,
                                            struct gcfseg_mesh **out);
@@ -579,6 +571,9 @@ enum gcfseg_status gcfseg_mesh_get_geometry(const struct gcfseg_mesh *mesh,
 // `gcfseg_get_fiedler_vector` then gives the remeshed Fiedler vector interpolated at each
 // vertex; the profile belongs to the remeshed mesh and is not kept
 // (`gcfseg_fiedler_component_count` gives 0). `params.weights` must be unit or cotangent.
+// Progress: the remesher's stages (as in `gcfseg_isotropic_remesh`), the segmentation's, then
+// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+// stay.
 enum gcfseg_status gcfseg_fiedler_segment_homogenised(struct gcfseg_mesh *mesh,
                                                       const struct gcfseg_fiedler_params *params,
                                                       const struct gcfseg_remesh_params *remesh);
@@ -600,6 +595,23 @@ enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
                                             size_t component,
                                             struct gcfseg_fiedler_peaks *peaks);
 
+// The GCF segmentation (`gcfseg_gcf_segment`) of the isotropically remeshed mesh (NULL
+// params, NULL remesh: the defaults), with labels for the handle's own vertices and faces by
+// the rule of `gcfseg_fiedler_segment_homogenised` (a face takes the label of the remeshed
+// face nearest its centroid, a vertex that of the remeshed face nearest it, ties to the
+// lowest remeshed face; segments no face receives are dropped, the rest renumbered). The
+// metric is computed on the remeshed mesh and dropped with it: the handle's own GCF metric
+// (from `gcfseg_compute_gcf_metric` or `gcfseg_gcf_segment`) is neither used nor changed, so
+// on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
+// `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
+// export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
+// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
+// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
+// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+enum gcfseg_status gcfseg_gcf_segment_homogenised(struct gcfseg_mesh *mesh,
+                                                  const struct gcfseg_gcf_params *params,
+                                                  const struct gcfseg_remesh_params *remesh);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus
@@ -608,8 +620,10 @@ enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
 
 /*
  * C and C++ callers fill only the struct they were compiled with (never overrun by a newer
- * library): gcfseg_fiedler_params_default(&p) and gcfseg_gcf_params_default(&p) pass sizeof p
- * to the sized functions. Write (gcfseg_fiedler_params_default)(&p) to call the unsized one.
+ * library): gcfseg_fiedler_params_default(&p), gcfseg_gcf_params_default(&p) and
+ * gcfseg_remesh_params_default(&p) pass sizeof p to the sized functions. Write
+ * (gcfseg_fiedler_params_default)(&p) to call the unsized one; the remesh parameters have
+ * only the sized function (a newer library can never overrun an older caller's struct).
  */
 #ifndef GCFSEG_PARAMS_DEFAULT_SIZED
 #define GCFSEG_PARAMS_DEFAULT_SIZED
@@ -617,4 +631,6 @@ enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
     gcfseg_fiedler_params_default_sized((params), sizeof *(params))
 #define gcfseg_gcf_params_default(params) \
     gcfseg_gcf_params_default_sized((params), sizeof *(params))
+#define gcfseg_remesh_params_default(params) \
+    gcfseg_remesh_params_default_sized((params), sizeof *(params))
 #endif

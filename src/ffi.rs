@@ -1530,10 +1530,11 @@ pub unsafe extern "C" fn gcfseg_get_boundaries(
 // ---- Isotropic remeshing and homogenised Fiedler segmentation (issue 10) -------------------
 
 use crate::homogenised_segmentation::fiedler_segment_homogenised;
-use crate::isotropic_remeshing::{RemeshParams, isotropic_remesh};
+use crate::isotropic_remeshing::{RemeshParams, isotropic_remesh_with_progress};
 
-/// Parameters of `gcfseg_isotropic_remesh` and `gcfseg_fiedler_segment_homogenised`. Fill with
-/// `gcfseg_remesh_params_default_sized(&p, sizeof p)`, then change fields.
+/// Parameters of `gcfseg_isotropic_remesh`, `gcfseg_fiedler_segment_homogenised` and
+/// `gcfseg_gcf_segment_homogenised`. Fill with `gcfseg_remesh_params_default(&p)` (the header's
+/// macro: `gcfseg_remesh_params_default_sized(&p, sizeof p)`), then change fields.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct gcfseg_remesh_params {
@@ -1615,7 +1616,11 @@ unsafe fn remesh_params(params: *const gcfseg_remesh_params) -> Result<RemeshPar
 /// `*out` (free it with `gcfseg_mesh_free`; NULL on failure), which can be segmented like any
 /// other. Degenerate faces with a repeated index are dropped, unreferenced vertices not
 /// carried over; features (see `gcfseg_remesh_params`) keep their vertices in place.
-/// `GCFSEG_TOO_LARGE` when L would make more than 50 M faces.
+/// `GCFSEG_TOO_LARGE`, before anything is allocated, when L would make more than 50 M faces
+/// or need more than the handle's memory limit (about 200 bytes per face). Progress goes to
+/// the handle's callback (stage "remesh", then per round "remesh-split", "remesh-collapse",
+/// "remesh-flip", "remesh-relax", "remesh-project", at least every 4096 edges or vertices); a
+/// false from it ends the call with `GCFSEG_CANCELLED`, `*out` NULL and the handle unchanged.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_isotropic_remesh(
     mesh: *const gcfseg_mesh,
@@ -1629,7 +1634,9 @@ pub unsafe extern "C" fn gcfseg_isotropic_remesh(
         unsafe { *out = std::ptr::null_mut() };
         let state = lock(mesh)?;
         let params = unsafe { remesh_params(params) }?;
-        let remeshed = isotropic_remesh(&state.mesh, &params)?;
+        let remeshed = with_progress(&state.progress, |p| {
+            isotropic_remesh_with_progress(&state.mesh, &params, state.memory_limit, p)
+        })?;
         let handle = new_handle(remeshed.mesh.positions, remeshed.mesh.triangles)?;
         unsafe { *out = handle };
         Ok(())
@@ -1680,6 +1687,9 @@ pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
 /// `gcfseg_get_fiedler_vector` then gives the remeshed Fiedler vector interpolated at each
 /// vertex; the profile belongs to the remeshed mesh and is not kept
 /// (`gcfseg_fiedler_component_count` gives 0). `params.weights` must be unit or cotangent.
+/// Progress: the remesher's stages (as in `gcfseg_isotropic_remesh`), the segmentation's, then
+/// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+/// stay.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
     mesh: *mut gcfseg_mesh,
@@ -1886,6 +1896,49 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
                 }
             }
         }
+        Ok(())
+    })
+}
+
+// ---- issue 10: homogenised GCF and remesh progress ----
+
+/// The GCF segmentation (`gcfseg_gcf_segment`) of the isotropically remeshed mesh (NULL
+/// params, NULL remesh: the defaults), with labels for the handle's own vertices and faces by
+/// the rule of `gcfseg_fiedler_segment_homogenised` (a face takes the label of the remeshed
+/// face nearest its centroid, a vertex that of the remeshed face nearest it, ties to the
+/// lowest remeshed face; segments no face receives are dropped, the rest renumbered). The
+/// metric is computed on the remeshed mesh and dropped with it: the handle's own GCF metric
+/// (from `gcfseg_compute_gcf_metric` or `gcfseg_gcf_segment`) is neither used nor changed, so
+/// on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
+/// `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
+/// export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
+/// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
+/// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
+/// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
+    mesh: *mut gcfseg_mesh,
+    params: *const gcfseg_gcf_params,
+    remesh: *const gcfseg_remesh_params,
+) -> gcfseg_status {
+    boundary(|| {
+        let mut guard = lock(mesh)?;
+        let params = unsafe { gcf_params(params) }?;
+        let remesh = unsafe { remesh_params(remesh) }?;
+        let state = &mut *guard;
+        let result = with_progress(&state.progress, |p| {
+            crate::homogenised_segmentation::gcf_segment_homogenised(
+                &state.mesh,
+                &params,
+                &remesh,
+                state.memory_limit,
+                p,
+            )
+        })?;
+        let mut seg = result.segmentation;
+        seg.components.clear();
+        state.segmentation = Some(seg);
+        state.segmented_by_gcf = true;
         Ok(())
     })
 }

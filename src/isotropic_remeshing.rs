@@ -11,13 +11,32 @@
 //! midpoints become feature vertices, on the input edge) but never collapsed or flipped, and
 //! a collapse never moves a feature vertex. So borders, creases and CAD edges survive exactly.
 //!
+//! Progress: "remesh" before and after, and within each round the stages "remesh-split",
+//! "remesh-collapse", "remesh-flip", "remesh-relax" and "remesh-project" (each a fifth of the
+//! round), reported at their start and every 4096 edges or vertices, so a cancel
+//! takes effect within that much work even in one long round of a large mesh.
+//!
 //! Also here: [`SurfaceLocator`], the closest point on a triangle mesh through a uniform grid,
 //! used for the projection and to carry labels from a remeshed mesh back to the input.
 
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
+use crate::progress::Progress;
 use glam::DVec3;
 use std::collections::HashSet;
+
+/// Edges or vertices a remeshing step handles between two progress reports: a few
+/// milliseconds of work (a closest-point projection is the slowest, microseconds each), so
+/// cancelling is prompt while the callback costs nothing measurable.
+const REPORT_EVERY: usize = 4096;
+
+/// Reports `done / total` of the current step every `REPORT_EVERY` items.
+fn tick(progress: &mut Progress, done: usize, total: usize, stage: &str) -> Result<()> {
+    if done % REPORT_EVERY == REPORT_EVERY - 1 {
+        progress.report(done as f32 / total.max(1) as f32, stage)?;
+    }
+    Ok(())
+}
 
 /// Parameters of [`isotropic_remesh`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,9 +166,11 @@ impl Work {
         self.pos[a as usize].distance(self.pos[b as usize])
     }
 
-    fn split_long_edges(&mut self, high: f64) -> usize {
+    fn split_long_edges(&mut self, high: f64, progress: &mut Progress) -> Result<usize> {
+        const STAGE: &str = "remesh-split";
+        progress.report(0.0, STAGE)?;
         let mut count = 0;
-        for _pass in 0..32 {
+        for pass in 0..32 {
             let mut long: Vec<(f64, u32, u32)> = self
                 .alive_edges()
                 .into_iter()
@@ -160,7 +181,14 @@ impl Work {
                 break;
             }
             long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-            for (_, a, b) in long {
+            // The number of passes is not known in advance: pass i reports within
+            // [1 - 2^-i, 1 - 2^-(i+1)] of the step, so the fraction only grows.
+            let (from, to) = (1.0 - 0.5f32.powi(pass), 1.0 - 0.5f32.powi(pass + 1));
+            let n_long = long.len();
+            for (i, (_, a, b)) in long.into_iter().enumerate() {
+                if i % REPORT_EVERY == REPORT_EVERY - 1 {
+                    progress.report(from + (to - from) * i as f32 / n_long as f32, STAGE)?;
+                }
                 let faces = self.edge_faces(a, b);
                 if faces.is_empty() {
                     continue;
@@ -188,10 +216,17 @@ impl Work {
                 count += 1;
             }
         }
-        count
+        Ok(count)
     }
 
-    fn collapse_short_edges(&mut self, low: f64, high: f64) -> usize {
+    fn collapse_short_edges(
+        &mut self,
+        low: f64,
+        high: f64,
+        progress: &mut Progress,
+    ) -> Result<usize> {
+        const STAGE: &str = "remesh-collapse";
+        progress.report(0.0, STAGE)?;
         let mut short: Vec<(f64, u32, u32)> = self
             .alive_edges()
             .into_iter()
@@ -200,7 +235,9 @@ impl Work {
             .collect();
         short.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         let mut count = 0;
-        for (_, a, b) in short {
+        let n_short = short.len();
+        for (i, (_, a, b)) in short.into_iter().enumerate() {
+            tick(progress, i, n_short, STAGE)?;
             let faces = self.edge_faces(a, b);
             if faces.len() != 2 || self.len(a, b) >= low {
                 continue; // gone, a border or non-manifold edge, or grown
@@ -283,13 +320,18 @@ impl Work {
             self.pos[s as usize] = target;
             count += 1;
         }
-        count
+        Ok(count)
     }
 
-    fn flip_edges(&mut self) -> usize {
+    fn flip_edges(&mut self, progress: &mut Progress) -> Result<usize> {
+        const STAGE: &str = "remesh-flip";
+        progress.report(0.0, STAGE)?;
         let mut count = 0;
         let target = |w: &Work, v: u32| if w.is_border_vertex(v) { 4 } else { 6 };
-        for (a, b) in self.alive_edges() {
+        let edges = self.alive_edges();
+        let n_edges = edges.len();
+        for (i, (a, b)) in edges.into_iter().enumerate() {
+            tick(progress, i, n_edges, STAGE)?;
             if self.feature.contains(&(a, b)) {
                 continue;
             }
@@ -351,13 +393,16 @@ impl Work {
             self.set_face(g, [c, d, y]);
             count += 1;
         }
-        count
+        Ok(count)
     }
 
-    fn relax(&mut self) {
+    fn relax(&mut self, progress: &mut Progress) -> Result<()> {
+        const STAGE: &str = "remesh-relax";
+        progress.report(0.0, STAGE)?;
         let n = self.pos.len();
         let mut next = self.pos.clone();
         for v in 0..n as u32 {
+            tick(progress, v as usize, n, STAGE)?;
             if self.on_feature[v as usize] || self.vf[v as usize].is_empty() {
                 continue;
             }
@@ -376,10 +421,15 @@ impl Work {
             next[v as usize] = p + d - nrm * nrm.dot(d);
         }
         self.pos = next;
+        Ok(())
     }
 
-    fn project(&mut self, locator: &SurfaceLocator) {
-        for v in 0..self.pos.len() {
+    fn project(&mut self, locator: &SurfaceLocator, progress: &mut Progress) -> Result<()> {
+        const STAGE: &str = "remesh-project";
+        progress.report(0.0, STAGE)?;
+        let n = self.pos.len();
+        for v in 0..n {
+            tick(progress, v, n, STAGE)?;
             if self.on_feature[v] || self.vf[v].is_empty() {
                 continue;
             }
@@ -387,6 +437,7 @@ impl Work {
                 self.pos[v] = hit.point;
             }
         }
+        Ok(())
     }
 
     /// The live vertices and faces, renumbered in order.
@@ -443,6 +494,26 @@ pub fn feature_edges(mesh: &Mesh, angle_deg: f64) -> HashSet<(u32, u32)> {
 /// repeated index are dropped first; unreferenced vertices are not carried over. Fails with
 /// `InvalidMesh` when no face is left, or when the default L is asked of a zero-area surface.
 pub fn isotropic_remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed> {
+    isotropic_remesh_with_progress(mesh, params, usize::MAX, &mut Progress::none())
+}
+
+/// Bytes the remesher holds per output face: its working mesh with per-vertex face lists, the
+/// input's closest-point grid and the output's topology. Measured: peak RSS grows by about 190
+/// bytes per face (a sphere remeshed to 0.29 M and 1.15 M faces: 79 MB and 243 MB).
+pub const REMESH_BYTES_PER_FACE: f64 = 200.0;
+
+/// [`isotropic_remesh`] with a memory limit and progress reports (see the module doc): the
+/// output's expected size (faces from the area at L, plus those along the input's edges split
+/// at L, which a needle or zero-area surface has even without area) is refused with
+/// `ErrorKind::TooLarge` above 50 M faces or `REMESH_BYTES_PER_FACE` × faces above
+/// `memory_limit`, before anything is allocated; a false from the progress callback ends it
+/// with `ErrorKind::Cancelled`, nothing kept.
+pub fn isotropic_remesh_with_progress(
+    mesh: &Mesh,
+    params: &RemeshParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Remeshed> {
     let proper = |t: &&[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
     if !mesh.triangles.iter().any(|t| proper(&t)) {
         return Err(Error::invalid_mesh(
@@ -471,12 +542,28 @@ pub fn isotropic_remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed> 
         )));
     }
     let area = mesh.topology.info.surface_area;
-    let expected_faces = 2.0 * area / (3f64.sqrt() / 4.0 * l * l);
-    if expected_faces > 5e7 {
+    // Splitting stops at 4/3 L, so an edge of length e ends in about e / L pieces with a face
+    // on each side: that term bounds the faces of needles and zero-area faces, which the area
+    // term misses (a collinear strip at a tiny L would otherwise be split without end).
+    let edge_length: f64 = mesh
+        .topology
+        .edges
+        .iter()
+        .map(|e| mesh.positions[e[0] as usize].distance(mesh.positions[e[1] as usize]))
+        .sum();
+    let expected_faces = 2.0 * area / (3f64.sqrt() / 4.0 * l * l) + 2.0 * edge_length / l;
+    if !(expected_faces <= 5e7) {
         return Err(Error::too_large(format!(
-            "target edge length {l} on a surface of area {area} would make about {expected_faces:.0} faces"
+            "target edge length {l} on a surface of area {area} (edges {edge_length} long in all) would make about {expected_faces:.0} faces, more than 50000000"
         )));
     }
+    let bytes = expected_faces * REMESH_BYTES_PER_FACE;
+    if bytes > memory_limit as f64 {
+        return Err(Error::too_large(format!(
+            "remeshing at target edge length {l} makes about {expected_faces:.0} faces and needs about {bytes:.0} bytes, over the memory limit of {memory_limit} bytes"
+        )));
+    }
+    progress.report(0.0, "remesh")?;
     let features = feature_edges(mesh, params.feature_angle_deg);
     let n_feature_edges = features.len();
     let mut w = Work {
@@ -497,19 +584,25 @@ pub fn isotropic_remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed> 
     }
     let locator = SurfaceLocator::new(&mesh.positions, &mesh.triangles, l);
     let (low, high) = (0.8 * l, 4.0 / 3.0 * l);
-    for _ in 0..params.iterations {
-        w.split_long_edges(high);
-        w.collapse_short_edges(low, high);
-        w.flip_edges();
-        w.relax();
-        w.project(&locator);
+    let rounds = params.iterations.max(1) as f32;
+    for round in 0..params.iterations {
+        let r = round as f32;
+        progress.within(r / rounds, (r + 1.0) / rounds, |p| {
+            p.within(0.0, 0.2, |p| w.split_long_edges(high, p))?;
+            p.within(0.2, 0.4, |p| w.collapse_short_edges(low, high, p))?;
+            p.within(0.4, 0.6, |p| w.flip_edges(p))?;
+            p.within(0.6, 0.8, |p| w.relax(p))?;
+            p.within(0.8, 1.0, |p| w.project(&locator, p))
+        })?;
     }
     let (pos, tris) = w.compact();
-    Ok(Remeshed {
+    let out = Remeshed {
         mesh: Mesh::new(pos, tris)?,
         target_edge_length: l,
         n_feature_edges,
-    })
+    };
+    progress.report(1.0, "remesh")?;
+    Ok(out)
 }
 
 /// The closest point of a triangle to `p`, and its barycentric coordinates (Ericson,

@@ -2,7 +2,9 @@
 mod support;
 
 use gcfseg::homogenised_segmentation::fiedler_segment_homogenised;
-use gcfseg::isotropic_remeshing::{RemeshParams, SurfaceLocator, isotropic_remesh};
+use gcfseg::isotropic_remeshing::{
+    RemeshParams, SurfaceLocator, isotropic_remesh, isotropic_remesh_with_progress,
+};
 use gcfseg::{FiedlerParams, Mesh, Progress, SpectrumCache, fiedler_segment};
 use glam::DVec3;
 
@@ -70,38 +72,6 @@ fn segment(m: &Mesh, k: usize) -> gcfseg::Segmentation {
         &mut Progress::none(),
     )
     .unwrap()
-}
-
-/// Area fraction of `m`'s faces whose label equals the label the reference mesh has at the
-/// face's centroid, under the best matching of label ids (k ≤ 3).
-fn agreement(m: &Mesh, labels: &[u32], reference: &Mesh, ref_labels: &[u32], k: u32) -> f64 {
-    let loc = SurfaceLocator::new(&reference.positions, &reference.triangles, 0.0);
-    let perms: Vec<Vec<u32>> = match k {
-        2 => vec![vec![0, 1], vec![1, 0]],
-        _ => vec![
-            vec![0, 1, 2],
-            vec![0, 2, 1],
-            vec![1, 0, 2],
-            vec![1, 2, 0],
-            vec![2, 0, 1],
-            vec![2, 1, 0],
-        ],
-    };
-    let mut total = 0.0;
-    let mut same = vec![0.0; perms.len()];
-    for (f, t) in m.triangles.iter().enumerate() {
-        let p = t.map(|v| m.positions[v as usize]);
-        let area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
-        let c = (p[0] + p[1] + p[2]) / 3.0;
-        let r = ref_labels[loc.closest(c).unwrap().face as usize];
-        total += area;
-        for (i, perm) in perms.iter().enumerate() {
-            if perm.get(labels[f] as usize) == Some(&r) {
-                same[i] += area;
-            }
-        }
-    }
-    same.iter().cloned().fold(0.0, f64::max) / total
 }
 
 #[test]
@@ -217,50 +187,255 @@ fn feature_edges_of_a_cad_box_are_kept() {
     assert!(cv < 0.35, "cv {cv}");
 }
 
+/// `m` refined where `inside(edge midpoint)`: such edges longer than `max_len` are split at
+/// their midpoints, longest first, both faces of an edge at once (conforming bisection), until
+/// none is left. Midpoints lie on the faces, so the surface is exactly the input's; the
+/// density jumps at the region's border (graded triangles there). Returns the refined mesh
+/// and, per face, the input face it lies in.
+fn refine_where(m: &Mesh, inside: impl Fn(DVec3) -> bool, max_len: f64) -> (Mesh, Vec<u32>) {
+    use std::collections::BTreeMap;
+    let mut pos = m.positions.clone();
+    let mut tris = m.triangles.clone();
+    let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let mut edge_faces: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
+    let link = |ef: &mut BTreeMap<(u32, u32), Vec<u32>>, t: [u32; 3], f: u32, add: bool| {
+        for k in 0..3 {
+            let e = ef.entry(key(t[k], t[(k + 1) % 3])).or_default();
+            if add {
+                e.push(f);
+            } else {
+                e.retain(|&g| g != f);
+            }
+        }
+    };
+    for (f, t) in tris.iter().enumerate() {
+        link(&mut edge_faces, *t, f as u32, true);
+    }
+    loop {
+        let mut long: Vec<(f64, (u32, u32))> = edge_faces
+            .iter()
+            .filter(|(_, f)| !f.is_empty())
+            .map(|(&(a, b), _)| (pos[a as usize].distance(pos[b as usize]), (a, b)))
+            .filter(|&(l, (a, b))| l > max_len && inside(0.5 * (pos[a as usize] + pos[b as usize])))
+            .collect();
+        if long.is_empty() {
+            break;
+        }
+        long.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        for (_, (a, b)) in long {
+            let faces = edge_faces.get(&(a, b)).cloned().unwrap_or_default();
+            if faces.is_empty() {
+                continue;
+            }
+            let mid = pos.len() as u32;
+            pos.push(0.5 * (pos[a as usize] + pos[b as usize]));
+            for f in faces {
+                let t = tris[f as usize];
+                let k = (0..3)
+                    .find(|&k| key(t[k], t[(k + 1) % 3]) == (a, b))
+                    .unwrap();
+                let (x, y, z) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                link(&mut edge_faces, t, f, false);
+                tris[f as usize] = [x, mid, z];
+                link(&mut edge_faces, [x, mid, z], f, true);
+                let g = tris.len() as u32;
+                tris.push([mid, y, z]);
+                parent.push(parent[f as usize]);
+                link(&mut edge_faces, [mid, y, z], g, true);
+            }
+        }
+    }
+    (Mesh::new(pos, tris).unwrap(), parent)
+}
+
+/// Labels per face of `m` taken from `reference` at the face's centroid (closest point).
+fn labels_from(m: &Mesh, reference: &Mesh, ref_labels: &[u32]) -> Vec<u32> {
+    let loc = SurfaceLocator::new(&reference.positions, &reference.triangles, 0.0);
+    m.triangles
+        .iter()
+        .map(|t| {
+            let c = t.iter().map(|&v| m.positions[v as usize]).sum::<DVec3>() / 3.0;
+            ref_labels[loc.closest(c).unwrap().face as usize]
+        })
+        .collect()
+}
+
+fn homogenised(m: &Mesh, k: usize, l: f64) -> gcfseg::Segmentation {
+    fiedler_segment_homogenised(
+        m,
+        &FiedlerParams {
+            k,
+            ..FiedlerParams::default()
+        },
+        &RemeshParams {
+            target_edge_length: l,
+            ..RemeshParams::default()
+        },
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap()
+    .segmentation
+}
+
+fn mean_edge(m: &Mesh) -> f64 {
+    mean_cv(&edge_lengths(m)).0
+}
+
+/// The point of homogenising, by the Princeton benchmark's measures: a mesh made deliberately
+/// non-homogeneous is segmented (Fiedler, unit weights) with and without homogenising, and
+/// both are compared with the segmentation of the homogeneous original, carried onto the
+/// uneven mesh's faces. Generated: surfaces of revolution sampled with rings 0.01 apart on one
+/// part and 0.3 on the rest, against the same shapes meshed evenly (labels by closest point).
+/// Real: the knight and the bunny of tests/data, first remeshed at their own mean edge length
+/// (the homogeneous original; the files themselves are not: edge cv 0.37 on the knight), then
+/// refined by midpoint bisection on one side of a plane (x above its median) to edges of a
+/// quarter (the knight: 16 times the density there) or a half (the bunny: 4 times) of that
+/// length, against the original's segmentation (the label of the face each refined face lies
+/// in, exactly). Homogenising remeshes at the original's edge length. Two real cases are
+/// reported, not asserted: the knight with k = 3 and the bunny with k = 4, where the
+/// homogenised segmentation is not the original's either (its third or fourth cut goes to
+/// another of several peaks of similar prominence, which remeshing reorders), so homogenising
+/// helps there only partly.
 #[test]
-fn homogenising_makes_the_uneven_segmentation_agree_with_the_even_one() {
-    let even_dumbbell = support::dumbbell(0.3, 0.1, 0).to_mesh();
-    let even_beads = support::beads(&[1.0, 1.0, 1.0], 1.2, 0.3, 0.1, 0).to_mesh();
-    // beads(): centres at 0, 3.2, 6.4 (radius 1, gap 1.2); dense on the first bead only.
-    let uneven_3 = uneven_beads(&[0.0, 3.2, 6.4], 1.6, 0.01, 0.3, 48);
-    let cases = [
-        (2u32, &even_dumbbell, uneven_dumbbell(0.01, 0.3, 48)),
-        (3u32, &even_beads, uneven_3),
-    ];
-    for (k, even, uneven) in cases {
-        let even: &Mesh = even;
-        let reference = segment(&even, k as usize);
-        let plain = segment(&uneven, k as usize);
-        let homog = fiedler_segment_homogenised(
-            &uneven,
-            &FiedlerParams {
-                k: k as usize,
-                ..FiedlerParams::default()
-            },
+fn homogenising_brings_back_the_even_segmentation_by_the_quality_measures() {
+    use gcfseg::segmentation_quality::{Quality, compare};
+    struct Case {
+        name: &'static str,
+        k: usize,
+        uneven: Mesh,
+        reference: Vec<u32>,
+        l: f64,
+        /// Reported only: on real meshes a larger k is not stable under remeshing (below).
+        asserted: bool,
+    }
+    let mut cases = Vec::new();
+    {
+        let even = support::dumbbell(0.3, 0.1, 0).to_mesh();
+        let uneven = uneven_dumbbell(0.01, 0.3, 48);
+        let reference = labels_from(&uneven, &even, &segment(&even, 2).face_labels);
+        cases.push(Case {
+            name: "dumbbell (revolution)",
+            k: 2,
+            uneven,
+            reference,
+            l: 0.1,
+            asserted: true,
+        });
+        let even = support::beads(&[1.0, 1.0, 1.0], 1.2, 0.3, 0.1, 0).to_mesh();
+        // beads(): centres at 0, 3.2, 6.4 (radius 1, gap 1.2); dense on the first bead only.
+        let uneven = uneven_beads(&[0.0, 3.2, 6.4], 1.6, 0.01, 0.3, 48);
+        let reference = labels_from(&uneven, &even, &segment(&even, 3).face_labels);
+        cases.push(Case {
+            name: "three beads (revolution)",
+            k: 3,
+            uneven,
+            reference,
+            l: 0.1,
+            asserted: true,
+        });
+    }
+    for (name, file, k, factor, asserted) in [
+        (
+            "knight, half refined 16x",
+            "decimated-knight.off",
+            2,
+            4.0,
+            true,
+        ),
+        (
+            "knight, half refined 16x",
+            "decimated-knight.off",
+            3,
+            4.0,
+            false,
+        ),
+        ("bunny, half refined 4x", "bunny.off", 3, 2.0, true),
+        ("bunny, half refined 4x", "bunny.off", 4, 2.0, false),
+    ] {
+        let file_mesh = support::data_mesh(file).to_mesh();
+        // The homogeneous original: the file's mesh remeshed at its own mean edge length
+        // (the files are not homogeneous themselves: edge cv 0.37 on the knight).
+        let l = mean_edge(&file_mesh);
+        let original = isotropic_remesh(
+            &file_mesh,
             &RemeshParams {
-                target_edge_length: 0.1,
+                target_edge_length: l,
                 ..RemeshParams::default()
             },
-            usize::MAX,
-            &mut Progress::none(),
         )
-        .unwrap();
-        let a_plain = agreement(&uneven, &plain.face_labels, even, &reference.face_labels, k);
-        let a_homog = agreement(
-            &uneven,
-            &homog.segmentation.face_labels,
-            even,
-            &reference.face_labels,
+        .unwrap()
+        .mesh;
+        let mut xs: Vec<f64> = original.positions.iter().map(|p| p.x).collect();
+        xs.sort_by(f64::total_cmp);
+        let median = xs[xs.len() / 2];
+        let (uneven, parent) = refine_where(&original, |p| p.x > median, l / factor);
+        let labels = segment(&original, k).face_labels;
+        let reference = parent.iter().map(|&f| labels[f as usize]).collect();
+        cases.push(Case {
+            name,
             k,
-        );
+            uneven,
+            reference,
+            l,
+            asserted,
+        });
+    }
+    let row = |q: &Quality| {
+        format!(
+            "RI {:.4}, Hamming {:.4}, GCE {:.4}, LCE {:.4}, CD {:.4}",
+            q.rand_index_error, q.hamming_distance, q.gce, q.lce, q.cut_discrepancy
+        )
+    };
+    for c in &cases {
+        let (_, cv) = mean_cv(&edge_lengths(&c.uneven));
+        let plain = segment(&c.uneven, c.k);
+        let homog = homogenised(&c.uneven, c.k, c.l);
+        let qp = compare(&c.uneven, &plain.face_labels, &c.reference).unwrap();
+        let qh = compare(&c.uneven, &homog.face_labels, &c.reference).unwrap();
         eprintln!(
-            "k = {k}: agreement with the even mesh's segmentation: plain {a_plain:.3}, homogenised {a_homog:.3}"
+            "{} (k = {}, {} vertices, edge cv {cv:.2}):\n  without: {}\n  with:    {}",
+            c.name,
+            c.k,
+            c.uneven.n_vertices(),
+            row(&qp),
+            row(&qh)
         );
-        assert_eq!(homog.segmentation.count, k as usize);
-        assert!(a_homog > 0.95, "homogenised {a_homog}");
+        assert!(cv > 0.5, "{}: the input is uneven: cv {cv}", c.name);
+        if !c.asserted {
+            continue;
+        }
+        assert_eq!(homog.count, c.k, "{}", c.name);
+        // Margins: homogenising at least halves the disagreement by area (Hamming) and by
+        // face pairs (Rand index), brings the cuts closer (cut discrepancy), and agrees with
+        // the even mesh on all but 5 % of the area.
         assert!(
-            a_homog > a_plain + 0.1,
-            "plain {a_plain}, homogenised {a_homog}"
+            qh.hamming_distance < 0.05,
+            "{}: Hamming {}",
+            c.name,
+            qh.hamming_distance
+        );
+        assert!(
+            qh.hamming_distance < 0.5 * qp.hamming_distance,
+            "{}: Hamming {} with, {} without",
+            c.name,
+            qh.hamming_distance,
+            qp.hamming_distance
+        );
+        assert!(
+            qh.rand_index_error < 0.5 * qp.rand_index_error,
+            "{}: RI error {} with, {} without",
+            c.name,
+            qh.rand_index_error,
+            qp.rand_index_error
+        );
+        assert!(
+            qh.cut_discrepancy < qp.cut_discrepancy,
+            "{}: cut discrepancy {} with, {} without",
+            c.name,
+            qh.cut_discrepancy,
+            qp.cut_discrepancy
         );
     }
 }
@@ -324,4 +499,198 @@ fn odd_meshes_have_a_defined_result() {
         .err()
         .unwrap();
     assert_eq!(e.kind, gcfseg::ErrorKind::InvalidMesh);
+}
+
+#[test]
+fn the_remesher_reports_progress_within_rounds_and_can_be_cancelled() {
+    // About 14 000 vertices and 43 000 edges: every step of a round passes several
+    // 4096-item report points.
+    let input = uneven_dumbbell(0.01, 0.3, 48);
+    let params = RemeshParams {
+        target_edge_length: 0.05,
+        iterations: 3,
+        ..RemeshParams::default()
+    };
+    let mut reports: Vec<(f32, String)> = Vec::new();
+    let mut record = |f: f32, s: &str| {
+        reports.push((f, s.to_string()));
+        true
+    };
+    let out = isotropic_remesh_with_progress(
+        &input,
+        &params,
+        usize::MAX,
+        &mut Progress::new(&mut record),
+    )
+    .unwrap();
+    // Reporting does not change the result.
+    let quiet = isotropic_remesh(&input, &params).unwrap();
+    assert_eq!(out.mesh.positions, quiet.mesh.positions);
+    assert_eq!(out.mesh.triangles, quiet.mesh.triangles);
+    assert_eq!(reports.first().unwrap(), &(0.0, "remesh".to_string()));
+    assert_eq!(reports.last().unwrap(), &(1.0, "remesh".to_string()));
+    for w in reports.windows(2) {
+        assert!(
+            w[0].0 <= w[1].0,
+            "progress went back: {:?} then {:?}",
+            w[0],
+            w[1]
+        );
+    }
+    let steps = [
+        "remesh-split",
+        "remesh-collapse",
+        "remesh-flip",
+        "remesh-relax",
+        "remesh-project",
+    ];
+    for step in steps {
+        let n = reports.iter().filter(|r| r.1 == step).count();
+        // Its start once per round, and reports within it on this mesh.
+        assert!(n > params.iterations, "{step}: {n} reports");
+    }
+    eprintln!(
+        "{} reports over {} rounds",
+        reports.len(),
+        params.iterations
+    );
+    // Cancelling at the first report, and at one inside a round's relaxation.
+    let inside = reports
+        .iter()
+        .position(|r| r.1 == "remesh-relax" && r.0 > 0.34)
+        .unwrap();
+    let inside_stage = &reports[inside].1;
+    for (at, stage) in [(0, "remesh"), (inside, inside_stage.as_str())] {
+        let mut seen = 0;
+        let mut cancel = |_: f32, _: &str| {
+            seen += 1;
+            seen <= at
+        };
+        let e = isotropic_remesh_with_progress(
+            &input,
+            &params,
+            usize::MAX,
+            &mut Progress::new(&mut cancel),
+        )
+        .err()
+        .unwrap();
+        assert_eq!(e.kind, gcfseg::ErrorKind::Cancelled);
+        assert!(e.message.contains(&format!("'{stage}'")), "{}", e.message);
+        assert_eq!(seen, at + 1, "no report after the cancel");
+    }
+}
+
+#[test]
+fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
+    use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric};
+    use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+    use gcfseg::homogenised_segmentation::gcf_segment_homogenised;
+    use gcfseg::segmentation_quality::compare;
+    // Landmarks and a short flow keep it quick; the same parameters on both meshes.
+    let mut params = GcfParams {
+        k: 2,
+        ..GcfParams::default()
+    };
+    params.metric = MetricParams {
+        mode: MetricMode::Landmark,
+        landmarks: 16,
+        ..params.metric
+    };
+    params.metric.flow.iterations = 20;
+    let gcf = |m: &Mesh| {
+        let metric =
+            compute_gcf_metric(m, &params.metric, usize::MAX, &mut Progress::none()).unwrap();
+        gcf_segment(m, &metric, &params, usize::MAX, &mut Progress::none()).unwrap()
+    };
+    let even = support::dumbbell(0.3, 0.1, 0).to_mesh();
+    let uneven = uneven_dumbbell(0.02, 0.3, 32);
+    let reference = labels_from(&uneven, &even, &gcf(&even).face_labels);
+    let remesh = RemeshParams {
+        target_edge_length: 0.1,
+        ..RemeshParams::default()
+    };
+    let homog =
+        gcf_segment_homogenised(&uneven, &params, &remesh, usize::MAX, &mut Progress::none())
+            .unwrap();
+    let s = &homog.segmentation;
+    assert_eq!(s.count, 2);
+    assert!(s.vertex_labels.iter().all(|&l| l < 2));
+    // The GCF method has no Fiedler vector, on the remeshed mesh or carried back.
+    assert!(s.fiedler.iter().all(|x| x.is_nan()));
+    let plain = gcf(&uneven);
+    let qh = compare(&uneven, &s.face_labels, &reference).unwrap();
+    let qp = compare(&uneven, &plain.face_labels, &reference).unwrap();
+    eprintln!(
+        "GCF dumbbell: Hamming {:.4} with, {:.4} without; RI error {:.4} with, {:.4} without",
+        qh.hamming_distance, qp.hamming_distance, qh.rand_index_error, qp.rand_index_error
+    );
+    assert!(qh.hamming_distance < 0.05, "{qh:?}");
+    assert!(
+        qh.hamming_distance < 0.5 * qp.hamming_distance,
+        "{qh:?} {qp:?}"
+    );
+    assert!(
+        qh.rand_index_error < 0.5 * qp.rand_index_error,
+        "{qh:?} {qp:?}"
+    );
+    // k = 0 is refused before any remeshing; so is a bad flow parameter.
+    for bad in [
+        GcfParams { k: 0, ..params },
+        GcfParams {
+            sigma: f64::NAN,
+            ..params
+        },
+    ] {
+        let e = gcf_segment_homogenised(&uneven, &bad, &remesh, usize::MAX, &mut Progress::none())
+            .err()
+            .unwrap();
+        assert_eq!(e.kind, gcfseg::ErrorKind::InvalidArgument, "{}", e.message);
+    }
+}
+
+#[test]
+fn the_output_size_is_bounded_before_remeshing() {
+    // A strip collapsed onto a line: no area, but edges 7 long in all. A tiny L would split them
+    // without end; the edge term of the estimate refuses it.
+    let p: Vec<DVec3> = (0..4).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+    let line = Mesh::new(p, vec![[0, 1, 2], [1, 3, 2]]).unwrap();
+    assert_eq!(line.topology.info.surface_area, 0.0);
+    let tiny = RemeshParams {
+        target_edge_length: 1e-9,
+        ..RemeshParams::default()
+    };
+    let e = isotropic_remesh(&line, &tiny).err().unwrap();
+    assert_eq!(e.kind, gcfseg::ErrorKind::TooLarge, "{}", e.message);
+    assert!(e.message.contains("edges 7 long"), "{}", e.message);
+    // At a sensible L it is remeshed (and stays a line).
+    let out = isotropic_remesh(
+        &line,
+        &RemeshParams {
+            target_edge_length: 0.5,
+            ..RemeshParams::default()
+        },
+    )
+    .unwrap();
+    assert!(out.mesh.positions.iter().all(|q| q.y == 0.0 && q.z == 0.0));
+    // The memory limit: about 200 bytes per expected face, refused before allocating.
+    let sphere = support::uv_sphere(10, 12).to_mesh();
+    let l = RemeshParams {
+        target_edge_length: 0.05,
+        ..RemeshParams::default()
+    };
+    let e = isotropic_remesh_with_progress(&sphere, &l, 100_000, &mut Progress::none())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, gcfseg::ErrorKind::TooLarge);
+    assert!(
+        e.message.contains("over the memory limit of 100000 bytes"),
+        "{}",
+        e.message
+    );
+    let out =
+        isotropic_remesh_with_progress(&sphere, &l, 100_000_000, &mut Progress::none()).unwrap();
+    assert!(
+        (out.mesh.triangles.len() as f64) * gcfseg::isotropic_remeshing::REMESH_BYTES_PER_FACE
+            < 100_000_000.0
+    );
 }

@@ -612,7 +612,7 @@ typedef struct {
     gcfseg_mesh *idle_handle;
     int probes;
     int count_status, labels_status, info_status, progress_status, idle_status;
-    char stages[256];
+    char stages[2048]; /* the remesher names five stages per round */
 } progress_log;
 
 static bool progress_cb(void *user_data, float fraction, const char *stage) {
@@ -2384,6 +2384,133 @@ static void test_remeshing(void) {
     mesh_clear(&m);
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Issue 10: the homogenised GCF segmentation, progress and cancel inside the remesher        */
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_homogenised_gcf_and_remesh_progress(void) {
+    section("homogenised GCF segmentation (gcfseg_gcf_segment_homogenised), remesh progress");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_remesh_params rp;
+    memset(&rp, 0xA5, sizeof rp);
+    /* The header's initialiser macro passes sizeof rp to the sized function. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_remesh_params_default(&rp));
+    CHECK(rp.struct_size == sizeof rp && rp.target_edge_length == 0.0 && rp.iterations == 10);
+    rp.target_edge_length = 0.25;
+    /* Landmarks and a short flow: the boundary is under test here, not the metric. */
+    gcfseg_gcf_params p = gcf_params_k(2, GCFSEG_MODE_LANDMARK, 10);
+    p.landmarks = 16;
+
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK(segment_count(h) == 2);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    CHECK(labels_valid(fl, m.nt, 2, NULL) && labels_valid(vl, m.nv, 2, NULL));
+    int split = 1; /* the spheres (z < -2 and z > 2) in different segments */
+    for (size_t v = 0; v < m.nv; v++) {
+        double z = m.pos[3 * v + 2];
+        if (z < -2.0) split &= vl[v] == vl[0];
+        if (z > 2.0) split &= vl[v] != vl[0];
+    }
+    CHECK(split);
+    /* What stays on the handle: the labels (export and refinement work on them), no Fiedler
+     * vector or profile (a GCF result), and no metric (that of the remeshed mesh is dropped). */
+    double fv[1];
+    size_t nc = 0;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_vector(h, fv, 1));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_component_count(h, &nc));
+    gcfseg_segment_mesh sm;
+    memset(&sm, 0, sizeof sm);
+    sm.struct_size = sizeof sm;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, 1, &sm));
+    CHECK(sm.n_faces > 0 && sm.n_faces < m.nt);
+    gcfseg_fiedler_params gw = params_k(2, GCFSEG_WEIGHTS_GCF, 0);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_segment(h, &gw));
+    CHECK(segment_count(h) == 2); /* the failed call kept the result */
+    gcfseg_fiedler_params unit = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_refine(h, 0, &unit));
+    CHECK(segment_count(h) == 3);
+    /* A metric of the handle's own mesh stays as it was, and GCF weights use it. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_compute_gcf_metric(h, &p));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &gw));
+    /* NULL remesh: the default target length. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, NULL));
+    CHECK(segment_count(h) == 2);
+    /* Refused before remeshing. */
+    p.k = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    p.k = 2;
+    p.time_step = -1.0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    p.time_step = 0.01;
+    rp.iterations = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    rp.iterations = 10;
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_segment_homogenised(NULL, &p, &rp));
+    CHECK(segment_count(h) == 2);
+
+    /* Progress inside the remesher: fractions in [0, 1], non-decreasing, its stages. */
+    progress_log log;
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, progress_cb, &log));
+    gcfseg_mesh *r = NULL;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_isotropic_remesh(h, &rp, &r));
+    CHECK(r != NULL);
+    gcfseg_mesh_free(r);
+    printf("   remesh progress: %d calls, stages:%.80s...\n", log.calls, log.stages);
+    CHECK(log.out_of_range == 0 && log.decreasing == 0 && log.null_stage == 0);
+    CHECK(log.first == 0.0f && log.last == 1.0f);
+    CHECK(log.calls >= 2 + 5 * 10); /* start and end, then every step of every round */
+    CHECK(strstr(log.stages, " remesh remesh-split remesh-collapse remesh-flip remesh-relax "
+                             "remesh-project") == log.stages);
+    /* ... through the homogenised segmentations, then their own stages. */
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment_homogenised(h, &unit, &rp));
+    CHECK(log.out_of_range == 0 && log.decreasing == 0 && log.last == 1.0f);
+    CHECK(strstr(log.stages, "remesh-project") && strstr(log.stages, "transfer labels"));
+    memset(&log, 0, sizeof log);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK(log.out_of_range == 0 && log.decreasing == 0 && log.last == 1.0f);
+    CHECK(strstr(log.stages, "remesh-project") && strstr(log.stages, "gcf-flow") &&
+          strstr(log.stages, "transfer labels"));
+
+    /* Cancelled at the first report: CANCELLED, nothing made, the earlier results kept. */
+    for (int which = 0; which < 3; which++) {
+        memset(&log, 0, sizeof log);
+        log.cancel_at = 1;
+        gcfseg_status st;
+        r = (gcfseg_mesh *)&m; /* must be reset to NULL */
+        if (which == 0) st = gcfseg_isotropic_remesh(h, &rp, &r);
+        else if (which == 1) st = gcfseg_fiedler_segment_homogenised(h, &unit, &rp);
+        else st = gcfseg_gcf_segment_homogenised(h, &p, &rp);
+        CHECK_STATUS(GCFSEG_CANCELLED, st);
+        CHECK(strstr(errmsg(), "during 'remesh'") != NULL);
+        CHECK(log.calls == 1);
+        if (which == 0) CHECK(r == NULL);
+        CHECK(segment_count(h) == 2);
+    }
+    /* ... and within a round (report 8: round 1's second step or later). */
+    memset(&log, 0, sizeof log);
+    log.cancel_at = 8;
+    r = NULL;
+    CHECK_STATUS(GCFSEG_CANCELLED, gcfseg_isotropic_remesh(h, &rp, &r));
+    CHECK(strstr(errmsg(), "during 'remesh-") != NULL && r == NULL && log.calls == 8);
+    /* The handle stays usable. */
+    CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_progress(h, NULL, NULL));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_isotropic_remesh(h, &rp, &r));
+    CHECK(r != NULL);
+    gcfseg_mesh_free(r);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK(segment_count(h) == 2);
+    free(fl);
+    free(vl);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 /* gcfseg_compare_segmentations on a 5 x 5-vertex grid (4 x 4 unit squares, 32 faces; square
  * (x, y) holds faces 2 (4 y + x) and 2 (4 y + x) + 1), against values worked out by hand. */
 static uint32_t grid_column_label(size_t face, unsigned cut) {
@@ -2545,6 +2672,7 @@ int main(void) {
     test_automatic_k();
     test_segment_export();
     test_remeshing();
+    test_homogenised_gcf_and_remesh_progress();
 
     section("every status code was returned");
     for (int s = GCFSEG_OK; s < GCFSEG_INTERNAL_ERROR; s++) {

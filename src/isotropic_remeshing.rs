@@ -88,6 +88,9 @@ struct Work {
     vf: Vec<Vec<u32>>,
     feature: HashSet<(u32, u32)>,
     on_feature: Vec<bool>,
+    /// Splitting fails with `TooLarge` beyond this many faces (the memory limit's share).
+    max_faces: usize,
+    memory_limit: usize,
 }
 
 fn key(a: u32, b: u32) -> (u32, u32) {
@@ -212,6 +215,12 @@ impl Work {
                     let (x, y, z) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
                     self.set_face(f, [x, m, z]);
                     self.add_face([m, y, z]);
+                }
+                if self.tris.len() > self.max_faces {
+                    return Err(Error::too_large(format!(
+                        "the remeshing grew past {} faces, the most that the memory limit of {} bytes allows (about {REMESH_BYTES_PER_FACE} bytes per face): give a longer target edge length",
+                        self.max_faces, self.memory_limit
+                    )));
                 }
                 count += 1;
             }
@@ -497,17 +506,53 @@ pub fn isotropic_remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed> 
     isotropic_remesh_with_progress(mesh, params, usize::MAX, &mut Progress::none())
 }
 
+/// The most faces a remeshing may make, whatever the memory limit.
+pub const MAX_FACES: usize = 50_000_000;
+
+/// Faces the remeshing at L is expected to make, at most, per input face: those of its area
+/// at L (twice those of an equilateral tiling: the split passes overshoot before collapses
+/// thin them out), or, for a needle or zero-area face, those that the splitting of its long
+/// edges makes — measured: each halving of a needle's length triples its faces (its three
+/// edges stay long: the two halves of the split side and the new edge to the far corner), so
+/// a needle of longest edge e ends in about (e / L)^log2(3) faces, twice that for safety.
+/// `NumericalFailure` when the area or an edge length overflows a double.
+fn expected_faces(mesh: &Mesh, l: f64) -> Result<f64> {
+    let equilateral = 3f64.sqrt() / 4.0;
+    let mut total = 0.0;
+    for t in &mesh.triangles {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
+        let p = t.map(|v| mesh.positions[v as usize]);
+        let area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        let longest = (0..3)
+            .map(|k| p[k].distance(p[(k + 1) % 3]))
+            .fold(0.0, f64::max);
+        if !(area.is_finite() && longest.is_finite()) {
+            return Err(Error::numerical(format!(
+                "a face's area ({area}) or edge length ({longest}) overflows a double: scale the mesh down to remesh it"
+            )));
+        }
+        // Divided by l twice rather than by l², which can overflow where area / l does not.
+        let by_area = area / equilateral / l / l;
+        let by_splits = (longest / l).powf(3f64.log2());
+        total += 2.0 * by_area.max(by_splits).max(1.0);
+    }
+    Ok(total)
+}
+
 /// Bytes the remesher holds per output face: its working mesh with per-vertex face lists, the
 /// input's closest-point grid and the output's topology. Measured: peak RSS grows by about 190
 /// bytes per face (a sphere remeshed to 0.29 M and 1.15 M faces: 79 MB and 243 MB).
 pub const REMESH_BYTES_PER_FACE: f64 = 200.0;
 
 /// [`isotropic_remesh`] with a memory limit and progress reports (see the module doc): the
-/// output's expected size (faces from the area at L, plus those along the input's edges split
-/// at L, which a needle or zero-area surface has even without area) is refused with
-/// `ErrorKind::TooLarge` above 50 M faces or `REMESH_BYTES_PER_FACE` × faces above
-/// `memory_limit`, before anything is allocated; a false from the progress callback ends it
-/// with `ErrorKind::Cancelled`, nothing kept.
+/// output's expected size (per face, from its area at L or, for a needle or a zero-area face,
+/// from the splitting of its long edges) is refused with `ErrorKind::TooLarge` above
+/// `MAX_FACES` or `REMESH_BYTES_PER_FACE` × faces above `memory_limit`, before anything is
+/// allocated, and the splitting stops with `TooLarge` should it grow past that share of the
+/// limit all the same; a false from the progress callback ends it with
+/// `ErrorKind::Cancelled`, nothing kept.
 pub fn isotropic_remesh_with_progress(
     mesh: &Mesh,
     params: &RemeshParams,
@@ -542,19 +587,10 @@ pub fn isotropic_remesh_with_progress(
         )));
     }
     let area = mesh.topology.info.surface_area;
-    // Splitting stops at 4/3 L, so an edge of length e ends in about e / L pieces with a face
-    // on each side: that term bounds the faces of needles and zero-area faces, which the area
-    // term misses (a collinear strip at a tiny L would otherwise be split without end).
-    let edge_length: f64 = mesh
-        .topology
-        .edges
-        .iter()
-        .map(|e| mesh.positions[e[0] as usize].distance(mesh.positions[e[1] as usize]))
-        .sum();
-    let expected_faces = 2.0 * area / (3f64.sqrt() / 4.0 * l * l) + 2.0 * edge_length / l;
-    if !(expected_faces <= 5e7) {
+    let expected_faces = expected_faces(mesh, l)?;
+    if !(expected_faces <= MAX_FACES as f64) {
         return Err(Error::too_large(format!(
-            "target edge length {l} on a surface of area {area} (edges {edge_length} long in all) would make about {expected_faces:.0} faces, more than 50000000"
+            "target edge length {l} on a surface of area {area} would make about {expected_faces:.0} faces, more than {MAX_FACES}"
         )));
     }
     let bytes = expected_faces * REMESH_BYTES_PER_FACE;
@@ -563,6 +599,9 @@ pub fn isotropic_remesh_with_progress(
             "remeshing at target edge length {l} makes about {expected_faces:.0} faces and needs about {bytes:.0} bytes, over the memory limit of {memory_limit} bytes"
         )));
     }
+    // The estimate is not a proof: the splitting itself stops at the faces the memory limit
+    // allows, so that no input can make the remesher allocate past it.
+    let max_faces = (memory_limit as f64 / REMESH_BYTES_PER_FACE).min(MAX_FACES as f64) as usize;
     progress.report(0.0, "remesh")?;
     let features = feature_edges(mesh, params.feature_angle_deg);
     let n_feature_edges = features.len();
@@ -572,6 +611,8 @@ pub fn isotropic_remesh_with_progress(
         vf: vec![Vec::new(); mesh.n_vertices()],
         feature: features,
         on_feature: vec![false; mesh.n_vertices()],
+        max_faces,
+        memory_limit,
     };
     for &(a, b) in &w.feature {
         w.on_feature[a as usize] = true;

@@ -102,7 +102,22 @@ pub fn compare(mesh: &Mesh, a: &[u32], b: &[u32]) -> Result<Quality> {
     let n = mesh.triangles.len();
     let (ia, na) = dense(a)?;
     let (ib, nb) = dense(b)?;
-    let raw_area: Vec<f64> = (0..n).map(|t| face_area(mesh.corners(t))).collect();
+    // Coordinates near the ends of the double range (1e300, 1e-310) overflow or underflow the
+    // areas, distances and the radius (inf / inf was NaN: found by the fuzz loop). All are
+    // measured on the mesh scaled by a power of two, which is exact, so ordinary meshes
+    // (scale 1) and scaled ones get the very same measures; the radius is scaled back.
+    let scale = power_of_two_scale(mesh);
+    let scaled;
+    let measured = if scale == 1.0 {
+        mesh
+    } else {
+        scaled = Mesh::new(
+            mesh.positions.iter().map(|&p| p * scale).collect(),
+            mesh.triangles.clone(),
+        )?;
+        &scaled
+    };
+    let raw_area: Vec<f64> = (0..n).map(|t| face_area(measured.corners(t))).collect();
     let total: f64 = raw_area.iter().sum();
     let area: Vec<f64> = if total > 0.0 && total.is_finite() {
         raw_area
@@ -152,8 +167,19 @@ pub fn compare(mesh: &Mesh, a: &[u32], b: &[u32]) -> Result<Quality> {
         (s / pairs(nf)).max(0.0)
     };
 
-    let missing_rate = ((total - best_a_in_b.iter().sum::<f64>()) / total).max(0.0);
-    let false_alarm_rate = ((total - best_b_in_a.iter().sum::<f64>()) / total).max(0.0);
+    // Per segment, its area outside its best match, summed: exactly 0 when the labelings
+    // agree (total − Σ best rounds differently from the sum and left 1e-15).
+    let mut area_a = vec![0.0f64; na];
+    let mut area_b = vec![0.0f64; nb];
+    for c in &cells {
+        area_a[c.i as usize] += c.area;
+        area_b[c.j as usize] += c.area;
+    }
+    let outside = |areas: &[f64], best: &[f64]| -> f64 {
+        areas.iter().zip(best).map(|(a, b)| (a - b).max(0.0)).sum()
+    };
+    let missing_rate = outside(&area_b, &best_a_in_b) / total;
+    let false_alarm_rate = outside(&area_a, &best_b_in_a) / total;
 
     // Σ_f E(a, b, f) = Σ_ij n_ij (1 − n_ij / a_i).
     let (mut e_ab, mut e_ba, mut e_min) = (0.0, 0.0, 0.0);
@@ -167,16 +193,21 @@ pub fn compare(mesh: &Mesh, a: &[u32], b: &[u32]) -> Result<Quality> {
 
     let cuts_a = cut_vertices(mesh, &ia)?;
     let cuts_b = cut_vertices(mesh, &ib)?;
-    let radius = average_radius(mesh);
+    let scaled_radius = average_radius(measured);
+    let radius = scaled_radius / scale;
     let cut_discrepancy = if cuts_a.is_empty() && cuts_b.is_empty() {
         0.0
     } else {
-        let to_b = distances_from(mesh, &cuts_b)?;
-        let to_a = distances_from(mesh, &cuts_a)?;
+        let to_b = distances_from(measured, &cuts_b)?;
+        let to_a = distances_from(measured, &cuts_a)?;
         let sum: f64 = cuts_a.iter().map(|&v| to_b[v as usize]).sum::<f64>()
             + cuts_b.iter().map(|&v| to_a[v as usize]).sum::<f64>();
         let mean = sum / (cuts_a.len() + cuts_b.len()) as f64;
-        if mean == 0.0 { 0.0 } else { mean / radius }
+        if mean == 0.0 {
+            0.0
+        } else {
+            mean / scaled_radius
+        }
     };
 
     Ok(Quality {
@@ -193,6 +224,21 @@ pub fn compare(mesh: &Mesh, a: &[u32], b: &[u32]) -> Result<Quality> {
         n_cut_vertices_b: cuts_b.len(),
         average_radius: radius,
     })
+}
+
+/// 1, or the power of two that brings the largest coordinate magnitude near 1 when it lies
+/// outside [2^-500, 2^500] (far from overflow and underflow either way).
+fn power_of_two_scale(mesh: &Mesh) -> f64 {
+    let largest = mesh
+        .positions
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    if largest == 0.0 || (2f64.powi(-500)..=2f64.powi(500)).contains(&largest) {
+        return 1.0;
+    }
+    let e = largest.log2().floor() as i32;
+    2f64.powi((-e).clamp(-1000, 1000))
 }
 
 fn face_area(p: [DVec3; 3]) -> f64 {

@@ -27,7 +27,8 @@ fn fuzz_fixed_seeds() {
     assert_clean(&stats);
     // Iterations that once failed (fixed; see tests/c/test_hostile.c for their C cases).
     let mut again = fuzz_core::Stats::default();
-    for (seed, iteration) in [(1u64, 5754u64), (1, 6343), (1, 12725), (1, 13245)] {
+    // (3, 98): the cut discrepancy of a mesh at 1e300 was NaN (issue 10's compare calls).
+    for (seed, iteration) in [(1u64, 5754u64), (1, 6343), (1, 12725), (1, 13245), (3, 98)] {
         fuzz_core::run_one(seed, iteration, &mut again);
     }
     assert_clean(&again);

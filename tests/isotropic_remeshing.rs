@@ -650,8 +650,8 @@ fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
 
 #[test]
 fn the_output_size_is_bounded_before_remeshing() {
-    // A strip collapsed onto a line: no area, but edges 7 long in all. A tiny L would split them
-    // without end; the edge term of the estimate refuses it.
+    // A strip collapsed onto a line: no area, but long edges. A tiny L would split them
+    // without end; the estimate's term for needles refuses it.
     let p: Vec<DVec3> = (0..4).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
     let line = Mesh::new(p, vec![[0, 1, 2], [1, 3, 2]]).unwrap();
     assert_eq!(line.topology.info.surface_area, 0.0);
@@ -661,7 +661,7 @@ fn the_output_size_is_bounded_before_remeshing() {
     };
     let e = isotropic_remesh(&line, &tiny).err().unwrap();
     assert_eq!(e.kind, gcfseg::ErrorKind::TooLarge, "{}", e.message);
-    assert!(e.message.contains("edges 7 long"), "{}", e.message);
+    assert!(e.message.contains("more than 50000000"), "{}", e.message);
     // At a sensible L it is remeshed (and stays a line).
     let out = isotropic_remesh(
         &line,
@@ -672,6 +672,31 @@ fn the_output_size_is_bounded_before_remeshing() {
     )
     .unwrap();
     assert!(out.mesh.positions.iter().all(|q| q.y == 0.0 && q.z == 0.0));
+    // A needle to a far vertex (a tetrahedron with one corner at x = 1e9): halving its length
+    // triples its faces, so the default L (that of its area and 4 vertices, 1.9e4) would make
+    // about 2e8 of them; refused before remeshing. A longer L works (found by the fuzz loop,
+    // which ran into minutes of splitting).
+    let far = Mesh::new(
+        vec![DVec3::ZERO, DVec3::X, DVec3::new(1e9, 1.0, 0.0), DVec3::Z],
+        vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    )
+    .unwrap();
+    let e = isotropic_remesh(&far, &RemeshParams::default())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, gcfseg::ErrorKind::TooLarge, "{}", e.message);
+    let at = |l: f64| RemeshParams {
+        target_edge_length: l,
+        ..RemeshParams::default()
+    };
+    assert!(
+        isotropic_remesh(&far, &at(1e7))
+            .unwrap()
+            .mesh
+            .triangles
+            .len()
+            < 10_000
+    );
     // The memory limit: about 200 bytes per expected face, refused before allocating.
     let sphere = support::uv_sphere(10, 12).to_mesh();
     let l = RemeshParams {

@@ -2013,6 +2013,601 @@ static int gcf_odd_mesh(void) {
 }
 
 /* ------------------------------------------------------------------------------------------ */
+/* Cases: the functions of issues 9 and 10 (quality, peaks, segment export, remeshing,         */
+/* homogenised segmentations)                                                                 */
+/* ------------------------------------------------------------------------------------------ */
+
+/* Quick remeshing parameters for the capsule (about 500 faces, 3 rounds), so that the cases
+ * stay light under valgrind. */
+static gcfseg_remesh_params rp_fast(void) {
+    gcfseg_remesh_params rp;
+    memset(&rp, 0xA5, sizeof rp);
+    gcfseg_remesh_params_default(&rp);
+    rp.target_edge_length = 0.4;
+    rp.iterations = 3;
+    return rp;
+}
+
+static gcfseg_quality quality_struct(void) {
+    gcfseg_quality q;
+    memset(&q, 0, sizeof q);
+    q.struct_size = sizeof q;
+    return q;
+}
+
+static int compare_null_arguments(void) {
+    WITH_FRESH(uint32_t *a = calloc(m.nt, sizeof *a); gcfseg_quality q = quality_struct();
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_compare_segmentations(NULL, a, a, m.nt, &q));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_compare_segmentations(h, a, a, m.nt, NULL));
+               T(GCFSEG_NULL_POINTER, "labels_a is NULL but its length is", gcfseg_compare_segmentations(h, NULL, a, m.nt, &q));
+               T(GCFSEG_NULL_POINTER, "labels_b is NULL", gcfseg_compare_segmentations(h, a, NULL, m.nt, &q));
+               free(a);)
+}
+
+/* A count other than the mesh's faces is refused before either array is read (1-entry arrays
+ * with SIZE_MAX: a read would be out of bounds under ASan and valgrind). */
+static int compare_wrong_face_count(void) {
+    WITH_FRESH(uint32_t one[1] = {0}; gcfseg_quality q = quality_struct();
+               T(GCFSEG_INVALID_ARGUMENT, "but the mesh has 240 faces", gcfseg_compare_segmentations(h, one, one, m.nt - 1, &q));
+               T(GCFSEG_INVALID_ARGUMENT, "n_faces = 241", gcfseg_compare_segmentations(h, one, one, m.nt + 1, &q));
+               T(GCFSEG_INVALID_ARGUMENT, "give one label per face", gcfseg_compare_segmentations(h, one, one, SIZE_MAX, &q));
+               T(GCFSEG_INVALID_ARGUMENT, "n_faces = 0", gcfseg_compare_segmentations(h, NULL, NULL, 0, &q));)
+}
+
+/* struct_size 0 refused; a short struct written up to its size only; a longer one up to
+ * sizeof(gcfseg_quality). */
+static int compare_struct_sizes(void) {
+    WITH_FRESH(uint32_t *a = calloc(m.nt, sizeof *a); uint32_t *b = calloc(m.nt, sizeof *b);
+               for (size_t f = 0; f < m.nt; f++) b[f] = f < m.nt / 2;
+               unsigned char buf[sizeof(gcfseg_quality) + 32];
+               memset(buf, 0xA5, sizeof buf); *(size_t *)(void *)buf = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "out.struct_size is 0", gcfseg_compare_segmentations(h, a, b, m.nt, (gcfseg_quality *)(void *)buf));
+               memset(buf, 0xA5, sizeof buf); *(size_t *)(void *)buf = 24;
+               T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, a, b, m.nt, (gcfseg_quality *)(void *)buf));
+               for (size_t i = 24; ok && i < sizeof buf; i++) ok = buf[i] == 0xA5;
+               if (!ok) why("a 24-byte gcfseg_quality written past its size");
+               memset(buf, 0xA5, sizeof buf); *(size_t *)(void *)buf = sizeof buf;
+               T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, a, b, m.nt, (gcfseg_quality *)(void *)buf));
+               ok = ok && *(size_t *)(void *)buf == sizeof(gcfseg_quality);
+               for (size_t i = sizeof(gcfseg_quality); ok && i < sizeof buf; i++) ok = buf[i] == 0xA5;
+               if (!ok) why("a long gcfseg_quality: struct_size not sizeof, or written past it");
+               free(a); free(b);)
+}
+
+/* Labels are any uint32 values (only equality matters): UINT32_MAX and GCFSEG_NO_LABEL among
+ * them; a relabelling is identical; all measures in range. */
+static int compare_any_label_values(void) {
+    WITH_FRESH(uint32_t *a = malloc(m.nt * sizeof *a); uint32_t *b = malloc(m.nt * sizeof *b);
+               for (size_t f = 0; f < m.nt; f++) {
+                   a[f] = f < m.nt / 3 ? UINT32_MAX : (f < 2 * m.nt / 3 ? 7u : 0u);
+                   b[f] = f < m.nt / 3 ? 0u : (f < 2 * m.nt / 3 ? GCFSEG_NO_LABEL - 1 : 12345u);
+               }
+               gcfseg_quality q = quality_struct();
+               T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, a, b, m.nt, &q));
+               ok = ok && q.rand_index_error == 0 && q.hamming_distance == 0 && q.gce == 0 &&
+                    q.lce == 0 && q.cut_discrepancy == 0 && q.n_segments_a == 3 && q.n_segments_b == 3;
+               for (size_t f = 0; f < m.nt; f++) b[f] = (uint32_t)(f % 5);
+               T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, a, b, m.nt, &q));
+               ok = ok && q.rand_index_error > 0 && q.rand_index_error <= 1 && q.hamming_distance > 0 &&
+                    q.hamming_distance <= 1 && q.gce >= 0 && q.gce <= 1 && q.lce >= 0 && q.lce <= q.gce &&
+                    q.cut_discrepancy > 0 && isfinite(q.cut_discrepancy);
+               if (!ok) why("measures: RI %g Hamming %g GCE %g LCE %g CD %g", q.rand_index_error,
+                            q.hamming_distance, q.gce, q.lce, q.cut_discrepancy);
+               free(a); free(b);)
+}
+
+/* Odd meshes: every face degenerate (zero area: the area weights fall back to counts), and a
+ * cut on one component compared with none there (cut discrepancy +inf, as documented). */
+static int compare_odd_meshes(void) {
+    mesh_t m = {0};
+    for (int i = 0; i < 4; i++) vtx(&m, 0.5, 0.5, 0.5);
+    tri(&m, 0, 1, 2);
+    tri(&m, 0, 2, 3);
+    tri(&m, 0, 3, 1);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    uint32_t a[3] = {0, 0, 1}, b[3] = {0, 1, 1};
+    gcfseg_quality q = quality_struct();
+    T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, a, b, 3, &q));
+    ok = ok && isfinite(q.rand_index_error) && isfinite(q.hamming_distance) && q.hamming_distance > 0 &&
+         q.cut_discrepancy == 0; /* coincident: every distance 0 */
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    add_tet(&m, 0, 0, 0);
+    add_tet(&m, 5, 0, 0);
+    h = mk(&m);
+    ok = ok && h != NULL;
+    uint32_t c[8] = {0, 0, 1, 1, 2, 2, 2, 2}, d[8] = {0, 0, 0, 0, 1, 1, 2, 2};
+    T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, c, d, 8, &q));
+    ok = ok && isinf(q.cut_discrepancy) && q.cut_discrepancy > 0 && isfinite(q.hamming_distance);
+    if (!ok) why("odd meshes: RI %g Hamming %g CD %g", q.rand_index_error, q.hamming_distance, q.cut_discrepancy);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    /* Coordinates x 1e300 and x 1e-310: the same measures as the unscaled capsule (the cut
+     * discrepancy was inf / inf = NaN at 1e300: found by the fuzz loop). */
+    make_capsule(&m);
+    uint32_t *la = malloc(m.nt * sizeof *la), *lb = malloc(m.nt * sizeof *lb);
+    for (size_t f = 0; f < m.nt; f++) {
+        la[f] = (uint32_t)(f * 3 / m.nt);
+        lb[f] = (uint32_t)((f + 7) * 2 / (m.nt + 7));
+    }
+    h = mk(&m);
+    gcfseg_quality q0 = quality_struct();
+    T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, la, lb, m.nt, &q0));
+    gcfseg_mesh_free(h);
+    for (int big = 0; ok && big < 2; big++) {
+        mesh_t s = {0};
+        make_capsule(&s);
+        for (size_t i = 0; i < 3 * s.nv; i++) s.pos[i] *= big ? 1e300 : 1e-310;
+        h = mk(&s);
+        T(GCFSEG_OK, NULL, gcfseg_compare_segmentations(h, la, lb, s.nt, &q));
+        ok = ok && isfinite(q.cut_discrepancy) && fabs(q.cut_discrepancy - q0.cut_discrepancy) < 1e-9 * q0.cut_discrepancy &&
+             q.rand_index_error == q0.rand_index_error && fabs(q.hamming_distance - q0.hamming_distance) < 1e-9;
+        if (!ok) why("scaled by %s: CD %g (unscaled %g), Hamming %g (%g)", big ? "1e300" : "1e-310", q.cut_discrepancy,
+                     q0.cut_discrepancy, q.hamming_distance, q0.hamming_distance);
+        gcfseg_mesh_free(h);
+        mesh_clear(&s);
+    }
+    free(la);
+    free(lb);
+    mesh_clear(&m);
+    return ok;
+}
+
+static gcfseg_fiedler_peaks peaks_struct(void) {
+    gcfseg_fiedler_peaks pk;
+    memset(&pk, 0, sizeof pk);
+    pk.struct_size = sizeof pk;
+    return pk;
+}
+
+/* Not ready before a segmentation, after a GCF one and after a cancelled first one; an
+ * unknown component; a NULL struct; struct_size 0. */
+static int peaks_not_ready_and_bad_arguments(void) {
+    WITH_FRESH(gcfseg_fiedler_peaks pk = peaks_struct();
+               T(GCFSEG_NOT_READY, "no segmentation yet", gcfseg_get_fiedler_peaks(h, 0, &pk));
+               gcfseg_gcf_params gp = gcf_k(2);
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &gp));
+               T(GCFSEG_NOT_READY, "gcfseg_gcf_segment, which has no Fiedler vector", gcfseg_get_fiedler_peaks(h, 0, &pk));
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_INVALID_ARGUMENT, "component 1 does not exist", gcfseg_get_fiedler_peaks(h, 1, &pk));
+               T(GCFSEG_INVALID_ARGUMENT, "does not exist", gcfseg_get_fiedler_peaks(h, SIZE_MAX, &pk));
+               T(GCFSEG_NULL_POINTER, "peaks is NULL", gcfseg_get_fiedler_peaks(h, 0, NULL));
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_fiedler_peaks(NULL, 0, &pk));
+               pk.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_get_fiedler_peaks(h, 0, &pk));)
+}
+
+/* A capacity below the number of peaks: BUFFER_TOO_SMALL, the scalars filled, the arrays
+ * untouched; the right capacity fills them, prominences non-increasing. */
+static int peaks_capacity_too_small(void) {
+    WITH_FRESH(gcfseg_fiedler_peaks pk = peaks_struct();
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_get_fiedler_peaks(h, 0, &pk));
+               size_t n = pk.n_peaks; ok = ok && n >= 2 && pk.automatic_k >= 1;
+               uint32_t *pos = malloc((n + 1) * sizeof *pos); double *pr = malloc((n + 1) * sizeof *pr);
+               for (size_t i = 0; i <= n; i++) { pos[i] = 0xDEADu; pr[i] = -7.0; }
+               pk = peaks_struct(); pk.capacity = n - 1; pk.positions = pos; pk.prominences = pr;
+               T(GCFSEG_BUFFER_TOO_SMALL, "peaks.capacity needs", gcfseg_get_fiedler_peaks(h, 0, &pk));
+               ok = ok && pk.n_peaks == n && pk.level > 0;
+               for (size_t i = 0; ok && i <= n; i++) ok = pos[i] == 0xDEADu && pr[i] == -7.0;
+               pk.capacity = n;
+               T(GCFSEG_OK, NULL, gcfseg_get_fiedler_peaks(h, 0, &pk));
+               for (size_t i = 1; ok && i < n; i++) ok = pr[i] <= pr[i - 1];
+               ok = ok && pos[n] == 0xDEADu && pr[n] == -7.0;
+               free(pos); free(pr);)
+}
+
+static gcfseg_segment_mesh segment_mesh_struct(void) {
+    gcfseg_segment_mesh sm;
+    memset(&sm, 0, sizeof sm);
+    sm.struct_size = sizeof sm;
+    return sm;
+}
+
+static gcfseg_boundaries boundaries_struct(void) {
+    gcfseg_boundaries bd;
+    memset(&bd, 0, sizeof bd);
+    bd.struct_size = sizeof bd;
+    return bd;
+}
+
+/* Not ready before a segmentation and after a cancelled one; a segment that does not exist
+ * (count, UINT32_MAX); NULL out and handle; struct_size 0. */
+static int segment_mesh_not_ready_and_bad_arguments(void) {
+    WITH_FRESH(gcfseg_segment_mesh sm = segment_mesh_struct(); gcfseg_boundaries bd = boundaries_struct();
+               T(GCFSEG_NOT_READY, "no segmentation yet", gcfseg_get_segment_mesh(h, 0, &sm));
+               T(GCFSEG_NOT_READY, "no segmentation yet", gcfseg_get_boundaries(h, &bd));
+               cb_state st = {0}; st.cancel_at = 1;
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &st));
+               T(GCFSEG_CANCELLED, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_NOT_READY, "no segmentation yet", gcfseg_get_segment_mesh(h, 0, &sm));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, NULL, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_INVALID_ARGUMENT, "segment 3 does not exist: the last segmentation has 3 segments", gcfseg_get_segment_mesh(h, 3, &sm));
+               T(GCFSEG_INVALID_ARGUMENT, "does not exist", gcfseg_get_segment_mesh(h, UINT32_MAX, &sm));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_get_segment_mesh(h, 0, NULL));
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_segment_mesh(NULL, 0, &sm));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_get_boundaries(h, NULL));
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_boundaries(NULL, &bd));
+               sm.struct_size = 0; bd.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_get_segment_mesh(h, 0, &sm));
+               T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_get_boundaries(h, &bd));)
+}
+
+/* Capacities one short: BUFFER_TOO_SMALL naming the field, the counts filled, the arrays
+ * untouched; exact capacities fill them and nothing past them. */
+static int segment_mesh_capacities_too_small(void) {
+    WITH_FRESH(gcfseg_segment_mesh sm = segment_mesh_struct();
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_get_segment_mesh(h, 1, &sm));
+               size_t nv = sm.n_vertices; size_t nf = sm.n_faces; ok = ok && nv > 3 && nf > 1;
+               uint32_t *v = malloc((nv + 1) * sizeof *v);
+               uint32_t *f = malloc((nf + 1) * sizeof *f);
+               uint32_t *t = malloc((3 * nf + 3) * sizeof *t);
+               for (size_t i = 0; i <= nv; i++) v[i] = 0xDEADu;
+               for (size_t i = 0; i <= nf; i++) f[i] = 0xDEADu;
+               for (size_t i = 0; i < 3 * nf + 3; i++) t[i] = 0xDEADu;
+               sm = segment_mesh_struct(); sm.vertices = v; sm.vertex_capacity = nv - 1;
+               T(GCFSEG_BUFFER_TOO_SMALL, "segment_mesh.vertex_capacity needs", gcfseg_get_segment_mesh(h, 1, &sm));
+               ok = ok && sm.n_vertices == nv && v[0] == 0xDEADu;
+               sm = segment_mesh_struct(); sm.triangles = t; sm.face_capacity = nf - 1;
+               T(GCFSEG_BUFFER_TOO_SMALL, "segment_mesh.face_capacity needs", gcfseg_get_segment_mesh(h, 1, &sm));
+               ok = ok && sm.n_faces == nf && t[0] == 0xDEADu;
+               sm = segment_mesh_struct(); sm.vertices = v; sm.vertex_capacity = nv;
+               sm.faces = f; sm.triangles = t; sm.face_capacity = nf;
+               T(GCFSEG_OK, NULL, gcfseg_get_segment_mesh(h, 1, &sm));
+               ok = ok && v[nv] == 0xDEADu && f[nf] == 0xDEADu && t[3 * nf] == 0xDEADu;
+               for (size_t i = 0; ok && i < 3 * nf; i++) ok = t[i] < nv;
+               for (size_t i = 1; ok && i < nv; i++) ok = v[i] > v[i - 1] && v[i] < m.nv;
+               free(v); free(f); free(t);)
+}
+
+static int boundaries_capacities_too_small(void) {
+    WITH_FRESH(gcfseg_boundaries bd = boundaries_struct();
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_get_boundaries(h, &bd));
+               size_t nc = bd.n_curves; size_t np = bd.n_points; ok = ok && nc == 2 && np > 4;
+               uint32_t labels[6];
+               uint32_t closed[3];
+               uint32_t *pts = malloc((np + 1) * sizeof *pts);
+               size_t counts[3];
+               for (int i = 0; i < 6; i++) labels[i] = 0xDEADu;
+               for (size_t i = 0; i <= np; i++) pts[i] = 0xDEADu;
+               bd = boundaries_struct(); bd.labels = labels; bd.curve_capacity = nc - 1;
+               T(GCFSEG_BUFFER_TOO_SMALL, "boundaries.curve_capacity needs", gcfseg_get_boundaries(h, &bd));
+               ok = ok && labels[0] == 0xDEADu;
+               bd = boundaries_struct(); bd.points = pts; bd.point_capacity = np - 1;
+               T(GCFSEG_BUFFER_TOO_SMALL, "boundaries.point_capacity needs", gcfseg_get_boundaries(h, &bd));
+               ok = ok && pts[0] == 0xDEADu && bd.n_points == np;
+               bd = boundaries_struct(); bd.labels = labels; bd.closed = closed; bd.point_counts = counts;
+               bd.curve_capacity = nc; bd.points = pts; bd.point_capacity = np;
+               T(GCFSEG_OK, NULL, gcfseg_get_boundaries(h, &bd));
+               ok = ok && pts[np] == 0xDEADu && labels[2 * nc] == 0xDEADu && counts[0] + counts[1] == np;
+               for (size_t i = 0; ok && i < nc; i++) ok = labels[2 * i] < labels[2 * i + 1] && labels[2 * i + 1] < 3 && closed[i] == 1;
+               free(pts);)
+}
+
+/* One segment: no curve. A border, a non-manifold fin and an unreferenced vertex: segment
+ * meshes hold every face once and no unreferenced vertex; curves only between labels. */
+static int export_odd_mesh(void) {
+    mesh_t m = {0};
+    add_grid(&m, 8, 4);
+    uint32_t apex = vtx(&m, 0.5, 0.0, 1.0);
+    tri(&m, 0, 1, apex); /* a fin on the border edge (0, 1) */
+    vtx(&m, 9, 9, 9);    /* unreferenced */
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    gcfseg_fiedler_params p = params_k(1);
+    gcfseg_boundaries bd = boundaries_struct();
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p));
+    T(GCFSEG_OK, NULL, gcfseg_get_boundaries(h, &bd));
+    ok = ok && bd.n_curves == 0 && bd.n_points == 0;
+    p = params_k(2);
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p));
+    size_t faces = 0;
+    for (uint32_t s = 0; ok && s < 2; s++) {
+        gcfseg_segment_mesh sm = segment_mesh_struct();
+        uint32_t v[64];
+        sm.vertices = v;
+        sm.vertex_capacity = 64;
+        T(GCFSEG_OK, NULL, gcfseg_get_segment_mesh(h, s, &sm));
+        faces += sm.n_faces;
+        for (size_t i = 0; ok && i < sm.n_vertices; i++) ok = v[i] != m.nv - 1;
+    }
+    ok = ok && faces == m.nt;
+    bd = boundaries_struct();
+    T(GCFSEG_OK, NULL, gcfseg_get_boundaries(h, &bd));
+    ok = ok && bd.n_curves >= 1;
+    if (!ok) why("%zu faces over the segments of %zu, %zu curves", faces, m.nt, bd.n_curves);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+static int remesh_params_default_sized_sizes(void) {
+    EXPECT(GCFSEG_NULL_POINTER, "params is NULL", gcfseg_remesh_params_default_sized(NULL, sizeof(gcfseg_remesh_params)));
+    unsigned char buf[sizeof(gcfseg_remesh_params) + 16];
+    memset(buf, 0xA5, sizeof buf);
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "size = 0", gcfseg_remesh_params_default_sized((gcfseg_remesh_params *)(void *)buf, 0));
+    EXPECT(GCFSEG_INVALID_ARGUMENT, "size = 7", gcfseg_remesh_params_default_sized((gcfseg_remesh_params *)(void *)buf, 7));
+    for (size_t i = 0; i < sizeof buf; i++) REQUIRE(buf[i] == 0xA5);
+    EXPECT(GCFSEG_OK, NULL, gcfseg_remesh_params_default_sized((gcfseg_remesh_params *)(void *)buf, 16));
+    REQUIRE(*(size_t *)(void *)buf == 16);
+    for (size_t i = 16; i < sizeof buf; i++) REQUIRE(buf[i] == 0xA5);
+    memset(buf, 0xA5, sizeof buf);
+    EXPECT(GCFSEG_OK, NULL, gcfseg_remesh_params_default_sized((gcfseg_remesh_params *)(void *)buf, sizeof buf));
+    REQUIRE(*(size_t *)(void *)buf == sizeof(gcfseg_remesh_params));
+    for (size_t i = sizeof(gcfseg_remesh_params); i < sizeof buf; i++) REQUIRE(buf[i] == 0xA5);
+    return 1;
+}
+
+/* Every bad remesh parameter: its own message, `*out` NULL, nothing made. */
+static int remesh_bad_params(void) {
+    WITH_FRESH(gcfseg_mesh *r = (gcfseg_mesh *)(void *)&m; gcfseg_remesh_params rp = rp_fast();
+               rp.target_edge_length = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "target_edge_length = NaN", gcfseg_isotropic_remesh(h, &rp, &r));
+               ok = ok && r == NULL;
+               rp = rp_fast(); rp.target_edge_length = -1;
+               T(GCFSEG_INVALID_ARGUMENT, "target_edge_length = -1", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.target_edge_length = INFINITY;
+               T(GCFSEG_INVALID_ARGUMENT, "target_edge_length = inf", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.iterations = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "iterations = 0", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.feature_angle_deg = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = NaN", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.feature_angle_deg = -1;
+               T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = -1", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.feature_angle_deg = 180.5;
+               T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = 180.5", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "gcfseg_remesh_params.struct_size is 0", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast(); rp.struct_size = sizeof rp + 8;
+               T(GCFSEG_INVALID_ARGUMENT, "expects at most", gcfseg_isotropic_remesh(h, &rp, &r));
+               rp = rp_fast();
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_isotropic_remesh(NULL, &rp, &r));
+               T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_isotropic_remesh(h, &rp, NULL));
+               ok = ok && r == NULL;)
+}
+
+/* A prefix of the struct: the fields past struct_size take their defaults (L = 0: the
+ * default length), OK. */
+static int remesh_params_prefix_only(void) {
+    WITH_FRESH(gcfseg_mesh *r = NULL; gcfseg_remesh_params rp = rp_fast();
+               rp.struct_size = sizeof(size_t); rp.iterations = 0; /* past the prefix: ignored */
+               T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(h, &rp, &r));
+               ok = ok && r != NULL; gcfseg_mesh_free(r);)
+}
+
+/* Output size refused before allocating: a tiny L (50 M faces), the memory limit (about 200
+ * bytes per face), and a zero-area strip with a tiny L (no area, but its edges would be
+ * split without end: regression of issue 10). */
+static int remesh_output_too_large(void) {
+    WITH_FRESH(gcfseg_mesh *r = (gcfseg_mesh *)(void *)&m; gcfseg_remesh_params rp = rp_fast();
+               rp.target_edge_length = 1e-300;
+               T(GCFSEG_TOO_LARGE, "more than 50000000", gcfseg_isotropic_remesh(h, &rp, &r));
+               ok = ok && r == NULL;
+               rp = rp_fast();
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 1000));
+               T(GCFSEG_TOO_LARGE, "over the memory limit of 1000 bytes", gcfseg_isotropic_remesh(h, &rp, &r));
+               gcfseg_fiedler_params p = params_k(2);
+               T(GCFSEG_TOO_LARGE, "over the memory limit of 1000 bytes", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 0));
+               T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(h, &rp, &r));
+               gcfseg_mesh_free(r);
+               mesh_t line = {0};
+               for (int i = 0; i < 4; i++) vtx(&line, i, 0, 0);
+               tri(&line, 0, 1, 2); tri(&line, 1, 3, 2);
+               gcfseg_mesh *hl = mk(&line); ok = ok && hl != NULL;
+               rp.target_edge_length = 1e-9;
+               T(GCFSEG_TOO_LARGE, "more than 50000000", gcfseg_isotropic_remesh(hl, &rp, &r));
+               rp.target_edge_length = 0;
+               T(GCFSEG_INVALID_MESH, "zero area: give a target edge length", gcfseg_isotropic_remesh(hl, &rp, &r));
+               rp.target_edge_length = 0.25;
+               T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(hl, &rp, &r));
+               gcfseg_mesh_free(r); gcfseg_mesh_free(hl); mesh_clear(&line);)
+}
+
+/* Meshes with no surface: every face repeats an index; huge coordinates (area +inf:
+ * NUMERICAL_FAILURE, as the cotangent weights of such a mesh). */
+static int remesh_no_surface_and_huge(void) {
+    mesh_t m = {0};
+    vtx(&m, 0, 0, 0);
+    vtx(&m, 1, 0, 0);
+    tri(&m, 0, 0, 1);
+    tri(&m, 1, 1, 1);
+    gcfseg_mesh *h = mk(&m), *r = (gcfseg_mesh *)(void *)&m;
+    int ok = h != NULL;
+    gcfseg_remesh_params rp = rp_fast();
+    T(GCFSEG_INVALID_MESH, "every triangle repeats a vertex index", gcfseg_isotropic_remesh(h, &rp, &r));
+    ok = ok && r == NULL;
+    gcfseg_fiedler_params p = params_k(1);
+    T(GCFSEG_INVALID_MESH, "no surface to remesh", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+    gcfseg_gcf_params gp = gcf_k(1);
+    T(GCFSEG_INVALID_MESH, "no surface to remesh", gcfseg_gcf_segment_homogenised(h, &gp, &rp));
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    make_capsule(&m);
+    for (size_t i = 0; i < 3 * m.nv; i++) m.pos[i] *= 1e300;
+    h = mk(&m);
+    ok = ok && h != NULL;
+    rp.target_edge_length = 0;
+    T(GCFSEG_NUMERICAL_FAILURE, "overflows a double: scale the mesh down", gcfseg_isotropic_remesh(h, &rp, &r));
+    ok = ok && r == NULL;
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* Remeshing odd meshes: components, an unreferenced vertex, a duplicate face, a repeated
+ * index, a fin: OK, no unreferenced vertex and every coordinate finite in the result. */
+static int remesh_odd_mesh(void) {
+    mesh_t m = {0};
+    vtx(&m, 9, 9, 9); /* unreferenced */
+    make_capsule(&m);
+    tri(&m, m.tri[0], m.tri[1], m.tri[2]); /* duplicate */
+    tri(&m, m.tri[3], m.tri[3], m.tri[4]); /* repeated index */
+    add_tet(&m, 20, 0, 0);
+    uint32_t apex = vtx(&m, 20.5, -1, 0);
+    tri(&m, (uint32_t)m.nv - 5, (uint32_t)m.nv - 4, apex); /* a fin on the tetrahedron */
+    gcfseg_mesh *h = mk(&m), *r = NULL;
+    int ok = h != NULL;
+    gcfseg_remesh_params rp = rp_fast();
+    T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(h, &rp, &r));
+    gcfseg_mesh_stats st;
+    memset(&st, 0, sizeof st);
+    st.struct_size = sizeof st;
+    T(GCFSEG_OK, NULL, gcfseg_mesh_info(r, &st));
+    ok = ok && st.n_components == 2 && st.n_unreferenced_vertices == 0;
+    double *pos = malloc(3 * st.n_vertices * sizeof *pos);
+    T(GCFSEG_OK, NULL, gcfseg_mesh_get_geometry(r, pos, 3 * st.n_vertices, NULL, 0));
+    for (size_t i = 0; ok && i < 3 * st.n_vertices; i++) ok = isfinite(pos[i]);
+    free(pos);
+    gcfseg_mesh_free(r);
+    /* The homogenised segmentations label it: NO_LABEL exactly on the unreferenced vertex. */
+    gcfseg_fiedler_params p = params_k(2);
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+    ok = ok && check_result(h, &m, 0);
+    gcfseg_gcf_params gp = gcf_k(2);
+    gp.mode = GCFSEG_MODE_LANDMARK;
+    gp.landmarks = 8;
+    T(GCFSEG_OK, NULL, gcfseg_gcf_segment_homogenised(h, &gp, &rp));
+    g_gcf_result = 1;
+    ok = ok && check_result(h, &m, 0);
+    g_gcf_result = 0;
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+static int geometry_bad_buffers(void) {
+    WITH_FRESH(double *pos = malloc((3 * m.nv + 1) * sizeof *pos); uint32_t *t = malloc((3 * m.nt + 1) * sizeof *t);
+               pos[0] = -7; t[0] = 0xDEADu;
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_mesh_get_geometry(NULL, pos, 3 * m.nv, t, 3 * m.nt));
+               T(GCFSEG_NULL_POINTER, "positions and triangles is NULL", gcfseg_mesh_get_geometry(h, NULL, 3 * m.nv, NULL, 3 * m.nt));
+               T(GCFSEG_BUFFER_TOO_SMALL, "positions needs 366 entries but the buffer holds 365", gcfseg_mesh_get_geometry(h, pos, 3 * m.nv - 1, t, 3 * m.nt));
+               T(GCFSEG_BUFFER_TOO_SMALL, "triangles needs 720 entries but the buffer holds 0", gcfseg_mesh_get_geometry(h, pos, 3 * m.nv, t, 0));
+               ok = ok && pos[0] == -7 && t[0] == 0xDEADu; /* nothing written by a refused call */
+               pos[3 * m.nv] = -7; t[3 * m.nt] = 0xDEADu;
+               T(GCFSEG_OK, NULL, gcfseg_mesh_get_geometry(h, pos, SIZE_MAX, NULL, 0));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_get_geometry(h, NULL, 0, t, 3 * m.nt + 1));
+               ok = ok && pos[3 * m.nv] == -7 && t[3 * m.nt] == 0xDEADu;
+               ok = ok && memcmp(pos, m.pos, 3 * m.nv * sizeof *pos) == 0 && memcmp(t, m.tri, 3 * m.nt * sizeof *t) == 0;
+               free(pos); free(t);)
+}
+
+/* The homogenised Fiedler segmentation: bad Fiedler and remesh parameters (their own
+ * messages), GCF weights, a threshold count refused before the array is read, k beyond what
+ * the remeshed mesh allows; every failure keeps the earlier result. */
+static int fiedler_homogenised_bad_params(void) {
+    WITH_FRESH(gcfseg_remesh_params rp = rp_fast(); gcfseg_fiedler_params p = params_k(2);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               ok = ok && check_result(h, &m, 2);
+               p.window = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "window", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               p = params_k(2); p.weights = GCFSEG_WEIGHTS_GCF;
+               T(GCFSEG_INVALID_ARGUMENT, "use unit or cotangent weights", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               p = params_k(2); p.weights = 9;
+               T(GCFSEG_INVALID_ARGUMENT, "weights = 9", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               p = params_k(2); double one = 0.0; p.thresholds = &one; p.n_thresholds = SIZE_MAX / 4;
+               T(GCFSEG_INVALID_ARGUMENT, "takes at most 121 thresholds", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               p = params_k(2); p.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "gcfseg_fiedler_params.struct_size is 0", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               p = params_k(2); rp.feature_angle_deg = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = NaN", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               rp = rp_fast(); p = params_k(UINT32_MAX);
+               T(GCFSEG_INVALID_ARGUMENT, "k", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_segment_homogenised(NULL, NULL, NULL));
+               ok = ok && check_result(h, &m, 2);
+               /* What stays: labels, NaN-free interpolated Fiedler values, no profile. */
+               size_t nc = 9; T(GCFSEG_OK, NULL, gcfseg_fiedler_component_count(h, &nc)); ok = ok && nc == 0;
+               gcfseg_fiedler_profile pr; memset(&pr, 0, sizeof pr); pr.struct_size = sizeof pr;
+               T(GCFSEG_INVALID_ARGUMENT, "component 0 does not exist", gcfseg_get_fiedler_profile(h, 0, &pr));
+               gcfseg_fiedler_peaks pk = peaks_struct();
+               T(GCFSEG_INVALID_ARGUMENT, "component 0 does not exist", gcfseg_get_fiedler_peaks(h, 0, &pk));)
+}
+
+/* The homogenised GCF segmentation: k = 0, bad enums, NaN or negative flow parameters, struct
+ * sizes, NULL handle (each before any remeshing), k beyond the remeshed mesh's vertices, the
+ * exact metric of the remeshed mesh over the memory limit; earlier results kept. */
+static int gcf_homogenised_bad_params(void) {
+    WITH_FRESH(gcfseg_remesh_params rp = rp_fast(); gcfseg_gcf_params p = gcf_k(2);
+               p.mode = GCFSEG_MODE_LANDMARK; p.landmarks = 8;
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 2); g_gcf_result = 0;
+               gcfseg_gcf_params q = p; q.k = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "k must be at least 1", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.initial_metric = 4;
+               T(GCFSEG_INVALID_ARGUMENT, "initial_metric = 4", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.mode = 3;
+               T(GCFSEG_INVALID_ARGUMENT, "mode = 3", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.time_step = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "time_step", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.tolerance = -1;
+               T(GCFSEG_INVALID_ARGUMENT, "tolerance", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.sigma = -1;
+               T(GCFSEG_INVALID_ARGUMENT, "sigma must be finite and >= 0", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.feature_weight = NAN;
+               T(GCFSEG_INVALID_ARGUMENT, "feature", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.dims = 5000;
+               T(GCFSEG_INVALID_ARGUMENT, "dims = 5000", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; q.struct_size = 0;
+               T(GCFSEG_INVALID_ARGUMENT, "gcfseg_gcf_params.struct_size is 0", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               q = p; rp.struct_size = 3;
+               T(GCFSEG_INVALID_ARGUMENT, "gcfseg_remesh_params.struct_size is 3", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               rp = rp_fast(); q.k = UINT32_MAX;
+               T(GCFSEG_INVALID_ARGUMENT, "is larger than the number of vertices", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_gcf_segment_homogenised(NULL, &p, &rp));
+               /* A limit the remeshing fits in (its estimate, under 0.5 MB) but the remeshed
+                * mesh's exact metric (8 n^2 bytes) does not. */
+               gcfseg_mesh *r = NULL; gcfseg_mesh_stats rs; memset(&rs, 0, sizeof rs); rs.struct_size = sizeof rs;
+               T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(h, &rp, &r));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_info(r, &rs)); gcfseg_mesh_free(r);
+               uint64_t exact = 8 * (uint64_t)rs.n_vertices * rs.n_vertices; ok = ok && exact > 500000;
+               q = p; q.mode = GCFSEG_MODE_EXACT;
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, exact - 1));
+               T(GCFSEG_TOO_LARGE, "in exact mode needs", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_memory_limit(h, 0));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 2); g_gcf_result = 0;)
+}
+
+/* Cancelling the remesher and the homogenised segmentations at their first report, and in
+ * the middle of the remeshing rounds: CANCELLED naming the stage, no result, nothing left
+ * allocated (valgrind, ASan), the earlier result kept, the handle usable. */
+static int remesh_cancel(void) {
+    WITH_FRESH(gcfseg_remesh_params rp = rp_fast(); gcfseg_fiedler_params p = params_k(3);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &p));
+               cb_state st = {0};
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &st));
+               gcfseg_gcf_params gp = gcf_k(2); gp.mode = GCFSEG_MODE_LANDMARK; gp.landmarks = 8;
+               for (int which = 0; ok && which < 3; which++) {
+                   for (int at = 1; ok && at <= 9; at += 8) { /* the first report; report 9: round 1 */
+                       memset(&st, 0, sizeof st); st.cancel_at = at;
+                       gcfseg_mesh *r = (gcfseg_mesh *)(void *)&m;
+                       int s = which == 0 ? (int)gcfseg_isotropic_remesh(h, &rp, &r)
+                             : which == 1 ? (int)gcfseg_fiedler_segment_homogenised(h, &p, &rp)
+                                          : (int)gcfseg_gcf_segment_homogenised(h, &gp, &rp);
+                       T(GCFSEG_CANCELLED, at == 1 ? "during 'remesh'" : "during 'remesh-", s);
+                       ok = ok && st.calls == at && (which != 0 || r == NULL);
+                       ok = ok && check_result(h, &m, 3);
+                   }
+               }
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, NULL, NULL));
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment_homogenised(h, &gp, &rp));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 2); g_gcf_result = 0;)
+}
+
+/* The callback of a homogenised segmentation calling its own handle: BUSY inside, the outer
+ * call OK. */
+static int homogenised_progress_reenters(void) {
+    WITH_FRESH(cb_state st = {0}; st.self = h; gcfseg_remesh_params rp = rp_fast();
+               T(GCFSEG_OK, NULL, gcfseg_mesh_set_progress(h, cb, &st));
+               gcfseg_fiedler_params p = params_k(2);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               ok = ok && st.reentry_status == GCFSEG_BUSY && check_result(h, &m, 2);)
+}
+
+/* ------------------------------------------------------------------------------------------ */
 
 typedef struct {
     const char *name;
@@ -2149,6 +2744,31 @@ static const hostile_case k_cases[] = {
     HEAVY(gcf_exact_metric_memory_limit, "TOO_LARGE in bytes before allocating; 0 = default works"),
     HEAVY(gcf_cancel_at_once, "CANCELLED, no metric kept, handle usable"),
     HEAVY(gcf_odd_mesh, "OK: components, unreferenced, duplicate, repeated index"),
+    /* issue 9: segmentation quality and the automatic k's peaks */
+    CASE(compare_null_arguments, "NULL_POINTER naming mesh, out, labels_a, labels_b"),
+    CASE(compare_wrong_face_count, "INVALID_ARGUMENT before reading (n_faces -1, +1, SIZE_MAX, 0)"),
+    CASE(compare_struct_sizes, "0 refused; short and long structs written up to their size"),
+    CASE(compare_any_label_values, "OK: any uint32 labels, relabelling identical, measures in range"),
+    CASE(compare_odd_meshes, "OK: zero area (counts), a cut without counterpart (+inf), x 1e300 and x 1e-310 as unscaled (regression)"),
+    CASE(peaks_not_ready_and_bad_arguments, "NOT_READY before and after GCF; INVALID_ARGUMENT; NULL_POINTER"),
+    CASE(peaks_capacity_too_small, "BUFFER_TOO_SMALL, scalars filled, arrays untouched"),
+    /* issue 10: segment export */
+    CASE(segment_mesh_not_ready_and_bad_arguments, "NOT_READY (also after a cancel); INVALID_ARGUMENT; NULL_POINTER"),
+    CASE(segment_mesh_capacities_too_small, "BUFFER_TOO_SMALL naming the capacity, arrays untouched"),
+    CASE(boundaries_capacities_too_small, "BUFFER_TOO_SMALL naming the capacity, arrays untouched"),
+    CASE(export_odd_mesh, "OK: one segment no curve; border, fin, unreferenced vertex"),
+    /* issue 10: remeshing and the homogenised segmentations */
+    CASE(remesh_params_default_sized_sizes, "NULL_POINTER; size < 8 refused; only `size` bytes written"),
+    CASE(remesh_bad_params, "INVALID_ARGUMENT naming the field, *out = NULL"),
+    CASE(remesh_params_prefix_only, "OK: fields past struct_size take defaults"),
+    CASE(remesh_output_too_large, "TOO_LARGE before allocating (50 M faces, memory limit, zero-area strip)"),
+    CASE(remesh_no_surface_and_huge, "INVALID_MESH: no surface; NUMERICAL_FAILURE: area +inf"),
+    HEAVY(remesh_odd_mesh, "OK: components, unreferenced, duplicate, repeated index, fin"),
+    CASE(geometry_bad_buffers, "NULL_POINTER; BUFFER_TOO_SMALL untouched; OK with one array"),
+    HEAVY(fiedler_homogenised_bad_params, "INVALID_ARGUMENT naming the field, results kept"),
+    HEAVY(gcf_homogenised_bad_params, "INVALID_ARGUMENT before remeshing; TOO_LARGE exact metric; results kept"),
+    HEAVY(remesh_cancel, "CANCELLED at the first report and within a round, results kept"),
+    CASE(homogenised_progress_reenters, "BUSY inside the callback, outer call OK"),
 };
 
 int main(int argc, char **argv) {

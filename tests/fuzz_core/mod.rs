@@ -661,6 +661,9 @@ pub fn run_one(seed: u64, iteration: u64, stats: &mut Stats) {
     if nv <= 300 && rng.chance(0.12) {
         gcf_calls(&mut ctx, &mut rng, handle, nv, nt, &refd);
     }
+    // The functions of issues 9 and 10 (drawn last, so the earlier draws of an iteration, and
+    // the iterations kept as regressions, are what they were).
+    issue_9_10_calls(&mut ctx, &mut rng, handle, nv, nt, &refd, tri, cancel_box);
     unsafe {
         gcfseg_mesh_free(handle);
         drop(Box::from_raw(cancel_box));
@@ -768,6 +771,494 @@ fn gcf_calls(
         ctx.finding(format!(
             "gcf_distance from {source}: {} at vertex {v} (iterations {}, metric {}, time_step {})",
             d[v], p.iterations, p.initial_metric, p.time_step
+        ));
+    }
+}
+
+/// Sentinel of the output buffers: whatever a call writes past a length is a finding.
+const GUARD_U32: u32 = 0xDEAD_BEEF;
+
+/// A random capacity around `needed`: exact, one short, zero or larger.
+fn capacity(rng: &mut Rng, needed: usize) -> usize {
+    match rng.below(6) {
+        0 => needed.saturating_sub(1),
+        1 => 0,
+        2 => needed + 1 + rng.below(3) as usize,
+        _ => needed,
+    }
+}
+
+/// A struct_size: the right one usually, else 0, a few bytes, a prefix or larger.
+fn struct_size(rng: &mut Rng, full: usize) -> usize {
+    if rng.chance(0.85) {
+        full
+    } else {
+        rng.pick(&[0, 1, 7, 8, 16, full - 8, full + 8])
+    }
+}
+
+/// gcfseg_compare_segmentations, gcfseg_get_fiedler_peaks, gcfseg_get_segment_mesh,
+/// gcfseg_get_boundaries, gcfseg_isotropic_remesh, gcfseg_mesh_get_geometry, the remesh
+/// parameters and the two homogenised segmentations, with random arguments. Oracles: a known
+/// status and a message as always, nothing written past a capacity or a struct_size, results
+/// in range, `*out` NULL after a failed remeshing, a cancel only when the callback asked.
+#[allow(clippy::too_many_arguments)]
+fn issue_9_10_calls(
+    ctx: &mut Ctx,
+    rng: &mut Rng,
+    handle: *mut gcfseg_mesh,
+    nv: usize,
+    nt: usize,
+    refd: &[bool],
+    tri: &[u32],
+    cancel_box: *mut CancelAt,
+) {
+    use gcfseg_status::*;
+    // Quality: labels of any values, counts off by one, NULL arrays, struct sizes.
+    if rng.chance(0.3) {
+        let n = match rng.below(8) {
+            0 => nt.saturating_sub(1),
+            1 => nt + 1,
+            _ => nt,
+        };
+        let labels = |rng: &mut Rng| -> Vec<u32> {
+            let k = 1 + rng.below(4) as u32;
+            (0..n.max(1))
+                .map(|_| {
+                    if rng.chance(0.02) {
+                        rng.next() as u32
+                    } else {
+                        rng.below(k as u64) as u32
+                    }
+                })
+                .collect()
+        };
+        let (a, b) = (labels(rng), labels(rng));
+        let full = std::mem::size_of::<gcfseg_quality>();
+        let mut buf = vec![0xA5u8; full + 16];
+        let size = struct_size(rng, full);
+        unsafe { *(buf.as_mut_ptr() as *mut usize) = size };
+        let pa = if rng.chance(0.03) {
+            std::ptr::null()
+        } else {
+            a.as_ptr()
+        };
+        let out = if rng.chance(0.03) {
+            std::ptr::null_mut()
+        } else {
+            buf.as_mut_ptr() as *mut gcfseg_quality
+        };
+        let s = ctx.status("gcfseg_compare_segmentations", unsafe {
+            gcfseg_compare_segmentations(handle, pa, b.as_ptr(), n, out)
+        });
+        let written = size.min(full).max(std::mem::size_of::<usize>());
+        if buf[written..].iter().any(|&x| x != 0xA5) {
+            ctx.finding(format!("compare: written past struct_size {size}"));
+        }
+        if s == GCFSEG_OK {
+            if n != nt || pa.is_null() || size < 8 {
+                ctx.finding(format!(
+                    "compare OK with n {n} of {nt}, NULL a {}, size {size}",
+                    pa.is_null()
+                ));
+            }
+            if size == full {
+                let q = unsafe { &*(buf.as_ptr() as *const gcfseg_quality) };
+                let unit = |x: f64| (0.0..=1.0 + 1e-12).contains(&x);
+                if !(unit(q.rand_index_error)
+                    && unit(q.hamming_distance)
+                    && unit(q.gce)
+                    && unit(q.lce)
+                    && q.lce <= q.gce + 1e-12
+                    && q.cut_discrepancy >= 0.0)
+                {
+                    ctx.finding(format!(
+                        "compare: measures out of range: RI {} H {} GCE {} LCE {} CD {}",
+                        q.rand_index_error, q.hamming_distance, q.gce, q.lce, q.cut_discrepancy
+                    ));
+                }
+                if a == b
+                    && (q.rand_index_error != 0.0
+                        || q.hamming_distance != 0.0
+                        || q.cut_discrepancy != 0.0)
+                {
+                    ctx.finding("compare: identical labelings not at 0".into());
+                }
+            }
+        } else if s == GCFSEG_INTERNAL_ERROR {
+            // reported by ctx.status
+        } else if n == nt && !pa.is_null() && !out.is_null() && size >= 8 {
+            ctx.finding(format!("compare of valid arguments: {s:?}"));
+        }
+    }
+
+    let mut count = 0usize;
+    let segmented = unsafe { gcfseg_segment_count(handle, &mut count) } == GCFSEG_OK;
+
+    // Peaks of a random component, with a random capacity.
+    if rng.chance(0.2) {
+        let mut pk: gcfseg_fiedler_peaks = unsafe { std::mem::zeroed() };
+        pk.struct_size = std::mem::size_of::<gcfseg_fiedler_peaks>();
+        let c = if rng.chance(0.8) {
+            0
+        } else {
+            rng.pick(&[1, 2, usize::MAX])
+        };
+        let s = ctx.status("gcfseg_get_fiedler_peaks", unsafe {
+            gcfseg_get_fiedler_peaks(handle, c, &mut pk)
+        });
+        if s == GCFSEG_OK {
+            let n = pk.n_peaks;
+            let cap = capacity(rng, n);
+            let mut pos = vec![GUARD_U32; cap + 1];
+            let mut prom = vec![-7.0f64; cap + 1];
+            pk.capacity = cap;
+            pk.positions = pos.as_mut_ptr();
+            pk.prominences = prom.as_mut_ptr();
+            let s = ctx.status("gcfseg_get_fiedler_peaks", unsafe {
+                gcfseg_get_fiedler_peaks(handle, c, &mut pk)
+            });
+            if (s == GCFSEG_OK) != (cap >= n) {
+                ctx.finding(format!("peaks with capacity {cap} of {n}: {s:?}"));
+            }
+            if pos[n.min(cap)..].iter().any(|&x| x != GUARD_U32)
+                || prom[n.min(cap)..].iter().any(|&x| x != -7.0)
+            {
+                ctx.finding("peaks written past the needed length".into());
+            }
+            if s == GCFSEG_OK && prom[..n].windows(2).any(|w| !(w[1] <= w[0])) {
+                ctx.finding(format!(
+                    "peaks: prominences not non-increasing: {:?}",
+                    &prom[..n]
+                ));
+            }
+        }
+    }
+
+    // One segment as a mesh, with random capacities.
+    if segmented && rng.chance(0.3) {
+        let seg = if rng.chance(0.85) {
+            rng.below(count as u64) as u32
+        } else {
+            rng.pick(&[count as u32, u32::MAX])
+        };
+        let mut sm: gcfseg_segment_mesh = unsafe { std::mem::zeroed() };
+        sm.struct_size = struct_size(rng, std::mem::size_of::<gcfseg_segment_mesh>());
+        let s = ctx.status("gcfseg_get_segment_mesh", unsafe {
+            gcfseg_get_segment_mesh(handle, seg, &mut sm)
+        });
+        if (s == GCFSEG_OK) != ((seg as usize) < count && sm.struct_size >= 8) {
+            ctx.finding(format!(
+                "segment_mesh {seg} of {count}, struct_size {}: {s:?}",
+                sm.struct_size
+            ));
+        }
+        if s == GCFSEG_OK && sm.struct_size == std::mem::size_of::<gcfseg_segment_mesh>() {
+            let (n_v, n_f) = (sm.n_vertices, sm.n_faces);
+            let (cv, cf) = (capacity(rng, n_v), capacity(rng, n_f));
+            let mut v = vec![GUARD_U32; cv + 1];
+            let mut f = vec![GUARD_U32; cf + 1];
+            let mut t = vec![GUARD_U32; 3 * cf + 3];
+            sm.vertices = v.as_mut_ptr();
+            sm.vertex_capacity = cv;
+            sm.faces = f.as_mut_ptr();
+            sm.triangles = t.as_mut_ptr();
+            sm.face_capacity = cf;
+            let s = ctx.status("gcfseg_get_segment_mesh", unsafe {
+                gcfseg_get_segment_mesh(handle, seg, &mut sm)
+            });
+            if (s == GCFSEG_OK) != (cv >= n_v && cf >= n_f) {
+                ctx.finding(format!(
+                    "segment_mesh capacities {cv}/{n_v} {cf}/{n_f}: {s:?}"
+                ));
+            }
+            if s != GCFSEG_OK {
+                if v[0] != GUARD_U32 || f[0] != GUARD_U32 || t[0] != GUARD_U32 {
+                    ctx.finding("segment_mesh wrote arrays on a failure".into());
+                }
+            } else {
+                if v[n_v..].iter().any(|&x| x != GUARD_U32)
+                    || f[n_f..].iter().any(|&x| x != GUARD_U32)
+                    || t[3 * n_f..].iter().any(|&x| x != GUARD_U32)
+                {
+                    ctx.finding("segment_mesh written past the counts".into());
+                }
+                let mut fl = vec![u32::MAX; nt];
+                unsafe { gcfseg_get_labels(handle, 2, fl.as_mut_ptr(), nt) };
+                if v[..n_v]
+                    .iter()
+                    .any(|&x| x as usize >= nv || !refd[x as usize])
+                    || v[..n_v].windows(2).any(|w| w[0] >= w[1])
+                    || f[..n_f]
+                        .iter()
+                        .any(|&x| x as usize >= nt || fl[x as usize] != seg)
+                    || t[..3 * n_f].iter().any(|&x| x as usize >= n_v)
+                {
+                    ctx.finding(format!("segment_mesh {seg}: ids out of range or order"));
+                } else {
+                    // Re-indexed triangles are the caller's triangles.
+                    for (j, &face) in f[..n_f].iter().enumerate() {
+                        for k in 0..3 {
+                            if v[t[3 * j + k] as usize] != tri[3 * face as usize + k] {
+                                ctx.finding(format!(
+                                    "segment_mesh {seg}: face {face} re-indexed wrongly"
+                                ));
+                                break;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    // The cut curves, with random capacities.
+    if segmented && rng.chance(0.3) {
+        let mut bd: gcfseg_boundaries = unsafe { std::mem::zeroed() };
+        bd.struct_size = std::mem::size_of::<gcfseg_boundaries>();
+        let s = ctx.status("gcfseg_get_boundaries", unsafe {
+            gcfseg_get_boundaries(handle, &mut bd)
+        });
+        if s == GCFSEG_OK {
+            let (n_c, n_p) = (bd.n_curves, bd.n_points);
+            let (cc, cp) = (capacity(rng, n_c), capacity(rng, n_p));
+            let mut labels = vec![GUARD_U32; 2 * cc + 2];
+            let mut closed = vec![GUARD_U32; cc + 1];
+            let mut counts = vec![usize::MAX; cc + 1];
+            let mut points = vec![GUARD_U32; cp + 1];
+            bd.labels = labels.as_mut_ptr();
+            bd.closed = closed.as_mut_ptr();
+            bd.point_counts = counts.as_mut_ptr();
+            bd.curve_capacity = cc;
+            bd.points = points.as_mut_ptr();
+            bd.point_capacity = cp;
+            let s = ctx.status("gcfseg_get_boundaries", unsafe {
+                gcfseg_get_boundaries(handle, &mut bd)
+            });
+            if (s == GCFSEG_OK) != (cc >= n_c && cp >= n_p) {
+                ctx.finding(format!(
+                    "boundaries capacities {cc}/{n_c} {cp}/{n_p}: {s:?}"
+                ));
+            }
+            if s == GCFSEG_OK {
+                if labels[2 * n_c..].iter().any(|&x| x != GUARD_U32)
+                    || points[n_p..].iter().any(|&x| x != GUARD_U32)
+                    || counts[n_c..].iter().any(|&x| x != usize::MAX)
+                {
+                    ctx.finding("boundaries written past the counts".into());
+                }
+                if counts[..n_c].iter().sum::<usize>() != n_p
+                    || (0..n_c).any(|i| {
+                        !(labels[2 * i] < labels[2 * i + 1] && (labels[2 * i + 1] as usize) < count)
+                            || closed[i] > 1
+                    })
+                    || points[..n_p]
+                        .iter()
+                        .any(|&x| x as usize >= nv || !refd[x as usize])
+                {
+                    ctx.finding("boundaries: counts, labels or points out of range".into());
+                }
+            } else if labels[0] != GUARD_U32 || points[0] != GUARD_U32 {
+                ctx.finding("boundaries wrote arrays on a failure".into());
+            }
+        }
+    }
+
+    // Remeshing, and the homogenised segmentations, on small meshes (the remesher's cost
+    // grows with the surface at L; L is drawn relative to the mesh's size).
+    if nv > 400 || !rng.chance(0.12) {
+        return;
+    }
+    let mut rp: gcfseg_remesh_params = unsafe { std::mem::zeroed() };
+    unsafe {
+        gcfseg_remesh_params_default_sized(&mut rp, std::mem::size_of::<gcfseg_remesh_params>())
+    };
+    let mut info = gcfseg_mesh_stats {
+        struct_size: std::mem::size_of::<gcfseg_mesh_stats>(),
+        ..Default::default()
+    };
+    unsafe { gcfseg_mesh_info(handle, &mut info) };
+    let diag = info.bbox_diagonal;
+    // A limit of 8 MB (about 40 000 expected faces) keeps each call short: a needle to a
+    // coordinate of 1e9 remeshed at the default length is a legitimate job of millions of
+    // faces (seed 11 iteration 2106), which the limit refuses before allocating.
+    if rng.chance(0.9) {
+        unsafe { gcfseg_mesh_set_memory_limit(handle, 8 << 20) };
+    }
+    rp.target_edge_length = match rng.below(10) {
+        0 => 0.0,
+        1 => odd_value(rng),
+        2 => -1.0,
+        3 => 1e-300,
+        _ => diag * (0.08 + 0.3 * rng.unit()),
+    };
+    rp.iterations = match rng.below(10) {
+        0 => 0,
+        // Cancelled below, or refused by the size check: never run to the end.
+        1 if unsafe { (*cancel_box).cancel_at } > 0 => u32::MAX,
+        _ => 1 + rng.below(3) as u32,
+    };
+    if rng.chance(0.15) {
+        rp.feature_angle_deg = rng.pick(&[f64::NAN, -1.0, 0.0, 180.0, 181.0, f64::INFINITY]);
+    }
+    rp.struct_size = struct_size(rng, std::mem::size_of::<gcfseg_remesh_params>());
+    let valid =
+        rp.struct_size >= 8 && rp.struct_size <= std::mem::size_of::<gcfseg_remesh_params>();
+    unsafe { (*cancel_box).calls = 0 };
+    let forever = rp.iterations == u32::MAX && rp.struct_size >= 24;
+    if std::env::var_os("FUZZ_DUMP").is_some() {
+        eprintln!(" remesh params {rp:?}");
+    }
+    match rng.below(3) {
+        0 => {
+            let mut out: *mut gcfseg_mesh = 0x1 as *mut gcfseg_mesh;
+            let s = ctx.status("gcfseg_isotropic_remesh", unsafe {
+                gcfseg_isotropic_remesh(handle, &rp, &mut out)
+            });
+            if s != GCFSEG_OK {
+                if !out.is_null() {
+                    ctx.finding(format!(
+                        "isotropic_remesh failed ({s:?}) but *out is not NULL"
+                    ));
+                }
+            } else if out.is_null() {
+                ctx.finding("isotropic_remesh OK with a NULL handle".into());
+            } else {
+                if forever {
+                    ctx.finding("isotropic_remesh of u32::MAX rounds returned OK".into());
+                }
+                let mut ri = gcfseg_mesh_stats {
+                    struct_size: std::mem::size_of::<gcfseg_mesh_stats>(),
+                    ..Default::default()
+                };
+                ctx.status("gcfseg_mesh_info", unsafe {
+                    gcfseg_mesh_info(out, &mut ri)
+                });
+                let mut pos = vec![f64::NAN; 3 * ri.n_vertices + 1];
+                let mut t = vec![GUARD_U32; 3 * ri.n_faces + 1];
+                let short = rng.chance(0.2) as usize;
+                let s = ctx.status("gcfseg_mesh_get_geometry", unsafe {
+                    gcfseg_mesh_get_geometry(
+                        out,
+                        pos.as_mut_ptr(),
+                        3 * ri.n_vertices - short,
+                        t.as_mut_ptr(),
+                        3 * ri.n_faces,
+                    )
+                });
+                if (s == GCFSEG_OK) == (short == 1) {
+                    ctx.finding(format!("get_geometry with a buffer {short} short: {s:?}"));
+                }
+                if s == GCFSEG_OK
+                    && (pos[..3 * ri.n_vertices].iter().any(|x| !x.is_finite())
+                        || t[..3 * ri.n_faces]
+                            .iter()
+                            .any(|&x| x as usize >= ri.n_vertices)
+                        || t[3 * ri.n_faces] != GUARD_U32
+                        || ri.n_unreferenced_vertices != 0)
+                {
+                    ctx.finding(
+                        "remeshed geometry: non-finite, out of range or unreferenced".into(),
+                    );
+                }
+                unsafe { gcfseg_mesh_free(out) };
+            }
+        }
+        1 => {
+            let mut buf = [0u64; 32];
+            let mut th = Vec::new();
+            let p = random_params(rng, &mut buf, &mut th);
+            let s = ctx.status("gcfseg_fiedler_segment_homogenised", unsafe {
+                gcfseg_fiedler_segment_homogenised(handle, p, &rp)
+            });
+            homogenised_result(
+                ctx, handle, nv, nt, refd, s, segmented, count, forever, "fiedler",
+            );
+        }
+        _ => {
+            let mut p: gcfseg_gcf_params = unsafe { std::mem::zeroed() };
+            unsafe { gcfseg_gcf_params_default(&mut p) };
+            p.k = match rng.below(6) {
+                0 => 0,
+                1 => u32::MAX,
+                _ => 1 + rng.below(4) as u32,
+            };
+            p.mode = if rng.chance(0.9) {
+                gcfseg_metric_mode::GCFSEG_MODE_LANDMARK as u32
+            } else {
+                rng.below(4) as u32
+            };
+            p.landmarks = 1 + rng.below(8) as u32;
+            p.iterations = rng.below(3) as u32;
+            p.threads = 1 + rng.below(2) as u32;
+            if rng.chance(0.1) {
+                p.time_step = odd_value(rng);
+            }
+            let s = ctx.status("gcfseg_gcf_segment_homogenised", unsafe {
+                gcfseg_gcf_segment_homogenised(handle, &p, &rp)
+            });
+            homogenised_result(
+                ctx, handle, nv, nt, refd, s, segmented, count, forever, "gcf",
+            );
+        }
+    }
+    if !valid && unsafe { (*cancel_box).calls } > 0 {
+        ctx.finding(format!(
+            "remesh params of struct_size {} reached the work",
+            rp.struct_size
+        ));
+    }
+}
+
+/// After a homogenised segmentation: labels in range on success, the earlier result kept on
+/// failure.
+#[allow(clippy::too_many_arguments)]
+fn homogenised_result(
+    ctx: &mut Ctx,
+    handle: *mut gcfseg_mesh,
+    nv: usize,
+    nt: usize,
+    refd: &[bool],
+    s: gcfseg_status,
+    segmented_before: bool,
+    count_before: usize,
+    forever: bool,
+    which: &str,
+) {
+    let mut count = 0usize;
+    let cs = unsafe { gcfseg_segment_count(handle, &mut count) };
+    if s == gcfseg_status::GCFSEG_OK {
+        if forever {
+            ctx.finding(format!(
+                "{which} homogenised of u32::MAX rounds returned OK"
+            ));
+        }
+        let mut fl = vec![u32::MAX; nt];
+        let mut vl = vec![u32::MAX; nv];
+        unsafe {
+            gcfseg_get_labels(handle, 2, fl.as_mut_ptr(), nt);
+            gcfseg_get_labels(handle, 1, vl.as_mut_ptr(), nv);
+        }
+        if cs != gcfseg_status::GCFSEG_OK
+            || count == 0
+            || fl.iter().any(|&l| l as usize >= count)
+            || (0..nv)
+                .any(|v| refd[v] != (vl[v] != NO_LABEL_U32) || (refd[v] && vl[v] as usize >= count))
+        {
+            ctx.finding(format!(
+                "{which} homogenised: labels out of range ({count} segments)"
+            ));
+        }
+        let mut seen = vec![false; count];
+        fl.iter().for_each(|&l| seen[l as usize] = true);
+        if seen.iter().any(|&x| !x) {
+            ctx.finding(format!("{which} homogenised: a segment without a face"));
+        }
+    } else if (cs == gcfseg_status::GCFSEG_OK) != segmented_before
+        || (segmented_before && count != count_before)
+    {
+        ctx.finding(format!(
+            "{which} homogenised failed ({s:?}) and changed the result"
         ));
     }
 }

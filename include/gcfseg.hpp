@@ -36,6 +36,10 @@
  *   gcf.mode = gcfseg::MetricMode::Landmark;   // or: gcfseg::GcfParams().with_k(4).with_...
  *   mesh.gcf_segment(gcf);
  *   std::vector<double> r = mesh.gcf_distance(0, gcf);   // +inf outside vertex 0's component
+ *
+ * Homogenising: gcfseg::RemeshParams (the C defaults), isotropic_remesh(remesh) (a new Mesh),
+ * fiedler_segment_homogenised(params, remesh) and gcf_segment_homogenised(gcf, remesh) (the
+ * remeshed mesh segmented, labels for this one), each with its try_ form.
  */
 #ifndef GCFSEG_HPP
 #define GCFSEG_HPP
@@ -456,6 +460,43 @@ inline Failure wrapper_failure(Status status, std::string message) {
 }
 } // namespace detail
 
+namespace detail {
+/// The library's remeshing defaults, by the sized function with this header's sizeof (the
+/// macro gcfseg_remesh_params_default).
+inline gcfseg_remesh_params remesh_defaults() noexcept {
+    gcfseg_remesh_params c{};
+    c.struct_size = sizeof c;
+    (void)gcfseg_remesh_params_default(&c); // fails only for NULL or a size below struct_size's
+    return c;
+}
+} // namespace detail
+
+/// Parameters of isotropic_remesh and the homogenised segmentations: the fields of
+/// gcfseg_remesh_params without struct_size. A default RemeshParams holds the library's
+/// defaults (target length 0 = automatic, 10 rounds, features above 30 degrees).
+struct RemeshParams {
+    double target_edge_length;  ///< L in mesh units; 0: the library's default
+    std::uint32_t iterations;   ///< split, collapse, flip, relax, project rounds, >= 1
+    double feature_angle_deg;   ///< sharper dihedral angles (and borders) are kept, in [0, 180]
+
+    RemeshParams() : RemeshParams(detail::remesh_defaults()) {}
+    explicit RemeshParams(const gcfseg_remesh_params &c)
+        : target_edge_length(c.target_edge_length), iterations(c.iterations),
+          feature_angle_deg(c.feature_angle_deg) {}
+
+    gcfseg_remesh_params to_c() const noexcept {
+        gcfseg_remesh_params c = detail::remesh_defaults();
+        c.target_edge_length = target_edge_length;
+        c.iterations = iterations;
+        c.feature_angle_deg = feature_angle_deg;
+        return c;
+    }
+
+    RemeshParams &with_target_edge_length(double v) { target_edge_length = v; return *this; }
+    RemeshParams &with_iterations(std::uint32_t v) { iterations = v; return *this; }
+    RemeshParams &with_feature_angle_deg(double v) { feature_angle_deg = v; return *this; }
+};
+
 // ---------------------------------------------------------------------------------------------
 // The mesh handle
 // ---------------------------------------------------------------------------------------------
@@ -600,6 +641,45 @@ public:
         return out;
     }
 
+    // -- homogenising ---------------------------------------------------------------------------
+
+    /// A new Mesh, this one remeshed isotropically (gcfseg_isotropic_remesh); progress goes to
+    /// this Mesh's callable (the remesher's stages), a cancel gives Cancelled and no mesh.
+    Result<Mesh> try_isotropic_remesh(const RemeshParams &params = {}) const {
+        const gcfseg_remesh_params c = params.to_c();
+        gcfseg_mesh *out = nullptr;
+        Result<void> r = finish_long_call(gcfseg_isotropic_remesh(handle_, &c, &out));
+        if (!r) return detail::Failure{r.status(), r.message()};
+        gcfseg_mesh_stats s{};
+        s.struct_size = sizeof s;
+        gcfseg_status status = gcfseg_mesh_info(out, &s);
+        if (status != GCFSEG_OK) {
+            Result<Mesh> failure = detail::failure_of(status);
+            gcfseg_mesh_free(out);
+            return failure;
+        }
+        return Mesh(out, s.n_vertices, s.n_faces);
+    }
+    /// The Fiedler segmentation of the remeshed mesh, labels carried back to this one
+    /// (gcfseg_fiedler_segment_homogenised): face_labels(), vertex_labels() and
+    /// fiedler_vector() (interpolated) then describe this mesh; there is no profile
+    /// (fiedler_component_count() is 0).
+    Result<void> try_fiedler_segment_homogenised(const FiedlerParams &params = {},
+                                                 const RemeshParams &remesh = {}) {
+        gcfseg_fiedler_params c = detail::to_c(params);
+        const gcfseg_remesh_params r = remesh.to_c();
+        return finish_long_call(gcfseg_fiedler_segment_homogenised(handle_, &c, &r));
+    }
+    /// The GCF segmentation of the remeshed mesh, labels carried back to this one
+    /// (gcfseg_gcf_segment_homogenised). The remeshed mesh's metric is not kept: a metric this
+    /// handle holds stays as it was (without one, Weights::Gcf stays NotReady).
+    Result<void> try_gcf_segment_homogenised(const GcfParams &params = {},
+                                             const RemeshParams &remesh = {}) {
+        const gcfseg_gcf_params c = params.to_c();
+        const gcfseg_remesh_params r = remesh.to_c();
+        return finish_long_call(gcfseg_gcf_segment_homogenised(handle_, &c, &r));
+    }
+
     // -- results --------------------------------------------------------------------------------
 
     Result<MeshInfo> try_info() const {
@@ -688,6 +768,16 @@ public:
     void gcf_segment(const GcfParams &params = {}) { try_gcf_segment(params).value(); }
     std::vector<double> gcf_distance(std::uint32_t source, const GcfParams &params = {}) const {
         return try_gcf_distance(source, params).value();
+    }
+    Mesh isotropic_remesh(const RemeshParams &params = {}) const {
+        return try_isotropic_remesh(params).value();
+    }
+    void fiedler_segment_homogenised(const FiedlerParams &params = {},
+                                     const RemeshParams &remesh = {}) {
+        try_fiedler_segment_homogenised(params, remesh).value();
+    }
+    void gcf_segment_homogenised(const GcfParams &params = {}, const RemeshParams &remesh = {}) {
+        try_gcf_segment_homogenised(params, remesh).value();
     }
     MeshInfo info() const { return try_info().value(); }
     std::size_t segment_count() const { return try_segment_count().value(); }

@@ -559,6 +559,20 @@ pub fn isotropic_remesh_with_progress(
     memory_limit: usize,
     progress: &mut Progress,
 ) -> Result<Remeshed> {
+    // The parameters first, so that a NaN or negative length is named as given (it used to
+    // fall through to the default length, which the message then named).
+    let asked = params.target_edge_length;
+    if !(asked >= 0.0 && asked.is_finite()) {
+        return Err(Error::invalid_argument(format!(
+            "target edge length {asked}: it must be positive and finite (0: the default)"
+        )));
+    }
+    if !(0.0..=180.0).contains(&params.feature_angle_deg) {
+        return Err(Error::invalid_argument(format!(
+            "feature angle {} degrees: it must be in [0, 180]",
+            params.feature_angle_deg
+        )));
+    }
     let proper = |t: &&[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
     if !mesh.triangles.iter().any(|t| proper(&t)) {
         return Err(Error::invalid_mesh(
@@ -575,15 +589,9 @@ pub fn isotropic_remesh_with_progress(
     } else {
         default_target_edge_length(mesh)
     };
-    if !l.is_finite() || l <= 0.0 || params.target_edge_length < 0.0 {
-        return Err(Error::invalid_argument(format!(
-            "target edge length {l}: it must be positive and finite (0: the default)"
-        )));
-    }
-    if !(0.0..=180.0).contains(&params.feature_angle_deg) {
-        return Err(Error::invalid_argument(format!(
-            "feature angle {} degrees: it must be in [0, 180]",
-            params.feature_angle_deg
+    if !(l > 0.0 && l.is_finite()) {
+        return Err(Error::invalid_mesh(format!(
+            "the default target edge length of this surface is {l}: give a target edge length"
         )));
     }
     let area = mesh.topology.info.surface_area;

@@ -493,6 +493,24 @@ fn odd_meshes_have_a_defined_result() {
             .iter()
             .all(|&l| (l as usize) < s.count)
     );
+    // Bad lengths are named as given (NaN used to fall through to the default length).
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        let e = isotropic_remesh(
+            &input,
+            &RemeshParams {
+                target_edge_length: bad,
+                ..RemeshParams::default()
+            },
+        )
+        .err()
+        .unwrap();
+        assert_eq!(e.kind, gcfseg::ErrorKind::InvalidArgument);
+        assert!(
+            e.message.contains(&format!("target edge length {bad}:")),
+            "{}",
+            e.message
+        );
+    }
     // A mesh of only repeated-index faces has nothing left to remesh.
     let only = Mesh::new(vec![DVec3::ZERO, DVec3::X], vec![[0, 0, 1]]).unwrap();
     let e = isotropic_remesh(&only, &RemeshParams::default())

@@ -10,6 +10,8 @@ use gcfseg::fiedler_segmentation::ComponentRun;
 use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
 use gcfseg::geodesic_distance::InitialMetric;
+use gcfseg::homogenised_segmentation::{fiedler_segment_homogenised, gcf_segment_homogenised};
+use gcfseg::isotropic_remeshing::RemeshParams;
 use gcfseg::{
     ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
     fiedler_segment, refine_segment,
@@ -250,6 +252,19 @@ pub struct SegmentArgs {
     /// File format of --export-segments' meshes
     #[arg(long, value_enum, default_value_t = ExportFormat::Ply, requires = "export_segments")]
     pub export_format: ExportFormat,
+    /// Remesh isotropically first (edges about L long; without =L, or L = 0, the core's
+    /// default: that of an equilateral mesh of the input's area and vertex count, at most 2 %
+    /// of the bounding-box diagonal), segment that, and carry the labels back to the input's
+    /// own vertices and faces (closest point); with --method fiedler (unit or cotangent
+    /// weights) or gcf. There is no profile.png then (the profile is the remeshed mesh's)
+    #[arg(
+        long,
+        value_name = "L",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "0"
+    )]
+    pub homogenise: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -1157,7 +1172,18 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         split_connected: a.split_connected,
         ..GcfParams::default()
     };
-    let needs_metric = gcf_method || params.weights == Weights::Gcf;
+    let remesh = a.homogenise.map(|l| RemeshParams {
+        target_edge_length: l,
+        ..RemeshParams::default()
+    });
+    if remesh.is_some() && !gcf_method && params.weights == Weights::Gcf {
+        return Err(Failure::usage(
+            "--homogenise segments a remeshed mesh, whose GCF affinity is not the input's: use --weights unit or cotangent, or --method gcf",
+        ));
+    }
+    // Homogenised, the metric is the remeshed mesh's, computed (and its parameters checked)
+    // by the core.
+    let needs_metric = remesh.is_none() && (gcf_method || params.weights == Weights::Gcf);
     if needs_metric {
         // Bad GCF parameters fail at once, not after the metric.
         let check = if gcf_method {
@@ -1171,6 +1197,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     let mut clock = StageClock::new();
     let bar = Bar::new(!a.quiet);
     let mut metric: Option<GcfMetric> = None;
+    let mut remeshed: Option<(f64, usize, usize)> = None; // L, vertices, faces
     let seg = {
         let mut callback = |f: f32, stage: &str| {
             clock.enter(stage);
@@ -1180,6 +1207,23 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         let mut progress = Progress::new(&mut callback);
         let mut cache = SpectrumCache::default();
         let mut run = || -> gcfseg::Result<Segmentation> {
+            if let Some(remesh) = &remesh {
+                let h = if gcf_method {
+                    gcf_segment_homogenised(&mesh, &gcf_params, remesh, memory_limit, &mut progress)
+                } else {
+                    fiedler_segment_homogenised(&mesh, &params, remesh, memory_limit, &mut progress)
+                }?;
+                let r = &h.remeshed;
+                remeshed = Some((
+                    r.target_edge_length,
+                    r.mesh.n_vertices(),
+                    r.mesh.triangles.len(),
+                ));
+                let mut seg = h.segmentation;
+                // The profiles belong to the remeshed mesh: not plotted over the input's labels.
+                seg.components.clear();
+                return Ok(seg);
+            }
             let share = if gcf_method { 0.95 } else { 0.9 };
             if needs_metric {
                 let m = progress.within(0.0, share, |p| {
@@ -1336,6 +1380,10 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     } else {
         format!("Fiedler, {weights_name} weights")
     };
+    let method_note = match remeshed {
+        Some((l, _, _)) => format!("{method_note}, homogenised (L = {l:.3})"),
+        None => method_note,
+    };
     let title = format!(
         "{short_name}: {method_note}, {how}{refine_note}: {} segments",
         seg.count
@@ -1422,6 +1470,19 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     files.extend(profiles.iter().copied());
     files.push(outputs::SUMMARY);
     timings.push(("total".into(), total.elapsed().as_secs_f64()));
+    // What the remeshing was: the L asked for (0: the default), the L used and the size of the
+    // remeshed mesh that was segmented.
+    let homogenise_json = match (&remesh, remeshed) {
+        (Some(r), Some((l, v, f))) => json!({
+            "target_edge_length": r.target_edge_length,
+            "target_edge_length_used": l,
+            "iterations": r.iterations,
+            "feature_angle_deg": r.feature_angle_deg,
+            "remeshed_vertices": v,
+            "remeshed_faces": f,
+        }),
+        _ => Value::Null,
+    };
     let fiedler_parameters = json!({
         "k": if a.thresholds.is_some() { Value::Null } else { json!(k) },
         "window": a.window,
@@ -1435,6 +1496,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         "refine": a.refine,
         "refine_k": a.refine.map(|_| a.refine_k),
         "memory_limit": a.memory_limit,
+        "homogenise": homogenise_json,
     });
     let parameters = if gcf_method {
         json!({
@@ -1445,6 +1507,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             "refine_window": a.refine.map(|_| a.window),
             "refine_weights": a.refine.map(|_| weights_name),
             "memory_limit": a.memory_limit,
+            "homogenise": homogenise_json,
             "gcf": gcf_json(&gcf_params, &a.flow, a.mode),
         })
     } else {

@@ -642,6 +642,7 @@ fn help_explains_every_option() {
         "--threads <N>",
         "--export-segments <DIR>",
         "--export-format",
+        "--homogenise[=<L>]",
     ] {
         assert!(out.contains(option), "{option} not in --help:\n{out}");
     }

@@ -561,3 +561,131 @@ fn gcf_picture_shows_every_segment() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn homogenise_labels_the_input_as_the_core_does() {
+    use gcfseg::homogenised_segmentation::{fiedler_segment_homogenised, gcf_segment_homogenised};
+    use gcfseg::isotropic_remeshing::RemeshParams;
+    let dir = scratch("homogenise");
+    let k = knight();
+    let mesh = knight_mesh();
+    // Fiedler, the default L (`--homogenise` without a value), then a refinement.
+    let args = [
+        "segment",
+        k.to_str().unwrap(),
+        "-k",
+        "3",
+        "--homogenise",
+        "--refine",
+        "0",
+        "--out",
+        "fiedler",
+    ];
+    let stdout = ok(&gcfseg(&args, &dir));
+    assert!(stdout.contains("segments: 4"), "{stdout}");
+    let h = fiedler_segment_homogenised(
+        &mesh,
+        &FiedlerParams {
+            k: 3,
+            ..FiedlerParams::default()
+        },
+        &RemeshParams::default(),
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    let refined = refine_segment(
+        &mesh,
+        &h.segmentation,
+        0,
+        &FiedlerParams {
+            k: 2,
+            ..FiedlerParams::default()
+        },
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    let out = dir.join("fiedler");
+    assert_eq!(
+        read_labels(&out.join(outputs::FACE_LABELS)),
+        refined.face_labels
+    );
+    // The first segmentation's profile is the remeshed mesh's: not drawn; the refined one's is.
+    assert!(!out.join(outputs::PROFILE).exists());
+    assert!(out.join(outputs::REFINED_PROFILE).is_file());
+    let s = summary(&out);
+    let hs = &s["parameters"]["homogenise"];
+    assert_eq!(hs["target_edge_length"], 0.0);
+    assert_eq!(hs["target_edge_length_used"], h.remeshed.target_edge_length);
+    assert_eq!(hs["remeshed_vertices"], h.remeshed.mesh.n_vertices());
+    assert_eq!(hs["iterations"], 10);
+
+    // GCF with an explicit L.
+    let l = 0.05 * mesh.topology.info.bbox_diagonal;
+    let flag = format!("--homogenise={l}");
+    let mut args = vec![
+        "segment",
+        k.to_str().unwrap(),
+        "--method",
+        "gcf",
+        "-k",
+        "3",
+        &flag,
+        "--out",
+        "gcf",
+    ];
+    args.extend(FAST);
+    ok(&gcfseg(&args, &dir));
+    let h = gcf_segment_homogenised(
+        &mesh,
+        &fast_params(3),
+        &RemeshParams {
+            target_edge_length: l,
+            ..RemeshParams::default()
+        },
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    let out = dir.join("gcf");
+    assert_eq!(
+        read_labels(&out.join(outputs::FACE_LABELS)),
+        h.segmentation.face_labels
+    );
+    assert_eq!(
+        read_labels(&out.join(outputs::VERTEX_LABELS)),
+        h.segmentation.vertex_labels
+    );
+    let s = summary(&out);
+    assert_eq!(s["parameters"]["homogenise"]["target_edge_length"], l);
+    assert!(s["gcf_metric"].is_null()); // the remeshed mesh's, not kept
+    // Without the flag there is no "homogenise" entry's content.
+    let plain = [
+        "segment",
+        k.to_str().unwrap(),
+        "-k",
+        "2",
+        "--quiet",
+        "--out",
+        "plain",
+    ];
+    ok(&gcfseg(&plain, &dir));
+    assert!(summary(&dir.join("plain"))["parameters"]["homogenise"].is_null());
+
+    // Bad uses: one line, exit 2.
+    let kk = k.to_str().unwrap();
+    fails(
+        &["segment", kk, "--homogenise", "--weights", "gcf"],
+        &dir,
+        2,
+        "--homogenise segments a remeshed mesh",
+    );
+    fails(
+        &["segment", kk, "--homogenise=-1"],
+        &dir,
+        2,
+        "target edge length -1",
+    );
+    fails(&["segment", kk, "--homogenise=abc"], &dir, 2, "abc");
+}

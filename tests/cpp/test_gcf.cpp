@@ -4,7 +4,8 @@
 // distances, on the 502-vertex knight with few flow steps so that the program takes seconds);
 // GCF weights before a metric are NotReady; bad parameters are InvalidArgument with the C
 // message, as gcfseg::Error and as Results; progress callables report, cancel and throw
-// through the GCF calls. Valgrind and ASan runs of this program find no leak.
+// through the GCF calls; RemeshParams, isotropic_remesh and both homogenised segmentations
+// against the C calls. Valgrind and ASan runs of this program find no leak.
 #include "gcfseg.hpp"
 
 #include "check.hpp"
@@ -544,6 +545,100 @@ void progress_cancel_and_throw() {
     CHECK(mesh.face_labels() == labels);
 }
 
+/// The homogenising calls of the wrapper against direct C calls on the knight: the remeshed
+/// geometry and the labels of both homogenised segmentations bit for bit; errors, NotReady
+/// and cancel as the C API gives them. A coarse target and 3 rounds keep it quick (and short
+/// under valgrind).
+void homogenised_equals_the_c_api() {
+    check::section("RemeshParams, isotropic_remesh and the homogenised segmentations");
+    const Arrays &m = knight();
+    gcfseg_remesh_params lib;
+    std::memset(&lib, 0xA5, sizeof lib);
+    gcfseg_remesh_params_default(&lib);
+    gcfseg::RemeshParams def;
+    CHECK(def.target_edge_length == lib.target_edge_length && def.iterations == lib.iterations &&
+          def.feature_angle_deg == lib.feature_angle_deg);
+    const gcfseg_remesh_params back = def.to_c();
+    CHECK(back.struct_size == sizeof back && back.iterations == 10);
+
+    gcfseg::Mesh mesh(m.positions, m.triangles);
+    const double l = 0.04 * mesh.info().bbox_diagonal;
+    const auto remesh = gcfseg::RemeshParams().with_target_edge_length(l).with_iterations(3);
+    const gcfseg_remesh_params rc = remesh.to_c();
+    CHECK(rc.target_edge_length == l && rc.iterations == 3 && rc.feature_angle_deg == 30.0);
+
+    // The remeshed mesh: the same arrays as gcfseg_isotropic_remesh's.
+    gcfseg::Mesh even = mesh.isotropic_remesh(remesh);
+    gcfseg_mesh *h = c_mesh(m), *r = nullptr;
+    CHECK(gcfseg_isotropic_remesh(h, &rc, &r) == GCFSEG_OK);
+    gcfseg_mesh_stats st{};
+    st.struct_size = sizeof st;
+    gcfseg_mesh_info(r, &st);
+    CHECK(even.n_vertices() == st.n_vertices && even.n_faces() == st.n_faces);
+    std::vector<double> pa(3 * st.n_vertices), pb(3 * st.n_vertices);
+    std::vector<std::uint32_t> ta(3 * st.n_faces), tb(3 * st.n_faces);
+    gcfseg_mesh_get_geometry(r, pa.data(), pa.size(), ta.data(), ta.size());
+    gcfseg_mesh_get_geometry(even.handle(), pb.data(), pb.size(), tb.data(), tb.size());
+    CHECK(same_bits(pa, pb) && ta == tb);
+    gcfseg_mesh_free(r);
+
+    // Fiedler, homogenised: labels and interpolated Fiedler vector as the C API's.
+    gcfseg::FiedlerParams fp;
+    fp.k = 3;
+    mesh.fiedler_segment_homogenised(fp, remesh);
+    gcfseg_fiedler_params cf;
+    gcfseg_fiedler_params_default(&cf);
+    cf.k = 3;
+    CHECK(gcfseg_fiedler_segment_homogenised(h, &cf, &rc) == GCFSEG_OK);
+    CResults c;
+    read_results(h, m, c, true);
+    CHECK(mesh.face_labels() == c.face_labels && mesh.vertex_labels() == c.vertex_labels);
+    CHECK(same_bits(mesh.fiedler_vector(), c.fiedler));
+    CHECK_EQ(mesh.fiedler_component_count(), std::size_t{0});
+
+    // GCF, homogenised.
+    mesh.gcf_segment_homogenised(fast(3), remesh);
+    const gcfseg_gcf_params cg = c_fast(3);
+    CHECK(gcfseg_gcf_segment_homogenised(h, &cg, &rc) == GCFSEG_OK);
+    read_results(h, m, c, false);
+    CHECK(mesh.face_labels() == c.face_labels && mesh.vertex_labels() == c.vertex_labels);
+    CHECK(mesh.segment_count() == c.count);
+    gcfseg_mesh_free(h);
+    const auto labels = mesh.face_labels();
+    // No metric was kept: GCF weights are not ready; the Fiedler getters neither (a GCF result).
+    gcfseg::FiedlerParams gw;
+    gw.weights = gcfseg::Weights::Gcf;
+    CHECK_EQ(mesh.try_fiedler_segment(gw).status(), gcfseg::Status::NotReady);
+    CHECK_EQ(mesh.try_fiedler_vector().status(), gcfseg::Status::NotReady);
+
+    // Errors: the C status and message, as exceptions and as Results; the labels stay.
+    auto bad = remesh;
+    bad.iterations = 0;
+    auto e = error_of([&] { mesh.gcf_segment_homogenised(fast(3), bad); });
+    CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);
+    CHECK(e.second.find("iterations = 0") != std::string::npos);
+    CHECK_EQ(mesh.try_fiedler_segment_homogenised(fp, bad).status(), gcfseg::Status::InvalidArgument);
+    CHECK_EQ(mesh.try_isotropic_remesh(bad).status(), gcfseg::Status::InvalidArgument);
+    CHECK_EQ(mesh.try_gcf_segment_homogenised(fast(0), remesh).status(),
+             gcfseg::Status::InvalidArgument);
+    CHECK(mesh.face_labels() == labels);
+
+    // Cancel at the first report (the remesher's): Cancelled, no mesh, the labels stay.
+    int calls = 0;
+    std::string first;
+    mesh.set_progress([&](float, const char *stage) {
+        if (calls++ == 0) first = stage;
+        return false;
+    });
+    CHECK_EQ(mesh.try_gcf_segment_homogenised(fast(3), remesh).status(), gcfseg::Status::Cancelled);
+    CHECK_EQ(calls, 1);
+    CHECK_EQ(first, std::string("remesh"));
+    CHECK_EQ(mesh.try_isotropic_remesh(remesh).status(), gcfseg::Status::Cancelled);
+    CHECK(mesh.face_labels() == labels);
+    mesh.clear_progress();
+    CHECK(mesh.try_isotropic_remesh(remesh).ok());
+}
+
 } // namespace
 
 int main() {
@@ -557,5 +652,6 @@ int main() {
     distance_equals_the_c_api();
     bad_parameters();
     progress_cancel_and_throw();
+    homogenised_equals_the_c_api();
     return check::finish();
 }

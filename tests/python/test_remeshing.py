@@ -77,3 +77,85 @@ def test_homogenised_segmentation_through_the_binding():
             mesh.fiedler_segment_homogenised(k=3, weights="gcf")
         with pytest.raises(gcfseg.InvalidArgumentError, match="target_edge_length"):
             mesh.isotropic_remesh(-1.0)
+
+
+# Landmarks and a short flow: these tests are about the binding, not the metric.
+GCF_FAST = dict(mode="landmark", landmarks=16, iterations=10)
+
+
+def test_gcf_homogenised_segmentation_through_the_binding():
+    vertices, faces = load_arrays(DATA_DIR / "decimated-knight.off")
+    with gcfseg.Mesh(vertices, faces) as mesh:
+        stages = []
+        labels = mesh.gcf_segment_homogenised(k=3, **GCF_FAST, remesh_iterations=5,
+                                              progress=lambda x, s: stages.append(s))
+        assert labels.shape == (mesh.n_faces,)
+        assert mesh.segment_count >= 2
+        assert set(np.unique(labels)) == set(range(mesh.segment_count))
+        vl = mesh.labels("vertex")
+        assert np.all(vl < mesh.segment_count)
+        # The remesher's stages, the metric's, then the transfer.
+        for stage in ("remesh", "remesh-split", "remesh-project", "gcf-flow", "transfer labels"):
+            assert stage in stages, stage
+        # A GCF result: no Fiedler vector; and no metric kept for GCF weights.
+        with pytest.raises(gcfseg.NotReadyError):
+            mesh.fiedler_vector()
+        with pytest.raises(gcfseg.NotReadyError, match="gcfseg_compute_gcf_metric"):
+            mesh.fiedler_segment(k=2, weights="gcf")
+        # Export works on the labels of this mesh.
+        parts = mesh.segment_meshes()
+        assert sum(len(f) for _, f in parts) == mesh.n_faces
+        with pytest.raises(gcfseg.InvalidArgumentError, match="k must be at least 1"):
+            mesh.gcf_segment_homogenised(k=0, **GCF_FAST)
+        with pytest.raises(gcfseg.InvalidArgumentError, match="iterations"):
+            mesh.gcf_segment_homogenised(k=3, **GCF_FAST, remesh_iterations=0)
+        with pytest.raises(gcfseg.InvalidArgumentError, match="time_step"):
+            mesh.gcf_segment_homogenised(k=3, **dict(GCF_FAST, time_step=-1.0))
+        assert np.array_equal(mesh.labels("face"), labels)  # failures keep the result
+
+
+@pytest.mark.parametrize("call", ["isotropic_remesh", "fiedler_segment_homogenised",
+                                  "gcf_segment_homogenised"])
+def test_a_callback_that_cancels_at_the_first_report(call):
+    vertices, faces = load_arrays(DATA_DIR / "decimated-knight.off")
+    with gcfseg.Mesh(vertices, faces) as mesh:
+        before = mesh.fiedler_segment(k=2)
+        reports = []
+
+        def cancel(fraction, stage):
+            reports.append((fraction, stage))
+            return False
+
+        kwargs = dict(GCF_FAST) if call == "gcf_segment_homogenised" else {}
+        with pytest.raises(gcfseg.CancelledError, match="during 'remesh'"):
+            getattr(mesh, call)(progress=cancel, **kwargs)
+        assert reports == [(0.0, "remesh")]
+        # The earlier result is kept and the mesh stays usable.
+        assert np.array_equal(mesh.labels("face"), before)
+        assert mesh.isotropic_remesh(progress=lambda x, s: True).n_faces > 0
+
+
+def test_remesh_progress_within_rounds_and_a_cancel_there():
+    vertices, faces = load_arrays(DATA_DIR / "decimated-knight.off")
+    with gcfseg.Mesh(vertices, faces) as mesh:
+        reports = []
+        out = mesh.isotropic_remesh(iterations=3, progress=lambda x, s: reports.append((x, s)))
+        fractions = [x for x, _ in reports]
+        assert fractions == sorted(fractions) and fractions[0] == 0.0 and fractions[-1] == 1.0
+        steps = ["remesh-split", "remesh-collapse", "remesh-flip", "remesh-relax",
+                 "remesh-project"]
+        # Each step once per round, in order (a step of many edges reports within itself too).
+        changes = [s for i, (_, s) in enumerate(reports) if i == 0 or s != reports[i - 1][1]]
+        assert changes == ["remesh"] + steps * 3 + ["remesh"]
+        quiet = mesh.isotropic_remesh(iterations=3)
+        assert np.array_equal(out.vertices, quiet.vertices)  # reporting changes nothing
+        # Cancelled in the second round's relaxation.
+        calls = []
+
+        def stop_in_round_two(fraction, stage):
+            calls.append(stage)
+            return not (stage == "remesh-relax" and fraction > 1 / 3)
+
+        with pytest.raises(gcfseg.CancelledError, match="during 'remesh-relax'"):
+            mesh.isotropic_remesh(iterations=3, progress=stop_in_round_two)
+        assert calls.count("remesh-relax") == 2

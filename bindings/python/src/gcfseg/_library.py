@@ -288,6 +288,8 @@ _PROTOTYPES = {
         c_int, [_MESH_P, POINTER(c_double), c_size_t, POINTER(c_uint32), c_size_t]),
     "gcfseg_fiedler_segment_homogenised": (
         c_int, [_MESH_P, POINTER(FiedlerParams), POINTER(RemeshParams)]),
+    "gcfseg_gcf_segment_homogenised": (
+        c_int, [_MESH_P, POINTER(GcfParams), POINTER(RemeshParams)]),
 }
 
 

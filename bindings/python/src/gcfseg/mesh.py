@@ -701,15 +701,21 @@ class Mesh:
         return p
 
     def isotropic_remesh(self, target_edge_length: float = 0.0, *, iterations: int = 10,
-                         feature_angle_deg: float = 30.0) -> "Mesh":
+                         feature_angle_deg: float = 30.0,
+                         progress: ProgressArg = None) -> "Mesh":
         """A new :class:`Mesh`, this one remeshed isotropically (``gcfseg_isotropic_remesh``):
         edges near ``target_edge_length`` (0: that of an equilateral mesh of this area and
         vertex count, at most 2 % of the bounding-box diagonal), valences near 6, vertices on
         this surface; edges sharper than ``feature_angle_deg``, borders and non-manifold
-        edges kept in place."""
+        edges kept in place. ``progress`` as in :meth:`fiedler_segment` (stages ``remesh``,
+        then per round ``remesh-split``, ``remesh-collapse``, ``remesh-flip``,
+        ``remesh-relax``, ``remesh-project``); a cancel raises :class:`CancelledError`, this
+        mesh unchanged. :class:`TooLargeError` when the result would need more than the memory
+        limit (about 200 bytes per face)."""
         p = self._remesh_params(target_edge_length, iterations, feature_angle_deg)
         out = c_void_p()
-        self._call(lib.gcfseg_isotropic_remesh, byref(p), byref(out))
+        self._long_call(lib.gcfseg_isotropic_remesh, (byref(p), byref(out)), progress,
+                        "isotropic_remesh")
         try:
             stats = MeshStatsStruct()
             stats.struct_size = ctypes.sizeof(MeshStatsStruct)
@@ -742,12 +748,60 @@ class Mesh:
         this mesh (``gcfseg_fiedler_segment_homogenised``): a face takes the label of the
         remeshed face nearest its centroid, a vertex that of the remeshed face nearest it.
         :meth:`fiedler_vector` is then interpolated from the remeshed mesh; there is no
-        profile (:attr:`fiedler_component_count` is 0). Returns the per-face labels."""
+        profile (:attr:`fiedler_component_count` is 0). ``progress`` reports the remesher's
+        stages, then the segmentation's and ``transfer labels``. Returns the per-face labels."""
         params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
         rp = self._remesh_params(target_edge_length, iterations, feature_angle_deg)
         self._long_call(lib.gcfseg_fiedler_segment_homogenised, (byref(params), byref(rp)),
                         progress, "fiedler_segment_homogenised")
         del keep
+        return self.labels("face")
+
+    def gcf_segment_homogenised(
+        self,
+        k: int = _G["k"],
+        *,
+        initial_metric: InitialMetricName = _G["initial_metric"],
+        mode: MetricModeName = _G["mode"],
+        landmarks: int = _G["landmarks"],
+        iterations: int = _G["iterations"],
+        time_step: float = _G["time_step"],
+        tolerance: float = _G["tolerance"],
+        feature_weight: float = _G["feature_weight"],
+        sigma: float = _G["sigma"],
+        dims: int = _G["dims"],
+        restarts: int = _G["restarts"],
+        seed: int = _G["seed"],
+        split_connected: bool = _G["split_connected"],
+        threads: int = _G["threads"],
+        target_edge_length: float = 0.0,
+        remesh_iterations: int = 10,
+        feature_angle_deg: float = 30.0,
+        progress: ProgressArg = None,
+    ) -> np.ndarray:
+        """:meth:`gcf_segment` of the isotropically remeshed mesh, with the labels carried back
+        to this mesh by the rule of :meth:`fiedler_segment_homogenised`
+        (``gcfseg_gcf_segment_homogenised``). The GCF keywords are :meth:`gcf_segment`'s
+        (``iterations`` are flow steps); the remeshing ones are :meth:`isotropic_remesh`'s,
+        its rounds named ``remesh_iterations`` here. The metric belongs to the remeshed mesh
+        and is not kept: a metric this mesh already holds stays as it was, and without one
+        ``fiedler_segment(weights="gcf")`` raises :class:`NotReadyError` afterwards; the
+        Fiedler getters raise it too (a GCF result). ``progress``: the remesher's stages, the
+        metric's, then ``transfer labels``. Returns the per-face labels.
+
+        Raises:
+            InvalidArgumentError: a bad GCF or remeshing value (checked before remeshing;
+            ``k`` against the remeshed mesh's vertices). TooLargeError, CancelledError,
+            BusyError, NumericalFailureError: see their docs.
+        """
+        params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
+                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             feature_weight=feature_weight, sigma=sigma, dims=dims,
+                             restarts=restarts, seed=seed, split_connected=split_connected,
+                             threads=threads)
+        rp = self._remesh_params(target_edge_length, remesh_iterations, feature_angle_deg)
+        self._long_call(lib.gcfseg_gcf_segment_homogenised, (byref(params), byref(rp)),
+                        progress, "gcf_segment_homogenised")
         return self.labels("face")
 
     # -- segment export ---------------------------------------------------------------------

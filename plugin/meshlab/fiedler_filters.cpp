@@ -17,6 +17,8 @@ const char *const kSplitConnected = "splitConnected";
 const char *const kThresholds = "thresholds";
 const char *const kSegmentLayers = "segmentLayers";
 const char *const kColourByQuality = "colourByQuality";
+const char *const kHomogenise = "homogenise";
+const char *const kTargetEdgeLength = "targetEdgeLength";
 
 // Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter). Refining works
 // on the Laplacian of one segment's faces, which the GCF affinity does not give: the library
@@ -68,7 +70,8 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, boo
         "(e.g. \"-0.01, 0.02\"); the mesh is cut there instead of at k - 1 chosen cuts. Look at the "
         "values with \"Fiedler Vector to Vertex Quality (gcfseg)\". Empty: choose the cuts."));
     parameters.addParam(RichBool(kSegmentLayers, false, "Each segment in its own layer",
-        "Also add a new layer per segment holding its faces; the mesh itself is kept."));
+        "Also add a new layer per segment, named \"segment N\", holding its faces and the "
+        "vertices they use (a vertex on a cut is in every layer around it); the mesh itself is kept."));
 }
 
 // The dialog's choices as the C API's parameter struct. `thresholds` owns the values that
@@ -166,7 +169,9 @@ QString fiedlerSegmentationInfo()
         "sorted, its filtered second differences peak where the mesh narrows, and k - 1 thresholds "
         "there cut every connected component into k bands (or cut at explicit thresholds). Writes a "
         "colour per segment on faces and vertices and the segment id as face and vertex quality, so "
-        "that <i>Select by Face Quality</i> and <i>Split in Connected Components</i> work on it.") +
+        "that <i>Select by Face Quality</i> and <i>Split in Connected Components</i> work on it. "
+        "Optionally homogenises first (segments an isotropically remeshed copy, the labels carried "
+        "back by closest point) and puts every segment into a layer of its own.") +
         kReference;
 }
 
@@ -190,7 +195,31 @@ QString fiedlerVectorInfo()
         kReference;
 }
 
-void addFiedlerSegmentationParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 3, true); }
+void addFiedlerSegmentationParameters(RichParameterList &parameters)
+{
+    addSharedFiedlerParameters(parameters, 3, true);
+    addHomogeniseParameters(parameters);
+}
+
+void addHomogeniseParameters(RichParameterList &parameters)
+{
+    parameters.addParam(RichBool(kHomogenise, false, "Homogenise first",
+        "Segment an isotropically remeshed copy (edges about the target length, valence 6, on the "
+        "surface, creases and borders kept) and carry the labels back to this mesh's own vertices "
+        "and faces by closest point: for meshes with long thin or very uneven triangles (CAD "
+        "tessellations, adaptive refinement), which the method needs even. Not with GCF weights."));
+    parameters.addParam(RichFloat(kTargetEdgeLength, 0.0f, "Target edge length",
+        "Edge length of the remeshed copy in the mesh's unit; 0: that of an equilateral mesh with "
+        "this mesh's area and vertex count, at most 2 % of the bounding-box diagonal."));
+}
+
+bool homogeniseChosen(const RichParameterList &parameters, gcfseg_remesh_params &remesh, QString &)
+{
+    gcfseg_remesh_params_default(&remesh);
+    // Range checks (NaN, negative) are the library's: it names the bad value in its message.
+    remesh.target_edge_length = double(parameters.getFloat(kTargetEdgeLength));
+    return parameters.getBool(kHomogenise);
+}
 
 void addFiedlerRefineParameters(RichParameterList &parameters) { addSharedFiedlerParameters(parameters, 2, false); }
 
@@ -220,18 +249,23 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
             return fail(error);
         handle = fresh.get();
     }
-    if (gcfWeights && !computeDefaultGcfMetric(handle, error))
+    gcfseg_remesh_params remesh;
+    const bool homogenise = homogeniseChosen(parameters, remesh, error);
+    // Homogenised with GCF weights: the library refuses (the remeshed mesh has no metric of
+    // this one), with its own message, before any metric is computed here.
+    if (gcfWeights && !homogenise && !computeDefaultGcfMetric(handle, error))
         return fail(error);
-    gcfseg_status status = gcfseg_fiedler_segment(handle, &choice.params);
+    gcfseg_status status = homogenise ? gcfseg_fiedler_segment_homogenised(handle, &choice.params, &remesh)
+                                      : gcfseg_fiedler_segment(handle, &choice.params);
     if (status != GCFSEG_OK)
-        return fail(gcfsegFailure("Fiedler segmentation", status));
+        return fail(gcfsegFailure(homogenise ? "homogenised Fiedler segmentation" : "Fiedler segmentation", status));
     Segmentation segmentation;
     if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);
     writeSegmentation(model, arrays, segmentation);
-    if (choice.segmentLayers)
-        addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
-    logSegmentSizes("Fiedler segmentation", segmentation);
+    if (choice.segmentLayers && !addLayers(document, model, arrays, handle, allSegments(segmentation.count), error))
+        return fail(error);
+    logSegmentSizes(homogenise ? "homogenised Fiedler segmentation" : "Fiedler segmentation", segmentation);
     if (fresh)
         cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(fresh)};
     return true;
@@ -266,8 +300,9 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     if (!readSegmentation(handle, arrays, after, error))
         return fail(error);
     writeSegmentation(model, arrays, after);
-    if (choice.segmentLayers)
-        addSegmentLayers(document, model, arrays, after, refinedPieces(segment, before.count, after.count));
+    if (choice.segmentLayers &&
+        !addLayers(document, model, arrays, handle, refinedPieces(segment, before.count, after.count), error))
+        return fail(error);
     logSegmentSizes(QString("refined segment %1").arg(segment), after);
     return true;
 }

@@ -4,6 +4,7 @@
 #define GCFSEG_MESHLAB_FIEDLER_FILTERS_H
 
 #include <common/filter_parameter/rich_parameter_list.h>
+#include <gcfseg.h>
 
 #include <QString>
 
@@ -12,6 +13,12 @@ QString fiedlerRefineInfo();
 QString fiedlerVectorInfo();
 
 void addFiedlerSegmentationParameters(RichParameterList &parameters);
+
+// The homogenise option of both segmentation filters: segment an isotropically remeshed copy
+// and carry the labels back (gcfseg_*_segment_homogenised). `homogenise` and
+// `targetEdgeLength` (0: the library's default length).
+void addHomogeniseParameters(RichParameterList &parameters);
+bool homogeniseChosen(const RichParameterList &parameters, gcfseg_remesh_params &remesh, QString &error);
 void addFiedlerRefineParameters(RichParameterList &parameters);
 void addFiedlerVectorParameters(RichParameterList &parameters);
 

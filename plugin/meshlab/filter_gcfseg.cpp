@@ -161,4 +161,20 @@ void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation
                            .arg(parts.join(" "))));
 }
 
+bool FilterGcfsegPlugin::addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
+                                   const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
+                                   QString &error)
+{
+    std::vector<SegmentLayer> added;
+    if (!addSegmentLayers(document, model, arrays, handle, labels, added, error))
+        return false;
+    for (const SegmentLayer &layer : added)
+        Log(qUtf8Printable(QString("gcfseg: layer \"%1\": segment %2, %3 vertices, %4 faces")
+                               .arg(layer.name)
+                               .arg(layer.segment)
+                               .arg(qulonglong(layer.vertices))
+                               .arg(qulonglong(layer.faces))));
+    return true;
+}
+
 MESHLAB_PLUGIN_NAME_EXPORTER(FilterGcfsegPlugin)

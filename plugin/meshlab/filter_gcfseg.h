@@ -74,6 +74,10 @@ private:
     gcfseg_mesh *cachedHandle(MeshModel &model, const MeshArrays &arrays, vcg::CallBackPos *cb,
                               QString &error);
     void logSegmentSizes(const QString &what, const Segmentation &segmentation);
+    // addSegmentLayers (segment_output.h), each new layer logged with its name and sizes
+    // ("gcfseg: layer \"segment 2\": 130 vertices, 240 faces").
+    bool addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
+                   const gcfseg_mesh *handle, const std::vector<uint32_t> &labels, QString &error);
 
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
 };

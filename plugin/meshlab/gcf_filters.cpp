@@ -1,5 +1,6 @@
 #include "gcf_filters.h"
 
+#include "fiedler_filters.h"
 #include "filter_gcfseg.h"
 #include "segment_output.h"
 
@@ -126,7 +127,9 @@ QString gcfSegmentationInfo()
         "Writes a colour per segment on faces and vertices and the segment id as face and vertex "
         "quality, like <i>Fiedler Segmentation (gcfseg)</i>; <i>Refine Selected Segment (gcfseg "
         "Fiedler)</i> cuts a segment again. The exact metric is slow (n flows): use landmarks or "
-        "fewer iterations on large meshes.") +
+        "fewer iterations on large meshes. Optionally homogenises first (segments an isotropically "
+        "remeshed copy, the labels carried back by closest point) and puts every segment into a "
+        "layer of its own.") +
         kReference;
 }
 
@@ -160,7 +163,9 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
     parameters.addParam(RichBool(kSplitConnected, defaults.split_connected != 0, "Split into connected pieces",
         "Split every segment into edge-connected pieces."));
     parameters.addParam(RichBool(kSegmentLayers, false, "Each segment in its own layer",
-        "Also add a new layer per segment holding its faces; the mesh itself is kept."));
+        "Also add a new layer per segment, named \"segment N\", holding its faces and the "
+        "vertices they use (a vertex on a cut is in every layer around it); the mesh itself is kept."));
+    addHomogeniseParameters(parameters);
 }
 
 void addGcfDistanceParameters(RichParameterList &parameters)
@@ -198,16 +203,23 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
             return fail(error);
         handle = fresh.get();
     }
-    gcfseg_status status = gcfseg_gcf_segment(handle, &params);
+    // Homogenised, the metric is the remeshed copy's and is not kept: a metric the cached
+    // handle holds stays for later GCF calls on this mesh.
+    gcfseg_remesh_params remesh;
+    const bool homogenise = homogeniseChosen(parameters, remesh, error);
+    gcfseg_status status = homogenise ? gcfseg_gcf_segment_homogenised(handle, &params, &remesh)
+                                      : gcfseg_gcf_segment(handle, &params);
+    const char *what = homogenise ? "homogenised GCF segmentation" : "GCF segmentation";
     if (status != GCFSEG_OK)
-        return fail(gcfsegFailure("GCF segmentation", status));
+        return fail(gcfsegFailure(what, status));
     Segmentation segmentation;
     if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);
     writeSegmentation(model, arrays, segmentation);
-    if (parameters.getBool(kSegmentLayers))
-        addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
-    logSegmentSizes("GCF segmentation", segmentation);
+    if (parameters.getBool(kSegmentLayers) &&
+        !addLayers(document, model, arrays, handle, allSegments(segmentation.count), error))
+        return fail(error);
+    logSegmentSizes(what, segmentation);
     // Refine Selected Segment cuts a GCF segment again with this handle, and later GCF calls
     // reuse its metric.
     if (fresh)

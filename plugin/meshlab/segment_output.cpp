@@ -19,39 +19,6 @@ vcg::Color4b segmentColour(uint32_t label, size_t count)
 
 float segmentQuality(uint32_t label) { return label == GCFSEG_NO_LABEL ? -1.0f : float(label); }
 
-struct SavedSelection {
-    std::vector<bool> vertices;
-    std::vector<bool> faces;
-};
-
-SavedSelection saveSelection(const CMeshO &mesh)
-{
-    SavedSelection saved;
-    for (const CVertexO &v : mesh.vert)
-        saved.vertices.push_back(v.IsS());
-    for (const CFaceO &f : mesh.face)
-        saved.faces.push_back(f.IsS());
-    return saved;
-}
-
-void restoreSelection(CMeshO &mesh, const SavedSelection &saved)
-{
-    for (size_t i = 0; i < mesh.vert.size(); ++i)
-        saved.vertices[i] ? mesh.vert[i].SetS() : mesh.vert[i].ClearS();
-    for (size_t i = 0; i < mesh.face.size(); ++i)
-        saved.faces[i] ? mesh.face[i].SetS() : mesh.face[i].ClearS();
-}
-
-// Selects exactly the faces of `label` and their vertices: what Append copies.
-void selectSegment(CMeshO &mesh, const MeshArrays &arrays, const Segmentation &segmentation, uint32_t label)
-{
-    vcg::tri::UpdateSelection<CMeshO>::Clear(mesh);
-    for (size_t f = 0; f < arrays.faceCount(); ++f)
-        if (segmentation.faceLabels[f] == label)
-            arrays.faces[f]->SetS();
-    vcg::tri::UpdateSelection<CMeshO>::VertexFromFaceLoose(mesh);
-}
-
 }  // namespace
 
 int segmentationOutputMask()
@@ -73,21 +40,49 @@ void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segment
     }
 }
 
-void addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
-                      const Segmentation &segmentation, const std::vector<uint32_t> &labels)
+bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
+                      const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
+                      std::vector<SegmentLayer> &added, QString &error)
 {
-    SavedSelection saved = saveSelection(model.cm);
     for (uint32_t label : labels) {
-        selectSegment(model.cm, arrays, segmentation, label);
-        QString name = QString("%1 segment %2").arg(model.label()).arg(label);
-        MeshModel *layer = document.addNewMesh("", name, false);
+        // The segment as the C API gives it: the caller's vertex and face ids, and triangles
+        // re-indexed onto those vertices. Sizes first, then the arrays.
+        gcfseg_segment_mesh part{};
+        part.struct_size = sizeof part;
+        gcfseg_status status = gcfseg_get_segment_mesh(handle, label, &part);
+        std::vector<uint32_t> vertices(part.n_vertices), faces(part.n_faces), triangles(3 * part.n_faces);
+        part.vertex_capacity = vertices.size();
+        part.vertices = vertices.data();
+        part.face_capacity = faces.size();
+        part.faces = faces.data();
+        part.triangles = triangles.data();
+        if (status == GCFSEG_OK)
+            status = gcfseg_get_segment_mesh(handle, label, &part);
+        if (status != GCFSEG_OK) {
+            error = gcfsegFailure(QString("segment %1 as a mesh").arg(label), status);
+            return false;
+        }
+        MeshModel *layer = document.addNewMesh("", QString("segment %1").arg(label), false);
         layer->updateDataMask(&model);
-        vcg::tri::Append<CMeshO, CMeshO>::Mesh(layer->cm, model.cm, true);
-        layer->cm.Tr = model.cm.Tr;
+        CMeshO &cm = layer->cm;
+        cm.textures = model.cm.textures;
+        cm.normalmaps = model.cm.normalmaps;
+        vcg::tri::Allocator<CMeshO>::AddVertices(cm, vertices.size());
+        for (size_t i = 0; i < vertices.size(); ++i)
+            cm.vert[i].ImportData(*arrays.vertices[vertices[i]]);
+        vcg::tri::Allocator<CMeshO>::AddFaces(cm, faces.size());
+        for (size_t j = 0; j < faces.size(); ++j) {
+            CFaceO &face = cm.face[j];
+            for (int corner = 0; corner < 3; ++corner)
+                face.V(corner) = &cm.vert[triangles[3 * j + size_t(corner)]];
+            face.ImportData(*arrays.faces[faces[j]]);  // colour, quality, flags, wedge data
+        }
+        cm.Tr = model.cm.Tr;
+        vcg::tri::UpdateSelection<CMeshO>::Clear(cm);
         layer->UpdateBoxAndNormals();
-        vcg::tri::UpdateSelection<CMeshO>::Clear(layer->cm);
+        added.push_back(SegmentLayer{label, layer->label(), size_t(cm.vn), size_t(cm.fn)});
     }
-    restoreSelection(model.cm, saved);
+    return true;
 }
 
 void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vector<double> &field,

@@ -15,11 +15,20 @@ int segmentationOutputMask();
 // face gets quality -1 and grey.
 void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation);
 
-// A new layer for each segment of `labels`, named "<mesh> segment <id>", holding that segment's
-// faces (with the colours and qualities just written). The source mesh stays the current one,
-// and its selection is left as it was.
-void addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
-                      const Segmentation &segmentation, const std::vector<uint32_t> &labels);
+// A new layer for each segment of `labels`, named "segment <id>" (MeshLab appends "(1)", ...
+// to a name already taken), holding the mesh gcfseg_get_segment_mesh gives for it on `handle`:
+// that segment's faces in increasing order and the vertices they use, re-indexed, each with
+// the colour, quality and other data of its element in `model` (written just before). The
+// source mesh stays the current one, untouched. `added` gets each layer's segment, name and
+// sizes. False with `error` set when the C API fails.
+struct SegmentLayer {
+    uint32_t segment;
+    QString name;
+    size_t vertices, faces;
+};
+bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
+                      const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
+                      std::vector<SegmentLayer> &added, QString &error);
 
 // A per-vertex field (the Fiedler vector, a GCF distance) as vertex quality; NaN or infinity (a
 // vertex the field does not cover) becomes `fill`. With `colour`, vertices are also coloured by

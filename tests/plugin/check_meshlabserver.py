@@ -2,7 +2,8 @@
 meshes, the PLY that meshlabserver writes is read back with pymeshlab, and its face and vertex
 quality must equal the labels (or the Fiedler vector, or the GCF distance) that the C API gives
 for the same arrays and parameters (the GCF functions by ctypes, tests/plugin/gcf_reference.py,
-until the binding has them). Bad meshes and bad parameters must end in gcfseg's error message and a normal
+until the binding has them; the homogenised segmentations and the segment meshes of the layers
+through the binding). Bad meshes and bad parameters must end in gcfseg's error message and a normal
 exit of meshlabserver, never a crash.
 
     .venv/bin/python tests/plugin/check_meshlabserver.py MESHLABSERVER WORKDIR
@@ -68,8 +69,12 @@ def flag(name, value):
     return param("RichBool", name, "true" if value else "false")
 
 
+def homogenise_params(homogenise, target):
+    return flag("homogenise", homogenise) + param("RichFloat", "targetEdgeLength", target)
+
+
 def fiedler_filter(name, k=3, window=0.05, weights="unit", profile="absolute_then_average",
-                   split=False, thresholds="", layers=False):
+                   split=False, thresholds="", layers=False, homogenise=False, target=0.0):
     return (f' <filter name="{name}">\n'
             + param("RichInt", "k", k)
             + param("RichFloat", "window", window)
@@ -79,6 +84,8 @@ def fiedler_filter(name, k=3, window=0.05, weights="unit", profile="absolute_the
             + flag("splitConnected", split)
             + param("RichString", "thresholds", thresholds)
             + flag("segmentLayers", layers)
+            # Refining cuts this mesh's own segment: it has no homogenise option.
+            + ("" if name == REFINE else homogenise_params(homogenise, target))
             + " </filter>\n")
 
 
@@ -95,7 +102,8 @@ def flow_params(initial_metric, iterations, time_step, feature_weight):
 
 
 def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, iterations=100,
-               time_step=0.01, sigma=0.0, feature_weight=0.0, split=False, layers=False):
+               time_step=0.01, sigma=0.0, feature_weight=0.0, split=False, layers=False,
+               homogenise=False, target=0.0):
     return (f' <filter name="{GCF_SEGMENT}">\n'
             + param("RichInt", "k", k)
             + flow_params(initial_metric, iterations, time_step, feature_weight)
@@ -104,6 +112,7 @@ def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, iterati
             + param("RichFloat", "sigma", sigma)
             + flag("splitConnected", split)
             + flag("segmentLayers", layers)
+            + homogenise_params(homogenise, target)
             + " </filter>\n")
 
 
@@ -279,7 +288,8 @@ def gcf_fields(options, filter_fn=None):
         fields.pop(name, None)
     if "split" in fields:
         fields["split_connected"] = fields.pop("split")
-    fields.pop("layers", None)
+    for name in ("layers", "homogenise", "target"):
+        fields.pop(name, None)
     for name in ("time_step", "sigma", "feature_weight"):
         if name in fields:
             fields[name] = f32(fields[name])
@@ -376,8 +386,33 @@ def thresholds_for(mesh_path, quantiles):
     return [float(np.quantile(values[np.isfinite(values)], q)) for q in quantiles]
 
 
+def check_layers(proc, outs, v, f, ref):
+    """Layer 1 + s must be the C API's gcfseg_get_segment_mesh of segment s (ref.segment_mesh):
+    its vertex and face counts, its vertices (the positions of the segment's vertex ids, in
+    order), its re-indexed triangles, quality = s; and the log names it "segment s" with those
+    counts."""
+    count = ref.segment_count
+    assert len(outs) == 1 + count, f"{len(outs) - 1} layer files for {count} segments"
+    sizes = []
+    for segment, out in enumerate(outs[1:]):
+        part = ref.segment_mesh(segment)
+        lv, lf, lvq, lfq = load_ply(out)
+        assert (len(lv), len(lf)) == (len(part.vertex_ids), len(part.face_ids)), \
+            (f"layer {segment + 1}: {len(lv)} vertices and {len(lf)} faces, gcfseg_get_segment_mesh "
+             f"gives {len(part.vertex_ids)} and {len(part.face_ids)}")
+        assert np.array_equal(lv, v[part.vertex_ids]), f"layer {segment + 1}: vertices differ"
+        assert np.array_equal(lf, part.faces.astype(np.uint32)), f"layer {segment + 1}: triangles differ"
+        assert np.all(lfq == segment), f"layer {segment + 1} holds faces of other segments"
+        line = (f'gcfseg: layer "segment {segment}": segment {segment}, {len(part.vertex_ids)} vertices, '
+                f"{len(part.face_ids)} faces")
+        assert line in proc.stdout, f"no log line {line!r}"
+        sizes.append((len(part.vertex_ids), len(part.face_ids)))
+    assert sum(n for _, n in sizes) == len(f), "the layers do not hold every face once"
+    return f"{count} layers (vertices, faces) {sizes} as gcfseg_get_segment_mesh"
+
+
 def layers_case(mesh_path, k):
-    @check(f"segment layers: {mesh_path.name} k={k}: one layer per segment with its faces")
+    @check(f"segment layers: {mesh_path.name} k={k}: one layer per segment, the C API's segment meshes")
     def _():
         layers = [0] + list(range(1, k + 1))
         proc, outs = run_server("layers", mesh_path, script(fiedler_filter(SEGMENT, k, layers=True)),
@@ -387,16 +422,53 @@ def layers_case(mesh_path, k):
         ref = reference_mesh(v, f)
         ref.fiedler_segment(k, window=float(np.float32(0.05)))
         assert_labels_equal(vq, fq, ref)
-        face_labels = ref.labels("face")
-        for segment, out in enumerate(outs[1:]):
-            lv, lf, lvq, lfq = load_ply(out)
-            mine = f[face_labels == segment]
-            assert len(lf) == len(mine), f"layer {segment + 1}: {len(lf)} faces, segment has {len(mine)}"
-            assert np.all(lfq == segment), f"layer {segment + 1} holds faces of other segments"
-            # The same triangles, as sets of corner positions (the layer renumbers vertices).
-            key = lambda verts, tris: sorted(map(bytes, np.sort(verts[tris].reshape(len(tris), -1), axis=1)))
-            assert key(lv, lf) == key(v, mine), f"layer {segment + 1}: triangles differ from segment {segment}"
-        return f"{k} layers with {[int((face_labels == s).sum()) for s in range(k)]} faces"
+        return check_layers(proc, outs, v, f, ref)
+
+
+def gcf_layers_case(mesh_path, k, **options):
+    @check(f"GCF segment layers: {mesh_path.name} k={k} {options}: the C API's segment meshes")
+    def _():
+        proc, outs = run_server("gcf-layers", mesh_path, script(gcf_filter(k=k, layers=True, **options)),
+                                layers=[0] + list(range(1, k + 1)))
+        expect_success(proc, outs, GCF_STAGES)
+        v, f, vq, fq = load_ply(outs[0])
+        ref = reference_mesh(v, f)
+        fields = gcf_fields(dict(k=k, **options))
+        if options.get("homogenise"):
+            ref.gcf_segment_homogenised(**fields, target_edge_length=f32(options.get("target", 0.0)))
+        else:
+            gcf.gcf_segment(ref, **fields)
+        assert ref.segment_count == k, f"the reference made {ref.segment_count} segments, not {k}"
+        assert_labels_equal(vq, fq, ref)
+        return check_layers(proc, outs, v, f, ref)
+
+
+def homogenised_case(name, mesh_path, method, target=0.0, **options):
+    """The homogenise option: the labels must equal the binding's *_segment_homogenised on the
+    same arrays (the remeshing and the transfer are the library's); the remesher's progress
+    stages reach meshlabserver's output."""
+    @check(f"homogenised {method} {name}: {mesh_path.name} target={target} {options}")
+    def _():
+        if method == "fiedler":
+            mlx = script(fiedler_filter(SEGMENT, homogenise=True, target=target, **options))
+            stages = ("remesh-", "transfer labels")
+        else:
+            mlx = script(gcf_filter(homogenise=True, target=target, **options))
+            stages = ("remesh-", "gcf-flow", "transfer labels")
+        # (meshlabserver prints a report only when its percentage changes: which of the
+        # remesher's step names appear depends on the mesh.)
+        proc, (out,) = run_server("homogenised-" + name, mesh_path, mlx)
+        expect_success(proc, [out], stages)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        if method == "fiedler":
+            o = {**defaults_of(fiedler_filter), **options}
+            ref.fiedler_segment_homogenised(o["k"], window=f32(o["window"]), weights=o["weights"],
+                                            filter=o["profile"], split_connected=o["split"],
+                                            target_edge_length=f32(target))
+        else:
+            ref.gcf_segment_homogenised(**gcf_fields(options), target_edge_length=f32(target))
+        return assert_labels_equal(vq, fq, ref) + f", meshlabserver {proc.elapsed:.1f} s"
 
 
 def refine_case(mesh_path, k, segment, refine_k, weights):
@@ -496,6 +568,8 @@ def main():
     else:
         print(f"note: {SHARED / 'armadillo.obj'} not found, the 43k-vertex case is skipped")
     layers_case(camel, 3)
+    homogenised_case("knight-default-length", knight, "fiedler", k=3)
+    homogenised_case("camel-cotangent", camel, "fiedler", target=0.02, k=4, weights="cotangent")
     refine_case(knight, 3, 1, 2, "unit")
     refine_case(camel, 2, 0, 3, "cotangent")
     vector_case(camel, "unit")
@@ -523,6 +597,10 @@ def main():
                fiedler_filter(SEGMENT, 4, weights="gcf"),
                lambda ref: (gcf.compute_default_metric(ref), ref.fiedler_segment(4, window=f32(0.05), weights="gcf")))
     vector_case(knight, "gcf")
+    gcf_layers_case(knight, 3, mode="landmark", landmarks=16, iterations=10)
+    homogenised_case("knight-gcf-landmark", knight, "gcf", target=0.0, k=3, mode="landmark",
+                     landmarks=16, iterations=10)
+    gcf_layers_case(hourglass, 2, mode="landmark", landmarks=16, iterations=10, homogenise=True)
     distance_case("index", knight, vertex=17, iterations=50)
     distance_case("selection", knight, vertex=0, select="(vi == 137) || (vi == 400)", source=137,
                   initial_metric="dijkstra", iterations=20, time_step=0.02)
@@ -561,6 +639,13 @@ def main():
                "iterations must be at least 0")
     error_case("GCF distance from a loose vertex", box_with_loose_vertex(), script(distance_filter(vertex=12)),
                "referenced by no triangle")
+
+    error_case("homogenise with GCF weights", knight,
+               script(fiedler_filter(SEGMENT, weights="gcf", homogenise=True)), "use unit or cotangent weights")
+    error_case("homogenise target length negative", knight,
+               script(fiedler_filter(SEGMENT, homogenise=True, target=-1.0)), "target_edge_length = -1")
+    error_case("GCF homogenise target length negative", knight,
+               script(gcf_filter(homogenise=True, target=-1.0, **gcf_fast)), "target_edge_length = -1")
 
     print(f"{results['passed']} passed, {results['failed']} failed")
     return 1 if results["failed"] else 0

@@ -73,12 +73,12 @@ shot menu.png
 click 483 362 2          # Fiedler Segmentation (gcfseg): its dialog
 xdotool search --name "Fiedler Segmentation \(gcfseg\)" >/dev/null 2>&1 || die "the filter's dialog did not open"
 shot dialog.png
-click 300 223 0.3        # the k field
+click 300 253 0.3        # the k field
 xdotool key ctrl+a type 4
-click 351 505 3          # Apply
+click 351 595 3          # Apply
 wait_log "$LOG1" "gcfseg: Fiedler segmentation: 4 segments" 30 || die "the filter did not run: $(tail -5 "$LOG1")"
 wait_log "$LOG1" "Applied filter Fiedler Segmentation (gcfseg)" 10 || die "MeshLab did not finish the filter"
-click 121 505 2          # Close
+click 121 595 2          # Close
 shot segmented.png
 grep -F "gcfseg:" "$LOG1" | sed 's/^/  bunny: /'
 kill "$MESHLAB"; wait "$MESHLAB" 2>/dev/null || true; MESHLAB=
@@ -88,9 +88,9 @@ LOG2="$OUT/gui-error.log"
 start_meshlab "$ROOT/tests/data/decimated-knight.off" "$LOG2"
 open_fiedler_dialog
 click 483 362 2
-click 300 223 0.3
+click 300 253 0.3
 xdotool key ctrl+a type 100000
-click 351 505 3          # Apply
+click 351 595 3          # Apply
 wait_log "$LOG2" "gcfseg: Fiedler segmentation: invalid argument: k = 100000" 30 || die "no gcfseg error in the log: $(tail -5 "$LOG2")"
 xdotool search --name "Filter Failure" >/dev/null 2>&1 || die "MeshLab shows no Filter Failure dialog"
 shot error.png

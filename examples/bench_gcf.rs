@@ -12,6 +12,7 @@
 mod support;
 use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{Mesh, Progress};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -32,29 +33,6 @@ fn peak_rss_mb() -> f64 {
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|v| v.parse::<f64>().ok())
         .map_or(f64::NAN, |kb| kb / 1024.0)
-}
-
-fn agreement(a: &[u32], b: &[u32]) -> f64 {
-    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
-    let mut conf = vec![vec![0usize; k]; k];
-    for (&x, &y) in a.iter().zip(b) {
-        conf[x as usize][y as usize] += 1;
-    }
-    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
-    for _ in 0..k {
-        let mut best = (0, 0, 0);
-        for i in 0..k {
-            for j in 0..k {
-                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
-                    best = (conf[i][j], i, j);
-                }
-            }
-        }
-        ua[best.1] = true;
-        ub[best.2] = true;
-        agree += best.0;
-    }
-    agree as f64 / a.len() as f64
 }
 
 fn segment(mesh: &Mesh, p: &GcfParams) -> (Vec<u32>, f64, f64) {
@@ -138,7 +116,7 @@ fn main() {
         println!(
             "   landmark: {:.1} s; agreement with exact {:.4}",
             tm + ts,
-            agreement(&exact, &landmark)
+            matched_agreement(&exact, &landmark)
         );
     }
 
@@ -169,7 +147,7 @@ fn main() {
             raw.positions.len(),
             te + se,
             tl + sl,
-            agreement(&exact, &landmark)
+            matched_agreement(&exact, &landmark)
         );
     }
     let mut big = vec![(

@@ -5,30 +5,8 @@ mod support;
 use gcfseg::Progress;
 use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric};
 use gcfseg::kmeans::kmeans;
+use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_landmarks};
-
-fn agreement(a: &[u32], b: &[u32]) -> f64 {
-    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
-    let mut conf = vec![vec![0usize; k]; k];
-    for (&x, &y) in a.iter().zip(b) {
-        conf[x as usize][y as usize] += 1;
-    }
-    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
-    for _ in 0..k {
-        let mut best = (0, 0, 0);
-        for i in 0..k {
-            for j in 0..k {
-                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
-                    best = (conf[i][j], i, j);
-                }
-            }
-        }
-        ua[best.1] = true;
-        ub[best.2] = true;
-        agree += best.0;
-    }
-    agree as f64 / a.len() as f64
-}
 
 fn cluster(e: &Embedding, k: usize, seed: u64) -> Vec<u32> {
     let mut c = e.coords.clone();
@@ -70,8 +48,8 @@ fn main() {
     let lu = cluster(&uncut, k, 1);
     println!(
         "cut seed1 vs seed2 {:.4}; cut vs uncut {:.4}",
-        agreement(&lc, &lc2),
-        agreement(&lc, &lu)
+        matched_agreement(&lc, &lc2),
+        matched_agreement(&lc, &lu)
     );
     for m_l in [32usize, 64, 128] {
         let step = n / m_l;
@@ -88,8 +66,8 @@ fn main() {
                 .iter()
                 .map(|x| (x * 1e4).round() / 1e4)
                 .collect::<Vec<_>>(),
-            agreement(&lu, &l),
-            agreement(&lc, &l)
+            matched_agreement(&lu, &l),
+            matched_agreement(&lc, &l)
         );
     }
     for f in [0.1, 0.5, 1.0] {
@@ -97,7 +75,7 @@ fn main() {
         let uncut = embed_landmarks(&c.rows, &c.sources, n, sigma * f / 0.5, k, none).unwrap();
         println!(
             "sigma fraction {f}: cut vs uncut {:.4}, eig cut {:?}",
-            agreement(&cluster(&cut, k, 1), &cluster(&uncut, k, 1)),
+            matched_agreement(&cluster(&cut, k, 1), &cluster(&uncut, k, 1)),
             cut.eigenvalues
                 .iter()
                 .map(|x| (x * 1e4).round() / 1e4)

@@ -1,6 +1,8 @@
 //! Time of the GCF flow per source per iteration on a mesh (one thread), with the number of
 //! numeric factorisations and PCG iterations it took.
 //! cargo run --release --example gcf_flow_timing -- FILE [SOURCES]
+//! With DUMP=TAG in the environment, each source's final field is written to
+//! $TMPDIR/field_TAG_S.bin (f64, little endian) for comparing solver settings.
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
@@ -37,6 +39,14 @@ fn main() {
             .distances(&ops, s * ops.n / sources, &mut row, &mut ws.solve)
             .unwrap();
         flow.evolve(&mut row, &mut ws, &|| true).unwrap();
+        if let Ok(tag) = std::env::var("DUMP") {
+            let bytes: Vec<u8> = row.iter().flat_map(|x| x.to_le_bytes()).collect();
+            std::fs::write(
+                std::env::temp_dir().join(format!("field_{tag}_{s}.bin")),
+                bytes,
+            )
+            .unwrap();
+        }
     }
     let el = t.elapsed().as_secs_f64();
     println!(

@@ -42,19 +42,6 @@
 // Memory limit of a new handle: 4 GiB.
 #define GCFSEG_DEFAULT_MEMORY_LIMIT 4294967296
 
-// The automatic k's floor: only peaks at least this many times `peak_level` prominent can be
-// necks.
-#define PEAK_FLOOR 1.0
-
-// The automatic k's gap: the necks are the ranked peaks before the largest relative drop of
-// prominence (among the peaks above the floor), when that drop is at least this ratio.
-// Measured (unit and cotangent weights, window 0.05), prominence over `peak_level`: the necks
-// of generated bead chains and dumbbells 1.8–9.9, their other peaks at most 0.6 (drop ≥ 3.4);
-// a sphere's peaks 1.8, 0.95, … (drop 1.85: k = 1); the knight 3.5 then 0.47 (unit; cotangent
-// 4.6, 2.7, 1.0, 0.4), the bunny 2.3 then 0.73, the camel's head 0.98 (unit; cotangent 2.2,
-// 1.2, 0.35).
-#define NECK_GAP 2.0
-
 // Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
 // and `gcfseg_last_error_message` says which element or argument caused it.
 typedef enum gcfseg_status {
@@ -265,6 +252,11 @@ typedef struct gcfseg_gcf_params {
   double sigma;
   // Seed of the k-means seeding. Same seed, same labels.
   uint64_t seed;
+  // Landmark mode: a component of more vertices runs its flows on an isotropic remesh
+  // with about this many (the landmarks' rows carried back by closest point); 0: 4000;
+  // UINT32_MAX: never. At least 200 otherwise. A caller built against an older header (a
+  // smaller struct_size) gets the default.
+  uint32_t flow_vertices;
 } gcfseg_gcf_params;
 
 // One segment of the last segmentation as a mesh of its own (`gcfseg_get_segment_mesh`): the

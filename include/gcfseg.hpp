@@ -291,6 +291,9 @@ struct GcfParams {
     double feature_weight;           ///< curvature stopping weight, 0 = off
     double sigma;                    ///< affinity width in mesh units; 0: per component, automatic
     std::uint64_t seed;              ///< k-means seeding; same seed, same labels
+    /// Landmark mode: larger components run their flows on a remesh of about this many
+    /// vertices; 0: 4000; UINT32_MAX: never (the mesh itself); otherwise >= 200.
+    std::uint32_t flow_vertices;
 
     /// The library's defaults.
     GcfParams() : GcfParams(detail::gcf_defaults()) {}
@@ -301,7 +304,7 @@ struct GcfParams {
           iterations(c.iterations), threads(c.threads), dims(c.dims), restarts(c.restarts),
           split_connected(c.split_connected != 0), time_step(c.time_step),
           tolerance(c.tolerance), feature_weight(c.feature_weight), sigma(c.sigma),
-          seed(c.seed) {}
+          seed(c.seed), flow_vertices(c.flow_vertices) {}
 
     /// The C struct: the library's defaults first (so fields a newer library appends keep
     /// their defaults), then these values.
@@ -321,6 +324,7 @@ struct GcfParams {
         c.feature_weight = feature_weight;
         c.sigma = sigma;
         c.seed = seed;
+        c.flow_vertices = flow_vertices;
         return c;
     }
 
@@ -339,6 +343,7 @@ struct GcfParams {
     GcfParams &with_feature_weight(double v) { feature_weight = v; return *this; }
     GcfParams &with_sigma(double v) { sigma = v; return *this; }
     GcfParams &with_seed(std::uint64_t v) { seed = v; return *this; }
+    GcfParams &with_flow_vertices(std::uint32_t v) { flow_vertices = v; return *this; }
 };
 
 /// What a mesh is made of (gcfseg_mesh_stats without struct_size).

@@ -28,13 +28,15 @@ use crate::surface_operators::SurfaceOperators;
 /// 1/|∇φ| is evaluated at max(|∇φ|, floor), floor = this × the initial mean |∇φ0|.
 pub const GRADIENT_FLOOR: f64 = 1e-3;
 
-/// Steps after the first are solved by conjugate gradients preconditioned with the factor of an
-/// earlier step (the weights 1/|∇φ| change little from one step to the next, so the stale
-/// factor is an excellent preconditioner and a numeric factorisation, ~10× a solve, is saved).
-/// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 2 sources): with a
-/// refactorisation after 8 iterations, 53 factorisations in 200 steps and 6.4 PCG iterations a
-/// step, 8.8 ms a step against 12–14 ms factorising every step.
-pub const PCG_TOLERANCE: f64 = 1e-8;
+/// Every step is solved by conjugate gradients preconditioned with the factor of an earlier
+/// step (the weights 1/|∇φ| change little from one step to the next, so a stale factor is an
+/// excellent preconditioner and a numeric factorisation, ~10× a solve, is saved). The first
+/// guess extrapolates the last two steps linearly in time.
+/// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 2 sources, 100
+/// steps): against fields solved to 1e-13 the largest difference is 7e-5 of the field's range
+/// (mean 1e-5; the heat method's own error is ~1e-3); 1e-8 took 53 factorisations and 6.4
+/// iterations a step, 1e-6 with the extrapolated guess 29 and 5.7.
+pub const PCG_TOLERANCE: f64 = 1e-6;
 /// A step that needs more PCG iterations than this refactorises for the next step.
 pub const REFACTOR_AFTER: usize = 8;
 /// PCG gives up after this many iterations and the step is solved by a fresh factorisation.
@@ -111,6 +113,10 @@ pub struct FlowWorkspace<'p> {
     vertex_grad: Vec<f64>,
     vertex_weight: Vec<f64>,
     next: Vec<f64>,
+    /// φ of the previous step, the step's first guess (extrapolated) and the PCG iterate.
+    previous: Vec<f64>,
+    guess: Vec<f64>,
+    x: Vec<f64>,
     /// PCG vectors: residual, preconditioned residual, direction, A·direction.
     r: Vec<f64>,
     z: Vec<f64>,
@@ -163,6 +169,9 @@ impl<'a> Flow<'a> {
             vertex_grad: vec![0.0; self.ops.n],
             vertex_weight: vec![0.0; self.ops.n],
             next: vec![0.0; self.ops.n],
+            previous: vec![0.0; self.ops.n],
+            guess: vec![0.0; self.ops.n],
+            x: vec![0.0; self.ops.n],
             r: vec![0.0; self.ops.n],
             z: vec![0.0; self.ops.n],
             p: vec![0.0; self.ops.n],
@@ -209,15 +218,22 @@ impl<'a> Flow<'a> {
             }
             self.vertex_gradient_norms(ws, floor);
             self.assemble(phi, ws, floor);
-            let solved = step > 0 && !ws.refactor && Self::pcg(phi, ws);
+            self.first_guess(phi, ws, step);
+            let fresh = step == 0 || ws.refactor;
+            if fresh {
+                Self::refactorize(ws, step)?;
+            }
+            let mut solved = Self::pcg(ws);
+            if !solved && !fresh {
+                Self::refactorize(ws, step)?;
+                solved = Self::pcg(ws);
+            }
             if !solved {
-                ws.factor
-                    .factorize()
-                    .map_err(|e| Error::numerical(format!("GCF step {step}: {}", e.message)))?;
-                ws.factorizations += 1;
-                ws.refactor = false;
+                // Not even the fresh factor converges in PCG_MAX_ITERATIONS (which in exact
+                // arithmetic takes one iteration): take its direct solution.
                 ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
             }
+            ws.previous.copy_from_slice(phi);
             let mut change = 0.0f64;
             for (p, &q) in phi.iter_mut().zip(&ws.next) {
                 change = change.max((q - *p).abs());
@@ -235,20 +251,42 @@ impl<'a> Flow<'a> {
         Ok(self.params.iterations)
     }
 
+    /// x0 for the step: φ + (φ − φ_previous), the linear extrapolation in time (φ itself at the
+    /// first step). Fewer PCG iterations than starting from φ (5.7 against 6.4 a step).
+    fn first_guess(&self, phi: &[f64], ws: &mut FlowWorkspace, step: u32) {
+        if step == 0 {
+            ws.guess.copy_from_slice(phi);
+        } else {
+            for ((x, &p), &q) in ws.guess.iter_mut().zip(phi).zip(&ws.previous) {
+                *x = p + (p - q);
+            }
+        }
+    }
+
+    fn refactorize(ws: &mut FlowWorkspace, step: u32) -> Result<()> {
+        ws.factor
+            .factorize()
+            .map_err(|e| Error::numerical(format!("GCF step {step}: {}", e.message)))?;
+        ws.factorizations += 1;
+        ws.refactor = false;
+        Ok(())
+    }
+
     /// Solves the assembled system for `ws.next` (right-hand side in, solution out) by
-    /// conjugate gradients from x0 = φ, preconditioned by the stale factor. False (and `next`
-    /// untouched) when it does not converge in `PCG_MAX_ITERATIONS`.
-    fn pcg(phi: &[f64], ws: &mut FlowWorkspace) -> bool {
+    /// conjugate gradients from `ws.guess`, preconditioned by the (stale) factor. False (and
+    /// `next` untouched) when it does not converge in `PCG_MAX_ITERATIONS`.
+    fn pcg(ws: &mut FlowWorkspace) -> bool {
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let b_norm = dot(&ws.next, &ws.next).sqrt();
         if b_norm == 0.0 {
-            return false;
+            ws.next.iter_mut().for_each(|v| *v = 0.0);
+            return true;
         }
-        ws.factor.apply(phi, &mut ws.q);
-        for i in 0..phi.len() {
+        ws.x.copy_from_slice(&ws.guess);
+        ws.factor.apply(&ws.x, &mut ws.q);
+        for i in 0..ws.x.len() {
             ws.r[i] = ws.next[i] - ws.q[i];
         }
-        let mut x = phi.to_vec();
         ws.z.copy_from_slice(&ws.r);
         ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
         ws.p.copy_from_slice(&ws.z);
@@ -257,7 +295,7 @@ impl<'a> Flow<'a> {
             if dot(&ws.r, &ws.r).sqrt() <= PCG_TOLERANCE * b_norm {
                 ws.pcg_iterations += it as u64;
                 ws.refactor = it > REFACTOR_AFTER;
-                ws.next.copy_from_slice(&x);
+                ws.next.copy_from_slice(&ws.x);
                 return true;
             }
             if it == PCG_MAX_ITERATIONS {
@@ -269,8 +307,8 @@ impl<'a> Flow<'a> {
                 break;
             }
             let alpha = rz / pq;
-            for i in 0..x.len() {
-                x[i] += alpha * ws.p[i];
+            for i in 0..ws.x.len() {
+                ws.x[i] += alpha * ws.p[i];
                 ws.r[i] -= alpha * ws.q[i];
             }
             ws.z.copy_from_slice(&ws.r);
@@ -278,7 +316,7 @@ impl<'a> Flow<'a> {
             let rz_next = dot(&ws.r, &ws.z);
             let beta = rz_next / rz;
             rz = rz_next;
-            for i in 0..x.len() {
+            for i in 0..ws.x.len() {
                 ws.p[i] = ws.z[i] + beta * ws.p[i];
             }
         }
@@ -326,5 +364,101 @@ impl<'a> Flow<'a> {
             self.pattern,
             values,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+    use glam::DVec3;
+
+    /// A closed, bumpy surface: a torus of `nu` × `nv` vertices whose tube radius varies, so
+    /// that the flow has a neck to gather at.
+    fn bumpy_torus(nu: usize, nv: usize) -> Mesh {
+        let mut positions = Vec::new();
+        for i in 0..nu {
+            let u = i as f64 / nu as f64 * std::f64::consts::TAU;
+            let r = 0.25 + 0.15 * (2.0 * u).cos();
+            for j in 0..nv {
+                let v = j as f64 / nv as f64 * std::f64::consts::TAU;
+                positions.push(DVec3::new(
+                    (1.0 + r * v.cos()) * u.cos(),
+                    (1.0 + r * v.cos()) * u.sin(),
+                    r * v.sin(),
+                ));
+            }
+        }
+        let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
+        let mut triangles = Vec::new();
+        for i in 0..nu {
+            for j in 0..nv {
+                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        Mesh::new(positions, triangles).unwrap()
+    }
+
+    /// The stale-factor PCG with the extrapolated guess against the same backward Euler steps
+    /// each solved by a fresh factorisation: the fields agree to far below the discretisation
+    /// error, and the shortcut did save factorisations.
+    #[test]
+    fn preconditioned_steps_match_direct_solves() {
+        let mesh = bumpy_torus(60, 16);
+        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
+        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
+        let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
+        let params = FlowParams {
+            iterations: 60,
+            ..FlowParams::default()
+        };
+        let flow = Flow::new(&ops, &pattern, params);
+        let initial: Vec<f64> = mesh
+            .positions
+            .iter()
+            .map(|p| (p.truncate() - glam::DVec2::new(1.0, 0.0)).length())
+            .collect();
+        let mut fast = initial.clone();
+        let mut ws = flow.workspace().unwrap();
+        flow.evolve(&mut fast, &mut ws, &|| true).unwrap();
+        assert!(
+            ws.factorizations < params.iterations as u64 / 2,
+            "{}",
+            ws.factorizations
+        );
+
+        let mut direct = initial.clone();
+        let mut wd = flow.workspace().unwrap();
+        flow.face_gradient_norms(&direct, &mut wd.grad_norm);
+        let mean_grad = wd
+            .grad_norm
+            .iter()
+            .zip(&ops.face_area)
+            .map(|(g, a)| g * a)
+            .sum::<f64>()
+            / ops.total_area;
+        let floor = GRADIENT_FLOOR * mean_grad;
+        for _ in 0..params.iterations {
+            flow.face_gradient_norms(&direct, &mut wd.grad_norm);
+            flow.vertex_gradient_norms(&mut wd, floor);
+            flow.assemble(&direct, &mut wd, floor);
+            wd.factor.factorize().unwrap();
+            wd.factor.solve_in_place(&mut wd.next, &mut wd.solve);
+            direct.copy_from_slice(&wd.next);
+        }
+        let range = initial.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let moved = initial
+            .iter()
+            .zip(&direct)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let diff = fast
+            .iter()
+            .zip(&direct)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(moved > 0.05 * range, "the flow hardly moved: {moved}");
+        assert!(diff < 1e-4 * range, "PCG vs direct: {diff} (range {range})");
     }
 }

@@ -218,6 +218,11 @@ pub struct gcfseg_gcf_params {
     pub sigma: f64,
     /// Seed of the k-means seeding. Same seed, same labels.
     pub seed: u64,
+    /// Landmark mode: a component of more vertices runs its flows on an isotropic remesh
+    /// with about this many (the landmarks' rows carried back by closest point); 0: 4000;
+    /// UINT32_MAX: never. At least 200 otherwise. A caller built against an older header (a
+    /// smaller struct_size) gets the default.
+    pub flow_vertices: u32,
 }
 
 /// Parameters of `gcfseg_fiedler_segment` and `gcfseg_fiedler_refine`. Fill with
@@ -1149,6 +1154,7 @@ fn default_gcf_params() -> gcfseg_gcf_params {
         feature_weight: d.metric.flow.feature_weight,
         sigma: d.sigma,
         seed: d.seed,
+        flow_vertices: 0,
     }
 }
 
@@ -1218,6 +1224,11 @@ unsafe fn gcf_params(params: *const gcfseg_gcf_params) -> Result<GcfParams> {
             mode,
             landmarks: p.landmarks as usize,
             threads: p.threads as usize,
+            flow_vertices: if p.flow_vertices == u32::MAX {
+                usize::MAX
+            } else {
+                p.flow_vertices as usize
+            },
         },
         k: p.k as usize,
         sigma: p.sigma,

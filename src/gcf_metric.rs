@@ -8,7 +8,14 @@
 //!
 //! Exact mode: every vertex is a source, R is n × n (8 n² bytes), symmetrised (R + Rᵀ)/2.
 //! Landmark mode: m sources by farthest-point sampling (Dijkstra distances), R is m × n, its
-//! m × m landmark block symmetrised; the spectral stage extends it by Nyström.
+//! m × m landmark block symmetrised; the spectral stage extends it by Nyström. A component of
+//! more than `flow_vertices` vertices (default `DEFAULT_FLOW_VERTICES`) has its flows run on
+//! a proxy: its isotropic remesh with about that many vertices (`isotropic_remeshing`). The
+//! landmarks are chosen there, each row is carried back to the component's own vertices by
+//! barycentric interpolation at their closest points on the proxy, and each landmark becomes
+//! the component vertex nearest to it. The flow's cost grows faster than n, and what it
+//! resolves — which part a vertex belongs to, where the necks are — is a coarse-scale
+//! feature: a 100k-vertex mesh then costs about what a 4k one does, plus the remeshing.
 //!
 //! Sources run in parallel, one per thread (each with its own numeric factor on the shared
 //! symbolic analysis): every row is computed by the same sequential code whatever the thread
@@ -18,8 +25,10 @@
 use crate::curvature_flow::{Flow, FlowParams, FlowWorkspace};
 use crate::error::{Error, Result, try_vec};
 use crate::geodesic_distance::{DistanceSolver, EdgeGraph, InitialMetric};
+use crate::isotropic_remeshing::{RemeshParams, SurfaceLocator, isotropic_remesh};
 use crate::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
+use crate::segment_export::segment_mesh;
 use crate::sparse_cholesky::CholeskyPattern;
 use crate::surface_operators::SurfaceOperators;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -36,6 +45,14 @@ pub enum MetricMode {
 pub const AUTO_EXACT_MAX_VERTICES: usize = 1500;
 /// Landmarks per component when the caller gives 0.
 pub const DEFAULT_LANDMARKS: usize = 64;
+/// Landmark mode's flows run on a proxy of about this many vertices for larger components,
+/// when the caller gives 0 (see the module doc).
+pub const DEFAULT_FLOW_VERTICES: usize = 4000;
+/// The smallest proxy a caller may ask for: below it the remesh loses whole parts.
+pub const MIN_FLOW_VERTICES: usize = 200;
+/// Remeshing rounds that build the proxy (the remesher's default is 10; from a finer mesh the
+/// first rounds, which collapse, do most of the work).
+const PROXY_REMESH_ROUNDS: usize = 5;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricParams {
@@ -46,6 +63,9 @@ pub struct MetricParams {
     pub landmarks: usize,
     /// Worker threads (0: all cores). Results do not depend on it.
     pub threads: usize,
+    /// Landmark mode: components with more vertices run their flows on a proxy of about this
+    /// many (0: `DEFAULT_FLOW_VERTICES`; `usize::MAX`: never).
+    pub flow_vertices: usize,
 }
 
 impl Default for MetricParams {
@@ -56,6 +76,7 @@ impl Default for MetricParams {
             mode: MetricMode::Auto,
             landmarks: 0,
             threads: 0,
+            flow_vertices: 0,
         }
     }
 }
@@ -63,6 +84,12 @@ impl Default for MetricParams {
 impl MetricParams {
     pub fn validate(&self) -> Result<()> {
         self.flow.validate()?;
+        if self.flow_vertices > 0 && self.flow_vertices < MIN_FLOW_VERTICES {
+            return Err(Error::invalid_argument(format!(
+                "flow_vertices is {}; at least {MIN_FLOW_VERTICES} (0: {DEFAULT_FLOW_VERTICES})",
+                self.flow_vertices
+            )));
+        }
         if self.threads > 1024 {
             return Err(Error::invalid_argument(format!(
                 "threads is {}; at most 1024",
@@ -80,6 +107,15 @@ impl MetricParams {
         } == MetricParams {
             threads: 0,
             ..*other
+        }
+    }
+
+    /// The proxy size of landmark mode (see `flow_vertices`).
+    pub fn flow_vertex_limit(&self) -> usize {
+        if self.flow_vertices > 0 {
+            self.flow_vertices
+        } else {
+            DEFAULT_FLOW_VERTICES
         }
     }
 
@@ -103,6 +139,8 @@ pub struct ComponentMetric {
     pub rows: Vec<f64>,
     /// Flow steps taken, summed over sources.
     pub steps: u64,
+    /// Vertices of the surface the flows ran on: the component's, or its proxy's.
+    pub flow_vertices: usize,
 }
 
 pub struct GcfMetric {
@@ -247,7 +285,18 @@ fn component_metric(
             exact,
             rows,
             steps: 0,
+            flow_vertices: n,
         });
+    }
+    if !exact && n > params.flow_vertex_limit() {
+        if let Some(proxy) = progress.within(0.0, 0.05, |p| {
+            p.report(0.0, "gcf-proxy")?;
+            build_proxy(mesh, &vertices, params.flow_vertex_limit())
+        })? {
+            return progress.within(0.05, 1.0, |p| {
+                landmarks_on_proxy(mesh, vertices, &proxy, params, memory_limit, p)
+            });
+        }
     }
     let s = setup(mesh, &vertices, memory_limit)?;
     progress.report(0.0, "gcf-setup")?;
@@ -275,6 +324,122 @@ fn component_metric(
         exact,
         rows,
         steps,
+        flow_vertices: n,
+    })
+}
+
+/// The proxy of a component: its isotropic remesh with about `target` vertices (edge length
+/// of an equilateral mesh of that size, eq. of `default_target_edge_length`). None when the
+/// remesh is not one component of at least `MIN_FLOW_VERTICES` vertices (a component held
+/// together by a non-manifold vertex can fall apart): the flows then run on the component.
+fn build_proxy(mesh: &Mesh, vertices: &[u32], target: usize) -> Result<Option<Mesh>> {
+    let component = mesh.topology.vertex_component[vertices[0] as usize];
+    let faces: Vec<u32> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            if mesh.topology.vertex_component[t[0] as usize] == component {
+                0
+            } else {
+                NO_LABEL
+            }
+        })
+        .collect();
+    let piece = segment_mesh(mesh, &faces, 0)?;
+    let positions = piece
+        .vertices
+        .iter()
+        .map(|&v| mesh.positions[v as usize])
+        .collect();
+    let sub = Mesh::new(positions, piece.triangles)?;
+    let area = sub.topology.info.surface_area;
+    let length = (2.0 * area / (3f64.sqrt() * target as f64)).sqrt();
+    if !(length.is_finite() && length > 0.0) {
+        return Ok(None);
+    }
+    let remesh = RemeshParams {
+        target_edge_length: length,
+        iterations: PROXY_REMESH_ROUNDS,
+        ..RemeshParams::default()
+    };
+    let proxy = isotropic_remesh(&sub, &remesh)?.mesh;
+    let info = proxy.topology.info;
+    let usable = info.n_components == 1
+        && info.n_unreferenced_vertices == 0
+        && proxy.n_vertices() >= MIN_FLOW_VERTICES;
+    Ok(usable.then_some(proxy))
+}
+
+/// Landmark rows of a component computed on its proxy and carried back (see the module doc).
+fn landmarks_on_proxy(
+    mesh: &Mesh,
+    vertices: Vec<u32>,
+    proxy: &Mesh,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<ComponentMetric> {
+    let n = vertices.len();
+    let np = proxy.n_vertices();
+    let all: Vec<u32> = (0..np as u32).collect();
+    let s = setup(proxy, &all, memory_limit)?;
+    let proxy_sources =
+        farthest_point_sampling(&EdgeGraph::new(&s.ops), np, landmark_count(params, np));
+    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
+    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
+    let mut proxy_rows = try_vec(proxy_sources.len() * np, 0.0f64, "GCF metric")?;
+    let steps = run_sources(
+        &s,
+        &solver,
+        &flow,
+        &proxy_sources,
+        &mut proxy_rows,
+        params.thread_count(),
+        progress,
+    )?;
+    // Each landmark becomes the component vertex nearest to it; two landmarks on one vertex
+    // (possible only where the proxy is finer than the mesh) keep the first.
+    let mut sources: Vec<u32> = Vec::with_capacity(proxy_sources.len());
+    let mut kept: Vec<usize> = Vec::with_capacity(proxy_sources.len());
+    for (a, &ps) in proxy_sources.iter().enumerate() {
+        let at = proxy.positions[ps as usize];
+        let nearest = (0..n)
+            .min_by(|&x, &y| {
+                let dx = mesh.positions[vertices[x] as usize].distance_squared(at);
+                let dy = mesh.positions[vertices[y] as usize].distance_squared(at);
+                dx.total_cmp(&dy)
+            })
+            .expect("a component has vertices") as u32;
+        if !sources.contains(&nearest) {
+            sources.push(nearest);
+            kept.push(a);
+        }
+    }
+    let m = sources.len();
+    let mut rows = try_vec(m * n, 0.0f64, "GCF metric")?;
+    let cell = (proxy.topology.info.surface_area / np as f64).sqrt();
+    let locator = SurfaceLocator::new(&proxy.positions, &proxy.triangles, cell);
+    for (x, &v) in vertices.iter().enumerate() {
+        let hit = locator.closest(mesh.positions[v as usize]).ok_or_else(|| {
+            Error::new(
+                crate::ErrorKind::Internal,
+                "the proxy surface has no triangle",
+            )
+        })?;
+        let t = proxy.triangles[hit.face as usize];
+        for (row, &a) in rows.chunks_mut(n).zip(&kept) {
+            let pr = &proxy_rows[a * np..(a + 1) * np];
+            row[x] = (0..3).map(|i| hit.bary[i] * pr[t[i] as usize]).sum();
+        }
+    }
+    symmetrise(&mut rows, &sources, n);
+    Ok(ComponentMetric {
+        vertices,
+        sources,
+        exact: false,
+        rows,
+        steps,
+        flow_vertices: np,
     })
 }
 

@@ -28,7 +28,7 @@
 //!   that connected component).
 
 use crate::error::{Error, Result, try_vec};
-use crate::mesh::{Mesh, edge_incidences};
+use crate::mesh::{Mesh, NO_LABEL, edge_incidences};
 use glam::DVec3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -309,6 +309,49 @@ impl Ord for Key {
     }
 }
 
+/// The fraction of elements labelled alike by `a` and `b` after the best one-to-one matching
+/// of their label ids: pairs are matched greedily, largest overlap first (exact for the
+/// near-diagonal overlap tables of two segmentations of one shape). Elements that either side
+/// leaves unlabelled (`NO_LABEL`) count as disagreeing; 1 for two empty labelings. The measure
+/// the GCF benchmark and tests quote for "landmark labels as exact ones".
+pub fn matched_agreement(a: &[u32], b: &[u32]) -> f64 {
+    assert_eq!(a.len(), b.len(), "labelings of different lengths");
+    if a.is_empty() {
+        return 1.0;
+    }
+    let compact = |labels: &[u32]| {
+        let mut ids: Vec<u32> = labels.iter().copied().filter(|&l| l != NO_LABEL).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
+    let (ids_a, ids_b) = (compact(a), compact(b));
+    let mut overlap = vec![0usize; ids_a.len() * ids_b.len()];
+    for (&x, &y) in a.iter().zip(b) {
+        if let (Ok(i), Ok(j)) = (ids_a.binary_search(&x), ids_b.binary_search(&y)) {
+            overlap[i * ids_b.len() + j] += 1;
+        }
+    }
+    let mut cells: Vec<(usize, usize, usize)> = overlap
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c > 0)
+        .map(|(k, &c)| (c, k / ids_b.len(), k % ids_b.len()))
+        .collect();
+    // Largest overlap first; ties by the lower ids, so the result is deterministic.
+    cells.sort_unstable_by(|p, q| q.0.cmp(&p.0).then((p.1, p.2).cmp(&(q.1, q.2))));
+    let (mut used_a, mut used_b) = (vec![false; ids_a.len()], vec![false; ids_b.len()]);
+    let mut agree = 0;
+    for (c, i, j) in cells {
+        if !used_a[i] && !used_b[j] {
+            used_a[i] = true;
+            used_b[j] = true;
+            agree += c;
+        }
+    }
+    agree as f64 / a.len() as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -455,5 +498,24 @@ mod tests {
         let e = compare(&m, &[0; 4], &[0; 3]).unwrap_err();
         assert_eq!(e.kind, crate::ErrorKind::InvalidArgument);
         assert!(e.message.contains("labels_b has 3 labels"), "{}", e.message);
+    }
+
+    #[test]
+    fn matched_agreement_pairs_labels_by_overlap() {
+        // Renamed labels agree fully; one element moved: 5 of 6.
+        assert_eq!(
+            matched_agreement(&[0, 0, 1, 1, 2, 2], &[7, 7, 3, 3, 5, 5]),
+            1.0
+        );
+        assert!(
+            (matched_agreement(&[0, 0, 1, 1, 2, 2], &[7, 7, 3, 3, 3, 5]) - 5.0 / 6.0).abs() < 1e-12
+        );
+        // Two labels merged into one: the larger part is matched, the smaller disagrees.
+        assert!(
+            (matched_agreement(&[0, 0, 0, 1, 1, 2], &[4, 4, 4, 4, 4, 9]) - 4.0 / 6.0).abs() < 1e-12
+        );
+        // Unlabelled elements disagree.
+        assert!((matched_agreement(&[0, NO_LABEL], &[0, NO_LABEL]) - 0.5).abs() < 1e-12);
+        assert_eq!(matched_agreement(&[], &[]), 1.0);
     }
 }

@@ -61,8 +61,29 @@ impl Supernodes {
         Some(out)
     }
 
-    /// Solves L Lᵀ y = P x in place on the permuted vector `y` (y = P x on entry).
+    /// Solves L Lᵀ y = P x in place on the permuted vector `y` (y = P x on entry). With AVX2
+    /// the same code is compiled for 4-wide vectors (measured 1.6 → 0.75–1.0 ms a solve at 11k
+    /// vertices); no fused multiply-add and no reordering, so both paths give the same bits.
+    /// (A factor rounded to f32, tried as the flow's preconditioner, was no faster: the sweeps
+    /// are bound by their short loops, not by memory traffic.)
     pub(crate) fn solve(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { self.solve_avx2(values, y, tmp) };
+            return;
+        }
+        self.solve_portable(values, y, tmp);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_avx2(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
+        self.solve_portable(values, y, tmp);
+    }
+
+    #[inline(always)]
+    fn solve_portable(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
         let ns = self.start.len();
         // Forward: L z = y.
         for s in 0..ns {
@@ -133,6 +154,7 @@ pub(crate) fn prefetch(data: &[f64]) {
 }
 
 /// Dot product with four fixed accumulators: vectorisable, and the same order on every run.
+#[inline(always)]
 pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -425,17 +447,27 @@ impl CholeskyFactor<'_> {
         }
     }
 
+    fn permuted_solve(
+        &self,
+        sn: &Supernodes,
+        values: &[f64],
+        x: &mut [f64],
+        ws: &mut SolveWorkspace,
+    ) {
+        for (yi, &v) in ws.permuted.iter_mut().zip(&sn.perm_fwd) {
+            *yi = x[v];
+        }
+        sn.solve(values, &mut ws.permuted, &mut ws.tmp);
+        for (&yi, &v) in ws.permuted.iter().zip(&sn.perm_fwd) {
+            x[v] = yi;
+        }
+    }
+
     /// x ← A⁻¹ x, x in vertex numbering, with the last factorisation.
     pub fn solve_in_place(&self, x: &mut [f64], ws: &mut SolveWorkspace) {
         let p = self.pattern;
         if let Some(sn) = &p.supernodes {
-            for (yi, &v) in ws.permuted.iter_mut().zip(&sn.perm_fwd) {
-                *yi = x[v];
-            }
-            sn.solve(&self.factor, &mut ws.permuted, &mut ws.tmp);
-            for (&yi, &v) in ws.permuted.iter().zip(&sn.perm_fwd) {
-                x[v] = yi;
-            }
+            self.permuted_solve(sn, &self.factor, x, ws);
             return;
         }
         let llt = LltRef::new(&p.symbolic, &self.factor);

@@ -8,6 +8,7 @@ use gcfseg::curvature_flow::FlowParams;
 use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
 use gcfseg::geodesic_distance::InitialMetric;
+use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{ErrorKind, Mesh, Progress, Segmentation};
 use support::RawMesh;
 
@@ -41,31 +42,6 @@ fn metric(mesh: &Mesh, p: &GcfParams) -> GcfMetric {
 fn segment(mesh: &Mesh, p: &GcfParams) -> Segmentation {
     let m = metric(mesh, p);
     gcf_segment(mesh, &m, p, usize::MAX, &mut Progress::none()).unwrap()
-}
-
-/// Fraction of labels equal after the best one-to-one matching of label ids (greedy on the
-/// confusion matrix, exact for the near-diagonal matrices compared here).
-fn agreement(a: &[u32], b: &[u32]) -> f64 {
-    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
-    let mut conf = vec![vec![0usize; k]; k];
-    for (&x, &y) in a.iter().zip(b) {
-        conf[x as usize][y as usize] += 1;
-    }
-    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
-    for _ in 0..k {
-        let mut best = (0, 0, 0);
-        for i in 0..k {
-            for j in 0..k {
-                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
-                    best = (conf[i][j], i, j);
-                }
-            }
-        }
-        ua[best.1] = true;
-        ub[best.2] = true;
-        agree += best.0;
-    }
-    agree as f64 / a.len() as f64
 }
 
 /// Three beads (radii 1, 0.8, 1) on thin necks, about `step` apart: three obvious parts.
@@ -224,7 +200,7 @@ fn beads_segment_into_beads_exact_and_landmark_agree() {
     let mesh = raw.to_mesh();
     let exact = segment(&mesh, &params(3, MetricMode::Exact, 30));
     let landmark = segment(&mesh, &params(3, MetricMode::Landmark, 30));
-    let a = agreement(&exact.vertex_labels, &landmark.vertex_labels);
+    let a = matched_agreement(&exact.vertex_labels, &landmark.vertex_labels);
     println!(
         "n = {}: exact/landmark agreement {a:.4}",
         raw.positions.len()
@@ -260,7 +236,7 @@ fn labels_do_not_change_with_scale_or_refinement() {
     let refined = segment(&fine.to_mesh(), &p);
     assert!(beads_are_segments(&fine, &refined.vertex_labels));
     let n = raw.positions.len();
-    let a = agreement(&base.vertex_labels, &refined.vertex_labels[..n]);
+    let a = matched_agreement(&base.vertex_labels, &refined.vertex_labels[..n]);
     println!("refined 4×: agreement on the original vertices {a:.4}");
     assert!(a > 0.97, "{a}");
 }
@@ -370,6 +346,61 @@ fn too_large_cancel_and_bad_parameters() {
         .err()
         .unwrap();
     assert!(e.message.contains("time_step"));
+    let mut bad = p;
+    bad.metric.flow_vertices = 199;
+    let e = compute_gcf_metric(&mesh, &bad.metric, usize::MAX, &mut Progress::none())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, ErrorKind::InvalidArgument);
+    assert!(e.message.contains("flow_vertices"), "{}", e.message);
+}
+
+/// Landmark flows on a proxy (an isotropic remesh of about `flow_vertices` vertices): the rows
+/// still belong to the caller's vertices, the proxy has about the size asked for, the beads
+/// are still the segments and the labels those of the flows on the mesh itself; and the
+/// result does not depend on the threads.
+#[test]
+fn landmark_flows_on_a_proxy_agree_with_full_resolution() {
+    let raw = beads(0.1);
+    let mesh = raw.to_mesh();
+    let n = mesh.n_vertices();
+    let mut full = params(3, MetricMode::Landmark, 30);
+    full.metric.flow_vertices = usize::MAX;
+    let proxy = GcfParams {
+        metric: MetricParams {
+            flow_vertices: 700,
+            ..full.metric
+        },
+        ..full
+    };
+    assert!(n > 2 * 700, "the mesh must be larger than its proxy: {n}");
+    let mf = metric(&mesh, &full);
+    let mp = metric(&mesh, &proxy);
+    assert_eq!(mf.components[0].flow_vertices, n);
+    let c = &mp.components[0];
+    println!("n = {n}, proxy {} vertices", c.flow_vertices);
+    assert!(
+        (500..=1000).contains(&c.flow_vertices),
+        "{}",
+        c.flow_vertices
+    );
+    assert_eq!(c.sources.len(), 24);
+    assert_eq!(c.rows.len(), 24 * n);
+    assert!(c.sources.iter().all(|&s| (s as usize) < n));
+    assert!(c.rows.iter().all(|r| r.is_finite() && *r >= 0.0));
+    let lf = gcf_segment(&mesh, &mf, &full, usize::MAX, &mut Progress::none()).unwrap();
+    let lp = gcf_segment(&mesh, &mp, &proxy, usize::MAX, &mut Progress::none()).unwrap();
+    assert!(beads_are_segments(&raw, &lp.vertex_labels));
+    let a = matched_agreement(&lf.vertex_labels, &lp.vertex_labels);
+    println!("proxy against full-resolution landmark labels: {a:.4}");
+    assert!(a > 0.97, "{a}");
+    for threads in [1, 2] {
+        let mut q = proxy.metric;
+        q.threads = threads;
+        let m = compute_gcf_metric(&mesh, &q, usize::MAX, &mut Progress::none()).unwrap();
+        assert_eq!(m.components[0].rows, c.rows, "threads = {threads}");
+        assert_eq!(m.components[0].sources, c.sources);
+    }
 }
 
 #[test]

@@ -50,3 +50,25 @@ fn header_version_macros_match_cargo_toml() {
     let version = unsafe { std::ffi::CStr::from_ptr(gcfseg::ffi::gcfseg_version()) };
     assert_eq!(version.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
 }
+
+/// Every name the header defines is in the library's namespace: `GCFSEG_` macros, `gcfseg_`
+/// types and functions. (A core constant without an entry in cbindgen.toml's `exclude` would
+/// otherwise land in every caller's namespace as a bare macro such as `PEAK_FLOOR`.)
+#[test]
+fn header_defines_only_prefixed_names() {
+    let header =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("include/gcfseg.h"))
+            .unwrap();
+    for line in header.lines() {
+        if let Some(rest) = line.trim().strip_prefix("#define ") {
+            let name = rest
+                .split(|c: char| !c.is_alphanumeric() && c != '_')
+                .next()
+                .unwrap();
+            assert!(
+                name.starts_with("GCFSEG_") || name.starts_with("gcfseg_"),
+                "the header defines `{name}`: add it to cbindgen.toml's exclude list"
+            );
+        }
+    }
+}

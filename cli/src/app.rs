@@ -232,6 +232,10 @@ pub struct SegmentArgs {
     /// GCF: sources per component in landmark mode (0: the core's 64)
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub landmarks: usize,
+    /// GCF landmark mode: components with more vertices run their flows on an isotropic
+    /// remesh of about N vertices (0: the core's 4000; "full": never)
+    #[arg(long, value_name = "N|full", default_value = "0", value_parser = parse_flow_vertices)]
+    pub flow_vertices: usize,
     /// GCF: sigma of the Gaussian affinity in the mesh's length unit (0: per component, a
     /// quarter of the median of the metric)
     #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = GcfParams::default().sigma)]
@@ -861,6 +865,7 @@ fn gcf_json(p: &GcfParams, flow: &FlowArgs, mode: ModeArg) -> Value {
             ModeArg::Landmark => "landmark",
         },
         "landmarks": p.metric.landmarks,
+        "flow_vertices": p.metric.flow_vertex_limit(),
         "iterations": p.metric.flow.iterations,
         "time_step": p.metric.flow.time_step,
         "tolerance": p.metric.flow.tolerance,
@@ -871,6 +876,15 @@ fn gcf_json(p: &GcfParams, flow: &FlowArgs, mode: ModeArg) -> Value {
         "seed": p.seed,
         "threads": p.metric.threads,
     })
+}
+
+/// `--flow-vertices`: a count, or "full" (flows on the mesh itself).
+fn parse_flow_vertices(s: &str) -> Result<usize, String> {
+    if s == "full" {
+        return Ok(usize::MAX);
+    }
+    s.parse::<usize>()
+        .map_err(|_| format!("'{s}' is neither a vertex count nor 'full'"))
 }
 
 /// What the metric stage computed, per component: exact or landmarks, sources, flow steps.
@@ -888,6 +902,7 @@ fn metric_json(m: &GcfMetric) -> Value {
                 "exact": c.exact,
                 "sources": c.sources.len(),
                 "flow_steps": c.steps,
+                "flow_vertices": c.flow_vertices,
             })
         })
         .collect();
@@ -1151,6 +1166,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             },
             landmarks: a.landmarks,
             threads: a.threads,
+            flow_vertices: a.flow_vertices,
         },
         k,
         sigma: a.sigma,

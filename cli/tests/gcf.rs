@@ -88,6 +88,7 @@ fn fast_params(k: usize) -> GcfParams {
             mode: MetricMode::Landmark,
             landmarks: 24,
             threads: 0,
+            flow_vertices: 0,
         },
         k,
         ..GcfParams::default()

@@ -2057,6 +2057,9 @@ static void test_gcf(void) {
     bad = p; bad.sigma = NAN;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
     CHECK(strstr(errmsg(), "sigma") != NULL);
+    bad = p; bad.flow_vertices = 150; /* a proxy too small to keep the parts */
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_compute_gcf_metric(h, &bad));
+    CHECK(strstr(errmsg(), "flow_vertices") != NULL);
     bad = p; bad.struct_size = sizeof bad + 8;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
     CHECK(strstr(errmsg(), "struct_size") != NULL);
@@ -2067,6 +2070,11 @@ static void test_gcf(void) {
     CHECK_STATUS(GCFSEG_TOO_LARGE, gcfseg_compute_gcf_metric(h, &p));
     CHECK(strstr(errmsg(), "landmark") != NULL);
     CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_set_memory_limit(h, 0));
+    /* A caller built against the header before flow_vertices: its smaller struct is read
+       with the default for the missing field. */
+    bad = p; bad.flow_vertices = 150;
+    bad.struct_size = offsetof(gcfseg_gcf_params, flow_vertices);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &bad));
 
     /* k = 2, exact metric: the two spheres. */
     CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));

@@ -21,7 +21,7 @@
  *   c_reference gcf MESH.bin OUT.bin [FIELD=VALUE...] [distance=SOURCE] [refine=S refine_k=U]
  *       gcfseg_gcf_segment with gcfseg_gcf_params_default() changed by the keys (k,
  *       initial_metric, mode, landmarks, iterations, threads, dims, restarts, split_connected,
- *       time_step, tolerance, feature_weight, sigma, seed), optionally followed by
+ *       time_step, tolerance, feature_weight, sigma, seed, flow_vertices), optionally followed by
  *       gcfseg_fiedler_refine; writes i32 status, then on success u64 segment count, u32 vertex
  *       labels, u32 face labels; with distance=SOURCE instead gcfseg_gcf_distance: i32 status,
  *       f64 field[n_vertices]. On failure the message as above.
@@ -115,6 +115,7 @@ static int layout(void) {
     FIELD(gcfseg_gcf_params, feature_weight);
     FIELD(gcfseg_gcf_params, sigma);
     FIELD(gcfseg_gcf_params, seed);
+    FIELD(gcfseg_gcf_params, flow_vertices);
     printf("sizeof.gcfseg_quality %zu\n", sizeof(gcfseg_quality));
     FIELD(gcfseg_quality, struct_size);
     FIELD(gcfseg_quality, rand_index_error);
@@ -156,6 +157,7 @@ static int layout(void) {
     printf("gcf_default.feature_weight %.17g\n", g.feature_weight);
     printf("gcf_default.sigma %.17g\n", g.sigma);
     printf("gcf_default.seed %llu\n", (unsigned long long)g.seed);
+    printf("gcf_default.flow_vertices %u\n", g.flow_vertices);
     printf("const.GCFSEG_METRIC_HEAT %d\n", GCFSEG_METRIC_HEAT);
     printf("const.GCFSEG_METRIC_DIJKSTRA %d\n", GCFSEG_METRIC_DIJKSTRA);
     printf("const.GCFSEG_METRIC_EUCLIDEAN %d\n", GCFSEG_METRIC_EUCLIDEAN);
@@ -233,6 +235,7 @@ static int set_gcf_field(gcfseg_gcf_params *g, const char *key, const char *val)
     else if (!strcmp(key, "feature_weight")) g->feature_weight = strtod(val, NULL);
     else if (!strcmp(key, "sigma")) g->sigma = strtod(val, NULL);
     else if (!strcmp(key, "seed")) g->seed = (uint64_t)strtoull(val, NULL, 10);
+    else if (!strcmp(key, "flow_vertices")) g->flow_vertices = (uint32_t)u;
     else return 0;
     return 1;
 }

@@ -65,7 +65,8 @@ def test_gcf_params_layout_matches_the_header(c_layout):
 def test_gcf_defaults_are_the_c_defaults(c_layout):
     d = gcfseg.GCF_DEFAULTS
     assert int(c_layout["gcf_default.struct_size"]) == ctypes.sizeof(L.GcfParams)
-    for key in ("k", "landmarks", "iterations", "threads", "dims", "restarts", "seed"):
+    for key in ("k", "landmarks", "iterations", "threads", "dims", "restarts", "seed",
+                "flow_vertices"):
         assert d[key] == int(c_layout[f"gcf_default.{key}"]), key
     for key in ("time_step", "tolerance", "feature_weight", "sigma"):
         assert d[key] == float(c_layout[f"gcf_default.{key}"]), key
@@ -99,6 +100,8 @@ GCF_CASES = {
                                       time_step=0.02, tolerance=1e-4, **FAST),
     "initial-metric-only": dict(k=4, mode="landmark", landmarks=16, iterations=0),
     "exact-3-steps": dict(k=4, mode="exact", iterations=3),
+    "landmark-on-a-proxy": dict(k=4, flow_vertices=250, **FAST),
+    "flow-vertices-error": dict(k=4, flow_vertices=100, **FAST),
     "k0-error": dict(k=0, **FAST),
     "bad-time-step-error": dict(time_step=-1.0, **FAST),
 }

@@ -38,6 +38,7 @@ from .errors import (
 from .mesh import (
     FIEDLER_DEFAULTS,
     FILTERS,
+    FLOW_FULL_RESOLUTION,
     GCF_DEFAULTS,
     INITIAL_METRICS,
     METRIC_MODES,
@@ -93,6 +94,7 @@ __all__ = [
     "SegmentMesh",
     "Boundary",
     "FIEDLER_DEFAULTS",
+    "FLOW_FULL_RESOLUTION",
     "GCF_DEFAULTS",
     "INITIAL_METRICS",
     "METRIC_MODES",

@@ -200,6 +200,7 @@ class GcfParams(Structure):
         ("feature_weight", c_double),
         ("sigma", c_double),
         ("seed", c_uint64),
+        ("flow_vertices", c_uint32),
     ]
 
 

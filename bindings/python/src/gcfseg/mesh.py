@@ -130,8 +130,9 @@ def _read_default_gcf_params() -> GcfParams:
 _DEFAULT_GCF_PARAMS = _read_default_gcf_params()
 
 #: The C defaults of the GCF methods, read from ``gcfseg_gcf_params_default_sized`` when the
-#: package is imported (they are the signatures' defaults too). ``landmarks``, ``dims`` and
-#: ``threads`` of 0 mean the library's choice (64 landmarks, dims = k, all cores).
+#: package is imported (they are the signatures' defaults too). ``landmarks``, ``dims``,
+#: ``threads`` and ``flow_vertices`` of 0 mean the library's choice (64 landmarks, dims = k,
+#: all cores, flows on a 4000-vertex proxy of larger components in landmark mode).
 GCF_DEFAULTS: Mapping[str, Any] = MappingProxyType({
     "k": int(_DEFAULT_GCF_PARAMS.k),
     "initial_metric": _name_of(INITIAL_METRICS, _DEFAULT_GCF_PARAMS.initial_metric),
@@ -147,10 +148,14 @@ GCF_DEFAULTS: Mapping[str, Any] = MappingProxyType({
     "feature_weight": float(_DEFAULT_GCF_PARAMS.feature_weight),
     "sigma": float(_DEFAULT_GCF_PARAMS.sigma),
     "seed": int(_DEFAULT_GCF_PARAMS.seed),
+    "flow_vertices": int(_DEFAULT_GCF_PARAMS.flow_vertices),
 })
 _G = GCF_DEFAULTS
 
-_GCF_UINT32 = ("k", "landmarks", "iterations", "threads", "dims", "restarts")
+#: ``flow_vertices`` that runs landmark flows on the mesh itself, never on a proxy.
+FLOW_FULL_RESOLUTION = _UINT32_MAX
+
+_GCF_UINT32 = ("k", "landmarks", "iterations", "threads", "dims", "restarts", "flow_vertices")
 _GCF_FLOAT = ("time_step", "tolerance", "feature_weight", "sigma")
 
 
@@ -879,6 +884,7 @@ class Mesh:
         initial_metric: InitialMetricName = _G["initial_metric"],
         mode: MetricModeName = _G["mode"],
         landmarks: int = _G["landmarks"],
+        flow_vertices: int = _G["flow_vertices"],
         iterations: int = _G["iterations"],
         time_step: float = _G["time_step"],
         tolerance: float = _G["tolerance"],
@@ -903,6 +909,10 @@ class Mesh:
                 ``"exact"`` (8 n^2 bytes per component; :class:`TooLargeError` over the
                 memory limit) or ``"landmark"``.
             landmarks: sources per component in landmark mode (0: the library's 64).
+            flow_vertices: landmark mode runs the flows of a larger component on its
+                isotropic remesh with about this many vertices, and carries the rows back
+                by closest point (0: the library's 4000; ``FLOW_FULL_RESOLUTION``: never;
+                otherwise at least 200).
             iterations: flow steps (the paper's 100); 0 keeps the initial distance.
             time_step: time step as a fraction of the component's surface area (scale and
                 resolution free; the paper's h on an n-vertex mesh is about time_step * n).
@@ -918,7 +928,8 @@ class Mesh:
             BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(initial_metric=initial_metric, mode=mode, landmarks=landmarks,
-                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             flow_vertices=flow_vertices, iterations=iterations,
+                             time_step=time_step, tolerance=tolerance,
                              feature_weight=feature_weight, threads=threads)
         self._long_call(lib.gcfseg_compute_gcf_metric, (byref(params),), progress,
                         "gcf_metric")
@@ -933,6 +944,7 @@ class Mesh:
         initial_metric: InitialMetricName = _G["initial_metric"],
         mode: MetricModeName = _G["mode"],
         landmarks: int = _G["landmarks"],
+        flow_vertices: int = _G["flow_vertices"],
         iterations: int = _G["iterations"],
         time_step: float = _G["time_step"],
         tolerance: float = _G["tolerance"],
@@ -973,7 +985,8 @@ class Mesh:
             CancelledError, BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
-                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             flow_vertices=flow_vertices, iterations=iterations,
+                             time_step=time_step, tolerance=tolerance,
                              feature_weight=feature_weight, sigma=sigma, dims=dims,
                              restarts=restarts, seed=seed, split_connected=split_connected,
                              threads=threads)

@@ -4,9 +4,12 @@
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
 //!  3. landmark against exact labels where both run (decimated knight, beads), and the
 //!     landmark segmentation end to end at 10k (camelhead) and ~100k (cheburashka subdivided
-//!     twice), with the peak memory of the process.
+//!     twice), with the peak memory of the process: with the default proxy (flows on a
+//!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
+//!     the flows on the mesh itself, and the agreement of the two.
 //!
 //!   cargo run --release --example bench_gcf [-- --sources N] [--exact-10k] [--skip-100k]
+//!                                           [--full-100k]
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
@@ -161,7 +164,8 @@ fn main() {
             support::subdivide(&support::subdivide(&raw)),
         ));
     }
-    for (name, raw) in big {
+    let full_100k = args.iter().any(|a| a == "--full-100k");
+    for (i, (name, raw)) in big.into_iter().enumerate() {
         let mesh = raw.to_mesh();
         let mut p = GcfParams {
             k: 6,
@@ -169,12 +173,22 @@ fn main() {
         };
         p.metric.mode = MetricMode::Landmark;
         let t = Instant::now();
-        let (_, tm, ts) = segment(&mesh, &p);
+        let (proxy, tm, ts) = segment(&mesh, &p);
         println!(
             "   {name:<18} n {:>6}: landmark end to end {:.1} s (metric {tm:.1} s, embedding + k-means {ts:.2} s), peak RSS so far {:.0} MB",
             raw.positions.len(),
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
+        if i == 0 || full_100k {
+            p.metric.flow_vertices = usize::MAX;
+            let t = Instant::now();
+            let (full, tm, ts) = segment(&mesh, &p);
+            println!(
+                "   {name:<18} flows on the mesh itself: {:.1} s (metric {tm:.1} s, embedding + k-means {ts:.2} s); labels agree with the proxy's on {:.4}",
+                t.elapsed().as_secs_f64(),
+                matched_agreement(&full, &proxy)
+            );
+        }
     }
 }

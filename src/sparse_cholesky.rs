@@ -91,6 +91,16 @@ impl Supernodes {
             let pat = &self.pattern[self.pattern_offset[s]..self.pattern_offset[s + 1]];
             let nr = nc + pat.len();
             let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
+            if nc == 1 {
+                // Most supernodes of a mesh are single columns (1884 of 3315 at 11k vertices):
+                // update y directly, the same arithmetic without the buffer.
+                let xj = y[start] / block[0];
+                y[start] = xj;
+                for (&r, l) in pat.iter().zip(&block[1..]) {
+                    y[r as usize] -= l * xj;
+                }
+                continue;
+            }
             tmp.clear();
             tmp.resize(pat.len(), 0.0);
             for j in 0..nc {

@@ -4,14 +4,18 @@
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
 //!  3. landmark against exact labels where both run (decimated knight, beads), and the
 //!     landmark segmentation end to end at 10k (camelhead) and ~100k (cheburashka subdivided
-//!     twice), with the peak memory of the process.
+//!     twice), with the peak memory of the process: with the default proxy (flows on a
+//!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
+//!     the flows on the mesh itself, and the agreement of the two.
 //!
 //!   cargo run --release --example bench_gcf [-- --sources N] [--exact-10k] [--skip-100k]
+//!                                           [--full-100k]
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
 use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{Mesh, Progress};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -32,29 +36,6 @@ fn peak_rss_mb() -> f64 {
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|v| v.parse::<f64>().ok())
         .map_or(f64::NAN, |kb| kb / 1024.0)
-}
-
-fn agreement(a: &[u32], b: &[u32]) -> f64 {
-    let k = 1 + *a.iter().chain(b).max().unwrap() as usize;
-    let mut conf = vec![vec![0usize; k]; k];
-    for (&x, &y) in a.iter().zip(b) {
-        conf[x as usize][y as usize] += 1;
-    }
-    let (mut ua, mut ub, mut agree) = (vec![false; k], vec![false; k], 0);
-    for _ in 0..k {
-        let mut best = (0, 0, 0);
-        for i in 0..k {
-            for j in 0..k {
-                if !ua[i] && !ub[j] && conf[i][j] >= best.0 {
-                    best = (conf[i][j], i, j);
-                }
-            }
-        }
-        ua[best.1] = true;
-        ub[best.2] = true;
-        agree += best.0;
-    }
-    agree as f64 / a.len() as f64
 }
 
 fn segment(mesh: &Mesh, p: &GcfParams) -> (Vec<u32>, f64, f64) {
@@ -138,7 +119,7 @@ fn main() {
         println!(
             "   landmark: {:.1} s; agreement with exact {:.4}",
             tm + ts,
-            agreement(&exact, &landmark)
+            matched_agreement(&exact, &landmark)
         );
     }
 
@@ -169,7 +150,7 @@ fn main() {
             raw.positions.len(),
             te + se,
             tl + sl,
-            agreement(&exact, &landmark)
+            matched_agreement(&exact, &landmark)
         );
     }
     let mut big = vec![(
@@ -183,7 +164,8 @@ fn main() {
             support::subdivide(&support::subdivide(&raw)),
         ));
     }
-    for (name, raw) in big {
+    let full_100k = args.iter().any(|a| a == "--full-100k");
+    for (i, (name, raw)) in big.into_iter().enumerate() {
         let mesh = raw.to_mesh();
         let mut p = GcfParams {
             k: 6,
@@ -191,12 +173,22 @@ fn main() {
         };
         p.metric.mode = MetricMode::Landmark;
         let t = Instant::now();
-        let (_, tm, ts) = segment(&mesh, &p);
+        let (proxy, tm, ts) = segment(&mesh, &p);
         println!(
             "   {name:<18} n {:>6}: landmark end to end {:.1} s (metric {tm:.1} s, embedding + k-means {ts:.2} s), peak RSS so far {:.0} MB",
             raw.positions.len(),
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
+        if i == 0 || full_100k {
+            p.metric.flow_vertices = usize::MAX;
+            let t = Instant::now();
+            let (full, tm, ts) = segment(&mesh, &p);
+            println!(
+                "   {name:<18} flows on the mesh itself: {:.1} s (metric {tm:.1} s, embedding + k-means {ts:.2} s); labels agree with the proxy's on {:.4}",
+                t.elapsed().as_secs_f64(),
+                matched_agreement(&full, &proxy)
+            );
+        }
     }
 }

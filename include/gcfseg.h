@@ -252,6 +252,11 @@ typedef struct gcfseg_gcf_params {
   double sigma;
   // Seed of the k-means seeding. Same seed, same labels.
   uint64_t seed;
+  // Landmark mode: a component of more vertices runs its flows on an isotropic remesh
+  // with about this many (the landmarks' rows carried back by closest point); 0: 4000;
+  // UINT32_MAX: never. At least 200 otherwise. A caller built against an older header (a
+  // smaller struct_size) gets the default.
+  uint32_t flow_vertices;
 } gcfseg_gcf_params;
 
 // One segment of the last segmentation as a mesh of its own (`gcfseg_get_segment_mesh`): the

@@ -527,7 +527,9 @@ pub fn closest_point_on_triangle(p: DVec3, t: [DVec3; 3]) -> (DVec3, [f64; 3]) {
         return (b, [0.0, 1.0, 0.0]);
     }
     let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+    // d1 - d3 = |ab|², d2 - d6 = |ac|², (d4 - d3) + (d5 - d6) = |bc|²: an edge of length 0
+    // (coincident corners) is never the answer's edge (0 / 0); the other tests handle it.
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 && d1 - d3 > 0.0 {
         let v = d1 / (d1 - d3);
         return (a + v * ab, [1.0 - v, v, 0.0]);
     }
@@ -537,27 +539,38 @@ pub fn closest_point_on_triangle(p: DVec3, t: [DVec3; 3]) -> (DVec3, [f64; 3]) {
         return (c, [0.0, 0.0, 1.0]);
     }
     let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 && d2 - d6 > 0.0 {
         let w = d2 / (d2 - d6);
         return (a + w * ac, [1.0 - w, 0.0, w]);
     }
     let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 && (d4 - d3) + (d5 - d6) > 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         return (b + w * (c - b), [0.0, 1.0 - w, w]);
     }
     let denom = va + vb + vc;
     if denom.abs() < f64::MIN_POSITIVE || !denom.is_finite() {
-        // A degenerate triangle: the nearest of its corners.
-        let best = [a, b, c]
-            .iter()
-            .enumerate()
-            .min_by(|x, y| x.1.distance(p).total_cmp(&y.1.distance(p)))
-            .map(|(i, _)| i)
-            .unwrap_or(0);
-        let mut bary = [0.0; 3];
-        bary[best] = 1.0;
-        return ([a, b, c][best], bary);
+        // A degenerate triangle (collinear corners): the nearest point of its three edges.
+        let corners = [a, b, c];
+        let mut best = (f64::INFINITY, a, [1.0, 0.0, 0.0]);
+        for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+            let (u, e) = (corners[i], corners[j] - corners[i]);
+            let len2 = e.length_squared();
+            let s = if len2 > 0.0 {
+                ((p - u).dot(e) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = u + e * s;
+            let d = q.distance(p);
+            if d < best.0 {
+                let mut bary = [0.0; 3];
+                bary[i] = 1.0 - s;
+                bary[j] += s;
+                best = (d, q, bary);
+            }
+        }
+        return (best.1, best.2);
     }
     let v = vb / denom;
     let w = vc / denom;

@@ -325,3 +325,41 @@ fn odd_meshes_have_a_defined_result() {
         .unwrap();
     assert_eq!(e.kind, gcfseg::ErrorKind::InvalidMesh);
 }
+
+/// A triangle with two coincident (or three collinear) corners is a segment: the closest point
+/// must be the nearest point of that segment, never NaN (the edge formulas divide by the
+/// squared edge length, 0 there). Found when remeshing marching-tetrahedra output, whose
+/// corners can coincide: the NaN spread through the relaxation and the remesher then searched
+/// the whole grid for every NaN vertex.
+#[test]
+fn closest_point_on_a_triangle_with_coincident_corners_is_finite() {
+    use gcfseg::isotropic_remeshing::closest_point_on_triangle;
+    let (a, c) = (DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0));
+    let m = DVec3::new(0.7, 0.0, 0.0); // collinear, not coincident: the fallback
+    for tri in [
+        [a, a, c],
+        [a, c, c],
+        [a, c, a],
+        [c, a, a],
+        [a, m, c],
+        [m, c, a],
+    ] {
+        for p in [
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(-1.0, 0.5, 0.3),
+            DVec3::new(3.0, -0.5, 0.0),
+            DVec3::new(0.5, 0.0, 2.0),
+        ] {
+            let (q, bary) = closest_point_on_triangle(p, tri);
+            // The closest point of the segment a–c: x clamped to [0, 2] on the x axis.
+            let expected = DVec3::new(p.x.clamp(0.0, 2.0), 0.0, 0.0);
+            assert!(
+                q.distance(expected) < 1e-12,
+                "{tri:?} {p:?}: {q:?}, expected {expected:?}"
+            );
+            assert!(bary.iter().all(|b| b.is_finite()));
+            let from_bary = tri[0] * bary[0] + tri[1] * bary[1] + tri[2] * bary[2];
+            assert!(from_bary.distance(q) < 1e-12);
+        }
+    }
+}

@@ -10,6 +10,8 @@
 //! Y = Λ^½ E), [`kmeans`] and [`gcf_segmentation`]; [`sparse_cholesky`] is their factorisation.
 //! [`isotropic_remeshing`] homogenises a mesh and [`homogenised_segmentation`] segments
 //! that and carries the labels back; [`segment_export`] turns labels into per-segment meshes and cut curves.
+//! [`segmentation_quality`] measures labelings against a reference, and [`ground_truth_shapes`]
+//! generates shapes whose parts are known.
 //! [`ffi`] is the C boundary and nothing else.
 
 pub mod curvature_flow;
@@ -21,6 +23,7 @@ pub mod fiedler_segmentation;
 pub mod gcf_metric;
 pub mod gcf_segmentation;
 pub mod geodesic_distance;
+pub mod ground_truth_shapes;
 pub mod homogenised_segmentation;
 pub mod isotropic_remeshing;
 pub mod kmeans;

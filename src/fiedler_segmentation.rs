@@ -114,6 +114,8 @@ pub struct Segmentation {
     /// Fiedler value per vertex of the mesh (NaN for vertices the computation did not cover:
     /// unreferenced ones, or those outside the refined segment).
     pub fiedler: Vec<f64>,
+    /// A GCF segmentation's evidence for its k, per component (empty for a Fiedler one).
+    pub gcf_components: Vec<crate::gcf_segmentation::GcfComponentSpectrum>,
 }
 
 /// Spectra already computed on a handle, per weight kind, so that a change of k, window or
@@ -391,6 +393,7 @@ fn label_components(
         count: next as usize,
         components,
         fiedler,
+        gcf_components: vec![],
     };
     if params.split_connected {
         seg.count = split_connected(

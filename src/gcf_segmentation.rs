@@ -3,7 +3,8 @@
 //! weights for the Fiedler segmentation.
 //!
 //! Several components: each is embedded and clustered on its own into min(k, its vertex count)
-//! segments (components do not see each other through R). Labels are numbered by component
+//! segments (components do not see each other through R); k = 0 chooses k per component from
+//! the eigengap of its embedding ([`automatic_k`]). Labels are numbered by component
 //! (in order of their smallest vertex), then by the smallest vertex of each cluster. A face
 //! takes its corners' label when they agree, otherwise the cluster whose centroid is nearest
 //! to the mean of its corners' embedding coordinates (the embedding at the face's centre).
@@ -25,10 +26,18 @@ pub const DEFAULT_RESTARTS: usize = 10;
 /// k-means seed of the defaults.
 pub const DEFAULT_SEED: u64 = 0x6763_6673_6567; // "gcfseg"
 
+/// The automatic k's largest answer: k is chosen among 2 … `AUTO_K_MAX`, so the embedding's
+/// `AUTO_K_MAX + 1` largest eigenvalues are computed (whatever k).
+pub const AUTO_K_MAX: usize = 10;
+/// Eigenvalues are clamped to [`AUTO_K_EPSILON`, 1 − `AUTO_K_EPSILON`] before their log-odds
+/// are taken: closer to 0 or 1 the odds measure round-off (and the Nyström extension drops
+/// directions below 1e-2 of the largest, `spectral_embedding::NYSTROM_RCOND`, anyway).
+pub const AUTO_K_EPSILON: f64 = 0.01;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GcfParams {
     pub metric: MetricParams,
-    /// Segments per connected component.
+    /// Segments per connected component; 0: chosen per component ([`automatic_k`]).
     pub k: usize,
     /// σ of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
     /// `spectral_embedding::DEFAULT_SIGMA_FRACTION` × the median of R.
@@ -58,9 +67,6 @@ impl Default for GcfParams {
 impl GcfParams {
     pub fn validate(&self, mesh: &Mesh) -> Result<()> {
         self.metric.validate()?;
-        if self.k == 0 {
-            return Err(Error::invalid_argument("k must be at least 1"));
-        }
         if self.k > mesh.n_vertices() {
             return Err(Error::invalid_argument(format!(
                 "k = {} is larger than the number of vertices ({})",
@@ -90,6 +96,61 @@ impl GcfParams {
     }
 }
 
+/// The evidence of one component's k: the largest eigenvalues of its N and the k they give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GcfComponentSpectrum {
+    /// Vertices of the component.
+    pub n_vertices: usize,
+    /// The `AUTO_K_MAX + 1` largest eigenvalues of N = Σ^−½ W Σ^−½ (eq. 3.12 ff.), largest
+    /// first (fewer on a component of fewer vertices, or landmarks, or with `dims` larger).
+    pub eigenvalues: Vec<f64>,
+    /// What the automatic k gives this component, whatever k was used.
+    pub automatic_k: usize,
+    /// The clusters k-means was asked for here: the given k (or the automatic one) capped at
+    /// the vertex count. Clusters that label no face are merged afterwards.
+    pub k: usize,
+}
+
+fn log_odds(lambda: f64) -> f64 {
+    let l = lambda.clamp(AUTO_K_EPSILON, 1.0 - AUTO_K_EPSILON);
+    (l / (1.0 - l)).ln()
+}
+
+/// The gap after each eigenvalue in log-odds: g_i = logit λ_i − logit λ_{i+1} (λ_{i+1} = 0
+/// past the last one given), with logit λ = ln(λ / (1 − λ)) and λ clamped as
+/// `AUTO_K_EPSILON` says. g_i = ln(λ_i / λ_{i+1}) + ln(μ_{i+1} / μ_i) with μ = 1 − λ the
+/// eigenvalues of the normalised Laplacian I − N: the relative gap of the eigenvalues of N
+/// where they are small plus the relative gap of the Laplacian's where those are small, so
+/// one scale serves the spectra of the landmark embedding (eigenvalues falling towards 0 after
+/// the parts) and of the cut exact affinity (k eigenvalues at 1, then a step down).
+pub fn eigengaps(eigenvalues: &[f64]) -> Vec<f64> {
+    (0..eigenvalues.len())
+        .map(|i| {
+            log_odds(eigenvalues[i]) - log_odds(eigenvalues.get(i + 1).copied().unwrap_or(0.0))
+        })
+        .collect()
+}
+
+/// The automatic k of a component of `n` vertices from the largest eigenvalues of its N,
+/// largest first: the k in 2 ..= `AUTO_K_MAX` with the largest log-odds gap g_k
+/// ([`eigengaps`]; the smallest such k on ties), at most n. The eigengap heuristic (von
+/// Luxburg 2007, Sect. 8.3; Ng, Jordan and Weiss 2001) on the relative scale: k clusters that
+/// the affinity separates give k eigenvalues near 1 and a drop after them. Never 1: a gap after
+/// λ1 = 1 measures only how far λ2 is from 1, which the flow leaves anywhere between 0.4 and
+/// 0.99 on shapes of two or more parts (measured on the generated ground truth), so "one
+/// part" cannot be told from it; a caller who wants one segment asks for k = 1.
+pub fn automatic_k(eigenvalues: &[f64], n: usize) -> usize {
+    let gaps = eigengaps(eigenvalues);
+    let last = AUTO_K_MAX.min(gaps.len());
+    let mut best = (2usize, f64::NEG_INFINITY);
+    for k in 2..=last {
+        if gaps[k - 1] > best.1 {
+            best = (k, gaps[k - 1]);
+        }
+    }
+    best.0.min(n.max(1))
+}
+
 /// σ used for one component: the caller's, or the default from its R.
 pub fn component_sigma(c: &ComponentMetric, sigma: f64) -> f64 {
     if sigma > 0.0 {
@@ -113,6 +174,7 @@ pub fn gcf_segment(
     let mut embedding_of = try_vec(n, (0u32, 0u32), "embedding index")?; // (component, local)
     let mut clusterings: Vec<(Embedding, Clustering, u32)> =
         Vec::with_capacity(metric.components.len());
+    let mut spectra = Vec::with_capacity(metric.components.len());
     let total: usize = metric
         .components
         .iter()
@@ -128,8 +190,9 @@ pub fn gcf_segment(
             (done + size) as f32 / total as f32,
         );
         done += size;
-        let (emb, clustering) =
+        let (emb, clustering, spectrum) =
             progress.within(a, b, |p| cluster_component(c, params, memory_limit, p))?;
+        spectra.push(spectrum);
         let first = next_label;
         for (l, &v) in c.vertices.iter().enumerate() {
             vertex_labels[v as usize] = first + clustering.labels[l];
@@ -151,6 +214,7 @@ pub fn gcf_segment(
         count,
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
+        gcf_components: spectra,
     };
     if params.split_connected {
         seg.count = split_connected(
@@ -169,19 +233,22 @@ fn cluster_component(
     params: &GcfParams,
     memory_limit: usize,
     progress: &mut Progress,
-) -> Result<(Embedding, Clustering)> {
+) -> Result<(Embedding, Clustering, GcfComponentSpectrum)> {
     let n = c.vertices.len();
-    let k = params.k.min(n);
-    let dims = if params.dims > 0 { params.dims } else { k };
+    // The eigenpairs the automatic k looks at, and at least those the embedding needs.
+    let wanted = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
     let sigma = component_sigma(c, params.sigma);
-    let emb = progress.within(0.0, 0.7, |p| {
+    let full = progress.within(0.0, 0.7, |p| {
         if c.exact {
-            embed_exact(&c.rows, n, sigma, dims, memory_limit, p)
+            embed_exact(&c.rows, n, sigma, wanted, memory_limit, p)
         } else {
-            embed_landmarks(&c.rows, &c.sources, n, sigma, dims, p)
+            embed_landmarks(&c.rows, &c.sources, n, sigma, wanted, p)
         }
     })?;
-    let mut emb = emb;
+    let automatic = automatic_k(&full.eigenvalues, n);
+    let k = if params.k > 0 { params.k } else { automatic }.min(n);
+    let dims = if params.dims > 0 { params.dims } else { k };
+    let mut emb = full.leading(dims);
     normalize_rows(&mut emb);
     let restarts = if params.restarts > 0 {
         params.restarts
@@ -191,7 +258,13 @@ fn cluster_component(
     let clustering = progress.within(0.7, 1.0, |p| {
         kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p)
     })?;
-    Ok((emb, clustering))
+    let spectrum = GcfComponentSpectrum {
+        n_vertices: n,
+        eigenvalues: full.eigenvalues,
+        automatic_k: automatic,
+        k,
+    };
+    Ok((emb, clustering, spectrum))
 }
 
 /// A cluster that labels no face (a few vertices between faces of other clusters, or k larger

@@ -115,6 +115,7 @@ pub fn fiedler_segment_homogenised(
             count: count as usize,
             components: rseg.components.clone(),
             fiedler,
+            gcf_components: vec![],
         },
         remeshed,
         remeshed_segmentation: rseg,

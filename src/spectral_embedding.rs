@@ -50,6 +50,22 @@ impl Embedding {
     pub fn row(&self, i: usize) -> &[f64] {
         &self.coords[i * self.dims..(i + 1) * self.dims]
     }
+
+    /// The embedding by the `dims` largest eigenpairs alone (all of them when there are
+    /// fewer): Y's first columns, as if only those had been computed.
+    pub fn leading(&self, dims: usize) -> Embedding {
+        let dims = dims.min(self.dims);
+        let mut coords = Vec::with_capacity(self.n * dims);
+        for i in 0..self.n {
+            coords.extend_from_slice(&self.row(i)[..dims]);
+        }
+        Embedding {
+            n: self.n,
+            dims,
+            coords,
+            eigenvalues: self.eigenvalues[..dims].to_vec(),
+        }
+    }
 }
 
 /// The default σ: `DEFAULT_SIGMA_FRACTION` × the median of R's entries off the diagonal

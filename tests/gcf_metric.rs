@@ -351,7 +351,8 @@ fn too_large_cancel_and_bad_parameters() {
     }
     let m = metric(&mesh, &params(3, MetricMode::Landmark, 5));
     for bad in [
-        GcfParams { k: 0, ..p },
+        // (k = 0 is the automatic k: tests/quality.rs.)
+        GcfParams { dims: 1001, ..p },
         GcfParams {
             sigma: f64::NAN,
             ..p

@@ -99,3 +99,110 @@ fn a_given_k_keeps_the_same_evidence() {
     let snapped = gcfseg::fiedler_profile::cuts_at_peaks(&three.components[0].profile, &first);
     assert_eq!(snapped, three.components[0].cuts);
 }
+
+// ---- the GCF method's automatic k: the eigengap of its spectral embedding -----------------
+
+use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
+use gcfseg::gcf_segmentation::{AUTO_K_MAX, GcfParams, automatic_k, eigengaps, gcf_segment};
+
+/// logit λ = ln(λ / (1 − λ)), by hand.
+fn logit(l: f64) -> f64 {
+    (l / (1.0 - l)).ln()
+}
+
+#[test]
+fn gcf_eigengaps_and_automatic_k_by_hand() {
+    // logit 0.9 = ln 9, logit 0.5 = 0, logit 0.1 = −ln 9; past the last eigenvalue λ = 0,
+    // clamped to 0.01: logit = −ln 99.
+    let g = eigengaps(&[0.9, 0.5, 0.1]);
+    let expected = [9f64.ln(), 9f64.ln(), 99f64.ln() - 9f64.ln()];
+    for (a, b) in g.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-12, "{g:?}");
+    }
+    // The gap after λ3 (to 0) is the largest: 3.
+    assert_eq!(automatic_k(&[0.9, 0.5, 0.1], 100), 3);
+    // Eigenvalues at 1 (the cut exact affinity's parts) are clamped to 0.99: no gap between
+    // them, the step after them wins; ties go to the smaller k.
+    let g = eigengaps(&[1.0, 1.0, 1.0, 0.5]);
+    assert_eq!(&g[..2], &[0.0, 0.0]);
+    assert!((g[2] - logit(0.99)).abs() < 1e-12);
+    assert_eq!(automatic_k(&[1.0, 1.0, 1.0, 0.3], 100), 3);
+    // Equal gaps (the same pair of values twice, g2 = g4 = ln 9; the others 0 or negative):
+    // the smaller k.
+    let ev = [0.9, 0.9, 0.5, 0.9, 0.5, 0.9, 0.9, 0.9, 0.9, 0.9, 0.9];
+    assert_eq!(automatic_k(&ev, 100), 2);
+    // Capped at the vertex count, and never 1 on a component of two or more vertices.
+    assert_eq!(automatic_k(&[1.0, 1.0, 1.0, 0.01], 2), 2);
+    assert_eq!(automatic_k(&[1.0, 0.02, 0.01], 100), 2);
+    assert_eq!(automatic_k(&[1.0], 1), 1);
+    assert_eq!(automatic_k(&[1.0], 5), 2);
+    // Only k ≤ AUTO_K_MAX is a candidate: a larger gap after λ11 does not count.
+    let mut ev = vec![0.99; 10];
+    ev.extend([0.98, 0.01]);
+    assert_eq!(AUTO_K_MAX, 10);
+    assert_eq!(automatic_k(&ev, 100), 10);
+}
+
+fn gcf_run(raw: &support::RawMesh, k: usize, mode: MetricMode, threads: usize) -> Segmentation {
+    let mesh = raw.to_mesh();
+    let mut p = GcfParams {
+        k,
+        ..GcfParams::default()
+    };
+    p.metric.mode = mode;
+    p.metric.threads = threads;
+    let m = compute_gcf_metric(&mesh, &p.metric, usize::MAX, &mut Progress::none()).unwrap();
+    gcf_segment(&mesh, &m, &p, usize::MAX, &mut Progress::none()).unwrap()
+}
+
+#[test]
+fn gcf_automatic_k_counts_the_beads() {
+    for (radii, step, mode) in [
+        (&[1.0, 1.0][..], 0.25, MetricMode::Landmark),
+        (&[1.0, 0.8, 1.0][..], 0.25, MetricMode::Landmark),
+        (&[0.9, 1.1, 0.7, 1.0, 0.8][..], 0.25, MetricMode::Landmark),
+        (&[1.0, 0.8, 1.0][..], 0.35, MetricMode::Exact),
+    ] {
+        let raw = support::beads(radii, 0.6, 0.2, step, 0);
+        let truth = support::beads_ground_truth(&raw, radii, 0.6);
+        let seg = gcf_run(&raw, 0, mode, 0);
+        let spectrum = &seg.gcf_components[0];
+        assert_eq!(seg.count, radii.len(), "{radii:?} {mode:?}: {spectrum:?}");
+        assert_eq!(spectrum.automatic_k, radii.len());
+        assert_eq!(spectrum.k, radii.len());
+        assert_eq!(spectrum.n_vertices, raw.positions.len());
+        // The evidence: AUTO_K_MAX + 1 eigenvalues of N, non-increasing, the first about 1,
+        // and the chosen gap the largest among the candidates.
+        let ev = &spectrum.eigenvalues;
+        assert_eq!(ev.len(), AUTO_K_MAX + 1);
+        assert!(ev.windows(2).all(|w| w[1] <= w[0] + 1e-12), "{ev:?}");
+        assert!((ev[0] - 1.0).abs() < 0.05, "{ev:?}");
+        let g = eigengaps(ev);
+        let chosen = g[radii.len() - 1];
+        assert!(g[1..AUTO_K_MAX].iter().all(|&x| x <= chosen), "{g:?}");
+        let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
+        assert!(
+            q.hamming_distance < 0.05 && q.rand_index_error < 0.05,
+            "{radii:?} {mode:?}: {q:?}"
+        );
+    }
+}
+
+#[test]
+fn gcf_given_k_keeps_the_evidence_and_automatic_k_is_thread_independent() {
+    let raw = support::beads(&[1.0, 0.8, 1.0], 0.6, 0.2, 0.3, 0);
+    let auto = gcf_run(&raw, 0, MetricMode::Landmark, 1);
+    let two_threads = gcf_run(&raw, 0, MetricMode::Landmark, 2);
+    assert_eq!(auto.face_labels, two_threads.face_labels);
+    assert_eq!(auto.gcf_components, two_threads.gcf_components);
+    // k = the automatic k, given: the same labels; another k: the same eigenvalues and
+    // automatic k, its own k.
+    let three = gcf_run(&raw, 3, MetricMode::Landmark, 0);
+    assert_eq!(three.face_labels, auto.face_labels);
+    let five = gcf_run(&raw, 5, MetricMode::Landmark, 0);
+    let (a, b) = (&auto.gcf_components[0], &five.gcf_components[0]);
+    assert_eq!(a.eigenvalues, b.eigenvalues);
+    assert_eq!((a.automatic_k, a.k, b.automatic_k, b.k), (3, 3, 3, 5));
+    // A Fiedler segmentation carries no GCF evidence.
+    assert!(automatic(&raw, Weights::Unit).gcf_components.is_empty());
+}

@@ -42,19 +42,6 @@
 // Memory limit of a new handle: 4 GiB.
 #define GCFSEG_DEFAULT_MEMORY_LIMIT 4294967296
 
-// The automatic k's floor: only peaks at least this many times `peak_level` prominent can be
-// necks.
-#define PEAK_FLOOR 1.0
-
-// The automatic k's gap: the necks are the ranked peaks before the largest relative drop of
-// prominence (among the peaks above the floor), when that drop is at least this ratio.
-// Measured (unit and cotangent weights, window 0.05), prominence over `peak_level`: the necks
-// of generated bead chains and dumbbells 1.8–9.9, their other peaks at most 0.6 (drop ≥ 3.4);
-// a sphere's peaks 1.8, 0.95, … (drop 1.85: k = 1); the knight 3.5 then 0.47 (unit; cotangent
-// 4.6, 2.7, 1.0, 0.4), the bunny 2.3 then 0.73, the camel's head 0.98 (unit; cotangent 2.2,
-// 1.2, 0.35).
-#define NECK_GAP 2.0
-
 // Result of every fallible function. `GCFSEG_OK` is 0; the others name one kind of failure,
 // and `gcfseg_last_error_message` says which element or argument caused it.
 typedef enum gcfseg_status {
@@ -233,7 +220,8 @@ typedef struct gcfseg_fiedler_profile {
 typedef struct gcfseg_gcf_params {
   // sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
   size_t struct_size;
-  // Segments per connected component, >= 1. Default 4.
+  // Segments per connected component. Default 4. 0: chosen per component from the eigengap
+  // of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
   uint32_t k;
   // A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
   uint32_t initial_metric;
@@ -402,6 +390,39 @@ typedef struct gcfseg_fiedler_peaks {
   // Out: their prominences, in the unit of the filtered differences (non-increasing).
   double *prominences;
 } gcfseg_fiedler_peaks;
+
+// The evidence behind the k of one component of the last GCF segmentation: the largest
+// eigenvalues of its N = Sigma^-1/2 W Sigma^-1/2 (the GCF paper's Sect. 3.3.3) and their gaps.
+// The automatic k (k = 0) is the k in 2 ..= `max_k` with the largest gap `gaps[k - 1]`
+// (the smallest such k on ties), at most the component's vertex count; it is never 1.
+// `gaps[i]` = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]) with logit x = ln(x / (1 - x)),
+// eigenvalues clamped to [`epsilon`, 1 - `epsilon`] and taken as 0 past the last one: the
+// relative gap of N's eigenvalues plus that of the Laplacian's (1 - eigenvalue). Scalars are
+// filled on every call; the arrays where non-NULL, and then need `capacity >= n_eigenvalues`.
+typedef struct gcfseg_gcf_spectrum {
+  // Set by the caller to sizeof(gcfseg_gcf_spectrum).
+  size_t struct_size;
+  // Out: vertices of the component.
+  size_t n_vertices;
+  // Out: eigenvalues reported: `max_k` + 1 (fewer on a component of fewer vertices or
+  // landmarks; more when `dims` or k asked for more).
+  size_t n_eigenvalues;
+  // Out: the k the rule gives this component, whatever k the segmentation was given.
+  size_t automatic_k;
+  // Out: the clusters k-means was asked for on this component (the given k, or the
+  // automatic one, at most the vertex count); clusters that label no face are merged after.
+  size_t k;
+  // Out: the rule's largest k (10).
+  size_t max_k;
+  // Out: the rule's clamp of the eigenvalues (0.01).
+  double epsilon;
+  // In: capacity of the two arrays.
+  size_t capacity;
+  // Out: the eigenvalues, largest first.
+  double *eigenvalues;
+  // Out: the gap after each eigenvalue (see above).
+  double *gaps;
+} gcfseg_gcf_spectrum;
 
 #ifdef __cplusplus
 extern "C" {
@@ -599,6 +620,16 @@ enum gcfseg_status gcfseg_compare_segmentations(const struct gcfseg_mesh *mesh,
 enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
                                             size_t component,
                                             struct gcfseg_fiedler_peaks *peaks);
+
+// Number of connected components of the last GCF segmentation (each has its own k and
+// `gcfseg_get_gcf_spectrum`), components without area included.
+enum gcfseg_status gcfseg_gcf_component_count(const struct gcfseg_mesh *mesh, size_t *out);
+
+// Fills `*spectrum` with the eigenvalues, gaps and k of `component` of the last GCF
+// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+enum gcfseg_status gcfseg_get_gcf_spectrum(const struct gcfseg_mesh *mesh,
+                                           size_t component,
+                                           struct gcfseg_gcf_spectrum *spectrum);
 
 #ifdef __cplusplus
 }  // extern "C"

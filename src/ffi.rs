@@ -186,7 +186,8 @@ pub enum gcfseg_metric_mode {
 pub struct gcfseg_gcf_params {
     /// sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
     pub struct_size: usize,
-    /// Segments per connected component, >= 1. Default 4.
+    /// Segments per connected component. Default 4. 0: chosen per component from the eigengap
+    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
     pub k: u32,
     /// A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
     pub initial_metric: u32,
@@ -1884,6 +1885,129 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
                 for (o, peak) in out.iter_mut().zip(&c.peaks) {
                     *o = peak.prominence;
                 }
+            }
+        }
+        Ok(())
+    })
+}
+
+// ---- issue 9: GCF automatic k ----
+
+/// The evidence behind the k of one component of the last GCF segmentation: the largest
+/// eigenvalues of its N = Sigma^-1/2 W Sigma^-1/2 (the GCF paper's Sect. 3.3.3) and their gaps.
+/// The automatic k (k = 0) is the k in 2 ..= `max_k` with the largest gap `gaps[k - 1]`
+/// (the smallest such k on ties), at most the component's vertex count; it is never 1.
+/// `gaps[i]` = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]) with logit x = ln(x / (1 - x)),
+/// eigenvalues clamped to [`epsilon`, 1 - `epsilon`] and taken as 0 past the last one: the
+/// relative gap of N's eigenvalues plus that of the Laplacian's (1 - eigenvalue). Scalars are
+/// filled on every call; the arrays where non-NULL, and then need `capacity >= n_eigenvalues`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct gcfseg_gcf_spectrum {
+    /// Set by the caller to sizeof(gcfseg_gcf_spectrum).
+    pub struct_size: usize,
+    /// Out: vertices of the component.
+    pub n_vertices: usize,
+    /// Out: eigenvalues reported: `max_k` + 1 (fewer on a component of fewer vertices or
+    /// landmarks; more when `dims` or k asked for more).
+    pub n_eigenvalues: usize,
+    /// Out: the k the rule gives this component, whatever k the segmentation was given.
+    pub automatic_k: usize,
+    /// Out: the clusters k-means was asked for on this component (the given k, or the
+    /// automatic one, at most the vertex count); clusters that label no face are merged after.
+    pub k: usize,
+    /// Out: the rule's largest k (10).
+    pub max_k: usize,
+    /// Out: the rule's clamp of the eigenvalues (0.01).
+    pub epsilon: f64,
+    /// In: capacity of the two arrays.
+    pub capacity: usize,
+    /// Out: the eigenvalues, largest first.
+    pub eigenvalues: *mut f64,
+    /// Out: the gap after each eigenvalue (see above).
+    pub gaps: *mut f64,
+}
+
+/// The last segmentation, when it was made by `gcfseg_gcf_segment`.
+fn gcf_segmentation(state: &HandleState) -> Result<&Segmentation> {
+    let seg = segmentation(state)?;
+    if !state.segmented_by_gcf {
+        return Err(Error::not_ready(
+            "the last segmentation was not made by gcfseg_gcf_segment (a Fiedler segmentation or a refinement replaced it): call gcfseg_gcf_segment",
+        ));
+    }
+    Ok(seg)
+}
+
+/// Number of connected components of the last GCF segmentation (each has its own k and
+/// `gcfseg_get_gcf_spectrum`), components without area included.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_gcf_component_count(
+    mesh: *const gcfseg_mesh,
+    out: *mut usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let state = lock(mesh)?;
+        let n = gcf_segmentation(&state)?.gcf_components.len();
+        unsafe { *out = n };
+        Ok(())
+    })
+}
+
+/// Fills `*spectrum` with the eigenvalues, gaps and k of `component` of the last GCF
+/// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
+    mesh: *const gcfseg_mesh,
+    component: usize,
+    spectrum: *mut gcfseg_gcf_spectrum,
+) -> gcfseg_status {
+    boundary(|| {
+        if spectrum.is_null() {
+            return Err(null("spectrum"));
+        }
+        let state = lock(mesh)?;
+        let seg = gcf_segmentation(&state)?;
+        let c = seg.gcf_components.get(component).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "component {component} does not exist: the last GCF segmentation has {} components",
+                seg.gcf_components.len()
+            ))
+        })?;
+        let empty = gcfseg_gcf_spectrum {
+            struct_size: std::mem::size_of::<gcfseg_gcf_spectrum>(),
+            n_vertices: 0,
+            n_eigenvalues: 0,
+            automatic_k: 0,
+            k: 0,
+            max_k: 0,
+            epsilon: 0.0,
+            capacity: 0,
+            eigenvalues: std::ptr::null_mut(),
+            gaps: std::ptr::null_mut(),
+        };
+        let mut p = unsafe { read_versioned(spectrum, empty, "gcfseg_gcf_spectrum", true) }?;
+        let n = c.eigenvalues.len();
+        p.n_vertices = c.n_vertices;
+        p.n_eigenvalues = n;
+        p.automatic_k = c.automatic_k;
+        p.k = c.k;
+        p.max_k = crate::gcf_segmentation::AUTO_K_MAX;
+        p.epsilon = crate::gcf_segmentation::AUTO_K_EPSILON;
+        unsafe { write_versioned(spectrum, p, "gcfseg_gcf_spectrum") }?;
+        if !(p.eigenvalues.is_null() && p.gaps.is_null()) {
+            check_capacity(n, p.capacity, "spectrum.capacity")?;
+        }
+        unsafe {
+            if !p.eigenvalues.is_null() {
+                std::slice::from_raw_parts_mut(p.eigenvalues, n).copy_from_slice(&c.eigenvalues);
+            }
+            if !p.gaps.is_null() {
+                let gaps = crate::gcf_segmentation::eigengaps(&c.eigenvalues);
+                std::slice::from_raw_parts_mut(p.gaps, n).copy_from_slice(&gaps);
             }
         }
         Ok(())

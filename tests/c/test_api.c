@@ -2040,11 +2040,11 @@ static void test_gcf(void) {
     CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_distance(NULL, 0, &p, d, m.nv));
     free(d);
 
-    /* Rejected parameters, each with its own message. */
+    /* Rejected parameters, each with its own message (k = 0 is the automatic k: below). */
     gcfseg_gcf_params bad = p;
-    bad.k = 0;
+    bad.k = (uint32_t)m.nv + 1;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
-    CHECK(strstr(errmsg(), "k") != NULL);
+    CHECK(strstr(errmsg(), "larger than the number of vertices") != NULL);
     bad = p; bad.mode = 7;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
     CHECK(strstr(errmsg(), "mode") != NULL);
@@ -2522,6 +2522,108 @@ static void test_automatic_k(void) {
     mesh_clear(&m);
 }
 
+/* ---- issue 9: GCF automatic k ---------------------------------------------------------- */
+
+/* logit of an eigenvalue clamped to [eps, 1 - eps], as gcfseg_gcf_spectrum documents. */
+static double clamped_logit(double x, double eps) {
+    if (x < eps) x = eps;
+    if (x > 1.0 - eps) x = 1.0 - eps;
+    return log(x / (1.0 - x));
+}
+
+/* k = 0 with the GCF method, and gcfseg_get_gcf_spectrum / gcfseg_gcf_component_count, its
+ * evidence, on the small dumbbell (landmark metric, a short flow). */
+static void test_gcf_automatic_k(void) {
+    section("GCF automatic k: k = 0, gcfseg_gcf_component_count, gcfseg_get_gcf_spectrum");
+    mesh_t m = {0};
+    make_small_dumbbell(&m);
+    gcfseg_mesh *h = new_handle(&m);
+    gcfseg_gcf_spectrum sp;
+    memset(&sp, 0, sizeof sp);
+    sp.struct_size = sizeof sp;
+    size_t nc = 12345;
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_gcf_component_count(h, &nc));
+    CHECK(nc == 12345);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_gcf_spectrum(h, 0, &sp));
+    CHECK(strstr(errmsg(), "gcfseg_gcf_segment") != NULL);
+
+    gcfseg_gcf_params p = gcf_params_k(0, GCFSEG_MODE_LANDMARK, 30);
+    p.landmarks = 24;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_component_count(h, &nc));
+    CHECK(nc == 1);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &sp)); /* scalars only */
+    CHECK(sp.struct_size == sizeof sp);
+    CHECK(sp.n_vertices == m.nv);
+    CHECK(sp.max_k == 10 && sp.epsilon == 0.01);
+    CHECK(sp.n_eigenvalues == sp.max_k + 1);
+    /* The two spheres: 2 segments, and the parts are the spheres. */
+    CHECK(sp.automatic_k == 2 && sp.k == 2);
+    CHECK(segment_count(h) == 2);
+    uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
+    uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+    check_dumbbell_parts(&m, vl, fl, 1.1);
+    free(vl);
+    free(fl);
+
+    double *ev = xmalloc(sp.n_eigenvalues * sizeof(double));
+    double *gaps = xmalloc(sp.n_eigenvalues * sizeof(double));
+    sp.eigenvalues = ev;
+    sp.gaps = NULL;
+    sp.capacity = sp.n_eigenvalues - 1;
+    CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL, gcfseg_get_gcf_spectrum(h, 0, &sp));
+    CHECK(strstr(errmsg(), "spectrum.capacity") != NULL);
+    CHECK(sp.n_eigenvalues == sp.max_k + 1); /* the scalars were written */
+    sp.capacity = sp.n_eigenvalues;
+    sp.gaps = gaps;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &sp));
+    /* The rule, recomputed from the eigenvalues: non-increasing, the first about 1, each gap
+     * the difference of clamped logits, automatic_k the first largest gap among 2..max_k. */
+    size_t best = 2;
+    for (size_t i = 0; i < sp.n_eigenvalues; i++) {
+        if (i > 0) CHECK(ev[i] <= ev[i - 1] + 1e-12);
+        double next = i + 1 < sp.n_eigenvalues ? ev[i + 1] : 0.0;
+        double g = clamped_logit(ev[i], sp.epsilon) - clamped_logit(next, sp.epsilon);
+        CHECK(fabs(gaps[i] - g) < 1e-12);
+        if (i + 1 >= 2 && i + 1 <= sp.max_k && gaps[i] > gaps[best - 1]) best = i + 1;
+    }
+    CHECK(fabs(ev[0] - 1.0) < 0.05);
+    CHECK(best == sp.automatic_k);
+
+    /* A given k keeps the same evidence; the spectrum reports the k used. */
+    p.k = 3;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+    double *ev3 = xmalloc(sp.n_eigenvalues * sizeof(double));
+    gcfseg_gcf_spectrum again = sp;
+    again.eigenvalues = ev3;
+    again.gaps = NULL;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &again));
+    CHECK(again.automatic_k == 2 && again.k == 3 && segment_count(h) == 3);
+    CHECK(memcmp(ev, ev3, sp.n_eigenvalues * sizeof(double)) == 0);
+    free(ev3);
+
+    /* Misuse, each with its own status. */
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_gcf_spectrum(h, 0, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_gcf_spectrum(NULL, 0, &sp));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_component_count(h, NULL));
+    CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_gcf_component_count(NULL, &nc));
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_gcf_spectrum(h, 1, &sp));
+    CHECK(strstr(errmsg(), "component 1 does not exist") != NULL);
+    gcfseg_gcf_spectrum zero = sp;
+    zero.struct_size = 0;
+    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_gcf_spectrum(h, 0, &zero));
+    /* After a Fiedler segmentation (or a refinement) the GCF evidence is gone: NOT_READY. */
+    gcfseg_fiedler_params fp = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &fp));
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_gcf_spectrum(h, 0, &sp));
+    CHECK(strstr(errmsg(), "not made by gcfseg_gcf_segment") != NULL);
+    CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_gcf_component_count(h, &nc));
+    free(ev);
+    free(gaps);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+}
+
 int main(void) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_versions_and_strings();
@@ -2543,6 +2645,7 @@ int main(void) {
     test_gcf();
     test_compare_segmentations();
     test_automatic_k();
+    test_gcf_automatic_k();
     test_segment_export();
     test_remeshing();
 

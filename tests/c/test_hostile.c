@@ -1878,8 +1878,8 @@ static int gcf_params_default_null(void) {
 }
 
 static int gcf_bad_params(void) {
-    WITH_FRESH(gcfseg_gcf_params p = gcf_k(0);
-               T(GCFSEG_INVALID_ARGUMENT, "k", gcfseg_gcf_segment(h, &p));
+    WITH_FRESH(gcfseg_gcf_params p = gcf_k(UINT32_MAX);
+               T(GCFSEG_INVALID_ARGUMENT, "larger than the number of vertices", gcfseg_gcf_segment(h, &p));
                p = gcf_k(3); p.initial_metric = 99;
                T(GCFSEG_INVALID_ARGUMENT, "initial_metric", gcfseg_gcf_segment(h, &p));
                p = gcf_k(3); p.mode = 7;
@@ -2006,6 +2006,106 @@ static int gcf_odd_mesh(void) {
         }
         free(fl);
         free(seen);
+    }
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* ---- issue 9: GCF automatic k ---------------------------------------------------------- */
+
+/* The GCF evidence getters misused: NOT_READY before a GCF segmentation and after a Fiedler
+ * one, NULL, a component that does not exist, a short struct or capacity. */
+static int gcf_spectrum_misuse(void) {
+    mesh_t m = {0};
+    gcfseg_mesh *h = fresh_capsule(&m);
+    int ok = h != NULL;
+    gcfseg_gcf_spectrum sp;
+    memset(&sp, 0, sizeof sp);
+    sp.struct_size = sizeof sp;
+    size_t nc = 0;
+    T(GCFSEG_NOT_READY, "gcfseg_gcf_segment", gcfseg_get_gcf_spectrum(h, 0, &sp));
+    T(GCFSEG_NOT_READY, "gcfseg_gcf_segment", gcfseg_gcf_component_count(h, &nc));
+    gcfseg_gcf_params p = gcf_k(0);
+    T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+    T(GCFSEG_OK, NULL, gcfseg_gcf_component_count(h, &nc));
+    ok = ok && nc == 1;
+    T(GCFSEG_INVALID_ARGUMENT,
+      "component 18446744073709551615 does not exist: the last GCF segmentation has 1 components",
+      gcfseg_get_gcf_spectrum(h, SIZE_MAX, &sp));
+    T(GCFSEG_NULL_POINTER, "spectrum is NULL", gcfseg_get_gcf_spectrum(h, 0, NULL));
+    T(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_gcf_component_count(h, NULL));
+    T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_get_gcf_spectrum(NULL, 0, &sp));
+    double ev[2];
+    sp.eigenvalues = ev;
+    sp.capacity = 2;
+    T(GCFSEG_BUFFER_TOO_SMALL, "spectrum.capacity needs 11 entries but the buffer holds 2",
+      gcfseg_get_gcf_spectrum(h, 0, &sp));
+    ok = ok && sp.n_eigenvalues == 11 && sp.automatic_k >= 2; /* the scalars were written */
+    sp.struct_size = 0;
+    T(GCFSEG_INVALID_ARGUMENT, "struct_size", gcfseg_get_gcf_spectrum(h, 0, &sp));
+    /* A struct of an older caller (struct_size and n_vertices only): written up to its size,
+     * nothing after it. */
+    size_t older[3] = {2 * sizeof(size_t), 0, 777};
+    T(GCFSEG_OK, NULL, gcfseg_get_gcf_spectrum(h, 0, (gcfseg_gcf_spectrum *)(void *)older));
+    ok = ok && older[1] == m.nv && older[2] == 777;
+    gcfseg_fiedler_params fp = params_k(2);
+    T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, &fp));
+    sp.struct_size = sizeof sp;
+    sp.eigenvalues = NULL;
+    T(GCFSEG_NOT_READY, "not made by gcfseg_gcf_segment", gcfseg_get_gcf_spectrum(h, 0, &sp));
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
+}
+
+/* k = 0 on the odd mesh of gcf_odd_mesh (capsule + tetrahedron, unreferenced vertex, duplicate
+ * face, repeated index): each component chooses its own k, at most its vertex count. */
+static int gcf_automatic_k_odd_mesh(void) {
+    mesh_t m = {0};
+    vtx(&m, 9, 9, 9);
+    make_capsule(&m);
+    tri(&m, m.tri[0], m.tri[1], m.tri[2]);
+    tri(&m, m.tri[3], m.tri[3], m.tri[4]);
+    add_tet(&m, 20, 0, 0);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    gcfseg_gcf_params p = gcf_k(0);
+    T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+    g_gcf_result = 1;
+    ok = ok && check_result(h, &m, 0);
+    g_gcf_result = 0;
+    size_t nc = 0;
+    T(GCFSEG_OK, NULL, gcfseg_gcf_component_count(h, &nc));
+    if (ok && nc != 2) {
+        why("%zu components, expected 2", nc);
+        ok = 0;
+    }
+    size_t sizes[2] = {0, 0}, ks = 0;
+    for (size_t c = 0; ok && c < nc; c++) {
+        gcfseg_gcf_spectrum sp;
+        memset(&sp, 0, sizeof sp);
+        sp.struct_size = sizeof sp;
+        T(GCFSEG_OK, NULL, gcfseg_get_gcf_spectrum(h, c, &sp));
+        sizes[c] = sp.n_vertices;
+        ks += sp.k;
+        if (ok && !(sp.k == sp.automatic_k && sp.k >= 2 && sp.k <= sp.n_vertices &&
+                    sp.n_eigenvalues >= 1 && sp.n_eigenvalues <= sp.max_k + 1)) {
+            why("component %zu: k %zu, automatic %zu, %zu vertices, %zu eigenvalues", c, sp.k,
+                sp.automatic_k, sp.n_vertices, sp.n_eigenvalues);
+            ok = 0;
+        }
+    }
+    /* Components in order of their smallest vertex: the capsule (vertices 1..), the tet. */
+    if (ok && !(sizes[0] == m.nv - 5 && sizes[1] == 4)) {
+        why("component sizes %zu and %zu", sizes[0], sizes[1]);
+        ok = 0;
+    }
+    /* Segments: at most the clusters asked for (clusters without a face are merged). */
+    size_t count = count_of(h);
+    if (ok && (count < 2 || count > ks)) {
+        why("%zu segments for %zu clusters", count, ks);
+        ok = 0;
     }
     gcfseg_mesh_free(h);
     mesh_clear(&m);
@@ -2149,6 +2249,9 @@ static const hostile_case k_cases[] = {
     HEAVY(gcf_exact_metric_memory_limit, "TOO_LARGE in bytes before allocating; 0 = default works"),
     HEAVY(gcf_cancel_at_once, "CANCELLED, no metric kept, handle usable"),
     HEAVY(gcf_odd_mesh, "OK: components, unreferenced, duplicate, repeated index"),
+    /* issue 9: GCF automatic k */
+    CASE(gcf_spectrum_misuse, "NOT_READY, NULL_POINTER, INVALID_ARGUMENT, BUFFER_TOO_SMALL"),
+    HEAVY(gcf_automatic_k_odd_mesh, "OK: k chosen per component, at most its vertex count"),
 };
 
 int main(int argc, char **argv) {

@@ -709,7 +709,8 @@ fn gcf_calls(
     if rng.chance(0.05) {
         p.struct_size = rng.pick(&[0, 8, std::mem::size_of::<gcfseg_gcf_params>() + 8]);
     }
-    let s = if rng.chance(0.3) {
+    let metric_only = rng.chance(0.3);
+    let s = if metric_only {
         ctx.status("gcfseg_compute_gcf_metric", unsafe {
             gcfseg_compute_gcf_metric(handle, &p)
         })
@@ -735,6 +736,9 @@ fn gcf_calls(
             }) {
                 ctx.finding(format!("GCF: vertex {v} label {} of {count}", vl[v]));
             }
+        }
+        if !metric_only {
+            gcf_spectrum_calls(ctx, rng, handle, nv);
         }
     }
     let source = if rng.chance(0.2) {
@@ -769,6 +773,73 @@ fn gcf_calls(
             "gcf_distance from {source}: {} at vertex {v} (iterations {}, metric {}, time_step {})",
             d[v], p.iterations, p.initial_metric, p.time_step
         ));
+    }
+}
+
+/// After a GCF segmentation: the component count and each component's spectrum (the evidence
+/// of its k) into buffers with guard words, sometimes too short.
+fn gcf_spectrum_calls(ctx: &mut Ctx, rng: &mut Rng, handle: *mut gcfseg_mesh, nv: usize) {
+    let mut count = 0usize;
+    let s = ctx.status("gcfseg_gcf_component_count", unsafe {
+        gcfseg_gcf_component_count(handle, &mut count)
+    });
+    if s != gcfseg_status::GCFSEG_OK {
+        ctx.finding(format!(
+            "gcf_component_count after a GCF segmentation: {s:?}"
+        ));
+        return;
+    }
+    for c in 0..count.min(3) + 1 {
+        const GUARD: f64 = -12345.0;
+        let capacity = if rng.chance(0.2) {
+            rng.below(11) as usize
+        } else {
+            64
+        };
+        let mut ev = vec![GUARD; capacity + 2];
+        let mut gaps = vec![GUARD; capacity + 2];
+        let mut sp: gcfseg_gcf_spectrum = unsafe { std::mem::zeroed() };
+        sp.struct_size = std::mem::size_of::<gcfseg_gcf_spectrum>();
+        sp.capacity = capacity;
+        sp.eigenvalues = ev.as_mut_ptr();
+        sp.gaps = gaps.as_mut_ptr();
+        let s = ctx.status("gcfseg_get_gcf_spectrum", unsafe {
+            gcfseg_get_gcf_spectrum(handle, c, &mut sp)
+        });
+        if ev[capacity..]
+            .iter()
+            .chain(&gaps[capacity..])
+            .any(|&x| x != GUARD)
+        {
+            ctx.finding("get_gcf_spectrum wrote past the buffer".into());
+        }
+        let expected = if c == count {
+            gcfseg_status::GCFSEG_INVALID_ARGUMENT
+        } else if capacity < sp.n_eigenvalues {
+            gcfseg_status::GCFSEG_BUFFER_TOO_SMALL
+        } else {
+            gcfseg_status::GCFSEG_OK
+        };
+        if s != expected {
+            ctx.finding(format!(
+                "get_gcf_spectrum({c} of {count}): {s:?}, expected {expected:?}"
+            ));
+        } else if s == gcfseg_status::GCFSEG_OK
+            && (sp.k == 0
+                || sp.k > sp.n_vertices
+                || sp.n_vertices > nv
+                || sp.automatic_k == 0
+                || sp.automatic_k > sp.max_k.max(1)
+                || ev[..sp.n_eigenvalues].iter().any(|x| !x.is_finite()))
+        {
+            ctx.finding(format!(
+                "get_gcf_spectrum({c}): k {} automatic {} of {} vertices, eigenvalues {:?}",
+                sp.k,
+                sp.automatic_k,
+                sp.n_vertices,
+                &ev[..sp.n_eigenvalues.min(capacity)]
+            ));
+        }
     }
 }
 

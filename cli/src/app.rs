@@ -180,9 +180,9 @@ pub struct SegmentArgs {
     /// Segmentation method
     #[arg(long, value_enum, default_value_t = Method::Fiedler)]
     pub method: Method,
-    /// Segments per connected component (the paper's k); fiedler: 0 chooses it per component
-    /// from the prominences of the profile's peaks (summary.json lists them) [default: 3 for
-    /// fiedler, 4 for gcf]
+    /// Segments per connected component (the paper's k); 0 chooses it per component, fiedler:
+    /// from the prominences of the profile's peaks, gcf: from the eigengap of the spectral
+    /// embedding (summary.json lists the evidence) [default: 3 for fiedler, 4 for gcf]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the
@@ -851,6 +851,38 @@ fn components_json(seg: &Segmentation) -> Value {
     })
 }
 
+/// Per component of a GCF segmentation, the evidence of its k: the largest eigenvalues of N,
+/// the log-odds gaps after them, the automatic k and the k used.
+fn gcf_components_json(seg: &Segmentation) -> Value {
+    const SHOWN: usize = 50;
+    let list: Vec<Value> = seg
+        .gcf_components
+        .iter()
+        .take(SHOWN)
+        .enumerate()
+        .map(|(i, c)| {
+            json!({
+                "component": i,
+                "vertices": c.n_vertices,
+                "k": c.k,
+                "automatic_k": c.automatic_k,
+                "eigenvalues": c.eigenvalues,
+                "eigengaps": gcfseg::gcf_segmentation::eigengaps(&c.eigenvalues),
+            })
+        })
+        .collect();
+    json!({
+        "count": seg.gcf_components.len(),
+        "listed": list.len(),
+        "automatic_k_rule": format!(
+            "the k in 2..{} with the largest eigengap, eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
+            gcfseg::gcf_segmentation::AUTO_K_MAX,
+            e = gcfseg::gcf_segmentation::AUTO_K_EPSILON
+        ),
+        "list": list,
+    })
+}
+
 /// The GCF parameters as the core used them (0 = the core's choice, as in the C API).
 fn gcf_json(p: &GcfParams, flow: &FlowArgs, mode: ModeArg) -> Value {
     json!({
@@ -1467,6 +1499,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             "unlabelled_vertices": seg.vertex_labels.iter().filter(|&&l| l == NO_LABEL).count(),
         },
         "components": if gcf_method { Value::Null } else { components_json(&first) },
+        "gcf_components": if gcf_method { gcf_components_json(&first) } else { Value::Null },
         "refined_components": refined.as_ref().map(components_json),
         "timings_seconds": timings.iter().map(|(n, t)| (n.clone(), json!(t))).collect::<serde_json::Map<String, Value>>(),
         "outputs": {

@@ -537,10 +537,10 @@ fn bad_input_fails_with_one_line() {
         fails(&[cmd, "index.obj"], &dir, 1, "index value out of range");
     }
     fails(
-        &["segment", "-k", "0", "--method", "gcf"],
+        &["segment", "-k", "100000", "--method", "gcf"],
         &dir,
         2,
-        "k must be at least 1",
+        "larger than the number of vertices",
     );
     fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
     fails(&["segment", "--window", "1.5"], &dir, 2, "window");

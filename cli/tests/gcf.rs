@@ -181,6 +181,57 @@ fn gcf_segment_writes_the_core_labels_and_a_gcf_summary() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `-k 0` with the GCF method: the core's automatic k, and its evidence in summary.json.
+#[test]
+fn gcf_automatic_k_and_its_evidence_in_the_summary() {
+    let dir = scratch("automatic");
+    let k = knight();
+    let mut args = vec!["segment", k.to_str().unwrap(), "--method", "gcf", "-k", "0"];
+    args.extend(FAST);
+    ok(&gcfseg(&args, &dir));
+    let out = dir.join("out");
+    let seg = core_gcf(&knight_mesh(), &fast_params(0));
+    assert_eq!(
+        read_labels(&out.join(outputs::FACE_LABELS)),
+        seg.face_labels
+    );
+    let s = summary(&out);
+    assert_eq!(s["parameters"]["k"], 0);
+    assert!(s["components"].is_null());
+    let g = &s["gcf_components"];
+    assert_eq!(g["count"], 1);
+    let c = &g["list"][0];
+    let core = &seg.gcf_components[0];
+    assert_eq!(c["vertices"], 502);
+    assert_eq!(c["automatic_k"], core.automatic_k);
+    assert_eq!(c["k"], core.automatic_k);
+    assert_eq!(s["segments"]["count"], seg.count);
+    let ev: Vec<f64> = c["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // (serde_json's parser may be off in the last bit.)
+    assert_eq!(ev.len(), core.eigenvalues.len());
+    for (a, b) in ev.iter().zip(&core.eigenvalues) {
+        assert!(
+            (a - b).abs() <= 1e-15 * b.abs().max(1e-300),
+            "{ev:?} {:?}",
+            core.eigenvalues
+        );
+    }
+    let gaps = c["eigengaps"].as_array().unwrap();
+    assert_eq!(gaps.len(), ev.len());
+    // The chosen k has the largest gap among 2..=10.
+    let best = (2..=10)
+        .map(|k| gaps[k - 1].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(gaps[core.automatic_k - 1].as_f64().unwrap(), best);
+    assert!(g["automatic_k_rule"].as_str().unwrap().contains("logit"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn gcf_options_reach_the_core() {
     let dir = scratch("options");
@@ -461,10 +512,10 @@ fn bad_gcf_options_fail_with_one_line() {
     let k = knight();
     let kn = k.to_str().unwrap();
     fails(
-        &["segment", kn, "--method", "gcf", "-k", "0"],
+        &["segment", kn, "--method", "gcf", "-k", "503"],
         &dir,
         2,
-        "k must be at least 1",
+        "larger than the number of vertices",
     );
     fails(
         &["segment", kn, "--method", "gcf", "--metric", "geodesic"],

@@ -139,6 +139,17 @@ static int layout(void) {
     FIELD(gcfseg_fiedler_peaks, capacity);
     FIELD(gcfseg_fiedler_peaks, positions);
     FIELD(gcfseg_fiedler_peaks, prominences);
+    printf("sizeof.gcfseg_gcf_spectrum %zu\n", sizeof(gcfseg_gcf_spectrum));
+    FIELD(gcfseg_gcf_spectrum, struct_size);
+    FIELD(gcfseg_gcf_spectrum, n_vertices);
+    FIELD(gcfseg_gcf_spectrum, n_eigenvalues);
+    FIELD(gcfseg_gcf_spectrum, automatic_k);
+    FIELD(gcfseg_gcf_spectrum, k);
+    FIELD(gcfseg_gcf_spectrum, max_k);
+    FIELD(gcfseg_gcf_spectrum, epsilon);
+    FIELD(gcfseg_gcf_spectrum, capacity);
+    FIELD(gcfseg_gcf_spectrum, eigenvalues);
+    FIELD(gcfseg_gcf_spectrum, gaps);
     gcfseg_gcf_params g;
     if (gcfseg_gcf_params_default(&g) != GCFSEG_OK) return 1;
     printf("gcf_default.struct_size %zu\n", g.struct_size);

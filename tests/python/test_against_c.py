@@ -29,6 +29,7 @@ STRUCTS = {
     "gcfseg_fiedler_profile": L.FiedlerProfileStruct,
     "gcfseg_quality": L.QualityStruct,
     "gcfseg_fiedler_peaks": L.FiedlerPeaksStruct,
+    "gcfseg_gcf_spectrum": L.GcfSpectrumStruct,
     "gcfseg_segment_mesh": L.SegmentMeshStruct,
     "gcfseg_boundaries": L.BoundariesStruct,
     "gcfseg_remesh_params": L.RemeshParams,

@@ -99,7 +99,7 @@ GCF_CASES = {
                                       time_step=0.02, tolerance=1e-4, **FAST),
     "initial-metric-only": dict(k=4, mode="landmark", landmarks=16, iterations=0),
     "exact-3-steps": dict(k=4, mode="exact", iterations=3),
-    "k0-error": dict(k=0, **FAST),
+    "automatic-k": dict(k=0, **FAST),
     "bad-time-step-error": dict(time_step=-1.0, **FAST),
 }
 
@@ -119,7 +119,7 @@ def test_gcf_segment_equals_the_c_api(run_c_gcf, params):
     assert mesh.segment_count == c.count
     np.testing.assert_array_equal(labels, c.face_labels)
     np.testing.assert_array_equal(mesh.labels("vertex"), c.vertex_labels)
-    if not params.get("split_connected"):
+    if not params.get("split_connected") and params["k"] > 0:
         assert c.count == params["k"]
 
 
@@ -270,11 +270,9 @@ def test_heat_method_distance_against_pymeshlab(name):
 def test_gcf_errors():
     v, f = knight()
     mesh = gcfseg.Mesh(v, f)
-    with pytest.raises(gcfseg.InvalidArgumentError, match="k must be at least 1") as info:
-        mesh.gcf_segment(k=0, **FAST)
-    assert info.value.status == 3
-    with pytest.raises(gcfseg.InvalidArgumentError, match="k = 100000"):
+    with pytest.raises(gcfseg.InvalidArgumentError, match="k = 100000") as info:
         mesh.gcf_segment(k=100000, **FAST)
+    assert info.value.status == 3
     with pytest.raises(gcfseg.InvalidArgumentError, match="source vertex 502 is out of range"):
         mesh.gcf_distance(502, iterations=0)
     # Names are checked by the binding (ValueError), values of the C enums by the library.

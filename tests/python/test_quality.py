@@ -75,3 +75,35 @@ def test_automatic_k_and_its_evidence(bunny):
     mesh.fiedler_segment(k=4)
     again = mesh.fiedler_peaks()
     np.testing.assert_array_equal(again.positions, peaks.positions)
+
+
+def test_gcf_automatic_k_and_its_evidence(bunny):
+    mesh = gcfseg.Mesh(*bunny)
+    with pytest.raises(gcfseg.NotReadyError, match="gcfseg_gcf_segment"):
+        mesh.gcf_spectrum()
+    fast = dict(mode="landmark", landmarks=24, iterations=10)
+    labels = mesh.gcf_segment(k=0, **fast)
+    assert mesh.gcf_component_count == 1
+    sp = mesh.gcf_spectrum()
+    assert sp.max_k == 10 and sp.epsilon == 0.01 and sp.n_vertices == mesh.n_vertices
+    assert len(sp.eigenvalues) == len(sp.gaps) == sp.max_k + 1
+    assert np.all(np.diff(sp.eigenvalues) <= 1e-12) and abs(sp.eigenvalues[0] - 1) < 0.05
+    # The documented rule, recomputed: clamped logits, 0 past the last eigenvalue, the first
+    # largest gap among k = 2 .. max_k.
+    logit = lambda x: np.log(np.clip(x, sp.epsilon, 1 - sp.epsilon)
+                             / (1 - np.clip(x, sp.epsilon, 1 - sp.epsilon)))
+    ev = np.append(sp.eigenvalues, 0.0)
+    np.testing.assert_allclose(sp.gaps, logit(ev[:-1]) - logit(ev[1:]), rtol=0, atol=1e-12)
+    assert sp.automatic_k == 2 + int(np.argmax(sp.gaps[1:sp.max_k]))
+    assert sp.k == sp.automatic_k == mesh.segment_count == len(np.unique(labels))
+    # A given k keeps the evidence and reports its own k.
+    mesh.gcf_segment(k=sp.automatic_k + 1, **fast)
+    again = mesh.gcf_spectrum()
+    np.testing.assert_array_equal(again.eigenvalues, sp.eigenvalues)
+    assert (again.automatic_k, again.k) == (sp.automatic_k, sp.automatic_k + 1)
+    with pytest.raises(gcfseg.InvalidArgumentError, match="component 1 does not exist"):
+        mesh.gcf_spectrum(1)
+    # A Fiedler segmentation replaces the GCF one: its evidence is gone.
+    mesh.fiedler_segment(k=2)
+    with pytest.raises(gcfseg.NotReadyError, match="not made by gcfseg_gcf_segment"):
+        mesh.gcf_component_count

@@ -239,6 +239,23 @@ class FiedlerPeaksStruct(Structure):
     ]
 
 
+class GcfSpectrumStruct(Structure):
+    """``gcfseg_gcf_spectrum``."""
+
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("n_vertices", c_size_t),
+        ("n_eigenvalues", c_size_t),
+        ("automatic_k", c_size_t),
+        ("k", c_size_t),
+        ("max_k", c_size_t),
+        ("epsilon", c_double),
+        ("capacity", c_size_t),
+        ("eigenvalues", POINTER(c_double)),
+        ("gaps", POINTER(c_double)),
+    ]
+
+
 #: ``gcfseg_progress_fn``: ``bool (*)(void *user_data, float fraction, const char *stage)``.
 PROGRESS_FN = CFUNCTYPE(c_bool, c_void_p, c_float, c_char_p)
 
@@ -280,6 +297,8 @@ _PROTOTYPES = {
         [_MESH_P, POINTER(c_uint32), POINTER(c_uint32), c_size_t, POINTER(QualityStruct)],
     ),
     "gcfseg_get_fiedler_peaks": (c_int, [_MESH_P, c_size_t, POINTER(FiedlerPeaksStruct)]),
+    "gcfseg_gcf_component_count": (c_int, [_MESH_P, POINTER(c_size_t)]),
+    "gcfseg_get_gcf_spectrum": (c_int, [_MESH_P, c_size_t, POINTER(GcfSpectrumStruct)]),
     "gcfseg_get_segment_mesh": (c_int, [_MESH_P, c_uint32, POINTER(SegmentMeshStruct)]),
     "gcfseg_get_boundaries": (c_int, [_MESH_P, POINTER(BoundariesStruct)]),
     "gcfseg_remesh_params_default_sized": (c_int, [POINTER(RemeshParams), c_size_t]),

@@ -31,6 +31,7 @@ from ._library import (
     FiedlerPeaksStruct,
     FiedlerProfileStruct,
     GcfParams,
+    GcfSpectrumStruct,
     QualityStruct,
     MeshStatsStruct,
     lib,
@@ -316,6 +317,26 @@ class FiedlerPeaks:
     floor_ratio: float
     gap_ratio: float
     automatic_k: int
+
+
+@dataclass(frozen=True)
+class GcfSpectrum:
+    """The evidence behind the k of one component of the last GCF segmentation
+    (``gcfseg_get_gcf_spectrum``): the largest ``eigenvalues`` of its N (largest first) and the
+    ``gaps`` after each, ``logit(ev[i]) - logit(ev[i + 1])`` with ``logit x = ln(x / (1 - x))``,
+    eigenvalues clamped to ``[epsilon, 1 - epsilon]`` and 0 past the last one. ``automatic_k``
+    is the k in ``2 .. max_k`` with the largest ``gaps[k - 1]`` (at most ``n_vertices``),
+    whatever k the segmentation used; ``k`` is the number of clusters k-means was asked for
+    on this component."""
+
+    component: int
+    n_vertices: int
+    eigenvalues: np.ndarray
+    gaps: np.ndarray
+    automatic_k: int
+    k: int
+    max_k: int
+    epsilon: float
 
 
 def _as_uint(value: Any, name: str, maximum: int) -> int:
@@ -849,6 +870,41 @@ class Mesh:
                             gap_ratio=float(p.gap_ratio),
                             automatic_k=int(p.automatic_k))
 
+    @property
+    def gcf_component_count(self) -> int:
+        """Connected components of the last GCF segmentation: the valid ``component``
+        arguments of :meth:`gcf_spectrum` are ``range(this)``. Raises :class:`NotReadyError`
+        unless the last segmentation is a :meth:`gcf_segment`."""
+        out = c_size_t()
+        self._call(lib.gcfseg_gcf_component_count, byref(out))
+        return int(out.value)
+
+    def gcf_spectrum(self, component: int = 0) -> GcfSpectrum:
+        """The eigenvalues, gaps and k of one component of the last GCF segmentation (see
+        :class:`GcfSpectrum`), the evidence behind ``gcf_segment(k=0)``, whatever k that
+        segmentation was given. Raises :class:`NotReadyError` unless the last segmentation is
+        a :meth:`gcf_segment` (a Fiedler segmentation or a refinement replaces it),
+        :class:`InvalidArgumentError` for a component that does not exist."""
+        c = _as_uint(component, "component", 2**63 - 1)
+        p = GcfSpectrumStruct()
+        p.struct_size = ctypes.sizeof(GcfSpectrumStruct)
+        self._call(lib.gcfseg_get_gcf_spectrum, c, byref(p))  # sizes first
+        n = int(p.n_eigenvalues)
+        eigenvalues = np.empty(n, dtype=np.float64)
+        gaps = np.empty(n, dtype=np.float64)
+        p.capacity = n
+        p.eigenvalues = _ptr(eigenvalues, c_double)
+        p.gaps = _ptr(gaps, c_double)
+        self._call(lib.gcfseg_get_gcf_spectrum, c, byref(p))
+        if int(p.n_eigenvalues) != n:
+            raise BusyError(9, "the segmentation changed while its spectrum was read "
+                               "(another thread segmented this mesh)")
+        eigenvalues.flags.writeable = False
+        gaps.flags.writeable = False
+        return GcfSpectrum(component=c, n_vertices=int(p.n_vertices), eigenvalues=eigenvalues,
+                           gaps=gaps, automatic_k=int(p.automatic_k), k=int(p.k),
+                           max_k=int(p.max_k), epsilon=float(p.epsilon))
+
     def compare(self, labels_a: Any, labels_b: Any) -> Quality:
         """The Princeton benchmark's measures between two per-face labelings of this mesh
         (``gcfseg_compare_segmentations``): ``labels_a`` under test, ``labels_b`` the
@@ -956,7 +1012,8 @@ class Mesh:
         defaults (:data:`GCF_DEFAULTS`).
 
         Args:
-            k: segments per connected component (>= 1).
+            k: segments per connected component; 0 chooses it per component from the eigengap
+                of the spectral embedding (the evidence: :meth:`gcf_spectrum`).
             sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,
                 a quarter of the median of the metric).
             dims: dimension of the spectral embedding (0: k).
@@ -969,7 +1026,7 @@ class Mesh:
             The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
         Raises:
-            InvalidArgumentError: k = 0 or too large, a bad name or value. TooLargeError,
+            InvalidArgumentError: k too large, a bad name or value. TooLargeError,
             CancelledError, BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,

@@ -283,7 +283,7 @@ fn main() {
     println!("\n## Means over all {} shapes\n", shapes.len());
     println!("| method | RI error | Hamming | GCE | LCE | cut discrepancy | right k | time s |");
     println!("|---|---|---|---|---|---|---|---|");
-    for (i, (name, _)) in METHODS.iter().enumerate() {
+    for (i, (name, method)) in METHODS.iter().enumerate() {
         let done: Vec<(&Shape, &Run)> = shapes
             .iter()
             .zip(&runs)
@@ -296,19 +296,29 @@ fn main() {
                 *a += v / n;
             }
         }
-        let right = done
-            .iter()
-            .filter(|(s, r)| r.q.n_segments_a == s.parts)
-            .count();
+        let automatic = matches!(
+            method,
+            Method::Fiedler {
+                automatic: true,
+                ..
+            } | Method::Gcf {
+                automatic: true,
+                ..
+            }
+        );
+        let right = if automatic {
+            let n = done
+                .iter()
+                .filter(|(s, r)| r.q.n_segments_a == s.parts)
+                .count();
+            format!("{n}/{}", done.len())
+        } else {
+            "given".into()
+        };
         let secs: f64 = done.iter().map(|(_, r)| r.secs).sum();
         println!(
-            "| {name} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {right}/{} | {secs:.1} |",
-            m[0],
-            m[1],
-            m[2],
-            m[3],
-            m[4],
-            done.len()
+            "| {name} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {right} | {secs:.1} |",
+            m[0], m[1], m[2], m[3], m[4]
         );
     }
 

@@ -30,7 +30,9 @@
  * The GCF method: gcfseg::GcfParams (the C defaults, taken from gcfseg_gcf_params_default),
  * compute_gcf_metric(params), gcf_segment(params) (then face_labels() / vertex_labels(), as
  * after fiedler_segment) and gcf_distance(source, params), each with its try_ form; a stored
- * metric makes Weights::Gcf usable in fiedler_segment (NotReady before one).
+ * metric makes Weights::Gcf usable in fiedler_segment (NotReady before one). k = 0 chooses k
+ * per component from the eigengap of the spectral embedding; gcf_spectrum(component) gives
+ * the eigenvalues, gaps and chosen k (gcf_component_count() components).
  *
  *   gcfseg::GcfParams gcf;                     // the C defaults
  *   gcf.mode = gcfseg::MetricMode::Landmark;   // or: gcfseg::GcfParams().with_k(4).with_...
@@ -277,7 +279,7 @@ inline gcfseg_gcf_params gcf_defaults() noexcept {
 /// constructor); set fields directly or chain the with_ setters:
 ///     auto p = gcfseg::GcfParams().with_k(3).with_mode(gcfseg::MetricMode::Landmark);
 struct GcfParams {
-    std::uint32_t k;                 ///< segments per connected component, >= 1 (default 4)
+    std::uint32_t k;                 ///< segments per connected component (default 4); 0: automatic
     InitialMetric initial_metric;    ///< default Heat
     MetricMode mode;                 ///< default Auto
     std::uint32_t landmarks;         ///< per component in landmark mode; 0: 64
@@ -360,6 +362,19 @@ struct FiedlerProfile {
     std::vector<double> sorted, second_diff, filtered;
     std::vector<std::uint32_t> cut_positions;
     std::vector<double> thresholds;
+};
+
+/// The evidence behind the k of one component of the last GCF segmentation
+/// (gcfseg_gcf_spectrum; gcfseg.h documents the rule): the largest eigenvalues of N, largest
+/// first, and the gap after each; automatic_k is the k in 2 .. max_k with the largest
+/// gaps[k - 1], k the clusters asked for on this component.
+struct GcfSpectrum {
+    std::size_t n_vertices = 0;
+    std::size_t automatic_k = 0;
+    std::size_t k = 0;
+    std::size_t max_k = 0;
+    double epsilon = 0;
+    std::vector<double> eigenvalues, gaps;
 };
 
 /// A progress callable: bool(float fraction, const char *stage); false cancels.
@@ -674,6 +689,37 @@ public:
         return p;
     }
 
+    /// Components of the last GCF segmentation (the valid `component` arguments of
+    /// gcf_spectrum); NotReady unless the last segmentation is a gcf_segment.
+    Result<std::size_t> try_gcf_component_count() const {
+        std::size_t count = 0;
+        gcfseg_status status = gcfseg_gcf_component_count(handle_, &count);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return count;
+    }
+    /// The eigenvalues, gaps and k of one component of the last GCF segmentation, whatever
+    /// its k (GcfParams::k = 0 chooses automatic_k).
+    Result<GcfSpectrum> try_gcf_spectrum(std::size_t component) const {
+        gcfseg_gcf_spectrum c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_get_gcf_spectrum(handle_, component, &c); // sizes first
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        GcfSpectrum s;
+        s.eigenvalues.resize(c.n_eigenvalues);
+        s.gaps.resize(c.n_eigenvalues);
+        c.capacity = c.n_eigenvalues;
+        c.eigenvalues = s.eigenvalues.data();
+        c.gaps = s.gaps.data();
+        status = gcfseg_get_gcf_spectrum(handle_, component, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        s.n_vertices = c.n_vertices;
+        s.automatic_k = c.automatic_k;
+        s.k = c.k;
+        s.max_k = c.max_k;
+        s.epsilon = c.epsilon;
+        return s;
+    }
+
 #if GCFSEG_HPP_EXCEPTIONS
     // -- the throwing forms: the try_ forms' value(), named without try_ -----------------------
     template <class F>
@@ -698,6 +744,10 @@ public:
     std::size_t fiedler_component_count() const { return try_fiedler_component_count().value(); }
     FiedlerProfile fiedler_profile(std::size_t component) const {
         return try_fiedler_profile(component).value();
+    }
+    std::size_t gcf_component_count() const { return try_gcf_component_count().value(); }
+    GcfSpectrum gcf_spectrum(std::size_t component) const {
+        return try_gcf_spectrum(component).value();
     }
 #endif
 

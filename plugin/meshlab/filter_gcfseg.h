@@ -74,6 +74,9 @@ private:
     gcfseg_mesh *cachedHandle(MeshModel &model, const MeshArrays &arrays, vcg::CallBackPos *cb,
                               QString &error);
     void logSegmentSizes(const QString &what, const Segmentation &segmentation);
+    // Logs the evidence of the last GCF segmentation's k per component (gcfseg_get_gcf_spectrum):
+    // the k used, the automatic k, the eigenvalues of N and their gaps.
+    void logGcfSpectra(gcfseg_mesh *handle);
 
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
 };

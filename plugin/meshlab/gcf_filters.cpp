@@ -3,7 +3,9 @@
 #include "filter_gcfseg.h"
 #include "segment_output.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace {
 
@@ -146,7 +148,9 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
     gcfseg_gcf_params defaults;
     gcfseg_gcf_params_default(&defaults);
     parameters.addParam(RichInt(kK, int(defaults.k), "Segments (k)",
-        "Number of segments per connected component (k-means clusters of the spectral embedding)."));
+        "Number of segments per connected component (k-means clusters of the spectral embedding); "
+        "0: automatic, per component the k in 2..10 after which the eigenvalues of the embedding "
+        "drop most (the log lists them, with the k chosen)."));
     addFlowParameters(parameters, defaults);
     parameters.addParam(RichEnum(kMode, int(defaults.mode), modeChoices(), "Metric",
         "Exact: every vertex is a source (n flows; memory 8 n^2 bytes per component, refused when "
@@ -182,7 +186,7 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     QString error;
     gcfseg_gcf_params params;
     gcfseg_gcf_params_default(&params);
-    if (!readCount(parameters, kK, 1, params.k, error) || !readFlowParameters(parameters, params, error) ||
+    if (!readCount(parameters, kK, 0, params.k, error) || !readFlowParameters(parameters, params, error) ||
         !readCount(parameters, kLandmarks, 0, params.landmarks, error))
         return fail(error);
     params.mode = uint32_t(parameters.getEnum(kMode));
@@ -208,11 +212,48 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     if (parameters.getBool(kSegmentLayers))
         addSegmentLayers(document, model, arrays, segmentation, allSegments(segmentation.count));
     logSegmentSizes("GCF segmentation", segmentation);
+    logGcfSpectra(handle);
     // Refine Selected Segment cuts a GCF segment again with this handle, and later GCF calls
     // reuse its metric.
     if (fresh)
         cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(fresh)};
     return true;
+}
+
+// issue 9: GCF automatic k
+void FilterGcfsegPlugin::logGcfSpectra(gcfseg_mesh *handle)
+{
+    size_t components = 0;
+    if (gcfseg_gcf_component_count(handle, &components) != GCFSEG_OK)
+        return;
+    const size_t shown = std::min<size_t>(components, 10);
+    for (size_t c = 0; c < shown; ++c) {
+        gcfseg_gcf_spectrum spectrum{};
+        spectrum.struct_size = sizeof spectrum;
+        if (gcfseg_get_gcf_spectrum(handle, c, &spectrum) != GCFSEG_OK)
+            return;
+        std::vector<double> eigenvalues(spectrum.n_eigenvalues), gaps(spectrum.n_eigenvalues);
+        spectrum.capacity = spectrum.n_eigenvalues;
+        spectrum.eigenvalues = eigenvalues.data();
+        spectrum.gaps = gaps.data();
+        if (gcfseg_get_gcf_spectrum(handle, c, &spectrum) != GCFSEG_OK)
+            return;
+        QStringList values, steps;
+        for (size_t i = 0; i < eigenvalues.size(); ++i) {
+            values << QString::number(eigenvalues[i], 'g', 4);
+            steps << QString::number(gaps[i], 'g', 3);
+        }
+        Log(qUtf8Printable(QString("gcfseg: GCF component %1 (%2 vertices): k = %3, automatic k = %4; "
+                                   "eigenvalues of N: %5; gaps: %6")
+                               .arg(c)
+                               .arg(spectrum.n_vertices)
+                               .arg(spectrum.k)
+                               .arg(spectrum.automatic_k)
+                               .arg(values.join(" "))
+                               .arg(steps.join(" "))));
+    }
+    if (components > shown)
+        Log(qUtf8Printable(QString("gcfseg: (%1 more components not listed)").arg(components - shown)));
 }
 
 bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,

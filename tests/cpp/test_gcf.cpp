@@ -399,7 +399,6 @@ void bad_parameters() {
     };
     const gcfseg::GcfParams base = gcfseg::GcfParams().with_k(2).with_iterations(3);
     std::vector<Bad> bad = {
-        {"k = 0", gcfseg::GcfParams(base).with_k(0), false},
         {"k > n", gcfseg::GcfParams(base).with_k(13), false},
         {"sigma < 0", gcfseg::GcfParams(base).with_sigma(-1), false},
         {"sigma NaN", gcfseg::GcfParams(base).with_sigma(nan), false},
@@ -458,6 +457,62 @@ void bad_parameters() {
     CHECK_EQ(mesh.try_compute_gcf_metric(base).status(), gcfseg::Status::NullPointer);
     CHECK_EQ(error_of([&] { (void)mesh.gcf_distance(0, base); }).first, gcfseg::Status::NullPointer);
     CHECK(moved.face_labels() == labels);
+}
+
+// issue 9: GCF automatic k
+void automatic_k_and_spectrum() {
+    check::section("k = 0 and gcf_spectrum on the knight: bit for bit the C API's");
+    const Arrays &m = knight();
+    // Direct C calls.
+    gcfseg_mesh *h = c_mesh(m);
+    const gcfseg_gcf_params c = c_fast(0);
+    CHECK_EQ(gcfseg_gcf_segment(h, &c), GCFSEG_OK);
+    CResults cr;
+    read_results(h, m, cr, false);
+    std::size_t c_components = 0;
+    CHECK_EQ(gcfseg_gcf_component_count(h, &c_components), GCFSEG_OK);
+    gcfseg_gcf_spectrum cs{};
+    cs.struct_size = sizeof cs;
+    CHECK_EQ(gcfseg_get_gcf_spectrum(h, 0, &cs), GCFSEG_OK);
+    std::vector<double> c_eigenvalues(cs.n_eigenvalues), c_gaps(cs.n_eigenvalues);
+    cs.capacity = cs.n_eigenvalues;
+    cs.eigenvalues = c_eigenvalues.data();
+    cs.gaps = c_gaps.data();
+    CHECK_EQ(gcfseg_get_gcf_spectrum(h, 0, &cs), GCFSEG_OK);
+    CHECK_EQ(gcfseg_get_gcf_spectrum(h, 1, &cs), GCFSEG_INVALID_ARGUMENT);
+    const std::string c_message = gcfseg::last_error_message();
+    gcfseg_mesh_free(h);
+
+    gcfseg::Mesh mesh(m.positions, m.triangles);
+    mesh.gcf_segment(fast(0));
+    CHECK(mesh.face_labels() == cr.face_labels);
+    CHECK(mesh.vertex_labels() == cr.vertex_labels);
+    CHECK_EQ(mesh.gcf_component_count(), c_components);
+    const gcfseg::GcfSpectrum sp = mesh.gcf_spectrum(0);
+    CHECK(same_bits(sp.eigenvalues, c_eigenvalues));
+    CHECK(same_bits(sp.gaps, c_gaps));
+    CHECK_EQ(sp.n_vertices, m.n_vertices());
+    CHECK_EQ(sp.automatic_k, cs.automatic_k);
+    CHECK_EQ(sp.k, cs.automatic_k);
+    CHECK_EQ(mesh.segment_count(), cr.count);
+    CHECK_EQ(sp.max_k, std::size_t{10});
+    CHECK_EQ(sp.epsilon, 0.01);
+    CHECK(sp.automatic_k >= 2 && sp.automatic_k <= sp.max_k);
+    // Errors as exceptions and as Result, with the C message.
+    auto e = error_of([&] { (void)mesh.gcf_spectrum(1); });
+    CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);
+    CHECK_EQ(e.second, c_message);
+    CHECK_EQ(mesh.try_gcf_spectrum(1).status(), gcfseg::Status::InvalidArgument);
+    // A given k: the same eigenvalues, its own k.
+    mesh.gcf_segment(fast(static_cast<std::uint32_t>(sp.automatic_k + 1)));
+    const gcfseg::GcfSpectrum again = mesh.gcf_spectrum(0);
+    CHECK(same_bits(again.eigenvalues, sp.eigenvalues));
+    CHECK_EQ(again.k, sp.automatic_k + 1);
+    // After a Fiedler segmentation: NotReady.
+    mesh.fiedler_segment();
+    CHECK_EQ(mesh.try_gcf_spectrum(0).status(), gcfseg::Status::NotReady);
+    CHECK_EQ(mesh.try_gcf_component_count().status(), gcfseg::Status::NotReady);
+    CHECK_EQ(error_of([&] { (void)mesh.gcf_component_count(); }).first, gcfseg::Status::NotReady);
 }
 
 struct CustomStop {
@@ -556,6 +611,7 @@ int main() {
     metric_and_gcf_weights();
     distance_equals_the_c_api();
     bad_parameters();
+    automatic_k_and_spectrum();
     progress_cancel_and_throw();
     return check::finish();
 }

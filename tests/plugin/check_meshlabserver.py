@@ -320,6 +320,24 @@ def gcf_refine_case(mesh_path, segment, refine_k, weights, **options):
         return assert_labels_equal(vq, fq, ref)
 
 
+def gcf_automatic_k_case(mesh_path, **options):
+    """k = 0: the labels equal the C API's, and the log gives the evidence of each component's
+    k as gcfseg_get_gcf_spectrum reports it (read here through the Python binding)."""
+    @check(f"GCF automatic k: {mesh_path.name} {options}")
+    def _():
+        proc, (out,) = run_server("gcf-automatic-k", mesh_path, script(gcf_filter(k=0, **options)))
+        expect_success(proc, [out], GCF_STAGES)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        gcf.gcf_segment(ref, **gcf_fields(dict(k=0, **options)))
+        sp = ref.gcf_spectrum(0)
+        line = (f"GCF component 0 ({sp.n_vertices} vertices): k = {sp.k}, "
+                f"automatic k = {sp.automatic_k}; eigenvalues of N: ")
+        assert line in proc.stdout, f"the log lacks {line!r}"
+        assert sp.k == sp.automatic_k == ref.segment_count
+        return assert_labels_equal(vq, fq, ref) + f"; automatic k = {sp.automatic_k}"
+
+
 def reuse_case(name, mesh_path, first, second, reference):
     """Two filters on the unchanged mesh in one script: the second reuses the first's handle and
     its GCF metric, so meshlabserver shows no flow step after the second filter starts; its
@@ -513,6 +531,7 @@ def main():
                           iterations=0)
     gcf_segmentation_case("hourglass", hourglass, k=2, mode="auto", iterations=10)
     gcf_refine_case(knight, 0, 2, "cotangent", k=3, mode="landmark", iterations=20)
+    gcf_automatic_k_case(knight, mode="landmark", landmarks=32, iterations=20)
     exact10 = dict(mode="exact", iterations=10)
     reuse_case("GCF segmentation, then another k and sigma", knight, gcf_filter(k=3, **exact10),
                gcf_filter(k=5, sigma=0.05, **exact10),
@@ -545,7 +564,7 @@ def main():
                "invalid argument")
 
     gcf_fast = dict(mode="landmark", iterations=2)
-    error_case("GCF k = 0", knight, script(gcf_filter(k=0, **gcf_fast)), "k must be at least 1")
+    error_case("GCF k negative", knight, script(gcf_filter(k=-1, **gcf_fast)), "k must be at least 0")
     error_case("GCF k too large", knight, script(gcf_filter(k=100000, **gcf_fast)),
                "larger than the number of vertices")
     error_case("GCF time step negative", knight, script(gcf_filter(time_step=-0.01, **gcf_fast)),

@@ -1,7 +1,7 @@
 //! The whole Fiedler method on generated shapes with known answers and on real meshes.
 mod support;
 
-use gcfseg::fiedler_profile::{ProfileFilter, band};
+use gcfseg::fiedler_profile::band;
 use gcfseg::labels::face_values;
 use gcfseg::{
     ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,

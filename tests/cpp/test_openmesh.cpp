@@ -385,8 +385,9 @@ void gcf_segment_and_distance() {
     CHECK(bad.status() == gcfseg::Status::InvalidArgument && !bad.message().empty());
     CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
     bool thrown = false;
+    // (k = 0 is the automatic k: a k above the 12 vertices is refused.)
     try {
-        gcfseg::openmesh::gcf_segment(other, gcfseg::GcfParams(fast).with_k(0));
+        gcfseg::openmesh::gcf_segment(other, gcfseg::GcfParams(fast).with_k(13));
     } catch (const gcfseg::Error &e) {
         thrown = e.status() == gcfseg::Status::InvalidArgument;
     }

@@ -176,6 +176,7 @@ fn segment_homogenised(
             count: count as usize,
             components: rseg.components.clone(),
             fiedler,
+            gcf_components: vec![],
         },
         remeshed,
         remeshed_segmentation: rseg,

@@ -78,6 +78,9 @@ private:
     // ("gcfseg: layer \"segment 2\": 130 vertices, 240 faces").
     bool addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                    const gcfseg_mesh *handle, const std::vector<uint32_t> &labels, QString &error);
+    // Logs the evidence of the last GCF segmentation's k per component (gcfseg_get_gcf_spectrum):
+    // the k used, the automatic k, the eigenvalues of N and their gaps.
+    void logGcfSpectra(gcfseg_mesh *handle);
 
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
 };

@@ -539,7 +539,19 @@ fn lanczos_eigenpairs(
         )));
     }
     progress.report(0.0, "factorize")?;
-    let mut chol = GroundedCholesky::new(lap, memory_limit, basis_bytes)?;
+    // The basis's pages are first touched (zeroed) on a second core while this one orders and
+    // factorises: zeros whatever the timing, so the result does not depend on it (100k
+    // vertices: 21 MB, ~2 % of the solve).
+    let (chol, basis_values) = std::thread::scope(|scope| {
+        let basis = scope.spawn(|| zeroed_large(n * (m + b), 0.0, "Krylov basis"));
+        let chol = GroundedCholesky::new(lap, memory_limit, basis_bytes);
+        let basis = basis
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (chol, basis)
+    });
+    let mut chol = chol?;
+    let basis_values = basis_values?;
     let mass = &lap.mass;
     let total_mass: f64 = mass.iter().sum();
 
@@ -564,7 +576,7 @@ fn lanczos_eigenpairs(
     };
 
     let mut basis = Basis {
-        v: zeroed_large(n * (m + b), 0.0, "Krylov basis")?,
+        v: basis_values,
         n,
         mass: mass.clone(),
     };

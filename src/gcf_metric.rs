@@ -305,18 +305,7 @@ fn component_metric(
     } else {
         farthest_point_sampling(&EdgeGraph::new(&s.ops), n, landmark_count(params, n))
     };
-    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
-    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
-    let mut rows = try_vec(sources.len() * n, 0.0f64, "GCF metric")?;
-    let steps = run_sources(
-        &s,
-        &solver,
-        &flow,
-        &sources,
-        &mut rows,
-        params.thread_count(),
-        progress,
-    )?;
+    let (mut rows, steps) = evolved_rows(&s, &sources, params, memory_limit, progress)?;
     symmetrise(&mut rows, &sources, n);
     Ok(ComponentMetric {
         vertices,
@@ -326,6 +315,29 @@ fn component_metric(
         steps,
         flow_vertices: n,
     })
+}
+
+/// R(source, ·) of every source (rows of the setup's n vertices), and the flow steps taken.
+fn evolved_rows(
+    s: &ComponentSetup,
+    sources: &[u32],
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Vec<f64>, u64)> {
+    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
+    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
+    let mut rows = try_vec(sources.len() * s.ops.n, 0.0f64, "GCF metric")?;
+    let steps = run_sources(
+        s,
+        &solver,
+        &flow,
+        sources,
+        &mut rows,
+        params.thread_count(),
+        progress,
+    )?;
+    Ok((rows, steps))
 }
 
 /// The proxy of a component: its isotropic remesh with about `target` vertices (edge length
@@ -385,18 +397,7 @@ fn landmarks_on_proxy(
     let s = setup(proxy, &all, memory_limit)?;
     let proxy_sources =
         farthest_point_sampling(&EdgeGraph::new(&s.ops), np, landmark_count(params, np));
-    let solver = DistanceSolver::new(params.initial, &s.ops, &s.pattern, memory_limit, progress)?;
-    let flow = Flow::new(&s.ops, &s.pattern, params.flow);
-    let mut proxy_rows = try_vec(proxy_sources.len() * np, 0.0f64, "GCF metric")?;
-    let steps = run_sources(
-        &s,
-        &solver,
-        &flow,
-        &proxy_sources,
-        &mut proxy_rows,
-        params.thread_count(),
-        progress,
-    )?;
+    let (proxy_rows, steps) = evolved_rows(&s, &proxy_sources, params, memory_limit, progress)?;
     // Each landmark becomes the component vertex nearest to it; two landmarks on one vertex
     // (possible only where the proxy is finer than the mesh) keep the first.
     let mut sources: Vec<u32> = Vec::with_capacity(proxy_sources.len());

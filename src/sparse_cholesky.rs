@@ -62,8 +62,9 @@ impl Supernodes {
     }
 
     /// Solves L Lᵀ y = P x in place on the permuted vector `y` (y = P x on entry). With AVX2
-    /// the same code is compiled for 4-wide vectors (measured 1.6 → 0.75–1.0 ms a solve at 11k
-    /// vertices); no fused multiply-add and no reordering, so both paths give the same bits.
+    /// the same code is compiled for 4-wide vectors (measured on a loaded machine, same
+    /// process: 1.6 → 0.75–1.0 ms a solve at 11k vertices); no fused multiply-add and no
+    /// reordering, so both paths give the same bits.
     /// (A factor rounded to f32, tried as the flow's preconditioner, was no faster: the sweeps
     /// are bound by their short loops, not by memory traffic.)
     pub(crate) fn solve(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {

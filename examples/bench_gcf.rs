@@ -72,6 +72,8 @@ fn main() {
         let mut p = GcfParams::default();
         p.metric.mode = MetricMode::Landmark;
         p.metric.landmarks = sources;
+        // The flows on the mesh itself, as exact mode runs them (not on a landmark proxy).
+        p.metric.flow_vertices = usize::MAX;
         let mut times = vec![];
         for _ in 0..3 {
             let t = Instant::now();

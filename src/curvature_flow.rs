@@ -22,23 +22,27 @@
 //! at creases and ridges.
 
 use crate::error::{Error, Result};
-use crate::sparse_cholesky::{CholeskyFactor, CholeskyPattern, SolveWorkspace};
+use crate::sparse_cholesky::{CholeskyFactor, CholeskyPattern, SolveWorkspace, dot4};
 use crate::surface_operators::SurfaceOperators;
 
 /// 1/|∇φ| is evaluated at max(|∇φ|, floor), floor = this × the initial mean |∇φ0|.
 pub const GRADIENT_FLOOR: f64 = 1e-3;
 
 /// Every step is solved by conjugate gradients preconditioned with the factor of an earlier
-/// step (the weights 1/|∇φ| change little from one step to the next, so a stale factor is an
-/// excellent preconditioner and a numeric factorisation, ~10× a solve, is saved). The first
-/// guess extrapolates the last two steps linearly in time.
-/// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 2 sources, 100
-/// steps): against fields solved to 1e-13 the largest difference is 7e-5 of the field's range
-/// (mean 1e-5; the heat method's own error is ~1e-3); 1e-8 took 53 factorisations and 6.4
-/// iterations a step, 1e-6 with the extrapolated guess 29 and 5.7.
+/// step (the weights 1/|∇φ| change little from one step to the next, so a stale factor is a
+/// good preconditioner and a numeric factorisation, ~10× a solve, is saved). The first guess
+/// extrapolates the last steps in time (`first_guess`).
+/// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 4 sources, 100
+/// steps): against fields solved to 1e-11 the largest difference is 1.3e-5 of the field's
+/// range on three sources and 8.5e-4 on the fourth, a sensitive one (means ≤ 6e-5; the heat
+/// method's own error is ~1e-3). Looser is not safe: the flow amplifies a step's error, and on
+/// that source 1e-5 gave 5.9e-3 of the range, 1e-4 gave 0.4.
 pub const PCG_TOLERANCE: f64 = 1e-6;
-/// A step that needs more PCG iterations than this refactorises for the next step.
-pub const REFACTOR_AFTER: usize = 8;
+/// A step that needs more PCG iterations than this refactorises for the next step. A fresh
+/// factor takes ~2–3 iterations, a stale one up to `PCG_MAX_ITERATIONS`; measured on
+/// camelhead (4 sources, ms per source and step, one thread): refactorising after 1 / 2 / 3 /
+/// 4 / 6 / 8 / 10 iterations took 7.0 / 6.3 / 6.1–6.3 / 6.3 / 6.6 / 7.1 / 7.6 ms.
+pub const REFACTOR_AFTER: usize = 3;
 /// PCG gives up after this many iterations and the step is solved by a fresh factorisation.
 pub const PCG_MAX_ITERATIONS: usize = 25;
 
@@ -115,6 +119,7 @@ pub struct FlowWorkspace<'p> {
     next: Vec<f64>,
     /// φ of the previous step, the step's first guess (extrapolated) and the PCG iterate.
     previous: Vec<f64>,
+    older: Vec<f64>,
     guess: Vec<f64>,
     x: Vec<f64>,
     /// PCG vectors: residual, preconditioned residual, direction, A·direction.
@@ -170,6 +175,7 @@ impl<'a> Flow<'a> {
             vertex_weight: vec![0.0; self.ops.n],
             next: vec![0.0; self.ops.n],
             previous: vec![0.0; self.ops.n],
+            older: vec![0.0; self.ops.n],
             guess: vec![0.0; self.ops.n],
             x: vec![0.0; self.ops.n],
             r: vec![0.0; self.ops.n],
@@ -233,6 +239,7 @@ impl<'a> Flow<'a> {
                 // arithmetic takes one iteration): take its direct solution.
                 ws.factor.solve_in_place(&mut ws.next, &mut ws.solve);
             }
+            std::mem::swap(&mut ws.older, &mut ws.previous);
             ws.previous.copy_from_slice(phi);
             let mut change = 0.0f64;
             for (p, &q) in phi.iter_mut().zip(&ws.next) {
@@ -251,14 +258,22 @@ impl<'a> Flow<'a> {
         Ok(self.params.iterations)
     }
 
-    /// x0 for the step: φ + (φ − φ_previous), the linear extrapolation in time (φ itself at the
-    /// first step). Fewer PCG iterations than starting from φ (5.7 against 6.4 a step).
+    /// x0 for the step: the quadratic extrapolation in time of the last three steps,
+    /// 3φ − 3φ_previous + φ_older (linear at the second step, φ itself at the first). On
+    /// camelhead (4 sources) 5.62 PCG iterations a step against 5.80 for the linear one and
+    /// 6.4 for φ itself.
     fn first_guess(&self, phi: &[f64], ws: &mut FlowWorkspace, step: u32) {
-        if step == 0 {
-            ws.guess.copy_from_slice(phi);
-        } else {
-            for ((x, &p), &q) in ws.guess.iter_mut().zip(phi).zip(&ws.previous) {
-                *x = p + (p - q);
+        match step {
+            0 => ws.guess.copy_from_slice(phi),
+            1 => {
+                for ((x, &p), &q) in ws.guess.iter_mut().zip(phi).zip(&ws.previous) {
+                    *x = p + (p - q);
+                }
+            }
+            _ => {
+                for i in 0..phi.len() {
+                    ws.guess[i] = 3.0 * (phi[i] - ws.previous[i]) + ws.older[i];
+                }
             }
         }
     }
@@ -276,8 +291,9 @@ impl<'a> Flow<'a> {
     /// conjugate gradients from `ws.guess`, preconditioned by the (stale) factor. False (and
     /// `next` untouched) when it does not converge in `PCG_MAX_ITERATIONS`.
     fn pcg(ws: &mut FlowWorkspace) -> bool {
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let b_norm = dot(&ws.next, &ws.next).sqrt();
+        // Dots with four accumulators (`dot4`): one running sum is a chain of dependent
+        // additions.
+        let b_norm = dot4(&ws.next, &ws.next).sqrt();
         if b_norm == 0.0 {
             ws.next.iter_mut().for_each(|v| *v = 0.0);
             return true;
@@ -290,9 +306,10 @@ impl<'a> Flow<'a> {
         ws.z.copy_from_slice(&ws.r);
         ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
         ws.p.copy_from_slice(&ws.z);
-        let mut rz = dot(&ws.r, &ws.z);
+        let mut rz = dot4(&ws.r, &ws.z);
+        let mut rr = dot4(&ws.r, &ws.r);
         for it in 0..=PCG_MAX_ITERATIONS {
-            if dot(&ws.r, &ws.r).sqrt() <= PCG_TOLERANCE * b_norm {
+            if rr.sqrt() <= PCG_TOLERANCE * b_norm {
                 ws.pcg_iterations += it as u64;
                 ws.refactor = it > REFACTOR_AFTER;
                 ws.next.copy_from_slice(&ws.x);
@@ -302,7 +319,7 @@ impl<'a> Flow<'a> {
                 break;
             }
             ws.factor.apply(&ws.p, &mut ws.q);
-            let pq = dot(&ws.p, &ws.q);
+            let pq = dot4(&ws.p, &ws.q);
             if !(pq > 0.0) {
                 break;
             }
@@ -311,9 +328,10 @@ impl<'a> Flow<'a> {
                 ws.x[i] += alpha * ws.p[i];
                 ws.r[i] -= alpha * ws.q[i];
             }
+            rr = dot4(&ws.r, &ws.r);
             ws.z.copy_from_slice(&ws.r);
             ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
-            let rz_next = dot(&ws.r, &ws.z);
+            let rz_next = dot4(&ws.r, &ws.z);
             let beta = rz_next / rz;
             rz = rz_next;
             for i in 0..ws.x.len() {

@@ -271,8 +271,9 @@ impl<'a> Flow<'a> {
                 }
             }
             _ => {
-                for i in 0..phi.len() {
-                    ws.guess[i] = 3.0 * (phi[i] - ws.previous[i]) + ws.older[i];
+                let past = ws.previous.iter().zip(&ws.older);
+                for ((x, &p), (&q, &o)) in ws.guess.iter_mut().zip(phi).zip(past) {
+                    *x = 3.0 * (p - q) + o;
                 }
             }
         }

@@ -343,7 +343,8 @@ fn evolved_rows(
 /// The proxy of a component: its isotropic remesh with about `target` vertices (edge length
 /// of an equilateral mesh of that size, eq. of `default_target_edge_length`). None when the
 /// remesh is not one component of at least `MIN_FLOW_VERTICES` vertices (a component held
-/// together by a non-manifold vertex can fall apart): the flows then run on the component.
+/// together by a non-manifold vertex can fall apart), or not smaller than the component: the
+/// flows then run on the component.
 fn build_proxy(mesh: &Mesh, vertices: &[u32], target: usize) -> Result<Option<Mesh>> {
     let component = mesh.topology.vertex_component[vertices[0] as usize];
     let faces: Vec<u32> = mesh
@@ -376,9 +377,13 @@ fn build_proxy(mesh: &Mesh, vertices: &[u32], target: usize) -> Result<Option<Me
     };
     let proxy = isotropic_remesh(&sub, &remesh)?.mesh;
     let info = proxy.topology.info;
+    // A remesh that keeps creases can come out larger than asked, even larger than the mesh
+    // (the decimated knight, 502 vertices, asked for 300, gave 527): then the mesh itself is
+    // both cheaper and exact.
     let usable = info.n_components == 1
         && info.n_unreferenced_vertices == 0
-        && proxy.n_vertices() >= MIN_FLOW_VERTICES;
+        && proxy.n_vertices() >= MIN_FLOW_VERTICES
+        && proxy.n_vertices() < vertices.len();
     Ok(usable.then_some(proxy))
 }
 

@@ -404,6 +404,23 @@ fn landmark_flows_on_a_proxy_agree_with_full_resolution() {
     }
 }
 
+/// A proxy that would not be smaller than the mesh is not used: the knight's remesh keeps its
+/// creases and asked for 300 vertices gives more than the knight's 502, so its flows run on
+/// the knight itself and the metric is the full-resolution one, bit for bit.
+#[test]
+fn a_proxy_larger_than_the_mesh_is_not_used() {
+    let raw = support::read_mesh(&support::project_root().join("tests/data/decimated-knight.off"));
+    let mesh = raw.to_mesh();
+    let mut full = params(3, MetricMode::Landmark, 5);
+    full.metric.landmarks = 8;
+    full.metric.flow_vertices = usize::MAX;
+    let mut asked = full;
+    asked.metric.flow_vertices = 300;
+    let (mf, ma) = (metric(&mesh, &full), metric(&mesh, &asked));
+    assert_eq!(ma.components[0].flow_vertices, mesh.n_vertices());
+    assert_eq!(ma.components[0].rows, mf.components[0].rows);
+}
+
 #[test]
 fn a_cluster_without_faces_is_merged() {
     // A tetrahedron asked for 3 segments: k-means can give a vertex a cluster of its own that

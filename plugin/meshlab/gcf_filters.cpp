@@ -15,6 +15,7 @@ const char *const kK = "k";
 const char *const kInitialMetric = "initialMetric";
 const char *const kMode = "mode";
 const char *const kLandmarks = "landmarks";
+const char *const kFlowVertices = "flowVertices";
 const char *const kIterations = "iterations";
 const char *const kTimeStep = "timeStep";
 const char *const kSigma = "sigma";
@@ -86,6 +87,18 @@ bool readFlowParameters(const RichParameterList &parameters, gcfseg_gcf_params &
     params.time_step = double(parameters.getFloat(kTimeStep));
     params.feature_weight = double(parameters.getFloat(kFeatureWeight));
     return true;
+}
+
+// -1 is the C API's UINT32_MAX (never a proxy); 0 and 200 and above go to the library, which
+// names the field when it refuses 1..199.
+bool readFlowVertices(const RichParameterList &parameters, gcfseg_gcf_params &params, QString &error)
+{
+    const int value = parameters.getInt(kFlowVertices);
+    if (value == -1) {
+        params.flow_vertices = UINT32_MAX;
+        return true;
+    }
+    return readCount(parameters, kFlowVertices, 0, params.flow_vertices, error);
 }
 
 std::vector<uint32_t> allSegments(size_t count)
@@ -161,6 +174,10 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
         "extended by Nystrom (for large meshes). Auto picks by size."));
     parameters.addParam(RichInt(kLandmarks, int(defaults.landmarks), "Landmarks",
         "Landmarks per connected component in landmark mode; 0: 64."));
+    parameters.addParam(RichInt(kFlowVertices, int(defaults.flow_vertices), "Flow resolution (vertices)",
+        "Landmark mode: a component with more vertices runs its flows on an isotropic remesh of "
+        "about this many vertices and carries the rows back (a 100k-vertex mesh then costs about "
+        "what a 4k one does). 0: 4000; -1: always on the mesh itself; otherwise at least 200."));
     parameters.addParam(RichFloat(kSigma, float(defaults.sigma), "Sigma",
         "Width of the Gaussian affinity exp(-d^2 / 2 sigma^2) in the mesh's length unit; "
         "0: per component, a quarter of the metric's median."));
@@ -192,7 +209,8 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     gcfseg_gcf_params params;
     gcfseg_gcf_params_default(&params);
     if (!readCount(parameters, kK, 0, params.k, error) || !readFlowParameters(parameters, params, error) ||
-        !readCount(parameters, kLandmarks, 0, params.landmarks, error))
+        !readCount(parameters, kLandmarks, 0, params.landmarks, error) ||
+        !readFlowVertices(parameters, params, error))
         return fail(error);
     params.mode = uint32_t(parameters.getEnum(kMode));
     params.sigma = double(parameters.getFloat(kSigma));

@@ -101,7 +101,7 @@ def flow_params(initial_metric, iterations, time_step, feature_weight):
             + param("RichFloat", "featureWeight", feature_weight))
 
 
-def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, iterations=100,
+def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, flow_vertices=0, iterations=100,
                time_step=0.01, sigma=0.0, feature_weight=0.0, split=False, layers=False,
                homogenise=False, target=0.0):
     return (f' <filter name="{GCF_SEGMENT}">\n'
@@ -109,6 +109,7 @@ def gcf_filter(k=4, initial_metric="heat", mode="landmark", landmarks=0, iterati
             + flow_params(initial_metric, iterations, time_step, feature_weight)
             + enum("mode", gcf.MODES.index(mode), len(gcf.MODES))
             + param("RichInt", "landmarks", landmarks)
+            + param("RichInt", "flowVertices", flow_vertices)
             + param("RichFloat", "sigma", sigma)
             + flag("splitConnected", split)
             + flag("segmentLayers", layers)
@@ -604,6 +605,12 @@ def main():
     gcf_segmentation_case("knight-dijkstra-no-flow", knight, k=3, initial_metric="dijkstra", mode="exact",
                           iterations=0)
     gcf_segmentation_case("hourglass", hourglass, k=2, mode="auto", iterations=10)
+    # The landmark flows on a proxy of the 502-vertex knight (asked for 200, the remesh keeps
+    # creases and has 490), and on the knight itself (-1, the C API's UINT32_MAX).
+    gcf_segmentation_case("knight-proxy", knight, k=4, mode="landmark", landmarks=24, flow_vertices=200,
+                          iterations=20)
+    gcf_segmentation_case("knight-full-resolution", knight, k=4, mode="landmark", landmarks=24,
+                          flow_vertices=-1, iterations=20)
     gcf_refine_case(knight, 0, 2, "cotangent", k=3, mode="landmark", iterations=20)
     gcf_automatic_k_case(knight, mode="landmark", landmarks=32, iterations=20)
     exact10 = dict(mode="exact", iterations=10)
@@ -648,6 +655,10 @@ def main():
     error_case("GCF time step negative", knight, script(gcf_filter(time_step=-0.01, **gcf_fast)),
                "time_step is")
     error_case("GCF sigma negative", knight, script(gcf_filter(sigma=-1.0, **gcf_fast)), "sigma must be")
+    error_case("GCF flow vertices below 200", knight, script(gcf_filter(flow_vertices=100, **gcf_fast)),
+               "flow_vertices is 100")
+    error_case("GCF flow vertices negative", knight, script(gcf_filter(flow_vertices=-2, **gcf_fast)),
+               "flowVertices must be at least 0")
     error_case("GCF NaN coordinate", nan_box, script(gcf_filter(**gcf_fast)), "non-finite coordinate")
     error_case("refine with GCF weights", knight,
                script(gcf_filter(k=2, **gcf_fast), select_face_quality(0), fiedler_filter(REFINE, 2, weights="gcf")),

@@ -39,6 +39,7 @@ class GcfParams(Structure):
         ("feature_weight", c_double),
         ("sigma", c_double),
         ("seed", c_uint64),
+        ("flow_vertices", c_uint32),
     ]
 
 
@@ -62,7 +63,7 @@ def _check(status, what):
 
 
 def params(k=None, initial_metric=None, mode=None, landmarks=None, iterations=None, time_step=None,
-           sigma=None, feature_weight=None, split_connected=None):
+           sigma=None, feature_weight=None, split_connected=None, flow_vertices=None):
     """The library's defaults, then the given fields (enums by name)."""
     p = GcfParams()
     _check(lib.gcfseg_gcf_params_default_sized(byref(p), sizeof(p)), "gcfseg_gcf_params_default_sized")
@@ -78,6 +79,9 @@ def params(k=None, initial_metric=None, mode=None, landmarks=None, iterations=No
         p.mode = MODES.index(mode)
     if split_connected is not None:
         p.split_connected = 1 if split_connected else 0
+    if flow_vertices is not None:
+        # The plugin's -1 is the C API's UINT32_MAX (flows on the mesh itself).
+        p.flow_vertices = 0xFFFFFFFF if flow_vertices == -1 else flow_vertices
     return p
 
 

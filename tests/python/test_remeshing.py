@@ -111,6 +111,8 @@ def test_gcf_homogenised_segmentation_through_the_binding():
             mesh.gcf_segment_homogenised(k=3, **GCF_FAST, remesh_iterations=0)
         with pytest.raises(gcfseg.InvalidArgumentError, match="time_step"):
             mesh.gcf_segment_homogenised(k=3, **dict(GCF_FAST, time_step=-1.0))
+        with pytest.raises(gcfseg.InvalidArgumentError, match="flow_vertices is 100"):
+            mesh.gcf_segment_homogenised(k=3, **GCF_FAST, flow_vertices=100)
         assert np.array_equal(mesh.labels("face"), labels)  # failures keep the result
 
 

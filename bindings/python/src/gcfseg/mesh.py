@@ -790,6 +790,7 @@ class Mesh:
         initial_metric: InitialMetricName = _G["initial_metric"],
         mode: MetricModeName = _G["mode"],
         landmarks: int = _G["landmarks"],
+        flow_vertices: int = _G["flow_vertices"],
         iterations: int = _G["iterations"],
         time_step: float = _G["time_step"],
         tolerance: float = _G["tolerance"],
@@ -821,7 +822,7 @@ class Mesh:
             BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
-                             iterations=iterations, time_step=time_step, tolerance=tolerance,
+                             flow_vertices=flow_vertices, iterations=iterations, time_step=time_step, tolerance=tolerance,
                              feature_weight=feature_weight, sigma=sigma, dims=dims,
                              restarts=restarts, seed=seed, split_connected=split_connected,
                              threads=threads)

@@ -11,6 +11,8 @@
  *   // om now has int properties "segment" on vertices and faces, and colours.
  *   gcfseg::openmesh::gcf_segment(om, gcf_params);        // the GCF method, all in one
  *   gcfseg::openmesh::gcf_distance(om, om.vertex_handle(0), gcf_params);
+ *   gcfseg::openmesh::fiedler_segment_homogenised(om, params, remesh);   // remeshed first,
+ *   gcfseg::openmesh::gcf_segment_homogenised(om, gcf_params, remesh);   // labels for om
  *   // om now has a double vertex property "gcf_distance" (+inf where it does not reach).
  *
  * What gcfseg is given:
@@ -238,18 +240,28 @@ Result<void> try_write_segments(OMesh &mesh, const gcfseg::Mesh &segmented, cons
     return {};
 }
 
+namespace detail {
+/// Converts `mesh`, runs `segment` (a try_ call on the gcfseg::Mesh) and writes its labels
+/// into `mesh`; the number of segments. Nothing is written when a step fails.
+template <class OMesh, class Segment>
+Result<std::size_t> try_segment_and_write(OMesh &mesh, const WriteOptions &options, Segment segment) {
+    auto converted = try_to_gcfseg(mesh);
+    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
+    auto segmented = segment(converted->mesh);
+    if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
+    auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
+    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
+    return converted->mesh.try_segment_count();
+}
+} // namespace detail
+
 /// All in one: segments `mesh` by its Fiedler vector and writes the results into it;
 /// returns the number of segments.
 template <class OMesh>
 Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
                                         const WriteOptions &options = {}) {
-    auto converted = try_to_gcfseg(mesh);
-    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
-    auto segmented = converted->mesh.try_fiedler_segment(params);
-    if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
-    auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
-    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
-    return converted->mesh.try_segment_count();
+    return detail::try_segment_and_write(
+        mesh, options, [&](gcfseg::Mesh &m) { return m.try_fiedler_segment(params); });
 }
 
 /// All in one, the GCF method: segments `mesh` with gcf_segment(params) and writes the
@@ -260,13 +272,31 @@ Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params
 template <class OMesh>
 Result<std::size_t> try_gcf_segment(OMesh &mesh, const GcfParams &params = {},
                                     const WriteOptions &options = {}) {
-    auto converted = try_to_gcfseg(mesh);
-    if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
-    auto segmented = converted->mesh.try_gcf_segment(params);
-    if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
-    auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
-    if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
-    return converted->mesh.try_segment_count();
+    return detail::try_segment_and_write(
+        mesh, options, [&](gcfseg::Mesh &m) { return m.try_gcf_segment(params); });
+}
+
+/// All in one, homogenised first (the Fiedler paper's preprocessing): the isotropic remesh of
+/// `mesh` is segmented and the labels carried back to `mesh`'s own faces and vertices
+/// (gcfseg_fiedler_segment_homogenised), then written as fiedler_segment writes them.
+template <class OMesh>
+Result<std::size_t> try_fiedler_segment_homogenised(OMesh &mesh, const FiedlerParams &params = {},
+                                                    const RemeshParams &remesh = {},
+                                                    const WriteOptions &options = {}) {
+    return detail::try_segment_and_write(mesh, options, [&](gcfseg::Mesh &m) {
+        return m.try_fiedler_segment_homogenised(params, remesh);
+    });
+}
+
+/// All in one, the GCF method on the isotropic remesh of `mesh`, labels carried back
+/// (gcfseg_gcf_segment_homogenised), written as gcf_segment writes them.
+template <class OMesh>
+Result<std::size_t> try_gcf_segment_homogenised(OMesh &mesh, const GcfParams &params = {},
+                                                const RemeshParams &remesh = {},
+                                                const WriteOptions &options = {}) {
+    return detail::try_segment_and_write(mesh, options, [&](gcfseg::Mesh &m) {
+        return m.try_gcf_segment_homogenised(params, remesh);
+    });
 }
 
 /// Writes one value per vertex (a gcf_distance result, by vertex idx) into `mesh` as the
@@ -331,6 +361,17 @@ std::size_t fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
 template <class OMesh>
 std::size_t gcf_segment(OMesh &mesh, const GcfParams &params = {}, const WriteOptions &options = {}) {
     return try_gcf_segment(mesh, params, options).value();
+}
+template <class OMesh>
+std::size_t fiedler_segment_homogenised(OMesh &mesh, const FiedlerParams &params = {},
+                                        const RemeshParams &remesh = {},
+                                        const WriteOptions &options = {}) {
+    return try_fiedler_segment_homogenised(mesh, params, remesh, options).value();
+}
+template <class OMesh>
+std::size_t gcf_segment_homogenised(OMesh &mesh, const GcfParams &params = {},
+                                    const RemeshParams &remesh = {}, const WriteOptions &options = {}) {
+    return try_gcf_segment_homogenised(mesh, params, remesh, options).value();
 }
 template <class OMesh>
 void write_vertex_values(OMesh &mesh, const std::vector<double> &values,

@@ -406,6 +406,58 @@ void gcf_segment_and_distance() {
     CHECK(OpenMesh::getProperty<OpenMesh::VertexHandle, double>(other, "ones")[other.vertex_handle(11)] == 1.5);
 }
 
+void homogenised_all_in_one() {
+    check::section("homogenised segmentations through the adapter: the labels of C calls on the same arrays");
+    TriMesh om;
+    CHECK(OpenMesh::IO::read_mesh(om, GCFSEG_TEST_DATA "/decimated-knight.off"));
+    const auto a = gcfseg::openmesh::triangle_arrays(om);
+    gcfseg::FiedlerParams fiedler;
+    fiedler.k = 3;
+    const gcfseg::GcfParams gcf = gcfseg::GcfParams()
+                                      .with_k(3)
+                                      .with_mode(gcfseg::MetricMode::Landmark)
+                                      .with_landmarks(16)
+                                      .with_iterations(10);
+    const gcfseg::RemeshParams remesh = gcfseg::RemeshParams().with_iterations(5);
+    const gcfseg_remesh_params c_remesh = remesh.to_c();
+    for (int method = 0; method < 2; ++method) {
+        gcfseg_mesh *h = nullptr;
+        CHECK_EQ(gcfseg_mesh_new(a.positions.data(), a.positions.size() / 3, a.triangles.data(),
+                                 a.triangles.size() / 3, &h),
+                 GCFSEG_OK);
+        gcfseg_fiedler_params c_fiedler;
+        gcfseg_fiedler_params_default(&c_fiedler);
+        c_fiedler.k = 3;
+        const gcfseg_gcf_params c_gcf = gcf.to_c();
+        CHECK_EQ(method == 0 ? gcfseg_fiedler_segment_homogenised(h, &c_fiedler, &c_remesh)
+                             : gcfseg_gcf_segment_homogenised(h, &c_gcf, &c_remesh),
+                 GCFSEG_OK);
+        std::size_t count = 0;
+        gcfseg_segment_count(h, &count);
+        std::vector<std::uint32_t> vertex(om.n_vertices()), face(om.n_faces());
+        gcfseg_get_labels(h, GCFSEG_VERTEX, vertex.data(), vertex.size());
+        gcfseg_get_labels(h, GCFSEG_FACE, face.data(), face.size());
+        gcfseg_mesh_free(h);
+        TriMesh copy = om;
+        const std::size_t got = method == 0
+                                    ? gcfseg::openmesh::fiedler_segment_homogenised(copy, fiedler, remesh)
+                                    : gcfseg::openmesh::gcf_segment_homogenised(copy, gcf, remesh);
+        CHECK_EQ(got, count);
+        CHECK(count >= 2);
+        CHECK(vertex_property(copy, "segment") == as_ints(vertex));
+        CHECK(face_property(copy, "segment") == as_ints(face));
+    }
+    // A bad remeshing value is refused before anything is written.
+    TriMesh other = om;
+    auto bad = gcfseg::openmesh::try_gcf_segment_homogenised(
+        other, gcf, gcfseg::RemeshParams().with_target_edge_length(-1.0));
+    CHECK(bad.status() == gcfseg::Status::InvalidArgument && !bad.message().empty());
+    auto bad_fiedler = gcfseg::openmesh::try_fiedler_segment_homogenised(
+        other, fiedler, gcfseg::RemeshParams().with_iterations(0));
+    CHECK(bad_fiedler.status() == gcfseg::Status::InvalidArgument);
+    CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
+}
+
 } // namespace
 
 int main() {
@@ -415,5 +467,6 @@ int main() {
     errors_and_progress();
     write_and_read_back();
     gcf_segment_and_distance();
+    homogenised_all_in_one();
     return check::finish();
 }

@@ -4,6 +4,8 @@
 #include "segment_output.h"
 
 #include <QRegularExpression>
+#include <algorithm>
+#include <vector>
 #include <set>
 
 namespace {
@@ -53,7 +55,9 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, boo
 {
     parameters.addParam(RichInt(kK, defaultK, "Segments (k)",
         "Number of segments per connected component: k - 1 cuts where the sorted Fiedler vector's "
-        "filtered second differences peak (where the mesh narrows). Ignored when thresholds are given."));
+        "filtered second differences peak (where the mesh narrows); 0: automatic, per component "
+        "from the prominences of those peaks (the log lists them, with the k chosen). Ignored "
+        "when thresholds are given."));
     parameters.addParam(RichFloat(kWindow, 0.05f, "Filter window",
         "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
         "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
@@ -99,13 +103,13 @@ bool parseThresholds(const QString &text, std::vector<double> &out, QString &err
     return true;
 }
 
-// Range checks (k >= 1, window in (0, 1), increasing thresholds, ...) are the library's: it
-// names the bad argument in its message.
+// Range checks (k not above the vertex count, window in (0, 1), increasing thresholds, ...)
+// are the library's: it names the bad argument in its message. k = 0 is the automatic k.
 bool readFiedlerChoice(const RichParameterList &parameters, FiedlerChoice &choice, QString &error)
 {
     int k = parameters.getInt(kK);
-    if (k < 1) {
-        error = QString("k must be at least 1, got %1").arg(k);
+    if (k < 0) {
+        error = QString("k must be at least 0, got %1").arg(k);
         return false;
     }
     choice.params.k = uint32_t(k);
@@ -266,6 +270,8 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
     if (choice.segmentLayers && !addLayers(document, model, arrays, handle, allSegments(segmentation.count), error))
         return fail(error);
     logSegmentSizes(homogenise ? "homogenised Fiedler segmentation" : "Fiedler segmentation", segmentation);
+    if (!homogenise && choice.thresholds.empty())
+        logFiedlerPeaks(handle);  // a homogenised result has no profile of this mesh
     if (fresh)
         cache_[model.id()] = CachedSegmentation{std::move(arrays), std::move(fresh)};
     return true;
@@ -345,4 +351,37 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
                                    .arg(profile.multiplicity)));
     }
     return true;
+}
+
+void FilterGcfsegPlugin::logFiedlerPeaks(gcfseg_mesh *handle)
+{
+    size_t components = 0;
+    if (gcfseg_fiedler_component_count(handle, &components) != GCFSEG_OK)
+        return;
+    const size_t shown = std::min<size_t>(components, 10);
+    for (size_t c = 0; c < shown; ++c) {
+        gcfseg_fiedler_peaks peaks{};
+        peaks.struct_size = sizeof peaks;
+        if (gcfseg_get_fiedler_peaks(handle, c, &peaks) != GCFSEG_OK)
+            return;
+        std::vector<uint32_t> positions(peaks.n_peaks);
+        std::vector<double> prominences(peaks.n_peaks);
+        peaks.capacity = peaks.n_peaks;
+        peaks.positions = positions.data();
+        peaks.prominences = prominences.data();
+        if (gcfseg_get_fiedler_peaks(handle, c, &peaks) != GCFSEG_OK)
+            return;
+        QStringList ranked;
+        for (size_t i = 0; i < std::min<size_t>(prominences.size(), 10); ++i)
+            ranked << QString::number(peaks.level > 0 ? prominences[i] / peaks.level : 0.0, 'g', 3);
+        Log(qUtf8Printable(QString("gcfseg: Fiedler component %1: automatic k = %2; peak prominences / level "
+                                   "(ranked, counted from %3, a neck needs a gap of %4): %5")
+                               .arg(c)
+                               .arg(peaks.automatic_k)
+                               .arg(peaks.floor_ratio)
+                               .arg(peaks.gap_ratio)
+                               .arg(ranked.join(" "))));
+    }
+    if (components > shown)
+        Log(qUtf8Printable(QString("gcfseg: (%1 more components)").arg(components - shown)));
 }

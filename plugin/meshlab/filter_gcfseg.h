@@ -81,6 +81,9 @@ private:
     // Logs the evidence of the last GCF segmentation's k per component (gcfseg_get_gcf_spectrum):
     // the k used, the automatic k, the eigenvalues of N and their gaps.
     void logGcfSpectra(gcfseg_mesh *handle);
+    // Logs the evidence of the last Fiedler segmentation's automatic k per component
+    // (gcfseg_get_fiedler_peaks): the automatic k and the ranked peak prominences.
+    void logFiedlerPeaks(gcfseg_mesh *handle);
 
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
 };

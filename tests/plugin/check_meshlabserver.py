@@ -276,6 +276,27 @@ def segmentation_case(name, mesh_path, k=3, window=0.05, weights="unit",
         return assert_labels_equal(vq, fq, ref) + (f", meshlabserver {proc.elapsed:.1f} s" if weights == "gcf" else "")
 
 
+def fiedler_automatic_k_case(mesh_path, weights="unit"):
+    """k = 0 in the Fiedler filter: the labels equal the C API's, and the log gives each
+    component's automatic k and ranked peak prominences as gcfseg_get_fiedler_peaks reports
+    them (read here through the Python binding)."""
+    @check(f"Fiedler automatic k: {mesh_path.name} {weights}")
+    def _():
+        proc, (out,) = run_server("fiedler-automatic-k", mesh_path,
+                                  script(fiedler_filter(SEGMENT, 0, weights=weights)))
+        expect_success(proc, [out], FIEDLER_STAGES)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        ref.fiedler_segment(0, window=float(np.float32(0.05)), weights=weights)
+        peaks = ref.fiedler_peaks(0)
+        line = f"gcfseg: Fiedler component 0: automatic k = {peaks.automatic_k}; peak prominences / level"
+        assert line in proc.stdout, f"the log lacks {line!r}"
+        first = f"{peaks.prominences[0] / peaks.level:.3g}"
+        assert first in proc.stdout.split(line, 1)[1].splitlines()[0], f"the log lacks the first prominence {first}"
+        assert peaks.automatic_k == ref.segment_count
+        return assert_labels_equal(vq, fq, ref) + f"; automatic k = {peaks.automatic_k}"
+
+
 def defaults_of(fn):
     return {name: p.default for name, p in inspect.signature(fn).parameters.items()
             if p.default is not inspect.Parameter.empty}
@@ -576,6 +597,8 @@ def main():
 
     segmentation_case("camel-k4", camel, k=4)
     segmentation_case("knight-cot-split", knight, k=3, weights="cotangent", split=True)
+    fiedler_automatic_k_case(knight)
+    fiedler_automatic_k_case(camel, "cotangent")
     segmentation_case("cow-filter2", SAMPLES / "cow.obj", k=5, window=0.03, profile="average_then_absolute")
     segmentation_case("bone-cot", SAMPLES / "bone.ply", k=3, weights="cotangent")
     segmentation_case("bunny-thresholds", bunny, thresholds=thresholds_for(bunny, (0.25, 0.6, 0.9)))
@@ -643,6 +666,7 @@ def main():
     error_case("refine with no face selected", knight,
                script(fiedler_filter(SEGMENT), fiedler_filter(REFINE, 2)), "no face is selected")
     error_case("k too large", knight, script(fiedler_filter(SEGMENT, k=100000)), "invalid argument")
+    error_case("k negative", knight, script(fiedler_filter(SEGMENT, k=-1)), "k must be at least 0")
     error_case("threshold not a number", knight, script(fiedler_filter(SEGMENT, thresholds="0.1, abc")),
                'threshold "abc" is not a number')
     error_case("thresholds not increasing", knight, script(fiedler_filter(SEGMENT, thresholds="0.02 -0.01")),

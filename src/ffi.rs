@@ -1065,6 +1065,28 @@ pub unsafe extern "C" fn gcfseg_fiedler_component_count(
     })
 }
 
+/// Entry `component` of a segmentation's per-component results, or INVALID_ARGUMENT naming
+/// how many there are (`what`: "segmentation", "GCF segmentation").
+fn component_of<'a, T>(components: &'a [T], component: usize, what: &str) -> Result<&'a T> {
+    components.get(component).ok_or_else(|| {
+        Error::invalid_argument(format!(
+            "component {component} does not exist: the last {what} has {} components",
+            components.len()
+        ))
+    })
+}
+
+/// Writes `values` into a caller's optional array of `n` elements (nothing when it is NULL).
+/// Safety: a non-NULL `out` must hold `n` elements (the caller checked the capacity).
+unsafe fn write_optional<T>(out: *mut T, n: usize, values: impl IntoIterator<Item = T>) {
+    if !out.is_null() {
+        let out = unsafe { std::slice::from_raw_parts_mut(out, n) };
+        for (o, v) in out.iter_mut().zip(values) {
+            *o = v;
+        }
+    }
+}
+
 /// Fills `*profile` with the Fiedler profile of `component` of the last segmentation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
@@ -1077,13 +1099,11 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
             return Err(null("profile"));
         }
         let state = lock(mesh)?;
-        let seg = fiedler_segmentation(&state)?;
-        let c = seg.components.get(component).ok_or_else(|| {
-            Error::invalid_argument(format!(
-                "component {component} does not exist: the last segmentation has {} components",
-                seg.components.len()
-            ))
-        })?;
+        let c = component_of(
+            &fiedler_segmentation(&state)?.components,
+            component,
+            "segmentation",
+        )?;
         let mut p =
             unsafe { read_versioned(profile, empty_profile(), "gcfseg_fiedler_profile", true) }?;
         let n = c.profile.sorted.len();
@@ -1106,32 +1126,22 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_profile(
         if per_cut {
             check_capacity(n_cuts, p.cut_capacity, "profile.cut_capacity")?;
         }
+        let vertices = c.profile.order.iter();
         unsafe {
-            if !p.vertices.is_null() {
-                let out = std::slice::from_raw_parts_mut(p.vertices, n);
-                for (o, &l) in out.iter_mut().zip(&c.profile.order) {
-                    *o = c.spectrum.vertices[l as usize];
-                }
-            }
-            for (ptr, src) in [
-                (p.sorted, &c.profile.sorted),
-                (p.second_diff, &c.profile.second_diff),
-                (p.filtered, &c.profile.filtered),
-            ] {
-                if !ptr.is_null() {
-                    std::slice::from_raw_parts_mut(ptr, n).copy_from_slice(src);
-                }
-            }
-            if !p.cut_positions.is_null() {
-                let out = std::slice::from_raw_parts_mut(p.cut_positions, n_cuts);
-                for (o, &pos) in out.iter_mut().zip(&c.cuts.positions) {
-                    *o = pos as u32;
-                }
-            }
-            if !p.thresholds.is_null() {
-                std::slice::from_raw_parts_mut(p.thresholds, n_cuts)
-                    .copy_from_slice(&c.cuts.thresholds);
-            }
+            write_optional(
+                p.vertices,
+                n,
+                vertices.map(|&l| c.spectrum.vertices[l as usize]),
+            );
+            write_optional(p.sorted, n, c.profile.sorted.iter().copied());
+            write_optional(p.second_diff, n, c.profile.second_diff.iter().copied());
+            write_optional(p.filtered, n, c.profile.filtered.iter().copied());
+            write_optional(
+                p.cut_positions,
+                n_cuts,
+                c.cuts.positions.iter().map(|&x| x as u32),
+            );
+            write_optional(p.thresholds, n_cuts, c.cuts.thresholds.iter().copied());
         }
         Ok(())
     })
@@ -1865,13 +1875,11 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
             return Err(null("peaks"));
         }
         let state = lock(mesh)?;
-        let seg = fiedler_segmentation(&state)?;
-        let c = seg.components.get(component).ok_or_else(|| {
-            Error::invalid_argument(format!(
-                "component {component} does not exist: the last segmentation has {} components",
-                seg.components.len()
-            ))
-        })?;
+        let c = component_of(
+            &fiedler_segmentation(&state)?.components,
+            component,
+            "segmentation",
+        )?;
         let empty = gcfseg_fiedler_peaks {
             struct_size: std::mem::size_of::<gcfseg_fiedler_peaks>(),
             n_peaks: 0,
@@ -1895,18 +1903,8 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
             check_capacity(n, p.capacity, "peaks.capacity")?;
         }
         unsafe {
-            if !p.positions.is_null() {
-                let out = std::slice::from_raw_parts_mut(p.positions, n);
-                for (o, peak) in out.iter_mut().zip(&c.peaks) {
-                    *o = peak.position as u32;
-                }
-            }
-            if !p.prominences.is_null() {
-                let out = std::slice::from_raw_parts_mut(p.prominences, n);
-                for (o, peak) in out.iter_mut().zip(&c.peaks) {
-                    *o = peak.prominence;
-                }
-            }
+            write_optional(p.positions, n, c.peaks.iter().map(|k| k.position as u32));
+            write_optional(p.prominences, n, c.peaks.iter().map(|k| k.prominence));
         }
         Ok(())
     })
@@ -2034,13 +2032,11 @@ pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
             return Err(null("spectrum"));
         }
         let state = lock(mesh)?;
-        let seg = gcf_segmentation(&state)?;
-        let c = seg.gcf_components.get(component).ok_or_else(|| {
-            Error::invalid_argument(format!(
-                "component {component} does not exist: the last GCF segmentation has {} components",
-                seg.gcf_components.len()
-            ))
-        })?;
+        let c = component_of(
+            &gcf_segmentation(&state)?.gcf_components,
+            component,
+            "GCF segmentation",
+        )?;
         let empty = gcfseg_gcf_spectrum {
             struct_size: std::mem::size_of::<gcfseg_gcf_spectrum>(),
             n_vertices: 0,
@@ -2065,14 +2061,10 @@ pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
         if !(p.eigenvalues.is_null() && p.gaps.is_null()) {
             check_capacity(n, p.capacity, "spectrum.capacity")?;
         }
+        let gaps = crate::gcf_segmentation::eigengaps(&c.eigenvalues);
         unsafe {
-            if !p.eigenvalues.is_null() {
-                std::slice::from_raw_parts_mut(p.eigenvalues, n).copy_from_slice(&c.eigenvalues);
-            }
-            if !p.gaps.is_null() {
-                let gaps = crate::gcf_segmentation::eigengaps(&c.eigenvalues);
-                std::slice::from_raw_parts_mut(p.gaps, n).copy_from_slice(&gaps);
-            }
+            write_optional(p.eigenvalues, n, c.eigenvalues.iter().copied());
+            write_optional(p.gaps, n, gaps);
         }
         Ok(())
     })

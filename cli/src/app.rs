@@ -837,32 +837,38 @@ fn main_component(seg: &Segmentation) -> Option<&ComponentRun> {
         .max_by_key(|c| c.spectrum.vertices.len())
 }
 
-fn components_json(seg: &Segmentation) -> Value {
-    const SHOWN: usize = 50;
-    let list: Vec<Value> = seg
-        .components
+/// summary.json lists at most this many components (their count is always given).
+const LISTED_COMPONENTS: usize = 50;
+
+/// The JSON entries of the first `LISTED_COMPONENTS` of `items`, each from its index and item.
+fn first_listed<T>(items: &[T], entry: impl Fn(usize, &T) -> Value) -> Vec<Value> {
+    items
         .iter()
-        .take(SHOWN)
+        .take(LISTED_COMPONENTS)
         .enumerate()
-        .map(|(i, c)| {
-            json!({
-                "component": i,
-                "vertices": c.spectrum.vertices.len(),
-                "lambda2": c.spectrum.eigenvalues.first(),
-                "lambda3": c.spectrum.eigenvalues.get(1),
-                "lambda2_multiplicity": c.spectrum.multiplicity,
-                "window_vertices": c.profile.window,
-                "cut_positions": c.cuts.positions,
-                "thresholds": c.cuts.thresholds,
-                "first_segment": c.first_label,
-                // The evidence of the automatic k (-k 0): the ranked candidate cuts.
-                "automatic_k": 1 + gcfseg::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level),
-                "peak_level": c.peak_level,
-                "peak_prominences": c.peaks.iter().take(10).map(|p| p.prominence).collect::<Vec<_>>(),
-                "peak_positions": c.peaks.iter().take(10).map(|p| p.position).collect::<Vec<_>>(),
-            })
+        .map(|(i, c)| entry(i, c))
+        .collect()
+}
+
+fn components_json(seg: &Segmentation) -> Value {
+    let list = first_listed(&seg.components, |i, c| {
+        json!({
+            "component": i,
+            "vertices": c.spectrum.vertices.len(),
+            "lambda2": c.spectrum.eigenvalues.first(),
+            "lambda3": c.spectrum.eigenvalues.get(1),
+            "lambda2_multiplicity": c.spectrum.multiplicity,
+            "window_vertices": c.profile.window,
+            "cut_positions": c.cuts.positions,
+            "thresholds": c.cuts.thresholds,
+            "first_segment": c.first_label,
+            // The evidence of the automatic k (-k 0): the ranked candidate cuts.
+            "automatic_k": 1 + gcfseg::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level),
+            "peak_level": c.peak_level,
+            "peak_prominences": c.peaks.iter().take(10).map(|p| p.prominence).collect::<Vec<_>>(),
+            "peak_positions": c.peaks.iter().take(10).map(|p| p.position).collect::<Vec<_>>(),
         })
-        .collect();
+    });
     json!({
         "count": seg.components.len(),
         "listed": list.len(),
@@ -873,23 +879,16 @@ fn components_json(seg: &Segmentation) -> Value {
 /// Per component of a GCF segmentation, the evidence of its k: the largest eigenvalues of N,
 /// the log-odds gaps after them, the automatic k and the k used.
 fn gcf_components_json(seg: &Segmentation) -> Value {
-    const SHOWN: usize = 50;
-    let list: Vec<Value> = seg
-        .gcf_components
-        .iter()
-        .take(SHOWN)
-        .enumerate()
-        .map(|(i, c)| {
-            json!({
-                "component": i,
-                "vertices": c.n_vertices,
-                "k": c.k,
-                "automatic_k": c.automatic_k,
-                "eigenvalues": c.eigenvalues,
-                "eigengaps": gcfseg::gcf_segmentation::eigengaps(&c.eigenvalues),
-            })
+    let list = first_listed(&seg.gcf_components, |i, c| {
+        json!({
+            "component": i,
+            "vertices": c.n_vertices,
+            "k": c.k,
+            "automatic_k": c.automatic_k,
+            "eigenvalues": c.eigenvalues,
+            "eigengaps": gcfseg::gcf_segmentation::eigengaps(&c.eigenvalues),
         })
-        .collect();
+    });
     json!({
         "count": seg.gcf_components.len(),
         "listed": list.len(),
@@ -936,23 +935,16 @@ fn parse_flow_vertices(s: &str) -> Result<usize, String> {
 
 /// What the metric stage computed, per component: exact or landmarks, sources, flow steps.
 fn metric_json(m: &GcfMetric) -> Value {
-    const SHOWN: usize = 50;
-    let list: Vec<Value> = m
-        .components
-        .iter()
-        .take(SHOWN)
-        .enumerate()
-        .map(|(i, c)| {
-            json!({
-                "component": i,
-                "vertices": c.vertices.len(),
-                "exact": c.exact,
-                "sources": c.sources.len(),
-                "flow_steps": c.steps,
-                "flow_vertices": c.flow_vertices,
-            })
+    let list = first_listed(&m.components, |i, c| {
+        json!({
+            "component": i,
+            "vertices": c.vertices.len(),
+            "exact": c.exact,
+            "sources": c.sources.len(),
+            "flow_steps": c.steps,
+            "flow_vertices": c.flow_vertices,
         })
-        .collect();
+    });
     json!({
         "bytes": m.bytes(),
         "components": m.components.len(),

@@ -2,6 +2,9 @@
 //! the PLY's properties, the pictures), what `info` reports on the edge cases, and the one-line
 //! errors with a non-zero exit for bad input.
 
+mod support;
+use support::{fails, gcfseg, ok, read_labels, scratch, summary};
+
 use gcfseg::{FiedlerParams, Progress, SpectrumCache, Weights, fiedler_segment, refine_segment};
 use gcfseg_cli::app::{core_mesh, outputs};
 use gcfseg_cli::io::{LoadedMesh, read_mesh};
@@ -9,7 +12,6 @@ use gcfseg_cli::{demo, palette};
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -19,39 +21,6 @@ fn data(name: &str) -> PathBuf {
 
 fn bunny() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data/bunny.off")
-}
-
-/// A fresh, empty folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gcfseg-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn gcfseg(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gcfseg"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run gcfseg")
-}
-
-fn ok(out: &Output) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn read_labels(path: &Path) -> Vec<u32> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let v: i64 = l.parse().unwrap();
-            if v < 0 { gcfseg::NO_LABEL } else { v as u32 }
-        })
-        .collect()
 }
 
 fn segment_with_core(loaded: &LoadedMesh, params: &FiedlerParams) -> gcfseg::Segmentation {
@@ -78,10 +47,6 @@ fn default_loaded() -> LoadedMesh {
         polygons_triangulated: 0,
         faces_skipped: 0,
     }
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join(outputs::SUMMARY)).unwrap()).unwrap()
 }
 
 fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
@@ -490,24 +455,6 @@ fn info_reports_the_edge_cases() {
         (Some(8), Some(12))
     );
     assert_eq!(j["file_vertices"], 36);
-}
-
-/// Runs gcfseg expecting failure: a non-zero exit, and exactly one line on stderr that starts
-/// with "gcfseg: error:" and contains `needle`.
-fn fails(args: &[&str], cwd: &Path, code: i32, needle: &str) {
-    let out = gcfseg(args, cwd);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{args:?}: not one line: {stderr}");
-    assert!(
-        lines[0].starts_with("gcfseg: error: "),
-        "{args:?}: {stderr}"
-    );
-    assert!(
-        lines[0].contains(needle),
-        "{args:?}: '{needle}' not in {stderr}"
-    );
 }
 
 #[test]

@@ -3,6 +3,9 @@
 //! parameters, and bad GCF options fail with one line. The knight (502 vertices) in landmark
 //! mode with few flow steps keeps every run well under a second.
 
+mod support;
+use support::{fails, gcfseg, ok, read_labels, scratch, summary};
+
 use gcfseg::curvature_flow::FlowParams;
 use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
@@ -13,63 +16,10 @@ use gcfseg_cli::io::read_mesh;
 use gcfseg_cli::palette;
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
 fn knight() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data/decimated-knight.off")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gcfseg-cli-gcf-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn gcfseg(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gcfseg"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run gcfseg")
-}
-
-fn ok(out: &Output) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn fails(args: &[&str], cwd: &Path, code: i32, needle: &str) {
-    let out = gcfseg(args, cwd);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{args:?}: not one line: {stderr}");
-    assert!(
-        lines[0].starts_with("gcfseg: error: "),
-        "{args:?}: {stderr}"
-    );
-    assert!(
-        lines[0].contains(needle),
-        "{args:?}: '{needle}' not in {stderr}"
-    );
-}
-
-fn read_labels(path: &Path) -> Vec<u32> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let v: i64 = l.parse().unwrap();
-            if v < 0 { gcfseg::NO_LABEL } else { v as u32 }
-        })
-        .collect()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join(outputs::SUMMARY)).unwrap()).unwrap()
 }
 
 fn knight_mesh() -> gcfseg::Mesh {

@@ -482,6 +482,30 @@ class Mesh:
         finally:
             self._leave()
 
+    def _read_sized(self, fn, args: tuple, struct_type, groups, what: str):
+        """Calls a size-then-fill getter of the C API twice: first for its counts, then with
+        arrays of those sizes. ``groups``: per count, ``(count field, capacity field,
+        [(pointer field, dtype, ctypes type, columns), ...])``. Returns the filled struct and
+        the arrays by pointer field. Raises :class:`BusyError` when a count changed between
+        the calls (another thread segmented this mesh)."""
+        p = struct_type()
+        p.struct_size = ctypes.sizeof(struct_type)
+        self._call(fn, *args, byref(p))  # sizes first
+        counts = {count: int(getattr(p, count)) for count, _, _ in groups}
+        arrays = {}
+        for count, capacity, fields in groups:
+            n = counts[count]
+            setattr(p, capacity, n)
+            for name, dtype, ctype, columns in fields:
+                a = np.empty((n, columns) if columns > 1 else n, dtype=dtype)
+                arrays[name] = a
+                setattr(p, name, _ptr(a, ctype))
+        self._call(fn, *args, byref(p))
+        if any(int(getattr(p, count)) != n for count, n in counts.items()):
+            raise BusyError(9, f"the segmentation changed while {what} "
+                               "(another thread segmented this mesh)")
+        return p, arrays
+
     def _long_call(self, fn, args: tuple, progress: ProgressArg, desc: str) -> None:
         """A long C call with progress, cancellation and Ctrl-C (see ``_progress``)."""
         h = self._enter()
@@ -684,30 +708,18 @@ class Mesh:
         Raises :class:`NotReadyError` before a segmentation, :class:`InvalidArgumentError`
         for a component that does not exist."""
         c = _as_uint(component, "component", 2**63 - 1)
-        p = FiedlerProfileStruct()
-        p.struct_size = ctypes.sizeof(FiedlerProfileStruct)
-        self._call(lib.gcfseg_get_fiedler_profile, c, byref(p))  # sizes first
-        n, n_cuts = int(p.n_vertices), int(p.n_cuts)
-        vertices = np.empty(n, dtype=np.uint32)
-        sorted_ = np.empty(n, dtype=np.float64)
-        second = np.empty(n, dtype=np.float64)
-        filtered = np.empty(n, dtype=np.float64)
-        cut_positions = np.empty(n_cuts, dtype=np.uint32)
-        thresholds = np.empty(n_cuts, dtype=np.float64)
-        p = FiedlerProfileStruct()
-        p.struct_size = ctypes.sizeof(FiedlerProfileStruct)
-        p.capacity = n
-        p.vertices = _ptr(vertices, c_uint32)
-        p.sorted = _ptr(sorted_, c_double)
-        p.second_diff = _ptr(second, c_double)
-        p.filtered = _ptr(filtered, c_double)
-        p.cut_capacity = n_cuts
-        p.cut_positions = _ptr(cut_positions, c_uint32)
-        p.thresholds = _ptr(thresholds, c_double)
-        self._call(lib.gcfseg_get_fiedler_profile, c, byref(p))
-        if int(p.n_vertices) != n or int(p.n_cuts) != n_cuts:
-            raise BusyError(9, "the segmentation changed while its profile was read "
-                               "(another thread segmented this mesh)")
+        p, a = self._read_sized(
+            lib.gcfseg_get_fiedler_profile, (c,), FiedlerProfileStruct,
+            [("n_vertices", "capacity", [("vertices", np.uint32, c_uint32, 1),
+                                         ("sorted", np.float64, c_double, 1),
+                                         ("second_diff", np.float64, c_double, 1),
+                                         ("filtered", np.float64, c_double, 1)]),
+             ("n_cuts", "cut_capacity", [("cut_positions", np.uint32, c_uint32, 1),
+                                         ("thresholds", np.float64, c_double, 1)])],
+            "its profile was read")
+        vertices, sorted_, second, filtered = (a["vertices"], a["sorted"], a["second_diff"],
+                                               a["filtered"])
+        cut_positions, thresholds = a["cut_positions"], a["thresholds"]
         for a in (vertices, sorted_, second, filtered, cut_positions, thresholds):
             a.flags.writeable = False
         return FiedlerProfile(
@@ -841,22 +853,13 @@ class Mesh:
         Raises :class:`NotReadyError` before a segmentation, :class:`InvalidArgumentError`
         for a segment that does not exist."""
         s = _as_uint(segment, "segment", _UINT32_MAX)
-        p = SegmentMeshStruct()
-        p.struct_size = ctypes.sizeof(SegmentMeshStruct)
-        self._call(lib.gcfseg_get_segment_mesh, s, byref(p))  # sizes first
-        nv, nf = int(p.n_vertices), int(p.n_faces)
-        vertex_ids = np.empty(nv, dtype=np.uint32)
-        face_ids = np.empty(nf, dtype=np.uint32)
-        triangles = np.empty((nf, 3), dtype=np.uint32)
-        p.vertex_capacity = nv
-        p.vertices = _ptr(vertex_ids, c_uint32)
-        p.face_capacity = nf
-        p.faces = _ptr(face_ids, c_uint32)
-        p.triangles = _ptr(triangles, c_uint32)
-        self._call(lib.gcfseg_get_segment_mesh, s, byref(p))
-        if int(p.n_vertices) != nv or int(p.n_faces) != nf:
-            raise BusyError(9, "the segmentation changed while a segment was read "
-                               "(another thread segmented this mesh)")
+        _, a = self._read_sized(
+            lib.gcfseg_get_segment_mesh, (s,), SegmentMeshStruct,
+            [("n_vertices", "vertex_capacity", [("vertices", np.uint32, c_uint32, 1)]),
+             ("n_faces", "face_capacity", [("faces", np.uint32, c_uint32, 1),
+                                           ("triangles", np.uint32, c_uint32, 3)])],
+            "a segment was read")
+        vertex_ids, face_ids, triangles = a["vertices"], a["faces"], a["triangles"]
         vertices = self._vertices[vertex_ids.astype(np.intp)]
         for a in (vertex_ids, face_ids, triangles, vertices):
             a.flags.writeable = False
@@ -875,24 +878,15 @@ class Mesh:
         edges between faces of two labels, as open polylines (ending where three segments
         meet or at the mesh border) and closed loops. See :class:`Boundary`; one segment
         gives ``[]``."""
-        p = BoundariesStruct()
-        p.struct_size = ctypes.sizeof(BoundariesStruct)
-        self._call(lib.gcfseg_get_boundaries, byref(p))  # sizes first
-        nc, npts = int(p.n_curves), int(p.n_points)
-        labels = np.empty((nc, 2), dtype=np.uint32)
-        closed = np.empty(nc, dtype=np.uint32)
-        counts = np.empty(nc, dtype=np.uintp)
-        points = np.empty(npts, dtype=np.uint32)
-        p.curve_capacity = nc
-        p.labels = _ptr(labels, c_uint32)
-        p.closed = _ptr(closed, c_uint32)
-        p.point_counts = _ptr(counts, c_size_t)
-        p.point_capacity = npts
-        p.points = _ptr(points, c_uint32)
-        self._call(lib.gcfseg_get_boundaries, byref(p))
-        if int(p.n_curves) != nc or int(p.n_points) != npts:
-            raise BusyError(9, "the segmentation changed while its boundaries were read "
-                               "(another thread segmented this mesh)")
+        p, a = self._read_sized(
+            lib.gcfseg_get_boundaries, (), BoundariesStruct,
+            [("n_curves", "curve_capacity", [("labels", np.uint32, c_uint32, 2),
+                                             ("closed", np.uint32, c_uint32, 1),
+                                             ("point_counts", np.uintp, c_size_t, 1)]),
+             ("n_points", "point_capacity", [("points", np.uint32, c_uint32, 1)])],
+            "its boundaries were read")
+        nc = int(p.n_curves)
+        labels, closed, counts, points = a["labels"], a["closed"], a["point_counts"], a["points"]
         out = []
         start = 0
         for i in range(nc):
@@ -910,19 +904,12 @@ class Mesh:
         the automatic k they give (see :class:`FiedlerPeaks`), whatever k that segmentation
         was given. Raises :class:`NotReadyError` before a segmentation."""
         c = _as_uint(component, "component", 2**63 - 1)
-        p = FiedlerPeaksStruct()
-        p.struct_size = ctypes.sizeof(FiedlerPeaksStruct)
-        self._call(lib.gcfseg_get_fiedler_peaks, c, byref(p))  # sizes first
-        n = int(p.n_peaks)
-        positions = np.empty(n, dtype=np.uint32)
-        prominences = np.empty(n, dtype=np.float64)
-        p.capacity = n
-        p.positions = _ptr(positions, c_uint32)
-        p.prominences = _ptr(prominences, c_double)
-        self._call(lib.gcfseg_get_fiedler_peaks, c, byref(p))
-        if int(p.n_peaks) != n:
-            raise BusyError(9, "the segmentation changed while its peaks were read "
-                               "(another thread segmented this mesh)")
+        p, a = self._read_sized(
+            lib.gcfseg_get_fiedler_peaks, (c,), FiedlerPeaksStruct,
+            [("n_peaks", "capacity", [("positions", np.uint32, c_uint32, 1),
+                                      ("prominences", np.float64, c_double, 1)])],
+            "its peaks were read")
+        positions, prominences = a["positions"], a["prominences"]
         positions.flags.writeable = False
         prominences.flags.writeable = False
         return FiedlerPeaks(component=c, positions=positions, prominences=prominences,
@@ -946,19 +933,12 @@ class Mesh:
         a :meth:`gcf_segment` (a Fiedler segmentation or a refinement replaces it),
         :class:`InvalidArgumentError` for a component that does not exist."""
         c = _as_uint(component, "component", 2**63 - 1)
-        p = GcfSpectrumStruct()
-        p.struct_size = ctypes.sizeof(GcfSpectrumStruct)
-        self._call(lib.gcfseg_get_gcf_spectrum, c, byref(p))  # sizes first
-        n = int(p.n_eigenvalues)
-        eigenvalues = np.empty(n, dtype=np.float64)
-        gaps = np.empty(n, dtype=np.float64)
-        p.capacity = n
-        p.eigenvalues = _ptr(eigenvalues, c_double)
-        p.gaps = _ptr(gaps, c_double)
-        self._call(lib.gcfseg_get_gcf_spectrum, c, byref(p))
-        if int(p.n_eigenvalues) != n:
-            raise BusyError(9, "the segmentation changed while its spectrum was read "
-                               "(another thread segmented this mesh)")
+        p, a = self._read_sized(
+            lib.gcfseg_get_gcf_spectrum, (c,), GcfSpectrumStruct,
+            [("n_eigenvalues", "capacity", [("eigenvalues", np.float64, c_double, 1),
+                                            ("gaps", np.float64, c_double, 1)])],
+            "its spectrum was read")
+        eigenvalues, gaps = a["eigenvalues"], a["gaps"]
         eigenvalues.flags.writeable = False
         gaps.flags.writeable = False
         return GcfSpectrum(component=c, n_vertices=int(p.n_vertices), eigenvalues=eigenvalues,

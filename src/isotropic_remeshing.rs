@@ -184,6 +184,7 @@ impl Work {
                 break;
             }
             long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            self.reserve_for_splits(&long)?;
             // The number of passes is not known in advance: pass i reports within
             // [1 - 2^-i, 1 - 2^-(i+1)] of the step, so the fraction only grows.
             let (from, to) = (1.0 - 0.5f32.powi(pass), 1.0 - 0.5f32.powi(pass + 1));
@@ -226,6 +227,31 @@ impl Work {
             }
         }
         Ok(count)
+    }
+
+    /// Reserves, fallibly, what splitting these edges adds (a vertex each, a face per face
+    /// around each, one more feature edge per feature edge), so that the pass's pushes do not
+    /// reallocate and running out of memory is `TooLarge` here instead of an abort. Splitting
+    /// one edge leaves the face counts of the others as they were, so the sum is exact; faces
+    /// past `max_faces` are not reserved, the pass stops there anyway.
+    fn reserve_for_splits(&mut self, long: &[(f64, u32, u32)]) -> Result<()> {
+        let faces: usize = long.iter().map(|&(_, a, b)| self.edge_faces(a, b).len()).sum();
+        let faces = faces.min(self.max_faces.saturating_sub(self.tris.len()) + 16);
+        let features = long
+            .iter()
+            .filter(|&&(_, a, b)| self.feature.contains(&key(a, b)))
+            .count();
+        let vertices = long.len();
+        let failed = |_| {
+            Error::too_large(format!(
+                "cannot allocate the remeshing's next {vertices} vertices and {faces} faces"
+            ))
+        };
+        self.pos.try_reserve(vertices).map_err(failed)?;
+        self.vf.try_reserve(vertices).map_err(failed)?;
+        self.on_feature.try_reserve(vertices).map_err(failed)?;
+        self.tris.try_reserve(faces).map_err(failed)?;
+        self.feature.try_reserve(features).map_err(failed)
     }
 
     fn collapse_short_edges(

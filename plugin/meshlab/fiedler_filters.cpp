@@ -358,30 +358,27 @@ void FilterGcfsegPlugin::logFiedlerPeaks(gcfseg_mesh *handle)
     size_t components = 0;
     if (gcfseg_fiedler_component_count(handle, &components) != GCFSEG_OK)
         return;
-    const size_t shown = std::min<size_t>(components, 10);
-    for (size_t c = 0; c < shown; ++c) {
+    logComponents(components, [handle](size_t c) {
         gcfseg_fiedler_peaks peaks{};
         peaks.struct_size = sizeof peaks;
         if (gcfseg_get_fiedler_peaks(handle, c, &peaks) != GCFSEG_OK)
-            return;
+            return QString();
         std::vector<uint32_t> positions(peaks.n_peaks);
         std::vector<double> prominences(peaks.n_peaks);
         peaks.capacity = peaks.n_peaks;
         peaks.positions = positions.data();
         peaks.prominences = prominences.data();
         if (gcfseg_get_fiedler_peaks(handle, c, &peaks) != GCFSEG_OK)
-            return;
+            return QString();
         QStringList ranked;
         for (size_t i = 0; i < std::min<size_t>(prominences.size(), 10); ++i)
             ranked << QString::number(peaks.level > 0 ? prominences[i] / peaks.level : 0.0, 'g', 3);
-        Log(qUtf8Printable(QString("gcfseg: Fiedler component %1: automatic k = %2; peak prominences / level "
-                                   "(ranked, counted from %3, a neck needs a gap of %4): %5")
-                               .arg(c)
-                               .arg(peaks.automatic_k)
-                               .arg(peaks.floor_ratio)
-                               .arg(peaks.gap_ratio)
-                               .arg(ranked.join(" "))));
-    }
-    if (components > shown)
-        Log(qUtf8Printable(QString("gcfseg: (%1 more components)").arg(components - shown)));
+        return QString("gcfseg: Fiedler component %1: automatic k = %2; peak prominences / level "
+                       "(ranked, counted from %3, a neck needs a gap of %4): %5")
+            .arg(c)
+            .arg(peaks.automatic_k)
+            .arg(peaks.floor_ratio)
+            .arg(peaks.gap_ratio)
+            .arg(ranked.join(" "));
+    });
 }

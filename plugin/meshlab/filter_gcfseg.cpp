@@ -4,6 +4,7 @@
 #include "gcf_filters.h"
 #include "segment_output.h"
 
+#include <algorithm>
 #include <exception>
 #include <new>
 
@@ -178,3 +179,16 @@ bool FilterGcfsegPlugin::addLayers(MeshDocument &document, MeshModel &model, con
 }
 
 MESHLAB_PLUGIN_NAME_EXPORTER(FilterGcfsegPlugin)
+
+void FilterGcfsegPlugin::logComponents(size_t components, const std::function<QString(size_t)> &line)
+{
+    const size_t shown = std::min<size_t>(components, 10);
+    for (size_t c = 0; c < shown; ++c) {
+        const QString text = line(c);
+        if (text.isEmpty())
+            return;
+        Log(qUtf8Printable(text));
+    }
+    if (components > shown)
+        Log(qUtf8Printable(QString("gcfseg: (%1 more components not listed)").arg(components - shown)));
+}

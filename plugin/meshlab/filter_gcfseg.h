@@ -9,6 +9,7 @@
 
 #include <common/interfaces.h>
 
+#include <functional>
 #include <map>
 
 class FilterGcfsegPlugin : public QObject, public MeshFilterInterface
@@ -78,6 +79,9 @@ private:
     // ("gcfseg: layer \"segment 2\": 130 vertices, 240 faces").
     bool addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                    const gcfseg_mesh *handle, const std::vector<uint32_t> &labels, QString &error);
+    // Logs line(c) for the first 10 of `components` (stopping at an empty line: a getter
+    // failed), then how many were not listed.
+    void logComponents(size_t components, const std::function<QString(size_t)> &line);
     // Logs the evidence of the last GCF segmentation's k per component (gcfseg_get_gcf_spectrum):
     // the k used, the automatic k, the eigenvalues of N and their gaps.
     void logGcfSpectra(gcfseg_mesh *handle);

@@ -256,34 +256,31 @@ void FilterGcfsegPlugin::logGcfSpectra(gcfseg_mesh *handle)
     size_t components = 0;
     if (gcfseg_gcf_component_count(handle, &components) != GCFSEG_OK)
         return;
-    const size_t shown = std::min<size_t>(components, 10);
-    for (size_t c = 0; c < shown; ++c) {
+    logComponents(components, [handle](size_t c) {
         gcfseg_gcf_spectrum spectrum{};
         spectrum.struct_size = sizeof spectrum;
         if (gcfseg_get_gcf_spectrum(handle, c, &spectrum) != GCFSEG_OK)
-            return;
+            return QString();
         std::vector<double> eigenvalues(spectrum.n_eigenvalues), gaps(spectrum.n_eigenvalues);
         spectrum.capacity = spectrum.n_eigenvalues;
         spectrum.eigenvalues = eigenvalues.data();
         spectrum.gaps = gaps.data();
         if (gcfseg_get_gcf_spectrum(handle, c, &spectrum) != GCFSEG_OK)
-            return;
+            return QString();
         QStringList values, steps;
         for (size_t i = 0; i < eigenvalues.size(); ++i) {
             values << QString::number(eigenvalues[i], 'g', 4);
             steps << QString::number(gaps[i], 'g', 3);
         }
-        Log(qUtf8Printable(QString("gcfseg: GCF component %1 (%2 vertices): k = %3, automatic k = %4; "
-                                   "eigenvalues of N: %5; gaps: %6")
-                               .arg(c)
-                               .arg(spectrum.n_vertices)
-                               .arg(spectrum.k)
-                               .arg(spectrum.automatic_k)
-                               .arg(values.join(" "))
-                               .arg(steps.join(" "))));
-    }
-    if (components > shown)
-        Log(qUtf8Printable(QString("gcfseg: (%1 more components not listed)").arg(components - shown)));
+        return QString("gcfseg: GCF component %1 (%2 vertices): k = %3, automatic k = %4; "
+                       "eigenvalues of N: %5; gaps: %6")
+            .arg(c)
+            .arg(spectrum.n_vertices)
+            .arg(spectrum.k)
+            .arg(spectrum.automatic_k)
+            .arg(values.join(" "))
+            .arg(steps.join(" "));
+    });
 }
 
 bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,

@@ -7,11 +7,15 @@
 //! and W(p, p) = 1, as eq. (3.12) assumes ("W varies in (0, 1]").
 //!
 //! Exact mode: every vertex is a source, R is n × n (8 n² bytes), symmetrised (R + Rᵀ)/2.
-//! Landmark mode: m sources by farthest-point sampling (Dijkstra distances), R is m × n, its
-//! m × m landmark block symmetrised; the spectral stage extends it by Nyström. A component of
-//! more than `flow_vertices` vertices (default `DEFAULT_FLOW_VERTICES`) has its flows run on
-//! a proxy: its isotropic remesh with about that many vertices (`isotropic_remeshing`). The
-//! landmarks are chosen there, each row is carried back to the component's own vertices by
+//! Landmark mode: m sources by farthest-point sampling (Dijkstra distances), R is m × n: its
+//! m × m landmark block symmetrised, every other entry the mean ½(R(l, x) + R̂(x, l)) of the
+//! row's value and an estimate of the reverse one from the fields of the landmarks near x
+//! (`reverse_estimate`; with rows R(l, ·) alone, landmark labels agreed with exact ones on
+//! 78 % of the decimated knight's vertices, with the estimate on 99.8 %). The spectral stage
+//! extends it by Nyström. A component of more than `flow_vertices` vertices (default
+//! `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy: its isotropic remesh with about
+//! that many vertices (`isotropic_remeshing`). The landmarks are chosen there and the reverse
+//! estimate made there; each row is carried back to the component's own vertices by
 //! barycentric interpolation at their closest points on the proxy, and each landmark becomes
 //! the component vertex nearest to it. The flow's cost grows faster than n, and what it
 //! resolves — which part a vertex belongs to, where the necks are — is a coarse-scale
@@ -300,13 +304,15 @@ fn component_metric(
     }
     let s = setup(mesh, &vertices, memory_limit)?;
     progress.report(0.0, "gcf-setup")?;
-    let sources: Vec<u32> = if exact {
-        (0..n as u32).collect()
+    let (sources, rows, steps) = if exact {
+        let sources: Vec<u32> = (0..n as u32).collect();
+        let (mut rows, steps) = evolved_rows(&s, &sources, params, memory_limit, progress)?;
+        relative_to_sources(&mut rows, &sources, n);
+        symmetrise(&mut rows, &sources, n);
+        (sources, rows, steps)
     } else {
-        farthest_point_sampling(&EdgeGraph::new(&s.ops), n, landmark_count(params, n))
+        landmark_rows(&s, params, memory_limit, progress)?
     };
-    let (mut rows, steps) = evolved_rows(&s, &sources, params, memory_limit, progress)?;
-    symmetrise(&mut rows, &sources, n);
     Ok(ComponentMetric {
         vertices,
         sources,
@@ -317,7 +323,33 @@ fn component_metric(
     })
 }
 
-/// R(source, ·) of every source (rows of the setup's n vertices), and the flow steps taken.
+/// Landmark mode on one surface (the component, or its proxy): farthest-point landmarks, their
+/// evolved fields, and the rows R̄(l, ·) of `reverse_estimate` (landmarks, rows, flow steps).
+fn landmark_rows(
+    s: &ComponentSetup,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Vec<u32>, Vec<f64>, u64)> {
+    let n = s.ops.n;
+    let m = landmark_count(params, n);
+    // The sampling's graph distances are kept for the reverse estimate: as many bytes as the
+    // rows, for the duration of the flows.
+    let bytes = m.saturating_mul(n).saturating_mul(8);
+    if bytes > memory_limit {
+        return Err(Error::too_large(format!(
+            "the landmark distances of a {n}-vertex component need {bytes} bytes, over the memory limit"
+        )));
+    }
+    let (sources, distances) =
+        farthest_point_sampling_with_distances(&EdgeGraph::new(&s.ops), n, m)?;
+    let (mut rows, steps) = evolved_rows(s, &sources, params, memory_limit, progress)?;
+    reverse_estimate(&mut rows, &sources, &distances, n);
+    Ok((sources, rows, steps))
+}
+
+/// Raw evolved fields r(source, ·) of every source (rows of the setup's n vertices, not yet
+/// relative to their sources), and the flow steps taken.
 fn evolved_rows(
     s: &ComponentSetup,
     sources: &[u32],
@@ -395,9 +427,9 @@ fn landmarks_on_proxy(
     let np = proxy.n_vertices();
     let all: Vec<u32> = (0..np as u32).collect();
     let s = setup(proxy, &all, memory_limit)?;
-    let proxy_sources =
-        farthest_point_sampling(&EdgeGraph::new(&s.ops), np, landmark_count(params, np));
-    let (proxy_rows, steps) = evolved_rows(&s, &proxy_sources, params, memory_limit, progress)?;
+    // The reverse estimate is made on the proxy, where the fields were computed and the
+    // landmarks are vertices; the carry-back below is linear in the rows and keeps it.
+    let (proxy_sources, proxy_rows, steps) = landmark_rows(&s, params, memory_limit, progress)?;
     // Each landmark becomes the component vertex nearest to it; two landmarks on one vertex
     // (possible only where the proxy is finer than the mesh) keep the first.
     let mut sources: Vec<u32> = Vec::with_capacity(proxy_sources.len());
@@ -452,7 +484,8 @@ fn mesh_faces_have_no_area(mesh: &Mesh, vertices: &[u32]) -> bool {
     })
 }
 
-/// R(p, x) of one source: φ0 from the initial metric, evolved, taken relative to the source.
+/// r(p, ·) of one source: φ0 from the initial metric, evolved (raw: `relative_to_sources` or
+/// `reverse_estimate` makes the rows of R from it).
 fn source_row<'a>(
     s: &ComponentSetup,
     solver: &DistanceSolver,
@@ -463,10 +496,7 @@ fn source_row<'a>(
     keep_going: &dyn Fn() -> bool,
 ) -> Result<u32> {
     solver.distances(&s.ops, source, row, &mut ws.solve)?;
-    let steps = flow.evolve(row, ws, keep_going)?;
-    let base = row[source];
-    row.iter_mut().for_each(|x| *x = (*x - base).abs());
-    Ok(steps)
+    flow.evolve(row, ws, keep_going)
 }
 
 /// Computes every source's row; rows are dealt to threads round-robin (a fixed assignment,
@@ -559,6 +589,121 @@ fn run_sources(
     })
 }
 
+/// R(p, x) = |r(p, x) − r(p, p)| of every row (see the module doc).
+fn relative_to_sources(rows: &mut [f64], sources: &[u32], n: usize) {
+    for (row, &p) in rows.chunks_mut(n).zip(sources) {
+        let base = row[p as usize];
+        row.iter_mut().for_each(|x| *x = (*x - base).abs());
+    }
+}
+
+/// Width of the reverse estimate's weights, as a fraction of the landmarks' covering radius
+/// (see `reverse_estimate`). Measured: the relative RMS error of R̂(x, l) against the exact
+/// R(x, l) is smallest near 1/3 (knight, 64 landmarks: 0.066 at 1/2, 0.058 at 1/3, 0.061 at
+/// 1/4; spot 0.078, 0.069, 0.076; beads 0.034, 0.032, 0.037).
+const REVERSE_WIDTH: f64 = 1.0 / 3.0;
+/// Landmarks farther than the nearest one by more than this many widths get no weight
+/// (their weight would be below e^−12.5 ≈ 4e-6 of the nearest's).
+const REVERSE_SUPPORT: f64 = 5.0;
+
+/// Landmark mode's rows from the raw fields r(l, ·) of the landmarks (m × n, in place):
+/// R̄(l, x) = ½ (R(l, x) + R̂(x, l)), landmark mode's form of the paper's R ← ½(R + Rᵀ)
+/// (Sect. 3.2); the landmark block, where both directions are known, is exactly (R + Rᵀ)/2.
+///
+/// Why: the flow is far from symmetric (Σ|R − Rᵀ|/ΣR = 0.53 on the decimated knight), and
+/// exact mode averages R(p, x) with R(x, p). Landmark rows R(l, ·) alone gave labels that
+/// agree with the exact ones on 78 % of the knight's vertices, while Nyström fed the
+/// symmetrised exact rows at the same landmarks gives 99.8 %: what was missing is R(x, l) =
+/// |r_x(l) − r_x(x)| for x off the landmarks, which needs the field from x. It is estimated by
+/// interpolating *fields*, not values: the evolved fields from nearby sources are nearly the
+/// same function up to an offset (the flow makes r_s nearly a function of which part of the
+/// surface a point is in, eq. 3.6 and Fig. 1, and nearby sources see the same parts), so
+/// r_x ≈ Σ_a w_a(x) r_{l_a} with Σ w_a = 1 and
+///
+/// ```text
+/// R̂(x, l) = |Σ_a w_a(x) (r_{l_a}(l) − r_{l_a}(x))|,
+/// ```
+///
+/// the reference value taken at x in every field, so that each field's offset cancels.
+/// Weights w_a(x) ∝ exp(−(g_a(x) − g_min(x))² / 2h²): g the graph distances of the
+/// farthest-point sampling, g_min the nearest landmark's, h = `REVERSE_WIDTH` × the covering
+/// radius max_x g_min(x); continuous across the landmarks' Voronoi boundaries, and nearly all
+/// on one landmark next to it.
+///
+/// Measured against exact labels (after matching labels; `examples/landmark_symmetry_check.rs`):
+/// decimated knight (k = 6) at 32 / 64 / 128 landmarks 0.994 / 0.998 / 1.0 (rows R(l, ·) alone
+/// 0.936 / 0.783 / 0.779); spot (k = 5) at 32 / 64 / 128 0.988 / 0.990 / 0.993 (0.974 / 0.976 /
+/// 0.980), beads 0.999–1.0 (0.986). The estimates that lost: the nearest landmark's value
+/// R(l(x), l) (Voronoi) 0.849 / 0.936 / 0.992 on the knight; its field relative to x,
+/// |r_{l(x)}(l) − r_{l(x)}(x)|, 0.926 / 0.994 / 0.998; the antisymmetric part
+/// R(l', l) − R(l, l') interpolated to x, 0.924 / 0.922 / 0.992; averaging values,
+/// Σ w |r_{l_a}(l) − r_{l_a}(x)|, as good with these weights but 0.783 at 32 landmarks with
+/// Shepard weights of the 6 nearest on heat-method distances; weights damped by the metric,
+/// exp(−R(l_a, x)²/2σ²), no better. On a proxy the estimate is made there
+/// (`landmarks_on_proxy`).
+fn reverse_estimate(rows: &mut [f64], sources: &[u32], distances: &[f64], n: usize) {
+    let m = sources.len();
+    let mut landmark_of = vec![u32::MAX; n];
+    for (a, &l) in sources.iter().enumerate() {
+        landmark_of[l as usize] = a as u32;
+    }
+    // Raw fields at the landmarks, F[a][b] = r_{l_a}(l_b), before any column is rewritten.
+    let block: Vec<f64> = (0..m * m)
+        .map(|k| rows[(k / m) * n + sources[k % m] as usize])
+        .collect();
+    let nearest: Vec<f64> = (0..n)
+        .map(|x| {
+            (0..m)
+                .map(|a| distances[a * n + x])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let radius = nearest.iter().copied().fold(0.0, f64::max);
+    let h = REVERSE_WIDTH * radius;
+    let mut weights: Vec<(usize, f64)> = Vec::with_capacity(m);
+    let mut column = vec![0.0; m];
+    for x in 0..n {
+        if landmark_of[x] != u32::MAX {
+            continue; // the block, below
+        }
+        weights.clear();
+        for a in 0..m {
+            let g = distances[a * n + x] - nearest[x];
+            // h = 0 only when every vertex lies on a landmark: the nearest ones alone.
+            if g <= REVERSE_SUPPORT * h {
+                let w = if h > 0.0 {
+                    (-(g * g) / (2.0 * h * h)).exp()
+                } else {
+                    1.0
+                };
+                weights.push((a, w));
+            }
+        }
+        let total: f64 = weights.iter().map(|&(_, w)| w).sum();
+        for (a, c) in column.iter_mut().enumerate() {
+            *c = rows[a * n + x];
+        }
+        let at_x: f64 = weights.iter().map(|&(a, w)| w * column[a]).sum::<f64>() / total;
+        for b in 0..m {
+            let at_l: f64 = weights
+                .iter()
+                .map(|&(a, w)| w * block[a * m + b])
+                .sum::<f64>()
+                / total;
+            let forward = (column[b] - block[b * m + b]).abs();
+            rows[b * n + x] = 0.5 * (forward + (at_l - at_x).abs());
+        }
+    }
+    // The block: both directions are known, (R + Rᵀ)/2 as in `symmetrise`.
+    for a in 0..m {
+        for b in 0..m {
+            let forward = (block[a * m + b] - block[a * m + a]).abs();
+            let backward = (block[b * m + a] - block[b * m + b]).abs();
+            rows[a * n + sources[b] as usize] = 0.5 * (forward + backward);
+        }
+    }
+}
+
 /// (R + Rᵀ)/2 over the rows that have both entries: all of R in exact mode, the landmark block
 /// in landmark mode.
 fn symmetrise(rows: &mut [f64], sources: &[u32], n: usize) {
@@ -575,14 +720,42 @@ fn symmetrise(rows: &mut [f64], sources: &[u32], n: usize) {
 /// m sources spread over the surface: the first is the vertex farthest from vertex 0, each next
 /// one the vertex farthest from those chosen (graph distance; ties to the smallest index).
 pub fn farthest_point_sampling(graph: &EdgeGraph, n: usize, m: usize) -> Vec<u32> {
+    let mut chosen = Vec::with_capacity(m);
+    sample(graph, n, m, &mut chosen, |_| {});
+    chosen
+}
+
+/// `farthest_point_sampling` and the graph distances from each chosen vertex (row-major,
+/// chosen × n).
+pub fn farthest_point_sampling_with_distances(
+    graph: &EdgeGraph,
+    n: usize,
+    m: usize,
+) -> Result<(Vec<u32>, Vec<f64>)> {
+    let mut distances = Vec::new();
+    distances
+        .try_reserve_exact(m.saturating_mul(n))
+        .map_err(|_| Error::too_large("landmark distances: out of memory"))?;
+    let mut chosen = Vec::with_capacity(m);
+    sample(graph, n, m, &mut chosen, |d| distances.extend_from_slice(d));
+    Ok((chosen, distances))
+}
+
+fn sample(
+    graph: &EdgeGraph,
+    n: usize,
+    m: usize,
+    chosen: &mut Vec<u32>,
+    mut keep: impl FnMut(&[f64]),
+) {
     let mut nearest = vec![f64::INFINITY; n];
     let mut d = vec![0.0; n];
     graph.dijkstra(0, &mut d);
     let mut next = argmax(&d);
-    let mut chosen = Vec::with_capacity(m);
     while chosen.len() < m {
         chosen.push(next as u32);
         graph.dijkstra(next, &mut d);
+        keep(&d);
         for (a, &b) in nearest.iter_mut().zip(&d) {
             *a = a.min(b);
         }
@@ -591,7 +764,6 @@ pub fn farthest_point_sampling(graph: &EdgeGraph, n: usize, m: usize) -> Vec<u32
             break; // every vertex is a landmark already
         }
     }
-    chosen
 }
 
 fn argmax(x: &[f64]) -> usize {
@@ -665,4 +837,95 @@ pub fn gcf_distance(
         out[v as usize] = row[l];
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Raw fields r_s(x) = φ(x) + c_s (one function, an offset per source): then
+    /// R(x, l) = R(l, x) = |φ(x) − φ(l)| and the estimate must give it exactly, whatever the
+    /// weights. With a bump at each source (R no longer symmetric) the block is still exactly
+    /// symmetric with a zero diagonal, and the rows are no longer the forward ones.
+    #[test]
+    fn reverse_estimate_is_exact_for_offset_fields_and_keeps_the_block_symmetric() {
+        let n = 40;
+        let phi: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.3).sin() + 0.05 * i as f64)
+            .collect();
+        let sources = [3u32, 17, 31, 8];
+        let m = sources.len();
+        // Graph distances on a path 0 – 1 – … – n−1.
+        let distances: Vec<f64> = sources
+            .iter()
+            .flat_map(|&l| (0..n).map(move |x| (x as f64 - l as f64).abs()))
+            .collect();
+        let mut rows: Vec<f64> = (0..m * n)
+            .map(|k| phi[k % n] + 10.0 * (k / n) as f64)
+            .collect();
+        reverse_estimate(&mut rows, &sources, &distances, n);
+        for a in 0..m {
+            for x in 0..n {
+                let want = (phi[x] - phi[sources[a] as usize]).abs();
+                assert!((rows[a * n + x] - want).abs() < 1e-12, "row {a}, x {x}");
+            }
+        }
+        // A source-dependent bump: the block stays exactly symmetric with a zero diagonal,
+        // and off the block the reverse values differ from the forward ones.
+        let mut rows: Vec<f64> = (0..m * n)
+            .map(|k| {
+                let (a, x) = (k / n, k % n);
+                let l = sources[a] as f64;
+                phi[x] + 2.0 / (1.0 + (x as f64 - l).powi(2))
+            })
+            .collect();
+        let forward: Vec<f64> = {
+            let mut r = rows.clone();
+            relative_to_sources(&mut r, &sources, n);
+            r
+        };
+        reverse_estimate(&mut rows, &sources, &distances, n);
+        for a in 0..m {
+            assert_eq!(rows[a * n + sources[a] as usize], 0.0);
+            for b in 0..m {
+                assert_eq!(
+                    rows[a * n + sources[b] as usize],
+                    rows[b * n + sources[a] as usize]
+                );
+            }
+        }
+        assert!(
+            rows.iter().zip(&forward).any(|(r, f)| (r - f).abs() > 1e-3),
+            "the reverse estimate changed nothing"
+        );
+    }
+
+    /// The weights reach the field of the landmark nearest a vertex first: a vertex next to a
+    /// landmark gets (almost) that landmark's reverse value.
+    #[test]
+    fn reverse_estimate_next_to_a_landmark_is_that_landmarks_value() {
+        let n = 200;
+        let sources = [0u32, 100, 199];
+        let m = sources.len();
+        let distances: Vec<f64> = sources
+            .iter()
+            .flat_map(|&l| (0..n).map(move |x| (x as f64 - l as f64).abs()))
+            .collect();
+        // r_s(x) = |x − s|^0.5 + s: R(l, x) ≠ R(x, l) off the block.
+        let field = |s: f64, x: f64| (x - s).abs().sqrt() + 0.01 * s;
+        let mut rows: Vec<f64> = (0..m * n)
+            .map(|k| field(sources[k / n] as f64, (k % n) as f64))
+            .collect();
+        reverse_estimate(&mut rows, &sources, &distances, n);
+        // x = 101, next to landmark 100: R̂(101, l) ≈ |r_100(l) − r_100(101)|.
+        for (b, &l) in sources.iter().enumerate() {
+            let forward = (field(l as f64, 101.0) - field(l as f64, l as f64)).abs();
+            let reverse = (field(100.0, l as f64) - field(100.0, 101.0)).abs();
+            let got = rows[b * n + 101];
+            assert!(
+                (got - 0.5 * (forward + reverse)).abs() < 1e-6,
+                "{got} {forward} {reverse}"
+            );
+        }
+    }
 }

@@ -208,13 +208,38 @@ fn beads_segment_into_beads_exact_and_landmark_agree() {
     assert_eq!(exact.count, 3);
     assert!(beads_are_segments(&raw, &exact.vertex_labels));
     assert!(beads_are_segments(&raw, &landmark.vertex_labels));
-    assert!(a > 0.97, "{a}");
+    assert!(a >= 0.98, "{a}");
     // Faces follow their corners: a face inside a bead has the bead's label.
     for (t, tri) in raw.triangles.iter().enumerate() {
         let l = tri.map(|v| exact.vertex_labels[v as usize]);
         if l[0] == l[1] && l[1] == l[2] {
             assert_eq!(exact.face_labels[t], l[0]);
         }
+    }
+}
+
+/// Landmark mode against exact mode on the decimated knight (502 vertices, k = 6, the
+/// default 100 flow steps), at 32, 64 (the default) and 128 landmarks. The flow is far from
+/// symmetric there (Σ|R − Rᵀ|/ΣR = 0.53), and exact mode averages R(p, x) with R(x, p):
+/// landmark rows without an estimate of the reverse values R(x, l) agreed on 0.936 / 0.783 /
+/// 0.779 of the vertices; with it (`gcf_metric`'s reverse estimate) 0.994 / 0.998 / 1.0.
+#[test]
+fn knight_landmark_labels_agree_with_exact_ones() {
+    let mesh = support::data_mesh("decimated-knight.off").to_mesh();
+    let mut p = GcfParams {
+        k: 6,
+        ..GcfParams::default()
+    };
+    p.metric.mode = MetricMode::Exact;
+    let exact = segment(&mesh, &p);
+    for m in [32, 64, 128] {
+        let mut q = p;
+        q.metric.mode = MetricMode::Landmark;
+        q.metric.landmarks = m;
+        let landmark = segment(&mesh, &q);
+        let a = matched_agreement(&exact.vertex_labels, &landmark.vertex_labels);
+        println!("{m} landmarks: exact/landmark agreement {a:.4}");
+        assert!(a >= 0.98, "{m} landmarks: {a}");
     }
 }
 

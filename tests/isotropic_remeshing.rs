@@ -642,15 +642,17 @@ fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
         "GCF dumbbell: Hamming {:.4} with, {:.4} without; RI error {:.4} with, {:.4} without",
         qh.hamming_distance, qp.hamming_distance, qh.rand_index_error, qp.rand_index_error
     );
-    assert!(qh.hamming_distance < 0.05, "{qh:?}");
+    // Homogenised: the even dumbbell's segments (Hamming 0.012, RI error 0.021), and no worse
+    // than without. Landmark mode's reverse estimate (`gcf_metric`) made the plain result
+    // robust to the uneven sampling: its RI error was 0.215 with rows R(l, ·) alone (Hamming
+    // 0.026; the mislabelled faces are the many small ones below z = 0), 0.027 now — so
+    // homogenising no longer halves it, as it did then.
     assert!(
-        qh.hamming_distance < 0.5 * qp.hamming_distance,
-        "{qh:?} {qp:?}"
+        qh.hamming_distance < 0.05 && qh.rand_index_error < 0.05,
+        "{qh:?}"
     );
-    assert!(
-        qh.rand_index_error < 0.5 * qp.rand_index_error,
-        "{qh:?} {qp:?}"
-    );
+    assert!(qh.hamming_distance <= qp.hamming_distance, "{qh:?} {qp:?}");
+    assert!(qp.rand_index_error < 0.1, "{qp:?}");
     // k = 0 is refused before any remeshing; so is a bad flow parameter.
     for bad in [
         GcfParams { k: 0, ..params },

@@ -235,7 +235,10 @@ impl Work {
     /// one edge leaves the face counts of the others as they were, so the sum is exact; faces
     /// past `max_faces` are not reserved, the pass stops there anyway.
     fn reserve_for_splits(&mut self, long: &[(f64, u32, u32)]) -> Result<()> {
-        let faces: usize = long.iter().map(|&(_, a, b)| self.edge_faces(a, b).len()).sum();
+        let faces: usize = long
+            .iter()
+            .map(|&(_, a, b)| self.edge_faces(a, b).len())
+            .sum();
         let faces = faces.min(self.max_faces.saturating_sub(self.tris.len()) + 16);
         let features = long
             .iter()

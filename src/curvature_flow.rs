@@ -260,8 +260,8 @@ impl<'a> Flow<'a> {
 
     /// x0 for the step: the quadratic extrapolation in time of the last three steps,
     /// 3φ − 3φ_previous + φ_older (linear at the second step, φ itself at the first). On
-    /// camelhead (4 sources) 5.62 PCG iterations a step against 5.80 for the linear one and
-    /// 6.4 for φ itself.
+    /// camelhead (4 sources, refactorising after 8 iterations) 5.62 PCG iterations a step
+    /// against 5.80 for the linear extrapolation.
     fn first_guess(&self, phi: &[f64], ws: &mut FlowWorkspace, step: u32) {
         match step {
             0 => ws.guess.copy_from_slice(phi),

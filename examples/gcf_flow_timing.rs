@@ -50,11 +50,12 @@ fn main() {
     }
     let el = t.elapsed().as_secs_f64();
     println!(
-        "n {} sources {sources}: {:.3} ms per source per iteration; factorisations {} PCG iterations {} (per step {:.2})",
+        "n {} sources {sources}: {:.3} ms per source per iteration; factorisations {} PCG iterations {} (per step {:.2}), given up {}",
         ops.n,
         el * 1e3 / (sources as f64 * params.iterations as f64),
         ws.factorizations,
         ws.pcg_iterations,
-        ws.pcg_iterations as f64 / (sources as f64 * params.iterations as f64)
+        ws.pcg_iterations as f64 / (sources as f64 * params.iterations as f64),
+        ws.gave_up
     );
 }

@@ -45,6 +45,15 @@ pub const PCG_TOLERANCE: f64 = 1e-6;
 pub const REFACTOR_AFTER: usize = 3;
 /// PCG gives up after this many iterations and the step is solved by a fresh factorisation.
 pub const PCG_MAX_ITERATIONS: usize = 25;
+/// A stale factor's PCG is given up earlier, after at least `GIVE_UP_CHECK` iterations, when
+/// its mean rate predicts more than `GIVE_UP_REMAINING` to go: a factorisation costs ~10
+/// solves, and in the first steps (where φ changes fastest) a factor one step old needed up
+/// to 25. Measured on camelhead (4 sources, one thread, same process): 2.78 PCG iterations a
+/// step instead of 3.64, 5.2 instead of 5.55 ms per source and step; fields as far from the
+/// 1e-11 solutions as before (largest 8.4e-4 of the range on the sensitive source, 8.5e-4
+/// before; ≤ 1.3e-5 on the others).
+const GIVE_UP_CHECK: usize = 3;
+const GIVE_UP_REMAINING: f64 = 8.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowParams {
@@ -132,6 +141,8 @@ pub struct FlowWorkspace<'p> {
     /// Numeric factorisations and PCG iterations so far (for benchmarks).
     pub factorizations: u64,
     pub pcg_iterations: u64,
+    /// Stale-factor PCG runs given up early (`GIVE_UP_REMAINING`).
+    pub gave_up: u64,
 }
 
 impl<'a> Flow<'a> {
@@ -185,6 +196,7 @@ impl<'a> Flow<'a> {
             refactor: true,
             factorizations: 0,
             pcg_iterations: 0,
+            gave_up: 0,
         })
     }
 
@@ -229,10 +241,10 @@ impl<'a> Flow<'a> {
             if fresh {
                 Self::refactorize(ws, step)?;
             }
-            let mut solved = Self::pcg(ws);
+            let mut solved = Self::pcg(ws, !fresh);
             if !solved && !fresh {
                 Self::refactorize(ws, step)?;
-                solved = Self::pcg(ws);
+                solved = Self::pcg(ws, false);
             }
             if !solved {
                 // Not even the fresh factor converges in PCG_MAX_ITERATIONS (which in exact
@@ -289,9 +301,12 @@ impl<'a> Flow<'a> {
     }
 
     /// Solves the assembled system for `ws.next` (right-hand side in, solution out) by
-    /// conjugate gradients from `ws.guess`, preconditioned by the (stale) factor. False (and
-    /// `next` untouched) when it does not converge in `PCG_MAX_ITERATIONS`.
-    fn pcg(ws: &mut FlowWorkspace) -> bool {
+    /// conjugate gradients from `ws.guess`, preconditioned by the (stale) factor. False when
+    /// it does not converge in `PCG_MAX_ITERATIONS`, or, with `may_give_up` (a stale factor),
+    /// as soon as its rate predicts more than `GIVE_UP_REMAINING` further iterations; `next`
+    /// is then untouched and `guess` holds the last iterate, from which the caller goes on
+    /// with a fresh factor.
+    fn pcg(ws: &mut FlowWorkspace, may_give_up: bool) -> bool {
         // Dots with four accumulators (`dot4`): one running sum is a chain of dependent
         // additions.
         let b_norm = dot4(&ws.next, &ws.next).sqrt();
@@ -309,6 +324,7 @@ impl<'a> Flow<'a> {
         ws.p.copy_from_slice(&ws.z);
         let mut rz = dot4(&ws.r, &ws.z);
         let mut rr = dot4(&ws.r, &ws.r);
+        let rr0 = rr;
         for it in 0..=PCG_MAX_ITERATIONS {
             if rr.sqrt() <= PCG_TOLERANCE * b_norm {
                 ws.pcg_iterations += it as u64;
@@ -318,6 +334,15 @@ impl<'a> Flow<'a> {
             }
             if it == PCG_MAX_ITERATIONS {
                 break;
+            }
+            if may_give_up
+                && it >= GIVE_UP_CHECK
+                && Self::iterations_to_go(rr0, rr, it, b_norm) > GIVE_UP_REMAINING
+            {
+                ws.pcg_iterations += it as u64;
+                ws.gave_up += 1;
+                ws.guess.copy_from_slice(&ws.x);
+                return false;
             }
             ws.factor.apply(&ws.p, &mut ws.q);
             let pq = dot4(&ws.p, &ws.q);
@@ -330,6 +355,12 @@ impl<'a> Flow<'a> {
                 ws.r[i] -= alpha * ws.q[i];
             }
             rr = dot4(&ws.r, &ws.r);
+            if rr.sqrt() <= PCG_TOLERANCE * b_norm || it + 1 == PCG_MAX_ITERATIONS {
+                // Converged (or out of iterations): the check at the loop's head needs no z, and
+                // skipping this solve saves one of the ~4.6 a step took (6.4 → 5.55 ms per
+                // source and step on camelhead; the same bits).
+                continue;
+            }
             ws.z.copy_from_slice(&ws.r);
             ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
             let rz_next = dot4(&ws.r, &ws.z);
@@ -340,7 +371,18 @@ impl<'a> Flow<'a> {
             }
         }
         ws.pcg_iterations += PCG_MAX_ITERATIONS as u64;
+        ws.guess.copy_from_slice(&ws.x);
         false
+    }
+
+    /// Iterations still needed to reach the tolerance at the mean rate so far (infinite when
+    /// the residual has not decreased).
+    fn iterations_to_go(rr0: f64, rr: f64, it: usize, b_norm: f64) -> f64 {
+        let rate = (rr / rr0).powf(0.5 / it as f64);
+        if !(rate < 1.0) {
+            return f64::INFINITY;
+        }
+        (PCG_TOLERANCE * b_norm / rr.sqrt()).ln() / rate.ln()
     }
 
     fn face_gradient_norms(&self, phi: &[f64], out: &mut [f64]) {
@@ -446,6 +488,9 @@ mod tests {
             "{}",
             ws.factorizations
         );
+        // The early steps change φ fast: some stale-factor solves are given up and finished
+        // from their iterate with a fresh factor, a path this comparison covers.
+        assert!(ws.gave_up > 0, "no PCG run was given up");
 
         let mut direct = initial.clone();
         let mut wd = flow.workspace().unwrap();

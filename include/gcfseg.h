@@ -235,7 +235,7 @@ typedef struct gcfseg_gcf_params {
   uint32_t threads;
   // K, the dimension of the spectral embedding; 0: k.
   uint32_t dims;
-  // k-means runs from different seeds, the best kept; 0: 10.
+  // k-means runs from different seeds, the best kept; 0: 50.
   uint32_t restarts;
   // Non-zero: split every segment into edge-connected pieces. Default 0.
   uint32_t split_connected;

@@ -290,7 +290,7 @@ struct GcfParams {
     std::uint32_t iterations;        ///< flow steps (default 100); 0: the initial metric
     std::uint32_t threads;           ///< worker threads, 0: all cores; results do not depend on it
     std::uint32_t dims;              ///< spectral embedding dimension; 0: k
-    std::uint32_t restarts;          ///< k-means runs; 0: 10
+    std::uint32_t restarts;          ///< k-means runs; 0: 50
     bool split_connected;            ///< split segments into edge-connected pieces
     double time_step;                ///< fraction of the component's area (default 0.01), > 0
     double tolerance;                ///< early stop, relative to the initial range; 0: every step

@@ -201,7 +201,7 @@ pub struct gcfseg_gcf_params {
     pub threads: u32,
     /// K, the dimension of the spectral embedding; 0: k.
     pub dims: u32,
-    /// k-means runs from different seeds, the best kept; 0: 10.
+    /// k-means runs from different seeds, the best kept; 0: 50.
     pub restarts: u32,
     /// Non-zero: split every segment into edge-connected pieces. Default 0.
     pub split_connected: u32,

@@ -21,8 +21,10 @@ use crate::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_lan
 
 /// Least GCF edge weight: keeps the graph connected (λ2 > 0) and the solver well conditioned.
 pub const GCF_WEIGHT_FLOOR: f64 = 1e-6;
-/// k-means restarts when the caller gives 0.
-pub const DEFAULT_RESTARTS: usize = 10;
+/// k-means restarts when the caller gives 0. On camelhead (11k vertices, k = 6, exact metric)
+/// 10 runs ended in seed-dependent local minima (labels 80–94 % the same for seeds 0–3), 50 and
+/// 200 gave the same labels for every seed; k-means is a small part of the segmentation's time.
+pub const DEFAULT_RESTARTS: usize = 50;
 /// k-means seed of the defaults.
 pub const DEFAULT_SEED: u64 = 0x6763_6673_6567; // "gcfseg"
 

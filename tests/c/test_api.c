@@ -2009,7 +2009,7 @@ static void test_gcf(void) {
     CHECK(p.struct_size == sizeof p);
     CHECK(p.time_step == 0.01 && p.tolerance == 0.0 && p.sigma == 0.0 && p.feature_weight == 0.0);
     CHECK(p.initial_metric == GCFSEG_METRIC_HEAT && p.landmarks == 0 && p.dims == 0);
-    CHECK(p.restarts == 10 && p.split_connected == 0 && p.threads == 0);
+    CHECK(p.restarts == 50 && p.split_connected == 0 && p.threads == 0);
     CHECK_STATUS(GCFSEG_NULL_POINTER, (gcfseg_gcf_params_default)(NULL));
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_params_default_sized(&p, 2));
 

@@ -1064,7 +1064,7 @@ class Mesh:
             sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,
                 a quarter of the median of the metric).
             dims: dimension of the spectral embedding (0: k).
-            restarts: k-means runs, the best kept (0: the library's 10).
+            restarts: k-means runs, the best kept (0: the library's 50).
             seed: seed of the k-means seeding (same seed, same labels).
             split_connected: split every segment into edge-connected pieces.
             others: as in :meth:`compute_gcf_metric`.

@@ -722,16 +722,10 @@ fn symmetrise(rows: &mut [f64], sources: &[u32], n: usize) {
     }
 }
 
-/// m sources spread over the surface: the first is the vertex farthest from vertex 0, each next
-/// one the vertex farthest from those chosen (graph distance; ties to the smallest index).
-pub fn farthest_point_sampling(graph: &EdgeGraph, n: usize, m: usize) -> Vec<u32> {
-    let mut chosen = Vec::with_capacity(m);
-    sample(graph, n, m, &mut chosen, |_| {});
-    chosen
-}
-
-/// `farthest_point_sampling` and the graph distances from each chosen vertex (row-major,
-/// chosen × n).
+/// m sources spread over the surface, and the graph distances from each (row-major, chosen ×
+/// n): the first is the vertex farthest from vertex 0, each next one the vertex farthest from
+/// those chosen (graph distance; ties to the smallest index). Fewer than m when every vertex
+/// is chosen.
 pub fn farthest_point_sampling_with_distances(
     graph: &EdgeGraph,
     n: usize,
@@ -742,17 +736,6 @@ pub fn farthest_point_sampling_with_distances(
         .try_reserve_exact(m.saturating_mul(n))
         .map_err(|_| Error::too_large("landmark distances: out of memory"))?;
     let mut chosen = Vec::with_capacity(m);
-    sample(graph, n, m, &mut chosen, |d| distances.extend_from_slice(d));
-    Ok((chosen, distances))
-}
-
-fn sample(
-    graph: &EdgeGraph,
-    n: usize,
-    m: usize,
-    chosen: &mut Vec<u32>,
-    mut keep: impl FnMut(&[f64]),
-) {
     let mut nearest = vec![f64::INFINITY; n];
     let mut d = vec![0.0; n];
     graph.dijkstra(0, &mut d);
@@ -760,7 +743,7 @@ fn sample(
     while chosen.len() < m {
         chosen.push(next as u32);
         graph.dijkstra(next, &mut d);
-        keep(&d);
+        distances.extend_from_slice(&d);
         for (a, &b) in nearest.iter_mut().zip(&d) {
             *a = a.min(b);
         }
@@ -769,6 +752,7 @@ fn sample(
             break; // every vertex is a landmark already
         }
     }
+    Ok((chosen, distances))
 }
 
 fn argmax(x: &[f64]) -> usize {

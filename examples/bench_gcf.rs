@@ -2,7 +2,8 @@
 //!  1. flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex meshes (spot,
 //!     elephant, camelhead), all cores, beside the paper's Table 1 (MATLAB, i7-4770);
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
-//!  3. landmark against exact labels where both run (decimated knight, beads), and the
+//!  3. landmark against exact labels where both run (decimated knight, beads; at 10k against
+//!     the stored exact labels of camelhead, with 64, 128 and 256 landmarks), and the
 //!     landmark segmentation end to end at 10k (camelhead) and ~100k (cheburashka subdivided
 //!     twice), with the peak memory of the process: with the default proxy (flows on a
 //!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
@@ -125,7 +126,9 @@ fn main() {
         );
     }
 
-    println!("\n3. landmark (64) against exact labels, and landmark end to end");
+    println!(
+        "\n3. landmark against exact labels, and landmark end to end (64 landmarks unless said)"
+    );
     for (name, raw, k) in [
         (
             "decimated-knight",
@@ -182,6 +185,9 @@ fn main() {
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
+        if i == 0 {
+            landmarks_against_exact_10k(&mesh, &proxy);
+        }
         if i == 0 || full_100k {
             p.metric.flow_vertices = usize::MAX;
             let t = Instant::now();
@@ -192,5 +198,37 @@ fn main() {
                 matched_agreement(&full, &proxy)
             );
         }
+    }
+}
+
+/// Landmark labels of camelhead (k = 6) against its exact ones, stored in
+/// `tests/data/camelhead_exact_k6.labels` (exact mode takes ~48 min there: written by
+/// `examples/exact_reference.rs` and, at the current defaults, `examples/exact_compare.rs`;
+/// stale when the metric's or the segmentation's defaults change).
+fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) {
+    let path = support::project_root().join("tests/data/camelhead_exact_k6.labels");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        println!("   (no {}: no agreement at 10k)", path.display());
+        return;
+    };
+    let exact: Vec<u32> = text.lines().map(|l| l.parse().unwrap()).collect();
+    println!(
+        "   camelhead 10k      landmarks 64 (default) against exact labels: agreement {:.4}",
+        matched_agreement(&exact, default_labels)
+    );
+    for m in [128, 256] {
+        let mut p = GcfParams {
+            k: 6,
+            ..GcfParams::default()
+        };
+        p.metric.mode = MetricMode::Landmark;
+        p.metric.landmarks = m;
+        let t = Instant::now();
+        let (labels, _, _) = segment(mesh, &p);
+        println!(
+            "   camelhead 10k      landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
+            t.elapsed().as_secs_f64(),
+            matched_agreement(&exact, &labels)
+        );
     }
 }

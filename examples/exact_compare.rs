@@ -1,0 +1,93 @@
+//! How firmly exact mode itself decides a segmentation, from `exact_reference`'s stored R (no
+//! flows are run: a minute instead of an hour at 11k vertices), and the labels at the current
+//! defaults for the benchmark's 10k agreement line.
+//!
+//!     cargo run --release --example exact_compare -- MESH K PREFIX [OUT.labels]
+//!
+//! Reads PREFIX.rows (the symmetrised exact R, n × n f64), segments it at the current defaults,
+//! prints the agreement with PREFIX.labels (the labels `exact_reference` stored), with other
+//! k-means seeds and with other embedding dimensions, and writes the default labels to
+//! OUT.labels when given (`tests/data/camelhead_exact_k6.labels` was written so). Measured on
+//! camelhead, k = 6 (2026-12-16): with 10 k-means restarts seeds 1–3 gave 94 / 80 / 94 % of
+//! the default seed's labels, with 50 (the default) the same labels for every seed; embedding
+//! dimension 8 / 12 instead of 6: 96.3 / 97.3 % of the default labels.
+#[path = "../tests/support/mod.rs"]
+#[allow(dead_code)]
+mod support;
+use gcfseg::Progress;
+use gcfseg::gcf_metric::{ComponentMetric, GcfMetric, MetricMode};
+use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::segmentation_quality::matched_agreement;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let mesh = support::read_mesh(std::path::Path::new(&args[1])).to_mesh();
+    let k: usize = args[2].parse().unwrap();
+    let prefix = &args[3];
+    let n = mesh.n_vertices();
+    let stored: Vec<u32> = std::fs::read_to_string(format!("{prefix}.labels"))
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    let rows: Vec<f64> = std::fs::read(format!("{prefix}.rows"))
+        .unwrap()
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(rows.len(), n * n, "{prefix}.rows is not n × n");
+    let mut p = GcfParams {
+        k,
+        ..GcfParams::default()
+    };
+    p.metric.mode = MetricMode::Exact;
+    let exact = GcfMetric {
+        params: p.metric,
+        components: vec![ComponentMetric {
+            vertices: (0..n as u32).collect(),
+            sources: (0..n as u32).collect(),
+            exact: true,
+            rows,
+            steps: 0,
+            flow_vertices: n,
+        }],
+        n_vertices: n,
+    };
+    let labels = |q: &GcfParams| {
+        gcf_segment(&mesh, &exact, q, usize::MAX, &mut Progress::none())
+            .unwrap()
+            .vertex_labels
+    };
+    let default = labels(&p);
+    println!(
+        "defaults ({} restarts): agreement with the stored labels {:.4}",
+        p.restarts,
+        matched_agreement(&stored, &default)
+    );
+    for restarts in [10, p.restarts] {
+        for seed in 1..4u64 {
+            let q = GcfParams {
+                restarts,
+                seed,
+                ..p
+            };
+            let r = GcfParams { restarts, ..p };
+            println!(
+                "{restarts} restarts, seed {seed}: agreement with seed {} {:.4}",
+                p.seed,
+                matched_agreement(&labels(&r), &labels(&q))
+            );
+        }
+    }
+    for dims in [k + 2, 2 * k] {
+        let q = GcfParams { dims, ..p };
+        println!(
+            "embedding dimension {dims}: agreement with the defaults {:.4}",
+            matched_agreement(&default, &labels(&q))
+        );
+    }
+    if let Some(out) = args.get(4) {
+        let text: String = default.iter().map(|l| format!("{l}\n")).collect();
+        std::fs::write(out, text).unwrap();
+    }
+}

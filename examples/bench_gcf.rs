@@ -14,7 +14,7 @@
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
-use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
+use gcfseg::gcf_metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
 use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{Mesh, Progress};
@@ -127,7 +127,7 @@ fn main() {
     }
 
     println!(
-        "\n3. landmark against exact labels, and landmark end to end (64 landmarks unless said)"
+        "\n3. landmark against exact labels, and landmark end to end ({DEFAULT_LANDMARKS} landmarks unless said)"
     );
     for (name, raw, k) in [
         (
@@ -185,9 +185,11 @@ fn main() {
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
-        if i == 0 {
-            landmarks_against_exact_10k(&mesh, &proxy);
-        }
+        let exact = if i == 0 {
+            landmarks_against_exact_10k(&mesh, &proxy)
+        } else {
+            None
+        };
         if i == 0 || full_100k {
             p.metric.flow_vertices = usize::MAX;
             let t = Instant::now();
@@ -197,6 +199,12 @@ fn main() {
                 t.elapsed().as_secs_f64(),
                 matched_agreement(&full, &proxy)
             );
+            if let Some(exact) = &exact {
+                println!(
+                    "   {name:<18} flows on the mesh itself against exact labels: agreement {:.4}",
+                    matched_agreement(exact, &full)
+                );
+            }
         }
     }
 }
@@ -205,18 +213,18 @@ fn main() {
 /// `tests/data/camelhead_exact_k6.labels` (exact mode takes ~48 min there: written by
 /// `examples/exact_reference.rs` and, at the current defaults, `examples/exact_compare.rs`;
 /// stale when the metric's or the segmentation's defaults change).
-fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) {
+fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) -> Option<Vec<u32>> {
     let path = support::project_root().join("tests/data/camelhead_exact_k6.labels");
     let Ok(text) = std::fs::read_to_string(&path) else {
         println!("   (no {}: no agreement at 10k)", path.display());
-        return;
+        return None;
     };
     let exact: Vec<u32> = text.lines().map(|l| l.parse().unwrap()).collect();
     println!(
-        "   camelhead 10k      landmarks 64 (default) against exact labels: agreement {:.4}",
+        "   camelhead 10k      landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
         matched_agreement(&exact, default_labels)
     );
-    for m in [128, 256] {
+    for m in [64, 128, 256].into_iter().filter(|&m| m != DEFAULT_LANDMARKS) {
         let mut p = GcfParams {
             k: 6,
             ..GcfParams::default()
@@ -231,4 +239,5 @@ fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) {
             matched_agreement(&exact, &labels)
         );
     }
+    Some(exact)
 }

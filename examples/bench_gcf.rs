@@ -224,7 +224,10 @@ fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) -> Option<Ve
         "   camelhead 10k      landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
         matched_agreement(&exact, default_labels)
     );
-    for m in [64, 128, 256].into_iter().filter(|&m| m != DEFAULT_LANDMARKS) {
+    for m in [64, 128, 256]
+        .into_iter()
+        .filter(|&m| m != DEFAULT_LANDMARKS)
+    {
         let mut p = GcfParams {
             k: 6,
             ..GcfParams::default()

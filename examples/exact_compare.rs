@@ -65,17 +65,22 @@ fn main() {
         matched_agreement(&stored, &default)
     );
     for restarts in [10, p.restarts] {
+        // The default seed's labels at these restarts, once.
+        let reference = if restarts == p.restarts {
+            default.clone()
+        } else {
+            labels(&GcfParams { restarts, ..p })
+        };
         for seed in 1..4u64 {
             let q = GcfParams {
                 restarts,
                 seed,
                 ..p
             };
-            let r = GcfParams { restarts, ..p };
             println!(
                 "{restarts} restarts, seed {seed}: agreement with seed {} {:.4}",
                 p.seed,
-                matched_agreement(&labels(&r), &labels(&q))
+                matched_agreement(&reference, &labels(&q))
             );
         }
     }

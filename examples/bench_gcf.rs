@@ -1,6 +1,8 @@
 //! Benchmark (not a test) of the GCF method, issue 4's figures:
-//!  1. flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex meshes (spot,
-//!     elephant, camelhead), all cores, beside the paper's Table 1 (MATLAB, i7-4770);
+//!  1. exact mode's flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex
+//!     meshes (spot, elephant, camelhead), all cores, beside the paper's Table 1 (MATLAB,
+//!     i7-4770): N of exact mode's source groups (default 24, each up to 8 neighbouring
+//!     sources, `grouped_curvature_flow`) spread over the mesh, as exact mode runs them;
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
 //!  3. landmark against exact labels where both run (decimated knight, beads; at 10k against
 //!     the stored exact labels of camelhead, with 64, 128 and 256 landmarks), and the
@@ -9,12 +11,12 @@
 //!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
 //!     the flows on the mesh itself, and the agreement of the two.
 //!
-//!   cargo run --release --example bench_gcf [-- --sources N] [--exact-10k] [--skip-100k]
+//!   cargo run --release --example bench_gcf [-- --groups N] [--exact-10k] [--skip-100k]
 //!                                           [--full-100k]
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
-use gcfseg::gcf_metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric};
+use gcfseg::gcf_metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric, exact_flow_sample};
 use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
 use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{Mesh, Progress};
@@ -50,13 +52,15 @@ fn segment(mesh: &Mesh, p: &GcfParams) -> (Vec<u32>, f64, f64) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let sources: usize = args
+    let groups: usize = args
         .iter()
-        .position(|a| a == "--sources")
-        .map_or(8, |i| args[i + 1].parse().unwrap());
+        .position(|a| a == "--groups")
+        .map_or(24, |i| args[i + 1].parse().unwrap());
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("GCF benchmark, {threads} threads, 100 flow iterations, heat initial metric");
-    println!("\n1. flow time per vertex (source) per iteration, {sources} sources, median of 3");
+    println!(
+        "\n1. exact mode's flow time per vertex (source) per iteration: {groups} of its source groups\n   (up to 8 neighbouring sources each) spread over the mesh, median of 3"
+    );
     println!(
         "   {:<14} {:>7} {:>12} {:>16} {:>8}",
         "mesh", "n", "gcfseg ms", "paper ms (MATLAB)", "ratio"
@@ -70,19 +74,15 @@ fn main() {
     ] {
         let raw = support::read_mesh(&shared(file));
         let mesh = raw.to_mesh();
-        let mut p = GcfParams::default();
-        p.metric.mode = MetricMode::Landmark;
-        p.metric.landmarks = sources;
-        // The flows on the mesh itself, as exact mode runs them (not on a landmark proxy).
-        p.metric.flow_vertices = usize::MAX;
+        let p = GcfParams::default();
         let mut times = vec![];
         for _ in 0..3 {
             let t = Instant::now();
-            compute_gcf_metric(&mesh, &p.metric, usize::MAX, &mut Progress::none()).unwrap();
-            times.push(t.elapsed().as_secs_f64());
+            let (_, steps) = exact_flow_sample(&mesh, &p.metric, groups).unwrap();
+            times.push(t.elapsed().as_secs_f64() * 1e3 / steps as f64);
         }
         times.sort_by(f64::total_cmp);
-        let ms = times[1] * 1e3 / (sources as f64 * 100.0);
+        let ms = times[1];
         println!(
             "   {:<14} {:>7} {:>12.3} {:>16} {:>7.1}×",
             file,

@@ -52,8 +52,8 @@ pub const PCG_MAX_ITERATIONS: usize = 25;
 /// step instead of 3.64, 5.2 instead of 5.55 ms per source and step; fields as far from the
 /// 1e-11 solutions as before (largest 8.4e-4 of the range on the sensitive source, 8.5e-4
 /// before; ≤ 1.3e-5 on the others).
-const GIVE_UP_CHECK: usize = 3;
-const GIVE_UP_REMAINING: f64 = 8.0;
+pub(crate) const GIVE_UP_CHECK: usize = 3;
+pub(crate) const GIVE_UP_REMAINING: f64 = 8.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowParams {
@@ -114,8 +114,8 @@ pub struct Flow<'a> {
     pub ops: &'a SurfaceOperators,
     pub pattern: &'a CholeskyPattern,
     pub params: FlowParams,
-    tau: f64,
-    beta: Option<Vec<f64>>,
+    pub(crate) tau: f64,
+    pub(crate) beta: Option<Vec<f64>>,
 }
 
 /// Per-thread buffers of the flow.
@@ -377,7 +377,7 @@ impl<'a> Flow<'a> {
 
     /// Iterations still needed to reach the tolerance at the mean rate so far (infinite when
     /// the residual has not decreased).
-    fn iterations_to_go(rr0: f64, rr: f64, it: usize, b_norm: f64) -> f64 {
+    pub(crate) fn iterations_to_go(rr0: f64, rr: f64, it: usize, b_norm: f64) -> f64 {
         let rate = (rr / rr0).powf(0.5 / it as f64);
         if !(rate < 1.0) {
             return f64::INFINITY;

@@ -23,12 +23,17 @@
 //!
 //! Sources run in parallel, one per thread (each with its own numeric factor on the shared
 //! symbolic analysis): every row is computed by the same sequential code whatever the thread
-//! count, so R is bit-for-bit the same on 1 or 16 threads. Progress is reported, and a cancel
-//! noticed, on the calling thread; workers stop within one flow step.
+//! count, so R is bit-for-bit the same on 1 or 16 threads. Exact mode runs its sources in
+//! groups of up to 8 neighbouring vertices, one group per thread (`grouped_curvature_flow`:
+//! one preconditioner and vectorised solves for the group; each field is solved to the same
+//! tolerance, so it differs from `gcf_distance`'s by the solver tolerance only); the groups
+//! depend on the mesh alone. Progress is reported, and a cancel noticed, on the calling
+//! thread; workers stop within one flow step.
 
 use crate::curvature_flow::{Flow, FlowParams, FlowWorkspace};
 use crate::error::{Error, Result, try_vec};
 use crate::geodesic_distance::{DistanceSolver, EdgeGraph, InitialMetric};
+use crate::grouped_curvature_flow::{GroupWorkspace, source_groups};
 use crate::isotropic_remeshing::{RemeshParams, SurfaceLocator, isotropic_remesh};
 use crate::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
@@ -306,7 +311,7 @@ fn component_metric(
     progress.report(0.0, "gcf-setup")?;
     let (sources, rows, steps) = if exact {
         let sources: Vec<u32> = (0..n as u32).collect();
-        let (mut rows, steps) = evolved_rows(&s, &sources, params, memory_limit, progress)?;
+        let (mut rows, steps) = exact_rows(&s, params, memory_limit, progress)?;
         relative_to_sources(&mut rows, &sources, n);
         symmetrise(&mut rows, &sources, n);
         (sources, rows, steps)
@@ -349,10 +354,37 @@ fn landmark_rows(
 }
 
 /// Raw evolved fields r(source, ·) of every source (rows of the setup's n vertices, not yet
-/// relative to their sources), and the flow steps taken.
+/// relative to their sources), and the flow steps taken. Each source flows alone (landmarks
+/// are far apart, so they share nothing).
 fn evolved_rows(
     s: &ComponentSetup,
     sources: &[u32],
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Vec<f64>, u64)> {
+    let groups: Vec<Vec<u32>> = (0..sources.len() as u32).map(|k| vec![k]).collect();
+    grouped_rows(s, sources, &groups, params, memory_limit, progress)
+}
+
+/// Exact mode's raw fields from every vertex of the setup, flowed in `source_groups`.
+fn exact_rows(
+    s: &ComponentSetup,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<(Vec<f64>, u64)> {
+    let sources: Vec<u32> = (0..s.ops.n as u32).collect();
+    let groups = source_groups(s.ops.n, &s.ops.edges);
+    grouped_rows(s, &sources, &groups, params, memory_limit, progress)
+}
+
+/// The raw fields of `sources`, flowed by groups (indices into `sources`; a group of one flows
+/// alone), and the flow steps taken.
+fn grouped_rows(
+    s: &ComponentSetup,
+    sources: &[u32],
+    groups: &[Vec<u32>],
     params: &MetricParams,
     memory_limit: usize,
     progress: &mut Progress,
@@ -365,11 +397,49 @@ fn evolved_rows(
         &solver,
         &flow,
         sources,
+        groups,
         &mut rows,
         params.thread_count(),
         progress,
     )?;
     Ok((rows, steps))
+}
+
+/// Exact mode's flow on a sample of its groups (`groups` of them, evenly spread over the
+/// largest component), on the parameters' threads: the sources flowed and the steps taken.
+/// For benchmarks: exact mode's time per source and iteration without its n² hour.
+#[doc(hidden)]
+pub fn exact_flow_sample(
+    mesh: &Mesh,
+    params: &MetricParams,
+    groups: usize,
+) -> Result<(usize, u64)> {
+    params.validate()?;
+    let vertices = component_vertices(mesh)
+        .into_iter()
+        .max_by_key(|c| c.len())
+        .unwrap_or_default();
+    let s = setup(mesh, &vertices, usize::MAX)?;
+    let all = source_groups(s.ops.n, &s.ops.edges);
+    let count = groups.clamp(1, all.len().max(1));
+    let sample: Vec<Vec<u32>> = (0..count)
+        .map(|g| all[g * all.len() / count].clone())
+        .collect();
+    let mut sources = Vec::new();
+    let mut local = Vec::new();
+    for group in &sample {
+        local.push((sources.len() as u32..(sources.len() + group.len()) as u32).collect());
+        sources.extend_from_slice(group);
+    }
+    let (_, steps) = grouped_rows(
+        &s,
+        &sources,
+        &local,
+        params,
+        usize::MAX,
+        &mut Progress::none(),
+    )?;
+    Ok((sources.len(), steps))
 }
 
 /// The proxy of a component: its isotropic remesh with about `target` vertices (edge length
@@ -504,54 +574,91 @@ fn source_row<'a>(
     flow.evolve(row, ws, keep_going)
 }
 
-/// Computes every source's row; rows are dealt to threads round-robin (a fixed assignment,
-/// and each row's arithmetic is sequential, so the result does not depend on the threads).
-/// The calling thread takes a share too and reports progress between its flow steps.
+/// The rows of one group of sources: φ0 of each, evolved together (raw, as `source_row`).
+fn group_rows<'a>(
+    s: &ComponentSetup,
+    solver: &DistanceSolver,
+    flow: &Flow<'a>,
+    sources: &[u32],
+    group: &mut [(usize, &mut [f64])],
+    ws: &mut GroupWorkspace<'a>,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<u64> {
+    for (k, row) in group.iter_mut() {
+        solver.distances(&s.ops, sources[*k] as usize, row, &mut ws.solve)?;
+    }
+    let mut fields: Vec<&mut [f64]> = group.iter_mut().map(|(_, row)| &mut **row).collect();
+    flow.evolve_group(&mut fields, ws, keep_going)
+}
+
+/// Computes every source's row, group by group; groups are dealt to threads round-robin (a
+/// fixed assignment, and each group's arithmetic is sequential, so the result does not
+/// depend on the threads). The calling thread takes a share too and reports progress
+/// between its flow steps.
+#[allow(clippy::too_many_arguments)]
 fn run_sources(
     s: &ComponentSetup,
     solver: &DistanceSolver,
     flow: &Flow,
     sources: &[u32],
+    groups: &[Vec<u32>],
     rows: &mut [f64],
     threads: usize,
     progress: &mut Progress,
 ) -> Result<u64> {
     let n = s.ops.n;
-    let threads = threads.clamp(1, sources.len().max(1));
-    let mut shares: Vec<Vec<(usize, &mut [f64])>> = (0..threads).map(|_| Vec::new()).collect();
-    for (k, row) in rows.chunks_mut(n).enumerate() {
-        shares[k % threads].push((k, row));
+    let threads = threads.clamp(1, groups.len().max(1));
+    let mut unassigned: Vec<Option<&mut [f64]>> = rows.chunks_mut(n).map(Some).collect();
+    type Share<'r> = Vec<Vec<(usize, &'r mut [f64])>>;
+    let mut shares: Vec<Share> = (0..threads).map(|_| Vec::new()).collect();
+    for (g, group) in groups.iter().enumerate() {
+        let members = group
+            .iter()
+            .map(|&k| {
+                let row = unassigned[k as usize]
+                    .take()
+                    .expect("a source in two groups");
+                (k as usize, row)
+            })
+            .collect();
+        shares[g % threads].push(members);
     }
     let stop = AtomicBool::new(false);
     let finished = AtomicUsize::new(0);
     let total = sources.len() as f32;
-    let run_share =
-        |share: Vec<(usize, &mut [f64])>, keep_going: &dyn Fn() -> bool| -> Result<u64> {
-            let mut ws = flow.workspace()?;
-            let mut steps = 0u64;
-            for (k, row) in share {
-                if !keep_going() {
-                    return Err(Error::cancelled("gcf-flow"));
-                }
-                match source_row(
-                    s,
-                    solver,
-                    flow,
-                    sources[k] as usize,
-                    row,
-                    &mut ws,
-                    keep_going,
-                ) {
-                    Ok(st) => steps += st as u64,
-                    Err(e) => {
-                        stop.store(true, Ordering::Relaxed);
-                        return Err(e);
-                    }
-                }
-                finished.fetch_add(1, Ordering::Relaxed);
+    let run_share = |share: Share, keep_going: &dyn Fn() -> bool| -> Result<u64> {
+        let mut single: Option<FlowWorkspace> = None;
+        let mut grouped: Option<GroupWorkspace> = None;
+        let mut steps = 0u64;
+        for mut group in share {
+            if !keep_going() {
+                return Err(Error::cancelled("gcf-flow"));
             }
-            Ok(steps)
-        };
+            let result = if let [(k, row)] = group.as_mut_slice() {
+                let ws = match &mut single {
+                    Some(ws) => ws,
+                    None => single.insert(flow.workspace()?),
+                };
+                source_row(s, solver, flow, sources[*k] as usize, row, ws, keep_going)
+                    .map(u64::from)
+            } else {
+                let ws = match &mut grouped {
+                    Some(ws) => ws,
+                    None => grouped.insert(flow.group_workspace()?),
+                };
+                group_rows(s, solver, flow, sources, &mut group, ws, keep_going)
+            };
+            match result {
+                Ok(st) => steps += st,
+                Err(e) => {
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            finished.fetch_add(group.len(), Ordering::Relaxed);
+        }
+        Ok(steps)
+    };
     let progress = std::cell::RefCell::new(progress);
     // Once stopped (a cancel, or a worker's error) the caller's callback is not called again.
     let report = || {

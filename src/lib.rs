@@ -24,6 +24,7 @@ pub mod gcf_metric;
 pub mod gcf_segmentation;
 pub mod geodesic_distance;
 pub mod ground_truth_shapes;
+pub mod grouped_curvature_flow;
 pub mod homogenised_segmentation;
 pub mod isotropic_remeshing;
 pub mod kmeans;

@@ -40,7 +40,7 @@ fn main() {
     if std::env::var("GROUPED").is_ok() {
         // Exact mode's grouped flows: `sources` groups spread over the mesh, each member's
         // field against its single-source flow.
-        let groups = gcfseg::grouped_curvature_flow::source_groups(ops.n, &ops.edges);
+        let groups = gcfseg::grouped_curvature_flow::source_groups(ops.n, &ops.edges).unwrap();
         let mut sizes = [0usize; 9];
         groups.iter().for_each(|g| sizes[g.len()] += 1);
         println!("group sizes (count of groups with 0..8 members): {sizes:?}");

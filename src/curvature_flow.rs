@@ -429,14 +429,14 @@ impl<'a> Flow<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::mesh::Mesh;
     use glam::DVec3;
 
     /// A closed, bumpy surface: a torus of `nu` × `nv` vertices whose tube radius varies, so
     /// that the flow has a neck to gather at.
-    fn bumpy_torus(nu: usize, nv: usize) -> Mesh {
+    pub(crate) fn bumpy_torus(nu: usize, nv: usize) -> Mesh {
         let mut positions = Vec::new();
         for i in 0..nu {
             let u = i as f64 / nu as f64 * std::f64::consts::TAU;

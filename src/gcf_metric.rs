@@ -375,7 +375,7 @@ fn exact_rows(
     progress: &mut Progress,
 ) -> Result<(Vec<f64>, u64)> {
     let sources: Vec<u32> = (0..s.ops.n as u32).collect();
-    let groups = source_groups(s.ops.n, &s.ops.edges);
+    let groups = source_groups(s.ops.n, &s.ops.edges)?;
     grouped_rows(s, &sources, &groups, params, memory_limit, progress)
 }
 
@@ -420,7 +420,7 @@ pub fn exact_flow_sample(
         .max_by_key(|c| c.len())
         .unwrap_or_default();
     let s = setup(mesh, &vertices, usize::MAX)?;
-    let all = source_groups(s.ops.n, &s.ops.edges);
+    let all = source_groups(s.ops.n, &s.ops.edges)?;
     let count = groups.clamp(1, all.len().max(1));
     let sample: Vec<Vec<u32>> = (0..count)
         .map(|g| all[g * all.len() / count].clone())

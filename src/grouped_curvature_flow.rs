@@ -28,7 +28,7 @@ use crate::curvature_flow::{
     REFACTOR_AFTER,
 };
 use crate::error::{Error, Result};
-use crate::sparse_cholesky::{CholeskyFactor, SolveWorkspace};
+use crate::sparse_cholesky::{CholeskyFactor, GraphAdjacency, SolveWorkspace, breadth_first_order};
 
 /// Sources per group. Measured on camelhead (11k vertices, one thread, 8 groups each the
 /// first vertex and its nearest neighbours): groups of 2 / 3 / 5 / 8 needed 4.0 / 4.7 / 5.8 /
@@ -45,25 +45,9 @@ const B: usize = GROUP_SIZE;
 /// are visited in breadth-first order (so the grouped region grows as one front), and each
 /// vertex not yet grouped takes the ungrouped vertices nearest to it in the graph, within
 /// `GROUP_RADIUS` edges. Depends on the mesh only.
-pub fn source_groups(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<u32>> {
-    let mut xadj = vec![0usize; n + 1];
-    for &[a, b] in edges {
-        xadj[a as usize] += 1;
-        xadj[b as usize] += 1;
-    }
-    let mut total = 0;
-    for x in xadj.iter_mut() {
-        (*x, total) = (total, total + *x);
-    }
-    let mut adjacency = vec![0u32; total];
-    let mut fill = xadj[..n].to_vec();
-    for &[a, b] in edges {
-        adjacency[fill[a as usize]] = b;
-        fill[a as usize] += 1;
-        adjacency[fill[b as usize]] = a;
-        fill[b as usize] += 1;
-    }
-    let order = crate::sparse_cholesky::breadth_first_order(&xadj, &adjacency);
+pub fn source_groups(n: usize, edges: &[[u32; 2]]) -> Result<Vec<Vec<u32>>> {
+    let graph = GraphAdjacency::new(n, edges)?;
+    let order = breadth_first_order(&graph.xadj, &graph.adjncy);
     let mut grouped = vec![false; n];
     let mut seen = vec![usize::MAX; n];
     let mut groups = Vec::with_capacity(n / B + 1);
@@ -87,7 +71,7 @@ pub fn source_groups(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<u32>> {
             if depth == GROUP_RADIUS {
                 continue;
             }
-            for &u in &adjacency[xadj[v as usize]..xadj[v as usize + 1]] {
+            for &u in graph.neighbours(v as usize) {
                 if seen[u as usize] != root {
                     seen[u as usize] = root;
                     front.push((u, depth + 1));
@@ -96,7 +80,7 @@ pub fn source_groups(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<u32>> {
         }
         groups.push(group);
     }
-    groups
+    Ok(groups)
 }
 
 /// How far (in edges) a group reaches from its first vertex. Measured on camelhead (11 381
@@ -671,36 +655,9 @@ fn copy_column(from: &[f64], to: &mut [f64], c: usize) {
 mod tests {
     use super::*;
     use crate::curvature_flow::FlowParams;
-    use crate::mesh::Mesh;
+    use crate::curvature_flow::tests::bumpy_torus;
     use crate::sparse_cholesky::CholeskyPattern;
     use crate::surface_operators::SurfaceOperators;
-    use glam::DVec3;
-
-    /// The bumpy torus of `curvature_flow`'s tests: a neck for the flow to gather at.
-    fn bumpy_torus(nu: usize, nv: usize) -> Mesh {
-        let mut positions = Vec::new();
-        for i in 0..nu {
-            let u = i as f64 / nu as f64 * std::f64::consts::TAU;
-            let r = 0.25 + 0.15 * (2.0 * u).cos();
-            for j in 0..nv {
-                let v = j as f64 / nv as f64 * std::f64::consts::TAU;
-                positions.push(DVec3::new(
-                    (1.0 + r * v.cos()) * u.cos(),
-                    (1.0 + r * v.cos()) * u.sin(),
-                    r * v.sin(),
-                ));
-            }
-        }
-        let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
-        let mut triangles = Vec::new();
-        for i in 0..nu {
-            for j in 0..nv {
-                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        Mesh::new(positions, triangles).unwrap()
-    }
 
     /// Graph distances from `root` (edge counts).
     fn hops(n: usize, edges: &[[u32; 2]], root: u32) -> Vec<usize> {
@@ -730,7 +687,7 @@ mod tests {
         let mesh = bumpy_torus(30, 12);
         let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
         let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
-        let groups = source_groups(ops.n, &ops.edges);
+        let groups = source_groups(ops.n, &ops.edges).unwrap();
         let mut seen = vec![0; ops.n];
         for g in &groups {
             assert!(!g.is_empty() && g.len() <= GROUP_SIZE);
@@ -751,7 +708,7 @@ mod tests {
             "only {full} of {} in full groups",
             ops.n
         );
-        assert_eq!(groups, source_groups(ops.n, &ops.edges));
+        assert_eq!(groups, source_groups(ops.n, &ops.edges).unwrap());
     }
 
     /// A full group, a group of three (padded) and a constant field, each member against its
@@ -768,7 +725,7 @@ mod tests {
             ..FlowParams::default()
         };
         let flow = Flow::new(&ops, &pattern, params);
-        let groups = source_groups(ops.n, &ops.edges);
+        let groups = source_groups(ops.n, &ops.edges).unwrap();
         let full = groups
             .iter()
             .find(|g| g.len() == GROUP_SIZE)
@@ -838,7 +795,7 @@ mod tests {
             ..FlowParams::default()
         };
         let flow = Flow::new(&ops, &pattern, params);
-        let groups = source_groups(ops.n, &ops.edges);
+        let groups = source_groups(ops.n, &ops.edges).unwrap();
         let mut gws = flow.group_workspace().unwrap();
         let mut fields: Vec<Vec<f64>> = groups[0]
             .iter()

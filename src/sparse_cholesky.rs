@@ -462,6 +462,48 @@ pub(crate) fn zeroed_large<T: Copy>(len: usize, zero: T, what: &str) -> Result<V
     Ok(v)
 }
 
+/// A graph in compressed form: the neighbours of v are `adjncy[xadj[v]..xadj[v + 1]]`, joined
+/// to v by the edges `adj_edge[..]` (indices into the edge list).
+pub(crate) struct GraphAdjacency {
+    pub(crate) xadj: Vec<usize>,
+    pub(crate) adjncy: Vec<u32>,
+    pub(crate) adj_edge: Vec<u32>,
+}
+
+impl GraphAdjacency {
+    /// `edges` are (a, b) with a != b, each pair once, vertices < n.
+    pub(crate) fn new(n: usize, edges: &[[u32; 2]]) -> Result<GraphAdjacency> {
+        let mut xadj = vec![0usize; n + 1];
+        for &[a, b] in edges {
+            xadj[a as usize] += 1;
+            xadj[b as usize] += 1;
+        }
+        let mut total = 0;
+        for x in xadj.iter_mut() {
+            (*x, total) = (total, total + *x);
+        }
+        let mut adjncy = zeroed_large(total, 0u32, "graph adjacency")?;
+        let mut adj_edge = zeroed_large(total, 0u32, "graph adjacency")?;
+        let mut fill: Vec<usize> = xadj[..n].to_vec();
+        for (e, &[a, b]) in edges.iter().enumerate() {
+            let (a, b) = (a as usize, b as usize);
+            (adjncy[fill[a]], adj_edge[fill[a]]) = (b as u32, e as u32);
+            fill[a] += 1;
+            (adjncy[fill[b]], adj_edge[fill[b]]) = (a as u32, e as u32);
+            fill[b] += 1;
+        }
+        Ok(GraphAdjacency {
+            xadj,
+            adjncy,
+            adj_edge,
+        })
+    }
+
+    pub(crate) fn neighbours(&self, v: usize) -> &[u32] {
+        &self.adjncy[self.xadj[v]..self.xadj[v + 1]]
+    }
+}
+
 /// A breadth-first numbering of a graph, component by component: `order[new] = old`. faer's
 /// AMD takes about a third less time on a matrix numbered so than on a mesh's own numbering
 /// (its element lists stay in cache), and finds a slightly better ordering (3 % fewer
@@ -508,25 +550,11 @@ pub struct CholeskyPattern {
 impl CholeskyPattern {
     /// `edges` are (a, b) with a != b, each pair once, vertices < n.
     pub fn new(n: usize, edges: &[[u32; 2]], memory_limit: usize) -> Result<CholeskyPattern> {
-        let mut xadj = vec![0usize; n + 1];
-        for &[a, b] in edges {
-            xadj[a as usize] += 1;
-            xadj[b as usize] += 1;
-        }
-        let mut total = 0;
-        for x in xadj.iter_mut() {
-            (*x, total) = (total, total + *x);
-        }
-        let mut adjncy = zeroed_large(total, 0u32, "graph adjacency")?;
-        let mut adj_edge = zeroed_large(total, 0u32, "graph adjacency")?;
-        let mut fill: Vec<usize> = xadj[..n].to_vec();
-        for (e, &[a, b]) in edges.iter().enumerate() {
-            let (a, b) = (a as usize, b as usize);
-            (adjncy[fill[a]], adj_edge[fill[a]]) = (b as u32, e as u32);
-            fill[a] += 1;
-            (adjncy[fill[b]], adj_edge[fill[b]]) = (a as u32, e as u32);
-            fill[b] += 1;
-        }
+        let GraphAdjacency {
+            xadj,
+            adjncy,
+            adj_edge,
+        } = GraphAdjacency::new(n, edges)?;
         let order = breadth_first_order(&xadj, &adjncy);
         let mut new_of = vec![0usize; n];
         for (k, &v) in order.iter().enumerate() {

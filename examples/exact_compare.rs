@@ -15,9 +15,13 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{ComponentMetric, GcfMetric, MetricMode};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::gcf_metric::{
+    ComponentMetric, GcfMetric, MetricMode, farthest_point_sampling_with_distances,
+};
+use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
+use gcfseg::geodesic_distance::EdgeGraph;
 use gcfseg::segmentation_quality::matched_agreement;
+use gcfseg::surface_operators::SurfaceOperators;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -48,6 +52,7 @@ fn main() {
             sources: (0..n as u32).collect(),
             exact: true,
             rows,
+            source_weights: vec![1.0; n],
             steps: 0,
             flow_vertices: n,
         }],
@@ -64,6 +69,10 @@ fn main() {
         p.restarts,
         matched_agreement(&stored, &default)
     );
+    nystrom_ceiling(&mesh, &exact, &p, &stored);
+    if std::env::var_os("CEILING_ONLY").is_some() {
+        return;
+    }
     for restarts in [10, p.restarts] {
         // The default seed's labels at these restarts, once.
         let reference = if restarts == p.restarts {
@@ -94,5 +103,59 @@ fn main() {
     if let Some(out) = args.get(4) {
         let text: String = default.iter().map(|l| format!("{l}\n")).collect();
         std::fs::write(out, text).unwrap();
+    }
+}
+
+/// The best the one-shot Nyström step can do: landmark rows taken from the exact (symmetrised)
+/// R at m farthest-point landmarks of the mesh itself (no flows, no reverse estimate), at the
+/// default σ (the median weighted by the landmarks' cells) and at the plain median of the rows.
+fn nystrom_ceiling(mesh: &gcfseg::Mesh, exact: &GcfMetric, p: &GcfParams, stored: &[u32]) {
+    let n = mesh.n_vertices();
+    let all: Vec<u32> = (0..n as u32).collect();
+    let graph = EdgeGraph::new(&SurfaceOperators::new(mesh, &all).unwrap());
+    let full = &exact.components[0].rows;
+    println!(
+        "exact sigma {:.5}",
+        component_sigma(&exact.components[0], p.sigma)
+    );
+    for m in [64usize, 128, 256] {
+        let (src, distances) = farthest_point_sampling_with_distances(&graph, n, m).unwrap();
+        let mut cells = vec![0.0; src.len()];
+        for x in 0..n {
+            let a = (0..src.len())
+                .min_by(|&a, &b| distances[a * n + x].total_cmp(&distances[b * n + x]))
+                .unwrap();
+            cells[a] += 1.0;
+        }
+        let rows: Vec<f64> = src
+            .iter()
+            .flat_map(|&l| full[l as usize * n..(l as usize + 1) * n].iter().copied())
+            .collect();
+        let mut q = *p;
+        q.metric.mode = MetricMode::Landmark;
+        q.metric.landmarks = m;
+        for (name, source_weights) in [("cells", cells.clone()), ("plain", vec![1.0; src.len()])] {
+            let metric = GcfMetric {
+                params: q.metric,
+                components: vec![ComponentMetric {
+                    vertices: all.clone(),
+                    sources: src.clone(),
+                    exact: false,
+                    rows: rows.clone(),
+                    source_weights,
+                    steps: 0,
+                    flow_vertices: n,
+                }],
+                n_vertices: n,
+            };
+            let labels = gcf_segment(mesh, &metric, &q, usize::MAX, &mut Progress::none())
+                .unwrap()
+                .vertex_labels;
+            println!(
+                "Nystrom of the exact rows at {m} landmarks, median weighted by {name}: sigma {:.5}, agreement with the stored labels {:.4}",
+                component_sigma(&metric.components[0], q.sigma),
+                matched_agreement(stored, &labels)
+            );
+        }
     }
 }

@@ -35,7 +35,7 @@ fn main() {
     let m = compute_gcf_metric(&mesh, &p, usize::MAX, &mut Progress::none()).unwrap();
     let c = &m.components[0];
     let n = c.vertices.len();
-    let sigma = default_sigma(&c.rows, &c.sources, n);
+    let sigma = default_sigma(&c.rows, &c.sources, &c.source_weights, n);
     let none = &mut Progress::none();
     let cut = embed_exact(&c.rows, n, sigma, k, usize::MAX, none).unwrap();
     let uncut = embed_landmarks(&c.rows, &c.sources, n, sigma, k, none).unwrap();

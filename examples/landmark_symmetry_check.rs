@@ -65,14 +65,15 @@ fn main() {
             .unwrap()
             .vertex_labels
     };
-    let whole = |rows: Vec<f64>, sources: Vec<u32>, exact: bool| GcfMetric {
+    let whole = |rows: Vec<f64>, sources: Vec<u32>, source_weights: Vec<f64>| GcfMetric {
         params: p.metric,
         n_vertices: n,
         components: vec![ComponentMetric {
             vertices: all.clone(),
+            exact: source_weights.len() == n,
             sources,
-            exact,
             rows,
+            source_weights,
             steps: 0,
             flow_vertices: n,
         }],
@@ -103,7 +104,7 @@ fn main() {
         relative_asymmetry(&raw, n),
         matched_agreement(
             &labels,
-            &seg(&whole(relative.clone(), all.clone(), true), &p)
+            &seg(&whole(relative.clone(), all.clone(), vec![1.0; n]), &p)
         )
     );
     let graph = EdgeGraph::new(&SurfaceOperators::new(&mesh, &all).unwrap());
@@ -127,6 +128,8 @@ fn main() {
                     .unwrap()
             })
             .collect();
+        let mut cells = vec![0.0; m];
+        nearest.iter().for_each(|&a| cells[a] += 1.0);
         let rel = |s: u32, x: usize| relative[s as usize * n + x];
         let field = |s: u32, x: usize| raw[s as usize * n + x];
         // Rows ½(R(l, x) + R̂(x, l)) off the landmark block, (R + Rᵀ)/2 on it.
@@ -144,7 +147,7 @@ fn main() {
             rows
         };
         let agreement = |rows: Vec<f64>| {
-            matched_agreement(&labels, &seg(&whole(rows, src.clone(), false), &pl))
+            matched_agreement(&labels, &seg(&whole(rows, src.clone(), cells.clone()), &pl))
         };
         let alone = agreement(rows_with(&|x, b| rel(src[b], x)));
         let voronoi = agreement(rows_with(&|x, b| rel(src[nearest[x]], src[b] as usize)));

@@ -249,7 +249,8 @@ typedef struct gcfseg_gcf_params {
   // the flow at creases (the paper's future work); 0 = off, the paper. Default 0.
   double feature_weight;
   // sigma of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
-  // 0.5 * the median of the metric. Default 0.
+  // 0.5 * the median of the metric over pairs of vertices (in landmark mode each landmark's
+  // row counts for the vertices nearest to it). Default 0.
   double sigma;
   // Seed of the k-means seeding. Same seed, same labels.
   uint64_t seed;

@@ -146,6 +146,10 @@ pub struct ComponentMetric {
     pub exact: bool,
     /// sources.len() × n, row-major: R(source, x).
     pub rows: Vec<f64>,
+    /// How many of the component's vertices each source stands for: 1 each in exact mode; in
+    /// landmark mode the vertices nearest to the landmark (its Voronoi cell by the sampling's
+    /// graph distances). The default σ's median weights each row by it (`default_sigma`).
+    pub source_weights: Vec<f64>,
     /// Flow steps taken, summed over sources.
     pub steps: u64,
     /// Vertices of the surface the flows ran on: the component's, or its proxy's.
@@ -288,11 +292,13 @@ fn component_metric(
             (0..landmark_count(params, n) as u32).collect()
         };
         let rows = try_vec(sources.len() * n, 0.0, "GCF metric")?;
+        let source_weights = vec![1.0; sources.len()];
         return Ok(ComponentMetric {
             vertices,
             sources,
             exact,
             rows,
+            source_weights,
             steps: 0,
             flow_vertices: n,
         });
@@ -309,33 +315,47 @@ fn component_metric(
     }
     let s = setup(mesh, &vertices, memory_limit)?;
     progress.report(0.0, "gcf-setup")?;
-    let (sources, rows, steps) = if exact {
+    let (sources, rows, steps, source_weights) = if exact {
         let sources: Vec<u32> = (0..n as u32).collect();
         let (mut rows, steps) = exact_rows(&s, params, memory_limit, progress)?;
         relative_to_sources(&mut rows, &sources, n);
         symmetrise(&mut rows, &sources, n);
-        (sources, rows, steps)
+        (sources, rows, steps, vec![1.0; n])
     } else {
-        landmark_rows(&s, params, memory_limit, progress)?
+        let l = landmark_rows(&s, params, memory_limit, progress)?;
+        let weights = cell_sizes(&l.nearest, l.sources.len());
+        (l.sources, l.rows, l.steps, weights)
     };
     Ok(ComponentMetric {
         vertices,
         sources,
         exact,
         rows,
+        source_weights,
         steps,
         flow_vertices: n,
     })
 }
 
+/// Landmark mode's result on one surface (the component, or its proxy).
+struct LandmarkRows {
+    sources: Vec<u32>,
+    /// R̄(l, ·) of `reverse_estimate`, sources.len() × n.
+    rows: Vec<f64>,
+    steps: u64,
+    /// The landmark (index into `sources`) nearest to each vertex by the sampling's graph
+    /// distances, ties to the first.
+    nearest: Vec<u32>,
+}
+
 /// Landmark mode on one surface (the component, or its proxy): farthest-point landmarks, their
-/// evolved fields, and the rows R̄(l, ·) of `reverse_estimate` (landmarks, rows, flow steps).
+/// evolved fields, and the rows R̄(l, ·) of `reverse_estimate`.
 fn landmark_rows(
     s: &ComponentSetup,
     params: &MetricParams,
     memory_limit: usize,
     progress: &mut Progress,
-) -> Result<(Vec<u32>, Vec<f64>, u64)> {
+) -> Result<LandmarkRows> {
     let n = s.ops.n;
     let m = landmark_count(params, n);
     // The sampling's graph distances are kept for the reverse estimate: as many bytes as the
@@ -350,7 +370,34 @@ fn landmark_rows(
         farthest_point_sampling_with_distances(&EdgeGraph::new(&s.ops), n, m)?;
     let (mut rows, steps) = evolved_rows(s, &sources, params, memory_limit, progress)?;
     reverse_estimate(&mut rows, &sources, &distances, n);
-    Ok((sources, rows, steps))
+    let nearest = nearest_landmarks(&distances, sources.len(), n);
+    Ok(LandmarkRows {
+        sources,
+        rows,
+        steps,
+        nearest,
+    })
+}
+
+/// For each of n vertices, the index of the nearest of m landmarks by `distances` (m × n,
+/// row-major); ties to the first.
+fn nearest_landmarks(distances: &[f64], m: usize, n: usize) -> Vec<u32> {
+    (0..n)
+        .map(|x| {
+            (0..m)
+                .min_by(|&a, &b| distances[a * n + x].total_cmp(&distances[b * n + x]))
+                .unwrap_or(0) as u32
+        })
+        .collect()
+}
+
+/// Vertices per landmark from each vertex's nearest landmark (m landmarks).
+fn cell_sizes(nearest: &[u32], m: usize) -> Vec<f64> {
+    let mut sizes = vec![0.0; m];
+    for &a in nearest {
+        sizes[a as usize] += 1.0;
+    }
+    sizes
 }
 
 /// Raw evolved fields r(source, ·) of every source (rows of the setup's n vertices, not yet
@@ -504,11 +551,18 @@ fn landmarks_on_proxy(
     let s = setup(proxy, &all, memory_limit)?;
     // The reverse estimate is made on the proxy, where the fields were computed and the
     // landmarks are vertices; the carry-back below is linear in the rows and keeps it.
-    let (proxy_sources, proxy_rows, steps) = landmark_rows(&s, params, memory_limit, progress)?;
+    let LandmarkRows {
+        sources: proxy_sources,
+        rows: proxy_rows,
+        steps,
+        nearest: proxy_nearest,
+    } = landmark_rows(&s, params, memory_limit, progress)?;
     // Each landmark becomes the component vertex nearest to it; two landmarks on one vertex
-    // (possible only where the proxy is finer than the mesh) keep the first.
+    // (possible only where the proxy is finer than the mesh) keep the first, which also takes
+    // over the other's cell (`kept_as`).
     let mut sources: Vec<u32> = Vec::with_capacity(proxy_sources.len());
     let mut kept: Vec<usize> = Vec::with_capacity(proxy_sources.len());
+    let mut kept_as: Vec<u32> = Vec::with_capacity(proxy_sources.len());
     for (a, &ps) in proxy_sources.iter().enumerate() {
         let at = proxy.positions[ps as usize];
         let nearest = (0..n)
@@ -518,13 +572,20 @@ fn landmarks_on_proxy(
                 dx.total_cmp(&dy)
             })
             .expect("a component has vertices") as u32;
-        if !sources.contains(&nearest) {
-            sources.push(nearest);
-            kept.push(a);
+        match sources.iter().position(|&s| s == nearest) {
+            Some(b) => kept_as.push(b as u32),
+            None => {
+                kept_as.push(sources.len() as u32);
+                sources.push(nearest);
+                kept.push(a);
+            }
         }
     }
     let m = sources.len();
     let mut rows = try_vec(m * n, 0.0f64, "GCF metric")?;
+    // Each component vertex stands in the cell of the landmark nearest to the proxy vertex
+    // with the largest barycentric coordinate of its closest point.
+    let mut source_weights = vec![0.0; m];
     let cell = (proxy.topology.info.surface_area / np as f64).sqrt();
     let locator = SurfaceLocator::new(&proxy.positions, &proxy.triangles, cell);
     for (x, &v) in vertices.iter().enumerate() {
@@ -535,6 +596,11 @@ fn landmarks_on_proxy(
             )
         })?;
         let t = proxy.triangles[hit.face as usize];
+        let corner = (0..3)
+            .max_by(|&i, &j| hit.bary[i].total_cmp(&hit.bary[j]))
+            .expect("a triangle has corners");
+        let cell = kept_as[proxy_nearest[t[corner] as usize] as usize];
+        source_weights[cell as usize] += 1.0;
         for (row, &a) in rows.chunks_mut(n).zip(&kept) {
             let pr = &proxy_rows[a * np..(a + 1) * np];
             row[x] = (0..3).map(|i| hit.bary[i] * pr[t[i] as usize]).sum();
@@ -546,6 +612,7 @@ fn landmarks_on_proxy(
         sources,
         exact: false,
         rows,
+        source_weights,
         steps,
         flow_vertices: np,
     })

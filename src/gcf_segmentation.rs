@@ -158,7 +158,7 @@ pub fn component_sigma(c: &ComponentMetric, sigma: f64) -> f64 {
     if sigma > 0.0 {
         sigma
     } else {
-        default_sigma(&c.rows, &c.sources, c.vertices.len())
+        default_sigma(&c.rows, &c.sources, &c.source_weights, c.vertices.len())
     }
 }
 

@@ -21,8 +21,8 @@ use faer::Mat;
 
 /// σ = this × the median of the off-diagonal entries of R (scale-free). On a GCF metric about
 /// half the entries of a row are the far side of some neck, so the median is of the order of
-/// the distance between parts; a quarter of it puts the affinity across parts below e^−8 and
-/// keeps it well above e^−1 inside a flattened part.
+/// the distance between parts; half of it puts the affinity at e^−2 at the median (where exact
+/// mode's 2σ cutoff lies), below e^−8 at twice the median, and near 1 inside a flattened part.
 pub const DEFAULT_SIGMA_FRACTION: f64 = 0.5;
 
 /// Relative eigenvalue cutoff of the landmark block's pseudo-inverse. Measured on the
@@ -68,23 +68,52 @@ impl Embedding {
     }
 }
 
-/// The default σ: `DEFAULT_SIGMA_FRACTION` × the median of R's entries off the diagonal
-/// (sampled with a fixed stride on large metrics, so deterministic). Rows are R(source, ·).
-/// Returns 0 when every entry is 0 (a metric without distances).
-pub fn default_sigma(rows: &[f64], sources: &[u32], n: usize) -> f64 {
+/// The default σ: `DEFAULT_SIGMA_FRACTION` × the median of R's entries off the diagonal over
+/// all pairs of the component's vertices (sampled with a fixed stride on large metrics, so
+/// deterministic). Rows are R(source, ·); `weights[a]` is how many vertices source a stands for
+/// (all 1 in exact mode; a landmark's Voronoi cell in landmark mode), so the median is taken
+/// as if every vertex had its row. Returns 0 when every entry is 0 (a metric without
+/// distances).
+///
+/// Why weighted: farthest-point landmarks are spread evenly over the *surface*, while exact
+/// mode's median is over vertex pairs, so a mesh with uneven vertex density gives the two
+/// modes different medians. Measured on camelhead (11k vertices, k = 6): exact σ 0.03375; the
+/// plain median of the rows of 64 / 128 / 256 landmarks 0.02868 / 0.02942 / 0.03009, the
+/// weighted one 0.03277 / 0.03325 / 0.03354. Nyström fed the exact rows at 64 landmarks gave
+/// labels agreeing with exact mode's on 82.9 % of the vertices at the plain median and on
+/// 99.1 % at the weighted one (`examples/exact_compare.rs`).
+pub fn default_sigma(rows: &[f64], sources: &[u32], weights: &[f64], n: usize) -> f64 {
+    debug_assert_eq!(sources.len(), weights.len());
     let total = rows.len();
     let stride = total.div_ceil(SIGMA_SAMPLES).max(1);
-    let mut sample: Vec<f64> = (0..total)
+    let mut sample: Vec<(f64, f64)> = (0..total)
         .step_by(stride)
         .filter(|&i| sources[i / n] as usize != i % n)
-        .map(|i| rows[i])
+        .map(|i| (rows[i], weights[i / n]))
         .collect();
-    if sample.is_empty() {
-        return 0.0;
+    weighted_median(&mut sample).map_or(0.0, |median| DEFAULT_SIGMA_FRACTION * median)
+}
+
+/// The first value, in increasing order, past which the weights add up to more than half of
+/// their total (with equal weights: the element at index len/2 of the sorted values, the plain
+/// median's choice). None for an empty sample.
+fn weighted_median(sample: &mut [(f64, f64)]) -> Option<f64> {
+    let first = sample.first()?.1;
+    if sample.iter().all(|&(_, w)| w == first) {
+        let mid = sample.len() / 2;
+        let (_, median, _) = sample.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        return Some(median.0);
     }
-    let mid = sample.len() / 2;
-    let (_, median, _) = sample.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    DEFAULT_SIGMA_FRACTION * *median
+    sample.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let half = 0.5 * sample.iter().map(|&(_, w)| w).sum::<f64>();
+    let mut sum = 0.0;
+    for &(value, w) in sample.iter() {
+        sum += w;
+        if sum > half {
+            return Some(value);
+        }
+    }
+    sample.last().map(|&(value, _)| value)
 }
 
 /// Exact mode: the K = `dims` largest eigenpairs of N built from the full n × n R.
@@ -547,10 +576,44 @@ mod tests {
     fn default_sigma_scales_with_r() {
         let (_, rows) = two_groups(50);
         let sources: Vec<u32> = (0..50).collect();
-        let s1 = default_sigma(&rows, &sources, 50);
+        let ones = vec![1.0; 50];
+        let s1 = default_sigma(&rows, &sources, &ones, 50);
         let scaled: Vec<f64> = rows.iter().map(|r| 10.0 * r).collect();
-        let s10 = default_sigma(&scaled, &sources, 50);
+        let s10 = default_sigma(&scaled, &sources, &ones, 50);
         assert!(s1 > 0.0 && ((s10 / s1) - 10.0).abs() < 1e-9);
-        assert_eq!(default_sigma(&vec![0.0; 9], &[0, 1, 2], 3), 0.0);
+        assert_eq!(default_sigma(&[0.0; 9], &[0, 1, 2], &[1.0; 3], 3), 0.0);
+    }
+
+    #[test]
+    fn weighted_median_counts_each_value_by_its_weight() {
+        // Equal weights: the plain median, element len/2 of the sorted values.
+        let mut even = vec![(4.0, 2.0), (1.0, 2.0), (3.0, 2.0), (2.0, 2.0)];
+        assert_eq!(weighted_median(&mut even), Some(3.0));
+        let mut odd = vec![(5.0, 1.0), (1.0, 1.0), (3.0, 1.0)];
+        assert_eq!(weighted_median(&mut odd), Some(3.0));
+        // A heavy small value pulls the median down, a heavy large one up.
+        let mut low = vec![(1.0, 10.0), (2.0, 1.0), (3.0, 1.0), (4.0, 1.0)];
+        assert_eq!(weighted_median(&mut low), Some(1.0));
+        let mut high = vec![(1.0, 1.0), (2.0, 1.0), (3.0, 1.0), (4.0, 5.0)];
+        assert_eq!(weighted_median(&mut high), Some(4.0));
+        assert_eq!(weighted_median(&mut []), None);
+    }
+
+    #[test]
+    fn default_sigma_weights_each_source_row_by_the_vertices_it_stands_for() {
+        // Two landmark rows over 5 vertices: the first row's entries are all 1, the second's
+        // all 3. Standing for 4 vertices against 1, the first decides the median.
+        let n = 5;
+        let sources = [0u32, 1];
+        let rows: Vec<f64> = (0..2 * n)
+            .map(|i| match (i / n, i % n) {
+                (a, x) if sources[a] as usize == x => 0.0,
+                (0, _) => 1.0,
+                _ => 3.0,
+            })
+            .collect();
+        let half = DEFAULT_SIGMA_FRACTION;
+        assert_eq!(default_sigma(&rows, &sources, &[4.0, 1.0], n), half * 1.0);
+        assert_eq!(default_sigma(&rows, &sources, &[1.0, 4.0], n), half * 3.0);
     }
 }

@@ -6,7 +6,7 @@ mod support;
 
 use gcfseg::curvature_flow::FlowParams;
 use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
+use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
 use gcfseg::geodesic_distance::InitialMetric;
 use gcfseg::segmentation_quality::matched_agreement;
 use gcfseg::{ErrorKind, Mesh, Progress, Segmentation};
@@ -465,4 +465,35 @@ fn a_cluster_without_faces_is_merged() {
         assert!(sizes.iter().all(|&c| c > 0), "k = {k}: {sizes:?}");
         assert!(s.vertex_labels.iter().all(|&l| (l as usize) < s.count));
     }
+}
+
+/// The default σ in landmark mode is the median of R over vertex pairs, as in exact mode:
+/// each landmark row is weighted by the vertices of its cell (`default_sigma`). On a strip
+/// whose vertices crowd towards one end (x ↦ x³), farthest-point landmarks are even over the
+/// surface, so the plain median of their rows is too large.
+#[test]
+fn landmark_sigma_is_the_median_over_vertex_pairs() {
+    let mut raw = support::grid(36, 12);
+    raw.positions.iter_mut().for_each(|p| {
+        p[0] = 3.0 * p[0] * p[0] * p[0];
+    });
+    let mesh = raw.to_mesh();
+    let exact = metric(&mesh, &params(3, MetricMode::Exact, 30));
+    let exact_sigma = component_sigma(&exact.components[0], 0.0);
+    let mut landmark = metric(&mesh, &params(3, MetricMode::Landmark, 30));
+    let c = &mut landmark.components[0];
+    assert_eq!(
+        c.source_weights.iter().sum::<f64>(),
+        mesh.n_vertices() as f64
+    );
+    let weighted = component_sigma(c, 0.0);
+    c.source_weights.iter_mut().for_each(|w| *w = 1.0);
+    let plain = component_sigma(c, 0.0);
+    println!("exact sigma {exact_sigma:.5}, landmark: weighted {weighted:.5}, plain {plain:.5}");
+    // Measured: exact 0.0721, weighted 0.0771, plain 0.2099.
+    assert!(
+        (weighted / exact_sigma - 1.0).abs() < 0.15,
+        "{weighted} {exact_sigma}"
+    );
+    assert!(plain > 2.0 * exact_sigma, "{plain} {exact_sigma}");
 }

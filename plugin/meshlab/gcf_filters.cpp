@@ -180,7 +180,7 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
         "what a 4k one does). 0: 4000; -1: always on the mesh itself; otherwise at least 200."));
     parameters.addParam(RichFloat(kSigma, float(defaults.sigma), "Sigma",
         "Width of the Gaussian affinity exp(-d^2 / 2 sigma^2) in the mesh's length unit; "
-        "0: per component, a quarter of the metric's median."));
+        "0: per component, half the median of the metric over pairs of vertices."));
     parameters.addParam(RichBool(kSplitConnected, defaults.split_connected != 0, "Split into connected pieces",
         "Split every segment into edge-connected pieces."));
     parameters.addParam(RichBool(kSegmentLayers, false, "Each segment in its own layer",

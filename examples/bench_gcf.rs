@@ -1,12 +1,13 @@
 //! Benchmark (not a test) of the GCF method, issue 4's figures:
 //!  1. exact mode's flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex
-//!     meshes (spot, elephant, camelhead), all cores, beside the paper's Table 1 (MATLAB,
+//!     meshes (spot, elephant, camelhead and horse10k), all cores, beside the paper's Table 1 (MATLAB,
 //!     i7-4770): N of exact mode's source groups (default 24, each up to 8 neighbouring
 //!     sources, `grouped_curvature_flow`) spread over the mesh, as exact mode runs them;
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
 //!  3. landmark against exact labels where both run (decimated knight, beads; at 10k against
-//!     the stored exact labels of camelhead, with 64, 128 and 256 landmarks), and the
-//!     landmark segmentation end to end at 10k (camelhead) and ~100k (cheburashka subdivided
+//!     the stored exact labels of camelhead, with 64, 128 and 256 landmarks, and of horse10k),
+//!     and the landmark segmentation end to end at 10k (camelhead, horse10k) and ~100k
+//!     (cheburashka subdivided
 //!     twice), with the peak memory of the process: with the default proxy (flows on a
 //!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
 //!     the flows on the mesh itself, and the agreement of the two.
@@ -67,12 +68,18 @@ fn main() {
     );
     let mut per_10k = f64::NAN;
     let mut n_10k = 0;
+    let mut bar = vec![];
     for (file, paper, paper_label) in [
         ("spot.obj", 3.123, "3.123 (2.5k)"),
         ("elephant.obj", 12.35, "12.35 (5k)"),
         ("camelhead.off", 27.52, "27.52 (10k)"),
+        ("horse10k.off", 27.52, "27.52 (10k)"),
     ] {
-        let raw = support::read_mesh(&shared(file));
+        let raw = if file == "horse10k.off" {
+            support::data_mesh(file)
+        } else {
+            support::read_mesh(&shared(file))
+        };
         let mesh = raw.to_mesh();
         let p = GcfParams::default();
         let mut times = vec![];
@@ -95,10 +102,16 @@ fn main() {
             per_10k = ms;
             n_10k = raw.positions.len();
         }
+        if paper_label.ends_with("(10k)") {
+            bar.push(format!(
+                "{file} {}",
+                if ms <= 1.0 { "PASS" } else { "FAIL" }
+            ));
+        }
     }
     println!(
         "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores: {}",
-        if per_10k <= 1.0 { "PASS" } else { "FAIL" }
+        bar.join(", ")
     );
 
     println!("\n2. exact full metric at 10k (camelhead, n = {n_10k})");
@@ -158,10 +171,13 @@ fn main() {
             matched_agreement(&exact, &landmark)
         );
     }
-    let mut big = vec![(
-        "camelhead 10k",
-        support::read_mesh(&shared("camelhead.off")),
-    )];
+    let mut big = vec![
+        (
+            "camelhead 10k",
+            support::read_mesh(&shared("camelhead.off")),
+        ),
+        ("horse10k", support::data_mesh("horse10k.off")),
+    ];
     if !args.iter().any(|a| a == "--skip-100k") {
         let raw = support::read_mesh(&shared("cheburashka.off"));
         big.push((
@@ -185,12 +201,16 @@ fn main() {
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
-        let exact = if i == 0 {
-            landmarks_against_exact_10k(&mesh, &proxy)
-        } else {
-            None
+        let exact = match i {
+            0 => {
+                landmarks_against_exact_10k(&mesh, name, "camelhead_exact_k6.labels", &proxy, true)
+            }
+            1 => {
+                landmarks_against_exact_10k(&mesh, name, "horse10k_exact_k6.labels", &proxy, false)
+            }
+            _ => None,
         };
-        if i == 0 || full_100k {
+        if i < 2 || full_100k {
             p.metric.flow_vertices = usize::MAX;
             let t = Instant::now();
             let (full, tm, ts) = segment(&mesh, &p);
@@ -209,24 +229,30 @@ fn main() {
     }
 }
 
-/// Landmark labels of camelhead (k = 6) against its exact ones, stored in
-/// `tests/data/camelhead_exact_k6.labels` (exact mode takes ~48 min there: written by
-/// `examples/exact_reference.rs` and, at the current defaults, `examples/exact_compare.rs`;
-/// stale when the metric's or the segmentation's defaults change).
-fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) -> Option<Vec<u32>> {
-    let path = support::project_root().join("tests/data/camelhead_exact_k6.labels");
+/// Landmark labels of a 10k mesh (k = 6) against its exact ones, stored in `tests/data/FILE`
+/// (exact mode takes 17–31 min there: written by `examples/exact_reference.rs` and, at the
+/// current defaults, `examples/exact_compare.rs`; stale when the metric's or the
+/// segmentation's defaults change); with `more`, also at 64, 128 and 256 landmarks.
+fn landmarks_against_exact_10k(
+    mesh: &Mesh,
+    name: &str,
+    file: &str,
+    default_labels: &[u32],
+    more: bool,
+) -> Option<Vec<u32>> {
+    let path = support::project_root().join("tests/data").join(file);
     let Ok(text) = std::fs::read_to_string(&path) else {
         println!("   (no {}: no agreement at 10k)", path.display());
         return None;
     };
     let exact: Vec<u32> = text.lines().map(|l| l.parse().unwrap()).collect();
     println!(
-        "   camelhead 10k      landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
+        "   {name:<18} landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
         matched_agreement(&exact, default_labels)
     );
     for m in [64, 128, 256]
         .into_iter()
-        .filter(|&m| m != DEFAULT_LANDMARKS)
+        .filter(|&m| more && m != DEFAULT_LANDMARKS)
     {
         let mut p = GcfParams {
             k: 6,
@@ -237,7 +263,7 @@ fn landmarks_against_exact_10k(mesh: &Mesh, default_labels: &[u32]) -> Option<Ve
         let t = Instant::now();
         let (labels, _, _) = segment(mesh, &p);
         println!(
-            "   camelhead 10k      landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
+            "   {name:<18} landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
             t.elapsed().as_secs_f64(),
             matched_agreement(&exact, &labels)
         );

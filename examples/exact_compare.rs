@@ -11,6 +11,12 @@
 //! camelhead, k = 6 (2026-12-16): with 10 k-means restarts seeds 1–3 gave 94 / 80 / 94 % of
 //! the default seed's labels, with 50 (the default) the same labels for every seed; embedding
 //! dimension 8 / 12 instead of 6: 96.3 / 97.3 % of the default labels.
+//!
+//! Also prints the Nyström ceiling: the labels of landmark mode's embedding fed the exact rows
+//! at 64 / 128 / 256 farthest-point landmarks (no flows, no reverse estimate), at the default
+//! σ (the median weighted by the landmarks' cells) and at the plain median of the rows.
+//! Camelhead (2026-12-17): 99.1 / 99.2 / 99.1 % weighted, 82.9 / 83.0 / 83.0 % plain; horse10k
+//! 99.4 % either way. With CEILING_ONLY in the environment it stops there.
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;

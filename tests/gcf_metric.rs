@@ -414,6 +414,14 @@ fn landmark_flows_on_a_proxy_agree_with_full_resolution() {
     assert_eq!(c.rows.len(), 24 * n);
     assert!(c.sources.iter().all(|&s| (s as usize) < n));
     assert!(c.rows.iter().all(|r| r.is_finite() && *r >= 0.0));
+    // Every vertex of the mesh stands in exactly one landmark's cell (for the default σ).
+    assert_eq!(c.source_weights.len(), 24);
+    assert_eq!(c.source_weights.iter().sum::<f64>(), n as f64);
+    assert!(
+        c.source_weights
+            .iter()
+            .all(|&w| w >= 0.0 && w.fract() == 0.0)
+    );
     let lf = gcf_segment(&mesh, &mf, &full, usize::MAX, &mut Progress::none()).unwrap();
     let lp = gcf_segment(&mesh, &mp, &proxy, usize::MAX, &mut Progress::none()).unwrap();
     assert!(beads_are_segments(&raw, &lp.vertex_labels));

@@ -12,7 +12,9 @@
 //! row's value and an estimate of the reverse one from the fields of the landmarks near x
 //! (`reverse_estimate`; with rows R(l, ·) alone, landmark labels agreed with exact ones on
 //! 78 % of the decimated knight's vertices, with the estimate on 99.8 %). The spectral stage
-//! extends it by Nyström. A component of more than `flow_vertices` vertices (default
+//! extends it by Nyström. Each landmark also carries the number of vertices nearest to it
+//! (`ComponentMetric::source_weights`), so that the default σ is the median over vertex pairs,
+//! as in exact mode (`spectral_embedding::default_sigma`). A component of more than `flow_vertices` vertices (default
 //! `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy: its isotropic remesh with about
 //! that many vertices (`isotropic_remeshing`). The landmarks are chosen there and the reverse
 //! estimate made there; each row is carried back to the component's own vertices by

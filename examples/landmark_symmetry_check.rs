@@ -65,19 +65,20 @@ fn main() {
             .unwrap()
             .vertex_labels
     };
-    let whole = |rows: Vec<f64>, sources: Vec<u32>, source_weights: Vec<f64>| GcfMetric {
-        params: p.metric,
-        n_vertices: n,
-        components: vec![ComponentMetric {
-            vertices: all.clone(),
-            exact: source_weights.len() == n,
-            sources,
-            rows,
-            source_weights,
-            steps: 0,
-            flow_vertices: n,
-        }],
-    };
+    let whole =
+        |rows: Vec<f64>, sources: Vec<u32>, source_weights: Vec<f64>, exact: bool| GcfMetric {
+            params: p.metric,
+            n_vertices: n,
+            components: vec![ComponentMetric {
+                vertices: all.clone(),
+                exact,
+                sources,
+                rows,
+                source_weights,
+                steps: 0,
+                flow_vertices: n,
+            }],
+        };
     let labels = seg(&exact, &p);
     let other_seed = GcfParams { seed: 12345, ..p };
     let wider = GcfParams {
@@ -104,7 +105,10 @@ fn main() {
         relative_asymmetry(&raw, n),
         matched_agreement(
             &labels,
-            &seg(&whole(relative.clone(), all.clone(), vec![1.0; n]), &p)
+            &seg(
+                &whole(relative.clone(), all.clone(), vec![1.0; n], true),
+                &p
+            )
         )
     );
     let graph = EdgeGraph::new(&SurfaceOperators::new(&mesh, &all).unwrap());
@@ -147,7 +151,10 @@ fn main() {
             rows
         };
         let agreement = |rows: Vec<f64>| {
-            matched_agreement(&labels, &seg(&whole(rows, src.clone(), cells.clone()), &pl))
+            matched_agreement(
+                &labels,
+                &seg(&whole(rows, src.clone(), cells.clone(), false), &pl),
+            )
         };
         let alone = agreement(rows_with(&|x, b| rel(src[b], x)));
         let voronoi = agreement(rows_with(&|x, b| rel(src[nearest[x]], src[b] as usize)));

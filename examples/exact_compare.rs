@@ -16,7 +16,11 @@
 //! at 64 / 128 / 256 farthest-point landmarks (no flows, no reverse estimate), at the default
 //! σ (the median weighted by the landmarks' cells) and at the plain median of the rows.
 //! Camelhead (2026-12-17): 99.1 / 99.2 / 99.1 % weighted, 82.9 / 83.0 / 83.0 % plain; horse10k
-//! 99.4 % either way. With CEILING_ONLY in the environment it stops there.
+//! 99.4 % either way. With CEILING_ONLY in the environment it stops there. With OTHER=FILE
+//! (labels, one per line) it first prints the k-means objective of the stored labels and of
+//! FILE's in the embedding exact mode clusters: how near a tie two labellings are (camelhead:
+//! 703.8 exact, 705.2 the Nyström alternative, 806 landmark mode's 64-landmark labels;
+//! horse10k: 78 exact, 391 the labels of landmark flows on the mesh itself).
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
@@ -27,6 +31,7 @@ use gcfseg::gcf_metric::{
 use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
 use gcfseg::geodesic_distance::EdgeGraph;
 use gcfseg::segmentation_quality::matched_agreement;
+use gcfseg::spectral_embedding::embed_exact;
 use gcfseg::surface_operators::SurfaceOperators;
 
 fn main() {
@@ -75,6 +80,9 @@ fn main() {
         p.restarts,
         matched_agreement(&stored, &default)
     );
+    if let Some(other) = std::env::var_os("OTHER") {
+        near_tie(&exact, &p, &stored, std::path::Path::new(&other));
+    }
     nystrom_ceiling(&mesh, &exact, &p, &stored);
     if std::env::var_os("CEILING_ONLY").is_some() {
         return;
@@ -164,4 +172,56 @@ fn nystrom_ceiling(mesh: &gcfseg::Mesh, exact: &GcfMetric, p: &GcfParams, stored
             );
         }
     }
+}
+
+/// How near a tie two labellings are in exact mode's own clustering: the k-means objective
+/// (the inertia of each labelling's cluster means) in the embedding exact mode clusters (the
+/// leading `dims` coordinates of its embedding, rows scaled to unit length).
+fn near_tie(exact: &GcfMetric, p: &GcfParams, stored: &[u32], other: &std::path::Path) {
+    let c = &exact.components[0];
+    let n = c.vertices.len();
+    let other: Vec<u32> = std::fs::read_to_string(other)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    let sigma = component_sigma(c, p.sigma);
+    let dims = if p.dims > 0 { p.dims } else { p.k };
+    let e = embed_exact(&c.rows, n, sigma, dims, usize::MAX, &mut Progress::none()).unwrap();
+    let mut y = e.coords.clone();
+    for row in y.chunks_mut(dims) {
+        let norm = row.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            row.iter_mut().for_each(|x| *x /= norm);
+        }
+    }
+    let inertia = |labels: &[u32]| {
+        let k = *labels.iter().max().unwrap() as usize + 1;
+        let mut mean = vec![0.0; k * dims];
+        let mut count = vec![0.0; k];
+        for (i, &l) in labels.iter().enumerate() {
+            count[l as usize] += 1.0;
+            for d in 0..dims {
+                mean[l as usize * dims + d] += y[i * dims + d];
+            }
+        }
+        for l in 0..k {
+            for d in 0..dims {
+                mean[l * dims + d] /= f64::max(count[l], 1.0);
+            }
+        }
+        (0..n)
+            .map(|i| {
+                (0..dims)
+                    .map(|d| (y[i * dims + d] - mean[labels[i] as usize * dims + d]).powi(2))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+    };
+    println!(
+        "near tie: in exact mode's embedding, k-means objective of the stored labels {:.3}, of the other labels {:.3} (agreement {:.4})",
+        inertia(stored),
+        inertia(&other),
+        matched_agreement(stored, &other)
+    );
 }

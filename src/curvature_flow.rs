@@ -434,6 +434,15 @@ pub(crate) mod tests {
     use crate::mesh::Mesh;
     use glam::DVec3;
 
+    /// The bumpy torus with its operators and symbolic factorisation, as a flow needs them.
+    pub(crate) fn torus_setup(nu: usize, nv: usize) -> (Mesh, SurfaceOperators, CholeskyPattern) {
+        let mesh = bumpy_torus(nu, nv);
+        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
+        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
+        let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
+        (mesh, ops, pattern)
+    }
+
     /// A closed, bumpy surface: a torus of `nu` × `nv` vertices whose tube radius varies, so
     /// that the flow has a neck to gather at.
     pub(crate) fn bumpy_torus(nu: usize, nv: usize) -> Mesh {
@@ -466,10 +475,7 @@ pub(crate) mod tests {
     /// error, and the shortcut did save factorisations.
     #[test]
     fn preconditioned_steps_match_direct_solves() {
-        let mesh = bumpy_torus(60, 16);
-        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
-        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
-        let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
+        let (mesh, ops, pattern) = torus_setup(60, 16);
         let params = FlowParams {
             iterations: 60,
             ..FlowParams::default()

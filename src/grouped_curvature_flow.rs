@@ -655,9 +655,7 @@ fn copy_column(from: &[f64], to: &mut [f64], c: usize) {
 mod tests {
     use super::*;
     use crate::curvature_flow::FlowParams;
-    use crate::curvature_flow::tests::bumpy_torus;
-    use crate::sparse_cholesky::CholeskyPattern;
-    use crate::surface_operators::SurfaceOperators;
+    use crate::curvature_flow::tests::torus_setup;
 
     /// Graph distances from `root` (edge counts).
     fn hops(n: usize, edges: &[[u32; 2]], root: u32) -> Vec<usize> {
@@ -684,9 +682,7 @@ mod tests {
 
     #[test]
     fn source_groups_partition_the_vertices_into_compact_groups() {
-        let mesh = bumpy_torus(30, 12);
-        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
-        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
+        let (_, ops, _) = torus_setup(30, 12);
         let groups = source_groups(ops.n, &ops.edges).unwrap();
         let mut seen = vec![0; ops.n];
         for g in &groups {
@@ -716,10 +712,7 @@ mod tests {
     /// far fewer factorisations than its members would alone.
     #[test]
     fn grouped_flows_match_single_source_flows() {
-        let mesh = bumpy_torus(60, 16);
-        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
-        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
-        let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
+        let (mesh, ops, pattern) = torus_setup(60, 16);
         let params = FlowParams {
             iterations: 60,
             ..FlowParams::default()
@@ -785,10 +778,7 @@ mod tests {
     /// An early stop ends each member on its own, and a cancel is noticed between steps.
     #[test]
     fn members_stop_on_their_own_and_a_cancel_stops_the_group() {
-        let mesh = bumpy_torus(30, 12);
-        let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
-        let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
-        let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
+        let (mesh, ops, pattern) = torus_setup(30, 12);
         let params = FlowParams {
             iterations: 400,
             tolerance: 1e-4,

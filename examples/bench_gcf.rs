@@ -5,12 +5,12 @@
 //!     sources, `grouped_curvature_flow`) spread over the mesh, as exact mode runs them;
 //!  2. the exact full metric at 10k: projected from (1) (run it with --exact-10k);
 //!  3. landmark against exact labels where both run (decimated knight, beads; at 10k against
-//!     the stored exact labels of camelhead, with 64, 128 and 256 landmarks, and of horse10k),
-//!     and the landmark segmentation end to end at 10k (camelhead, horse10k) and ~100k
-//!     (cheburashka subdivided
-//!     twice), with the peak memory of the process: with the default proxy (flows on a
-//!     ~4000-vertex remesh) and, at 10k (or with --full-100k also at 100k, ~10 min), with
-//!     the flows on the mesh itself, and the agreement of the two.
+//!     the stored exact labels of camelhead, horse10k and armadillo10k at k = 6 and at the
+//!     default k = 4, camelhead also with 128 and 256 landmarks), and the landmark
+//!     segmentation end to end at 10k and ~100k (cheburashka subdivided twice), with the peak
+//!     memory of the process: with the default proxy (flows on a ~4000-vertex remesh) and, at
+//!     10k (or with --full-100k also at 100k, ~10 min), with the flows on the mesh itself, and
+//!     the agreement of the two.
 //!
 //!   cargo run --release --example bench_gcf [-- --groups N] [--exact-10k] [--skip-100k]
 //!                                           [--full-100k]
@@ -171,22 +171,34 @@ fn main() {
             matched_agreement(&exact, &landmark)
         );
     }
+    // The 10k meshes, with the prefix of their stored exact labels (tests/data/PREFIX_kK.labels).
     let mut big = vec![
         (
             "camelhead 10k",
             support::read_mesh(&shared("camelhead.off")),
+            Some("camelhead_exact"),
         ),
-        ("horse10k", support::data_mesh("horse10k.off")),
+        (
+            "horse10k",
+            support::data_mesh("horse10k.off"),
+            Some("horse10k_exact"),
+        ),
+        (
+            "armadillo10k",
+            support::data_mesh("armadillo10k.off"),
+            Some("armadillo10k_exact"),
+        ),
     ];
     if !args.iter().any(|a| a == "--skip-100k") {
         let raw = support::read_mesh(&shared("cheburashka.off"));
         big.push((
             "cheburashka ×16",
             support::subdivide(&support::subdivide(&raw)),
+            None,
         ));
     }
     let full_100k = args.iter().any(|a| a == "--full-100k");
-    for (i, (name, raw)) in big.into_iter().enumerate() {
+    for (name, raw, stored) in big {
         let mesh = raw.to_mesh();
         let mut p = GcfParams {
             k: 6,
@@ -201,16 +213,11 @@ fn main() {
             t.elapsed().as_secs_f64(),
             peak_rss_mb()
         );
-        let exact = match i {
-            0 => {
-                landmarks_against_exact_10k(&mesh, name, "camelhead_exact_k6.labels", &proxy, true)
-            }
-            1 => {
-                landmarks_against_exact_10k(&mesh, name, "horse10k_exact_k6.labels", &proxy, false)
-            }
-            _ => None,
-        };
-        if i < 2 || full_100k {
+        let exact = stored.and_then(|prefix| {
+            let more = name.starts_with("camelhead");
+            landmarks_against_exact_10k(&mesh, name, prefix, &proxy, more)
+        });
+        if stored.is_some() || full_100k {
             p.metric.flow_vertices = usize::MAX;
             let t = Instant::now();
             let (full, tm, ts) = segment(&mesh, &p);
@@ -229,27 +236,46 @@ fn main() {
     }
 }
 
-/// Landmark labels of a 10k mesh (k = 6) against its exact ones, stored in `tests/data/FILE`
-/// (exact mode takes 17–31 min there: written by `examples/exact_reference.rs` and, at the
-/// current defaults, `examples/exact_compare.rs`; stale when the metric's or the
-/// segmentation's defaults change); with `more`, also at 64, 128 and 256 landmarks.
+fn stored_labels(file: &str) -> Option<Vec<u32>> {
+    let path = support::project_root().join("tests/data").join(file);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Some(text.lines().map(|l| l.parse().unwrap()).collect()),
+        Err(_) => {
+            println!("   (no {}: no agreement at 10k)", path.display());
+            None
+        }
+    }
+}
+
+/// Landmark labels of a 10k mesh at k = 6 (`default_labels`) and at the default k (4) against
+/// its exact ones, stored in `tests/data/PREFIX_k6.labels` and `PREFIX_k4.labels` (exact mode
+/// takes 17–33 min there: written by `examples/exact_reference.rs` and
+/// `examples/exact_compare.rs`; stale when the metric's or the segmentation's defaults
+/// change); with `more`, also at 128 and 256 landmarks (k = 6). Returns the k = 6 labels.
 fn landmarks_against_exact_10k(
     mesh: &Mesh,
     name: &str,
-    file: &str,
+    prefix: &str,
     default_labels: &[u32],
     more: bool,
 ) -> Option<Vec<u32>> {
-    let path = support::project_root().join("tests/data").join(file);
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        println!("   (no {}: no agreement at 10k)", path.display());
-        return None;
-    };
-    let exact: Vec<u32> = text.lines().map(|l| l.parse().unwrap()).collect();
+    let exact = stored_labels(&format!("{prefix}_k6.labels"))?;
     println!(
-        "   {name:<18} landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
+        "   {name:<18} k 6, landmarks {DEFAULT_LANDMARKS} (default) against exact labels: agreement {:.4}",
         matched_agreement(&exact, default_labels)
     );
+    let default_k = GcfParams::default().k;
+    if let Some(exact_k) = stored_labels(&format!("{prefix}_k{default_k}.labels")) {
+        let mut p = GcfParams::default();
+        p.metric.mode = MetricMode::Landmark;
+        let t = Instant::now();
+        let (labels, _, _) = segment(mesh, &p);
+        println!(
+            "   {name:<18} k {default_k} (default): end to end {:.1} s, agreement with exact {:.4}",
+            t.elapsed().as_secs_f64(),
+            matched_agreement(&exact_k, &labels)
+        );
+    }
     for m in [64, 128, 256]
         .into_iter()
         .filter(|&m| more && m != DEFAULT_LANDMARKS)
@@ -263,7 +289,7 @@ fn landmarks_against_exact_10k(
         let t = Instant::now();
         let (labels, _, _) = segment(mesh, &p);
         println!(
-            "   {name:<18} landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
+            "   {name:<18} k 6, landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
             t.elapsed().as_secs_f64(),
             matched_agreement(&exact, &labels)
         );

@@ -20,7 +20,11 @@
 //! (labels, one per line) it first prints the k-means objective of the stored labels and of
 //! FILE's in the embedding exact mode clusters: how near a tie two labellings are (camelhead:
 //! 703.8 exact, 705.2 the Nyström alternative, 806 landmark mode's 64-landmark labels;
-//! horse10k: 78 exact, 391 the labels of landmark flows on the mesh itself).
+//! horse10k: 78 exact, 391 the labels of landmark flows on the mesh itself). It prints exact
+//! mode's spectrum (eigenvalues and automatic k) first. With SIGMA_SWEEP it prints exact mode's
+//! labels' agreement and spectrum at 0.8 … 1.5 × its σ and stops (horse10k: the labels hold up
+//! to 1.25 σ and merge two hooves at 1.5 σ). With LABELS_ONLY it writes the default labels to
+//! OUT.labels and stops (the stored `*_exact_k4.labels` were written so).
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
@@ -74,12 +78,39 @@ fn main() {
             .unwrap()
             .vertex_labels
     };
-    let default = labels(&p);
+    let segmentation = gcf_segment(&mesh, &exact, &p, usize::MAX, &mut Progress::none()).unwrap();
+    let spectrum = &segmentation.gcf_components[0];
+    println!(
+        "exact spectrum: automatic k {}, eigenvalues {:.3?}",
+        spectrum.automatic_k, spectrum.eigenvalues
+    );
+    let default = segmentation.vertex_labels;
     println!(
         "defaults ({} restarts): agreement with the stored labels {:.4}",
         p.restarts,
         matched_agreement(&stored, &default)
     );
+    if std::env::var_os("SIGMA_SWEEP").is_some() {
+        let sigma = component_sigma(&exact.components[0], 0.0);
+        for f in [0.8, 0.9, 1.1, 1.25, 1.5] {
+            let q = GcfParams {
+                sigma: f * sigma,
+                ..p
+            };
+            let s = gcf_segment(&mesh, &exact, &q, usize::MAX, &mut Progress::none()).unwrap();
+            println!(
+                "exact at sigma x{f}: agreement with the stored labels {:.4}, eigenvalues {:.3?}",
+                matched_agreement(&stored, &s.vertex_labels),
+                &s.gcf_components[0].eigenvalues[..8]
+            );
+        }
+        return;
+    }
+    if let (Some(out), Some(_)) = (args.get(4), std::env::var_os("LABELS_ONLY")) {
+        let text: String = default.iter().map(|l| format!("{l}\n")).collect();
+        std::fs::write(out, text).unwrap();
+        return;
+    }
     if let Some(other) = std::env::var_os("OTHER") {
         near_tie(&exact, &p, &stored, std::path::Path::new(&other));
     }

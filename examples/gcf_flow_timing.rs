@@ -6,7 +6,10 @@
 //! With GROUPED=1, exact mode's grouped flows instead (`grouped_curvature_flow`): SOURCES of
 //! its source groups spread over the mesh; DISC=K makes each group a vertex and its K − 1
 //! nearest neighbours instead (groups of any size up to 8, overlapping the real ones);
-//! CHECK=1 also runs every member alone and prints the largest difference of the fields.
+//! CHECK=1 also runs every member alone and prints the largest difference of the fields;
+//! PER_GROUP=1 prints each group's time, factorisations and PCG iterations (camelhead, 40
+//! groups, one thread: 1.4–7.3 ms per source and step, the dearest groups refactorising at
+//! every step and still needing 9–25 PCG iterations from the fresh mean factor early on).
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
@@ -84,9 +87,22 @@ fn main() {
             }
             let initial = rows.clone();
             let t = Instant::now();
+            let (f0, p0) = (gws.factorizations, gws.pcg_iterations);
             let mut refs: Vec<&mut [f64]> = rows.iter_mut().map(|r| r.as_mut_slice()).collect();
-            steps += flow.evolve_group(&mut refs, &mut gws, &|| true).unwrap();
-            elapsed += t.elapsed().as_secs_f64();
+            let group_steps = flow.evolve_group(&mut refs, &mut gws, &|| true).unwrap();
+            steps += group_steps;
+            let dt = t.elapsed().as_secs_f64();
+            elapsed += dt;
+            if std::env::var("PER_GROUP").is_ok() {
+                println!(
+                    "group lead {} size {} {:.3} ms per source per iteration, factorisations {}, PCG iterations per step {:.2}",
+                    group[0],
+                    group.len(),
+                    dt * 1e3 / group_steps as f64,
+                    gws.factorizations - f0,
+                    (gws.pcg_iterations - p0) as f64 / (group_steps as f64 / group.len() as f64)
+                );
+            }
             members += group.len();
             if std::env::var("CHECK").is_ok() {
                 for (mut single, grouped) in initial.into_iter().zip(&rows) {

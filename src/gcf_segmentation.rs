@@ -17,7 +17,9 @@ use crate::labels::split_connected;
 use crate::laplacian::{Laplacian, Weights};
 use crate::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
-use crate::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_landmarks};
+use crate::spectral_embedding::{
+    Embedding, default_sigma, embed_exact, embed_landmarks, landmark_kernel_width,
+};
 
 /// Least GCF edge weight: keeps the graph connected (λ2 > 0) and the solver well conditioned.
 pub const GCF_WEIGHT_FLOOR: f64 = 1e-6;
@@ -244,7 +246,9 @@ fn cluster_component(
         if c.exact {
             embed_exact(&c.rows, n, sigma, wanted, memory_limit, p)
         } else {
-            embed_landmarks(&c.rows, &c.sources, n, sigma, wanted, p)
+            // Exact mode's σ, turned into the width of the uncut kernel that matches it.
+            let width = landmark_kernel_width(&c.rows, &c.sources, &c.source_weights, n, sigma)?;
+            embed_landmarks(&c.rows, &c.sources, n, width, wanted, p)
         }
     })?;
     let automatic = automatic_k(&full.eigenvalues, n);

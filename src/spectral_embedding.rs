@@ -10,7 +10,9 @@
 //! Chung and Malik (PAMI 2004). W ≈ Cᵀ A⁺ C with C = W(landmarks, ·) and A its landmark block;
 //! degrees and N follow from that low-rank form, and its eigenvectors from an m × m problem.
 //! No 2σ cutoff here: a cut kernel is not positive semi-definite, and A⁺ of an indefinite A
-//! amplifies it. A itself is nearly singular on a GCF metric (each part flattens into a
+//! amplifies it. The uncut Gaussian leaks more affinity between parts than exact mode's cut
+//! one at the same σ, so its width is not σ but `landmark_kernel_width`: the width at which it
+//! gives the landmark block exact mode's leading spectrum. A itself is nearly singular on a GCF metric (each part flattens into a
 //! plateau, so landmarks on one part have nearly equal rows): its eigenvalues below
 //! `NYSTROM_RCOND` × the largest are dropped from the pseudo-inverse.
 
@@ -92,6 +94,133 @@ pub fn default_sigma(rows: &[f64], sources: &[u32], weights: &[f64], n: usize) -
         .map(|i| (rows[i], weights[i / n]))
         .collect();
     weighted_median(&mut sample).map_or(0.0, |median| DEFAULT_SIGMA_FRACTION * median)
+}
+
+/// Landmarks the kernel-width calibration looks at, at most: the first ones of the
+/// farthest-point order (already spread over the whole component); a 256 × 256 eigenproblem
+/// takes milliseconds, a few thousand would take seconds.
+const CALIBRATION_LANDMARKS: usize = 256;
+/// Leading eigenvalues whose match the calibration measures (those the automatic k reads).
+const CALIBRATION_EIGENVALUES: usize = 11;
+/// Widths tried, as fractions of σ: a coarse grid over this range, then a fine one around the
+/// best (`CALIBRATION_COARSE`, `CALIBRATION_FINE` apart).
+const CALIBRATION_RANGE: (f64, f64) = (0.5, 1.0);
+const CALIBRATION_COARSE: f64 = 0.05;
+const CALIBRATION_FINE: f64 = 0.01;
+
+/// The width of landmark mode's Gaussian for exact mode's σ: the width at which the uncut
+/// Gaussian exp(−R²/2w²) gives the landmark block the same leading spectrum of N as exact
+/// mode's kernel, the Gaussian cut at 2σ, gives it (least squares over the leading
+/// `CALIBRATION_EIGENVALUES` eigenvalues; w in `CALIBRATION_RANGE` × σ). The block is a
+/// quadrature of the whole component: landmark a stands for `weights[a]` vertices, so its
+/// N_ab = √w_a W_ab √w_b / √(d_a d_b) with d_a = Σ_b W_ab w_b.
+///
+/// Why: Nyström needs the uncut kernel (see the module doc), and at the same σ it leaks more
+/// affinity between parts than the cut one does — W is still e^−2 at 2σ, where exact mode's is
+/// 0 — so its eigenvalues past the first are lower and its parts merge sooner. Measured on
+/// horse10k (k = 6) with the flows on the mesh itself: exact mode's eigenvalues 1, 0.98, 0.96,
+/// 0.95, 0.90, 0.87, 0.54; landmark mode's at σ 1, 0.86, 0.83, 0.70, 0.58, 0.56, 0.47 (its
+/// labels merged two hooves: 64 % agreement), at 0.8 σ 1, 0.98, 0.97, 0.95, 0.87, 0.87, 0.60
+/// (99.4 %); exact mode's own labels turn into that merge only at 1.5 σ. The calibration gives
+/// 0.82 × σ there, 0.92 on camelhead, 0.92 on the decimated knight and 0.94 on spot.
+pub fn landmark_kernel_width(
+    rows: &[f64],
+    sources: &[u32],
+    weights: &[f64],
+    n: usize,
+    sigma: f64,
+) -> Result<f64> {
+    if !(sigma > 0.0) || sources.len() < 2 {
+        return Ok(sigma);
+    }
+    let (block, cell) = calibration_block(rows, sources, weights, n);
+    let m = cell.len();
+    let count = CALIBRATION_EIGENVALUES.min(m);
+    let target = block_spectrum(&block, &cell, sigma, true, count)?;
+    let mismatch = |f: f64| -> Result<f64> {
+        let got = block_spectrum(&block, &cell, f * sigma, false, count)?;
+        Ok(got.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum())
+    };
+    // Coarse grid, then the fine one around its best; ties keep the wider (nearer σ) width.
+    let best_of = |grid: Vec<f64>| -> Result<f64> {
+        let mut best = (f64::INFINITY, CALIBRATION_RANGE.1);
+        for f in grid.into_iter().rev() {
+            let e = mismatch(f)?;
+            if e < best.0 {
+                best = (e, f);
+            }
+        }
+        Ok(best.1)
+    };
+    let (lo, hi) = CALIBRATION_RANGE;
+    let steps = ((hi - lo) / CALIBRATION_COARSE).round() as usize;
+    let coarse = best_of(
+        (0..=steps)
+            .map(|i| lo + i as f64 * CALIBRATION_COARSE)
+            .collect(),
+    )?;
+    let fine_steps = (CALIBRATION_COARSE / CALIBRATION_FINE).round() as i64;
+    let fine = best_of(
+        (-fine_steps..=fine_steps)
+            .map(|i| coarse + i as f64 * CALIBRATION_FINE)
+            .filter(|f| (lo - 1e-12..=hi + 1e-12).contains(f))
+            .collect(),
+    )?;
+    Ok(fine * sigma)
+}
+
+/// The symmetrised R among the first `CALIBRATION_LANDMARKS` landmarks (m' × m', row-major)
+/// and their weights, each landmark left out adding its weight to the kept one nearest to it
+/// in R (the smallest index on ties).
+fn calibration_block(
+    rows: &[f64],
+    sources: &[u32],
+    weights: &[f64],
+    n: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let m = sources.len().min(CALIBRATION_LANDMARKS);
+    let at = |a: usize, b: usize| rows[a * n + sources[b] as usize];
+    let block = (0..m * m)
+        .map(|k| 0.5 * (at(k / m, k % m) + at(k % m, k / m)))
+        .collect();
+    let mut cell = weights[..m].to_vec();
+    for b in m..sources.len() {
+        let nearest = (0..m)
+            .min_by(|&x, &y| at(b, x).total_cmp(&at(b, y)))
+            .unwrap_or(0);
+        cell[nearest] += weights[b];
+    }
+    (block, cell)
+}
+
+/// The `count` largest eigenvalues of the landmark block's N (see `landmark_kernel_width`) for
+/// the Gaussian of width `width`, cut at 2 × width when `cut`; largest first.
+fn block_spectrum(
+    block: &[f64],
+    cell: &[f64],
+    width: f64,
+    cut: bool,
+    count: usize,
+) -> Result<Vec<f64>> {
+    let m = cell.len();
+    let inv = 1.0 / (2.0 * width * width);
+    let w = |a: usize, b: usize| {
+        let r = block[a * m + b];
+        if cut && r > 2.0 * width {
+            0.0
+        } else {
+            (-r * r * inv).exp()
+        }
+    };
+    let degree: Vec<f64> = (0..m)
+        .map(|a| (0..m).map(|b| w(a, b) * cell[b]).sum::<f64>())
+        .collect();
+    let scale: Vec<f64> = (0..m)
+        .map(|a| (cell[a] / degree[a].max(f64::MIN_POSITIVE)).sqrt())
+        .collect();
+    let matrix = Mat::<f64>::from_fn(m, m, |a, b| scale[a] * w(a, b) * scale[b]);
+    let (values, _) = symmetric_eigen(&matrix)?;
+    Ok(values.iter().rev().take(count).copied().collect())
 }
 
 /// The first value, in increasing order, past which the weights add up to more than half of
@@ -615,5 +744,51 @@ mod tests {
         let half = DEFAULT_SIGMA_FRACTION;
         assert_eq!(default_sigma(&rows, &sources, &[4.0, 1.0], n), half * 1.0);
         assert_eq!(default_sigma(&rows, &sources, &[1.0, 4.0], n), half * 3.0);
+    }
+
+    /// Where the cutoff removes nothing (every pair within a group inside 2σ, the groups e^−200
+    /// apart), the cut and the uncut kernels are the same and the width is σ itself.
+    #[test]
+    fn kernel_width_is_sigma_where_the_cutoff_removes_nothing() {
+        let n = 40;
+        let (_, rows) = two_groups(n);
+        let sources: Vec<u32> = (0..n as u32).collect();
+        let sigma = 0.5; // within a group R ≤ 0.2 < 2σ; across R ≈ 10
+        let width = landmark_kernel_width(&rows, &sources, &vec![1.0; n], n, sigma).unwrap();
+        assert_eq!(width, sigma);
+    }
+
+    /// Evenly spaced points on a line, where 2σ cuts most pairs: the calibrated width is
+    /// smaller than σ, and the uncut kernel's spectrum there is nearer the cut one's than at σ.
+    /// A landmark left out of the block gives its weight to its nearest kept one.
+    #[test]
+    fn kernel_width_matches_the_cut_spectrum_on_the_block() {
+        let n = 300;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
+        let rows: Vec<f64> = (0..n * n).map(|k| (x[k / n] - x[k % n]).abs()).collect();
+        let sources: Vec<u32> = (0..n as u32).collect();
+        let weights = vec![1.0; n];
+        let sigma = 0.1;
+        let width = landmark_kernel_width(&rows, &sources, &weights, n, sigma).unwrap();
+        let (block, cell) = calibration_block(&rows, &sources, &weights, n);
+        assert_eq!(cell.len(), CALIBRATION_LANDMARKS);
+        assert_eq!(cell.iter().sum::<f64>(), n as f64);
+        let count = CALIBRATION_EIGENVALUES;
+        let cut = block_spectrum(&block, &cell, sigma, true, count).unwrap();
+        let off = |w: f64| -> f64 {
+            let e = block_spectrum(&block, &cell, w, false, count).unwrap();
+            e.iter().zip(&cut).map(|(a, b)| (a - b).powi(2)).sum()
+        };
+        println!(
+            "width {:.2} σ: mismatch {:.2e}, at σ {:.2e}",
+            width / sigma,
+            off(width),
+            off(sigma)
+        );
+        assert!(width < sigma && width >= 0.5 * sigma, "{width}");
+        assert!(off(width) < 0.5 * off(sigma));
+        for f in [0.5, 0.6, 0.7, 0.8, 0.9, 1.0] {
+            assert!(off(width) <= off(f * sigma) + 1e-15, "{f}");
+        }
     }
 }

@@ -9,6 +9,7 @@ use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric
 use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
 use gcfseg::geodesic_distance::InitialMetric;
 use gcfseg::segmentation_quality::matched_agreement;
+use gcfseg::spectral_embedding::{embed_landmarks, landmark_kernel_width};
 use gcfseg::{ErrorKind, Mesh, Progress, Segmentation};
 use support::RawMesh;
 
@@ -504,4 +505,79 @@ fn landmark_sigma_is_the_median_over_vertex_pairs() {
         "{weighted} {exact_sigma}"
     );
     assert!(plain > 2.0 * exact_sigma, "{plain} {exact_sigma}");
+}
+
+/// Landmark mode's uncut Gaussian, at the width calibrated on the landmark block
+/// (`spectral_embedding::landmark_kernel_width`), has nearly exact mode's leading spectrum; at
+/// exact mode's σ itself its eigenvalues past the first are lower (it leaks affinity between
+/// parts that exact mode's 2σ cutoff removes).
+#[test]
+fn landmark_kernel_width_gives_exact_modes_spectrum() {
+    let mesh = support::data_mesh("decimated-knight.off").to_mesh();
+    let n = mesh.n_vertices();
+    let mut p = GcfParams {
+        k: 6,
+        ..GcfParams::default()
+    };
+    p.metric.mode = MetricMode::Exact;
+    let exact = segment(&mesh, &p).gcf_components[0].eigenvalues.clone();
+    p.metric.mode = MetricMode::Landmark;
+    let lm = metric(&mesh, &p);
+    let c = &lm.components[0];
+    let sigma = component_sigma(c, 0.0);
+    let width = landmark_kernel_width(&c.rows, &c.sources, &c.source_weights, n, sigma).unwrap();
+    let calibrated = gcf_segment(&mesh, &lm, &p, usize::MAX, &mut Progress::none())
+        .unwrap()
+        .gcf_components[0]
+        .eigenvalues
+        .clone();
+    let uncalibrated = embed_landmarks(&c.rows, &c.sources, n, sigma, 11, &mut Progress::none())
+        .unwrap()
+        .eigenvalues;
+    let mismatch = |e: &[f64]| -> f64 {
+        e.iter()
+            .zip(&exact)
+            .take(p.k + 1)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let (at_width, at_sigma) = (mismatch(&calibrated), mismatch(&uncalibrated));
+    println!(
+        "width {:.3} σ; exact {:.3?}\ncalibrated {:.3?} (off by {at_width:.4})\nat σ {:.3?} (off by {at_sigma:.4})",
+        width / sigma,
+        &exact[..p.k + 1],
+        &calibrated[..p.k + 1],
+        &uncalibrated[..p.k + 1]
+    );
+    assert!(width < sigma && width >= 0.5 * sigma, "{width} {sigma}");
+    assert!(at_width < 0.5 * at_sigma, "{at_width} {at_sigma}");
+}
+
+/// horse10k (10k vertices, k = 6: head and neck, body, four hooves) against its stored exact
+/// labels (exact mode takes 17 min there), with the flows on the default proxy and on the mesh
+/// itself. At exact mode's σ, without the calibrated width, the flows on the mesh itself gave
+/// labels that merged the two front hooves (64 % agreement).
+#[test]
+fn horse10k_landmark_labels_agree_with_stored_exact_ones() {
+    let mesh = support::data_mesh("horse10k.off").to_mesh();
+    let exact: Vec<u32> = std::fs::read_to_string(
+        support::project_root().join("tests/data/horse10k_exact_k6.labels"),
+    )
+    .unwrap()
+    .lines()
+    .map(|l| l.parse().unwrap())
+    .collect();
+    assert_eq!(exact.len(), mesh.n_vertices());
+    let mut p = GcfParams {
+        k: 6,
+        ..GcfParams::default()
+    };
+    p.metric.mode = MetricMode::Landmark;
+    for flow_vertices in [0, usize::MAX] {
+        p.metric.flow_vertices = flow_vertices;
+        let a = matched_agreement(&exact, &segment(&mesh, &p).vertex_labels);
+        println!("flow vertices {flow_vertices}: agreement with exact labels {a:.4}");
+        assert!(a >= 0.98, "flow vertices {flow_vertices}: {a}");
+    }
 }

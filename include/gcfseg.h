@@ -250,7 +250,9 @@ typedef struct gcfseg_gcf_params {
   double feature_weight;
   // sigma of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
   // 0.5 * the median of the metric over pairs of vertices (in landmark mode each landmark's
-  // row counts for the vertices nearest to it). Default 0.
+  // row counts for the vertices nearest to it). It is exact mode's width, whose kernel is cut
+  // at 2 sigma; landmark mode's uncut kernel takes the width that gives its landmarks the
+  // same leading spectrum (0.8-0.95 sigma on the meshes measured). Default 0.
   double sigma;
   // Seed of the k-means seeding. Same seed, same labels.
   uint64_t seed;

@@ -16,7 +16,8 @@
 //! (`ComponentMetric::source_weights`), so that the default σ is the median over vertex pairs,
 //! as in exact mode (`spectral_embedding::default_sigma`). A component of more than `flow_vertices` vertices (default
 //! `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy: its isotropic remesh with about
-//! that many vertices (`isotropic_remeshing`). The landmarks are chosen there and the reverse
+//! that many vertices (`isotropic_remeshing`; only creases above `PROXY_FEATURE_ANGLE_DEG`
+//! kept, unless the curvature weight is on). The landmarks are chosen there and the reverse
 //! estimate made there; each row is carried back to the component's own vertices by
 //! barycentric interpolation at their closest points on the proxy, and each landmark becomes
 //! the component vertex nearest to it. The flow's cost grows faster than n, and what it
@@ -64,6 +65,15 @@ pub const MIN_FLOW_VERTICES: usize = 200;
 /// Remeshing rounds that build the proxy (the remesher's default is 10; from a finer mesh the
 /// first rounds, which collapse, do most of the work).
 const PROXY_REMESH_ROUNDS: usize = 5;
+/// Dihedral angle above which the proxy keeps an edge as a crease (the remesher never
+/// collapses one, so every crease vertex of the component stays). 90°: a CAD part's edges stay,
+/// while the many 30°–90° edges of a scanned or decimated surface no longer pin the remesh.
+/// Measured, asked for 4000 vertices (session 9): armadillo10k's proxy had 6358 vertices at
+/// the remesher's default 30° and 3657 at 90°, its landmark segmentation took 11.5 s and 4.8 s
+/// end to end, and its labels agreed with exact mode's on 99.8 % and 99.3 % (k = 6); horse10k
+/// 4560 / 3835 vertices, 99.3 / 99.2 %; camelhead 4000 / 3812, 99.2 / 99.0 % (k = 4). With the
+/// curvature weight β on, the remesher's default: β reads the creases off the proxy.
+const PROXY_FEATURE_ANGLE_DEG: f64 = 90.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricParams {
@@ -308,7 +318,12 @@ fn component_metric(
     if !exact && n > params.flow_vertex_limit() {
         if let Some(proxy) = progress.within(0.0, 0.05, |p| {
             p.report(0.0, "gcf-proxy")?;
-            build_proxy(mesh, &vertices, params.flow_vertex_limit())
+            let creases = if params.flow.feature_weight > 0.0 {
+                RemeshParams::default().feature_angle_deg
+            } else {
+                PROXY_FEATURE_ANGLE_DEG
+            };
+            build_proxy(mesh, &vertices, params.flow_vertex_limit(), creases)
         })? {
             return progress.within(0.05, 1.0, |p| {
                 landmarks_on_proxy(mesh, vertices, &proxy, params, memory_limit, p)
@@ -495,8 +510,13 @@ pub fn exact_flow_sample(
 /// of an equilateral mesh of that size, eq. of `default_target_edge_length`). None when the
 /// remesh is not one component of at least `MIN_FLOW_VERTICES` vertices (a component held
 /// together by a non-manifold vertex can fall apart), or not smaller than the component: the
-/// flows then run on the component.
-fn build_proxy(mesh: &Mesh, vertices: &[u32], target: usize) -> Result<Option<Mesh>> {
+/// flows then run on the component. Edges sharper than `crease_angle_deg` stay as creases.
+fn build_proxy(
+    mesh: &Mesh,
+    vertices: &[u32],
+    target: usize,
+    crease_angle_deg: f64,
+) -> Result<Option<Mesh>> {
     let component = mesh.topology.vertex_component[vertices[0] as usize];
     let faces: Vec<u32> = mesh
         .triangles
@@ -524,12 +544,12 @@ fn build_proxy(mesh: &Mesh, vertices: &[u32], target: usize) -> Result<Option<Me
     let remesh = RemeshParams {
         target_edge_length: length,
         iterations: PROXY_REMESH_ROUNDS,
-        ..RemeshParams::default()
+        feature_angle_deg: crease_angle_deg,
     };
     let proxy = isotropic_remesh(&sub, &remesh)?.mesh;
     let info = proxy.topology.info;
     // A remesh that keeps creases can come out larger than asked, even larger than the mesh
-    // (the decimated knight, 502 vertices, asked for 300, gave 527): then the mesh itself is
+    // (with the curvature weight on, creases above 30° are kept: the decimated knight, 502 vertices, asked for 300, gave 527): then the mesh itself is
     // both cheaper and exact.
     let usable = info.n_components == 1
         && info.n_unreferenced_vertices == 0

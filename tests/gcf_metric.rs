@@ -438,15 +438,18 @@ fn landmark_flows_on_a_proxy_agree_with_full_resolution() {
     }
 }
 
-/// A proxy that would not be smaller than the mesh is not used: the knight's remesh keeps its
-/// creases and asked for 300 vertices gives more than the knight's 502, so its flows run on
-/// the knight itself and the metric is the full-resolution one, bit for bit.
+/// A proxy that would not be smaller than the mesh is not used: with the curvature weight on,
+/// the proxy keeps every crease above 30°, and the knight's remesh asked for 300 vertices then
+/// gives more than the knight's 502, so its flows run on the knight itself and the metric is
+/// the full-resolution one, bit for bit. (Without the weight the proxy keeps creases above 90°
+/// only, and has about the vertices asked for: 424 for 450.)
 #[test]
 fn a_proxy_larger_than_the_mesh_is_not_used() {
     let raw = support::read_mesh(&support::project_root().join("tests/data/decimated-knight.off"));
     let mesh = raw.to_mesh();
     let mut full = params(3, MetricMode::Landmark, 5);
     full.metric.landmarks = 8;
+    full.metric.flow.feature_weight = 1.0;
     full.metric.flow_vertices = usize::MAX;
     let mut asked = full;
     asked.metric.flow_vertices = 300;

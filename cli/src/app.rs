@@ -239,7 +239,8 @@ pub struct SegmentArgs {
     #[arg(long, value_name = "N|full", default_value = "0", value_parser = parse_flow_vertices)]
     pub flow_vertices: usize,
     /// GCF: sigma of the Gaussian affinity in the mesh's length unit (0: per component, half
-    /// the median of the metric over pairs of vertices)
+    /// the median of the metric over pairs of vertices); landmark mode's uncut kernel uses the
+    /// width that gives its landmarks exact mode's spectrum (0.8-0.95 sigma)
     #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = GcfParams::default().sigma)]
     pub sigma: f64,
     /// GCF: worker threads for the metric (0: all cores); results do not depend on it

@@ -180,7 +180,8 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
         "what a 4k one does). 0: 4000; -1: always on the mesh itself; otherwise at least 200."));
     parameters.addParam(RichFloat(kSigma, float(defaults.sigma), "Sigma",
         "Width of the Gaussian affinity exp(-d^2 / 2 sigma^2) in the mesh's length unit; "
-        "0: per component, half the median of the metric over pairs of vertices."));
+        "0: per component, half the median of the metric over pairs of vertices. Landmark mode's "
+        "uncut kernel uses the width that gives its landmarks exact mode's spectrum (0.8-0.95 sigma)."));
     parameters.addParam(RichBool(kSplitConnected, defaults.split_connected != 0, "Split into connected pieces",
         "Split every segment into edge-connected pieces."));
     parameters.addParam(RichBool(kSegmentLayers, false, "Each segment in its own layer",

@@ -1062,7 +1062,9 @@ class Mesh:
             k: segments per connected component; 0 chooses it per component from the eigengap
                 of the spectral embedding (the evidence: :meth:`gcf_spectrum`).
             sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,
-                half the median of the metric over pairs of vertices).
+                half the median of the metric over pairs of vertices); landmark mode's uncut
+                kernel uses the width that gives its landmarks exact mode's spectrum
+                (0.8-0.95 sigma).
             dims: dimension of the spectral embedding (0: k).
             restarts: k-means runs, the best kept (0: the library's 50).
             seed: seed of the k-means seeding (same seed, same labels).

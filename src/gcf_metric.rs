@@ -549,7 +549,8 @@ fn build_proxy(
     let proxy = isotropic_remesh(&sub, &remesh)?.mesh;
     let info = proxy.topology.info;
     // A remesh that keeps creases can come out larger than asked, even larger than the mesh
-    // (with the curvature weight on, creases above 30° are kept: the decimated knight, 502 vertices, asked for 300, gave 527): then the mesh itself is
+    // (with the curvature weight on, creases above 30° are kept: the decimated knight, 502
+    // vertices, asked for 300, gave 527): then the mesh itself is
     // both cheaper and exact.
     let usable = info.n_components == 1
         && info.n_unreferenced_vertices == 0

@@ -12,9 +12,10 @@
 //! No 2σ cutoff here: a cut kernel is not positive semi-definite, and A⁺ of an indefinite A
 //! amplifies it. The uncut Gaussian leaks more affinity between parts than exact mode's cut
 //! one at the same σ, so its width is not σ but `landmark_kernel_width`: the width at which it
-//! gives the landmark block exact mode's leading spectrum. A itself is nearly singular on a GCF metric (each part flattens into a
-//! plateau, so landmarks on one part have nearly equal rows): its eigenvalues below
-//! `NYSTROM_RCOND` × the largest are dropped from the pseudo-inverse.
+//! gives the landmark block exact mode's leading spectrum. A itself is nearly singular on a
+//! GCF metric (each part flattens into a plateau, so landmarks on one part have nearly equal
+//! rows): its eigenvalues below `NYSTROM_RCOND` × the largest are dropped from the
+//! pseudo-inverse.
 
 use crate::eigen::{pseudo_random_vector, symmetric_eigen};
 use crate::error::{Error, Result, try_vec};
@@ -122,7 +123,7 @@ const CALIBRATION_FINE: f64 = 0.01;
 /// 0.95, 0.90, 0.87, 0.54; landmark mode's at σ 1, 0.86, 0.83, 0.70, 0.58, 0.56, 0.47 (its
 /// labels merged two hooves: 64 % agreement), at 0.8 σ 1, 0.98, 0.97, 0.95, 0.87, 0.87, 0.60
 /// (99.4 %); exact mode's own labels turn into that merge only at 1.5 σ. The calibration gives
-/// 0.82 × σ there, 0.92 on camelhead, 0.92 on the decimated knight and 0.94 on spot.
+/// about 0.82 × σ there, 0.92 on camelhead, 0.93 on the decimated knight and 0.94 on spot.
 pub fn landmark_kernel_width(
     rows: &[f64],
     sources: &[u32],

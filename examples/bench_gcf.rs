@@ -266,13 +266,9 @@ fn landmarks_against_exact_10k(
     );
     let default_k = GcfParams::default().k;
     if let Some(exact_k) = stored_labels(&format!("{prefix}_k{default_k}.labels")) {
-        let mut p = GcfParams::default();
-        p.metric.mode = MetricMode::Landmark;
-        let t = Instant::now();
-        let (labels, _, _) = segment(mesh, &p);
+        let (labels, seconds) = timed_landmark_labels(mesh, default_k, DEFAULT_LANDMARKS);
         println!(
-            "   {name:<18} k {default_k} (default): end to end {:.1} s, agreement with exact {:.4}",
-            t.elapsed().as_secs_f64(),
+            "   {name:<18} k {default_k} (default): end to end {seconds:.1} s, agreement with exact {:.4}",
             matched_agreement(&exact_k, &labels)
         );
     }
@@ -280,19 +276,25 @@ fn landmarks_against_exact_10k(
         .into_iter()
         .filter(|&m| more && m != DEFAULT_LANDMARKS)
     {
-        let mut p = GcfParams {
-            k: 6,
-            ..GcfParams::default()
-        };
-        p.metric.mode = MetricMode::Landmark;
-        p.metric.landmarks = m;
-        let t = Instant::now();
-        let (labels, _, _) = segment(mesh, &p);
+        let (labels, seconds) = timed_landmark_labels(mesh, 6, m);
         println!(
-            "   {name:<18} k 6, landmarks {m}: end to end {:.1} s, agreement with exact {:.4}",
-            t.elapsed().as_secs_f64(),
+            "   {name:<18} k 6, landmarks {m}: end to end {seconds:.1} s, agreement with exact {:.4}",
             matched_agreement(&exact, &labels)
         );
     }
     Some(exact)
+}
+
+/// Landmark labels of `mesh` at k with m landmarks (defaults otherwise), and the seconds they
+/// took end to end.
+fn timed_landmark_labels(mesh: &Mesh, k: usize, m: usize) -> (Vec<u32>, f64) {
+    let mut p = GcfParams {
+        k,
+        ..GcfParams::default()
+    };
+    p.metric.mode = MetricMode::Landmark;
+    p.metric.landmarks = m;
+    let t = Instant::now();
+    let (labels, _, _) = segment(mesh, &p);
+    (labels, t.elapsed().as_secs_f64())
 }

@@ -14,10 +14,10 @@
 //! 78 % of the decimated knight's vertices, with the estimate on 99.8 %). The spectral stage
 //! extends it by Nyström. Each landmark also carries the number of vertices nearest to it
 //! (`ComponentMetric::source_weights`), so that the default σ is the median over vertex pairs,
-//! as in exact mode (`spectral_embedding::default_sigma`). A component of more than `flow_vertices` vertices (default
-//! `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy: its isotropic remesh with about
-//! that many vertices (`isotropic_remeshing`; only creases above `PROXY_FEATURE_ANGLE_DEG`
-//! kept, unless the curvature weight is on). The landmarks are chosen there and the reverse
+//! as in exact mode (`spectral_embedding::default_sigma`). A component of more than
+//! `flow_vertices` vertices (default `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy:
+//! its isotropic remesh with about that many vertices (`isotropic_remeshing`; only creases
+//! above `PROXY_FEATURE_ANGLE_DEG` kept, unless the curvature weight is on). The landmarks are chosen there and the reverse
 //! estimate made there; each row is carried back to the component's own vertices by
 //! barycentric interpolation at their closest points on the proxy, and each landmark becomes
 //! the component vertex nearest to it. The flow's cost grows faster than n, and what it

@@ -149,49 +149,73 @@ impl Supernodes {
 }
 
 impl Supernodes {
+    /// 1 / L_jj for every factor column j.
+    fn inverse_diagonal(&self, values: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        for s in 0..self.start.len() {
+            let nc = self.ncols[s];
+            let nr = nc + self.pattern_offset[s + 1] - self.pattern_offset[s];
+            out.extend((0..nc).map(|j| values[self.value_offset[s] + j * nr + j]));
+        }
+        out.iter_mut().for_each(|d| *d = 1.0 / *d);
+    }
+
     /// `solve` for B right-hand sides interleaved (y[i * B + c]): each entry of the factor is
     /// read once for all B, and the B-wide updates vectorise. Measured at 11k vertices (same
-    /// process): 8 right-hand sides in 1.36 ms against 0.63 ms for one (2.15×), 16 in 3.1×.
-    /// The same arithmetic per column as `solve` up to the order of the backward sums.
-    pub(crate) fn solve_block8(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
+    /// process): 8 right-hand sides in 1.36 ms against 0.63 ms for one (2.15×), 16 in 3.1×;
+    /// 0.92–0.95 ms (1.45×) since the sweeps are written for the latency of their vector
+    /// operations (see `solve_block8_lanes`). It is only the group flow's preconditioner, so
+    /// it need not match `solve` bit for bit: it differs by rounding (~1e-15 relative).
+    pub(crate) fn solve_block8(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
         assert_eq!(y.len(), self.perm_fwd.len() * 8);
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the CPU has AVX-512F (checked just above); y holds 8 per row.
-                unsafe { self.solve_block8_avx512(values, y, tmp) };
+                unsafe { self.solve_block8_avx512(values, inverse_diagonal, y) };
                 return;
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above); y holds 8 per row.
-                unsafe { self.solve_block8_avx2(values, y, tmp) };
+                unsafe { self.solve_block8_avx2(values, inverse_diagonal, y) };
                 return;
             }
         }
         // SAFETY: y holds 8 per row.
-        unsafe { self.solve_block8_lanes::<lanes::Portable>(values, y, tmp) };
+        unsafe { self.solve_block8_lanes::<lanes::Portable>(values, inverse_diagonal, y) };
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn solve_block8_avx512(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
-        unsafe { self.solve_block8_lanes::<lanes::Avx512>(values, y, tmp) };
+    unsafe fn solve_block8_avx512(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
+        unsafe { self.solve_block8_lanes::<lanes::Avx512>(values, inverse_diagonal, y) };
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn solve_block8_avx2(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
-        unsafe { self.solve_block8_lanes::<lanes::Avx2>(values, y, tmp) };
+    unsafe fn solve_block8_avx2(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
+        unsafe { self.solve_block8_lanes::<lanes::Avx2>(values, inverse_diagonal, y) };
     }
 
     /// The sweeps of `solve` on rows of 8 (one `Lanes` value each); rows are addressed by
     /// the factor's own indices, which are < n, and y has 8 n entries (checked by the caller).
+    /// An 8-wide row is one vector, so the sweeps are bound by the latency of dependent vector
+    /// operations, not by memory (a factor rounded to f32 was slower). Against `solve`'s
+    /// order, measured on camelhead (one block solve 1.21 → 0.92 ms, the group flow 2.55 →
+    /// 2.25 ms per source and step, one thread):
+    /// - forward, a wide supernode's below-diagonal rows are summed over its columns in
+    ///   registers, four rows at a time, instead of in a buffer stored and reloaded per column
+    ///   (15 %);
+    /// - backward, each column's dot product runs in four partial sums, not one chain (5 %);
+    /// - the diagonal is applied as a reciprocal computed at the factorisation: a division's
+    ///   latency sits on the path from one column to the next (2 %);
+    /// - no software prefetch of the next block in the backward sweep (it cost 8 % here).
     #[inline(always)]
     unsafe fn solve_block8_lanes<L: lanes::Lanes>(
         &self,
         values: &[f64],
+        inverse_diagonal: &[f64],
         y: &mut [f64],
-        tmp: &mut Vec<f64>,
     ) {
         let yp = y.as_mut_ptr();
         let ns = self.start.len();
@@ -205,7 +229,7 @@ impl Supernodes {
                 let nr = nc + pat.len();
                 let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
                 if nc == 1 {
-                    let xj = L::load(yp.add(start * 8)).div(L::splat(block[0]));
+                    let xj = L::load(yp.add(start * 8)).mul(L::splat(inverse_diagonal[start]));
                     xj.store(yp.add(start * 8));
                     for (&r, &l) in pat.iter().zip(&block[1..]) {
                         let t = yp.add(r as usize * 8);
@@ -213,25 +237,43 @@ impl Supernodes {
                     }
                     continue;
                 }
-                tmp.clear();
-                tmp.resize(pat.len() * 8, 0.0);
-                let tp = tmp.as_mut_ptr();
                 for j in 0..nc {
                     let col = &block[j * nr..(j + 1) * nr];
-                    let xj = L::load(yp.add((start + j) * 8)).div(L::splat(col[j]));
+                    let xj =
+                        L::load(yp.add((start + j) * 8)).mul(L::splat(inverse_diagonal[start + j]));
                     xj.store(yp.add((start + j) * 8));
                     for (i, &l) in col.iter().enumerate().take(nc).skip(j + 1) {
                         let t = yp.add((start + i) * 8);
                         L::load(t).sub(L::splat(l).mul(xj)).store(t);
                     }
-                    for (k, &l) in col[nc..].iter().enumerate() {
-                        let t = tp.add(k * 8);
-                        L::load(t).add(L::splat(l).mul(xj)).store(t);
+                }
+                let bp = block.as_ptr().add(nc);
+                let xs = yp.add(start * 8) as *const f64;
+                let quads = pat.len() / 4;
+                for q in 0..quads {
+                    let k = 4 * q;
+                    let zero = L::splat(0.0);
+                    let (mut a0, mut a1, mut a2, mut a3) = (zero, zero, zero, zero);
+                    for j in 0..nc {
+                        let xj = L::load(xs.add(j * 8));
+                        let l = bp.add(j * nr + k);
+                        a0 = a0.add(L::splat(*l).mul(xj));
+                        a1 = a1.add(L::splat(*l.add(1)).mul(xj));
+                        a2 = a2.add(L::splat(*l.add(2)).mul(xj));
+                        a3 = a3.add(L::splat(*l.add(3)).mul(xj));
+                    }
+                    for (a, r) in [a0, a1, a2, a3].into_iter().zip(&pat[k..k + 4]) {
+                        let t = yp.add(*r as usize * 8);
+                        L::load(t).sub(a).store(t);
                     }
                 }
-                for (k, &r) in pat.iter().enumerate() {
-                    let t = yp.add(r as usize * 8);
-                    L::load(t).sub(L::load(tp.add(k * 8))).store(t);
+                for k in 4 * quads..pat.len() {
+                    let mut a = L::splat(0.0);
+                    for j in 0..nc {
+                        a = a.add(L::splat(*bp.add(j * nr + k)).mul(L::load(xs.add(j * 8))));
+                    }
+                    let t = yp.add(pat[k] as usize * 8);
+                    L::load(t).sub(a).store(t);
                 }
             }
             // Backward: Lᵀ Y = Z.
@@ -240,19 +282,32 @@ impl Supernodes {
                 let pat = &self.pattern[self.pattern_offset[s]..self.pattern_offset[s + 1]];
                 let nr = nc + pat.len();
                 let block = &values[self.value_offset[s]..self.value_offset[s] + nr * nc];
-                if s > 0 {
-                    prefetch(&values[self.value_offset[s - 1]..self.value_offset[s]]);
-                }
                 for j in (0..nc).rev() {
                     let col = &block[j * nr..(j + 1) * nr];
-                    let mut sum = L::load(yp.add((start + j) * 8));
-                    for (&r, &l) in pat.iter().zip(&col[nc..]) {
-                        sum = sum.sub(L::splat(l).mul(L::load(yp.add(r as usize * 8))));
+                    let below = &col[nc..];
+                    let (mut a0, mut a1, mut a2, mut a3) =
+                        (L::splat(0.0), L::splat(0.0), L::splat(0.0), L::splat(0.0));
+                    let quads = pat.len() / 4;
+                    for q in 0..quads {
+                        let k = 4 * q;
+                        let term = |k: usize| {
+                            L::splat(*below.get_unchecked(k))
+                                .mul(L::load(yp.add(*pat.get_unchecked(k) as usize * 8)))
+                        };
+                        a0 = a0.add(term(k));
+                        a1 = a1.add(term(k + 1));
+                        a2 = a2.add(term(k + 2));
+                        a3 = a3.add(term(k + 3));
                     }
+                    for k in 4 * quads..pat.len() {
+                        a0 = a0.add(L::splat(below[k]).mul(L::load(yp.add(pat[k] as usize * 8))));
+                    }
+                    let mut sum = L::load(yp.add((start + j) * 8)).sub(a0.add(a1).add(a2.add(a3)));
                     for (i, &l) in col.iter().enumerate().take(nc).skip(j + 1) {
                         sum = sum.sub(L::splat(l).mul(L::load(yp.add((start + i) * 8))));
                     }
-                    sum.div(L::splat(col[j])).store(yp.add((start + j) * 8));
+                    sum.mul(L::splat(inverse_diagonal[start + j]))
+                        .store(yp.add((start + j) * 8));
                 }
             }
         }
@@ -269,7 +324,6 @@ mod lanes {
         unsafe fn add(self, o: Self) -> Self;
         unsafe fn sub(self, o: Self) -> Self;
         unsafe fn mul(self, o: Self) -> Self;
-        unsafe fn div(self, o: Self) -> Self;
     }
 
     #[derive(Clone, Copy)]
@@ -298,10 +352,6 @@ mod lanes {
         #[inline(always)]
         unsafe fn mul(self, o: Self) -> Self {
             Portable(std::array::from_fn(|c| self.0[c] * o.0[c]))
-        }
-        #[inline(always)]
-        unsafe fn div(self, o: Self) -> Self {
-            Portable(std::array::from_fn(|c| self.0[c] / o.0[c]))
         }
     }
 
@@ -346,11 +396,6 @@ mod lanes {
             unsafe fn mul(self, o: Self) -> Self {
                 Avx512(_mm512_mul_pd(self.0, o.0))
             }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn div(self, o: Self) -> Self {
-                Avx512(_mm512_div_pd(self.0, o.0))
-            }
         }
 
         #[derive(Clone, Copy)]
@@ -388,11 +433,6 @@ mod lanes {
             #[target_feature(enable = "avx2")]
             unsafe fn mul(self, o: Self) -> Self {
                 Avx2(_mm256_mul_pd(self.0, o.0), _mm256_mul_pd(self.1, o.1))
-            }
-            #[inline]
-            #[target_feature(enable = "avx2")]
-            unsafe fn div(self, o: Self) -> Self {
-                Avx2(_mm256_div_pd(self.0, o.0), _mm256_div_pd(self.1, o.1))
             }
         }
     }
@@ -725,6 +765,7 @@ impl CholeskyPattern {
             pattern: self,
             values: zeroed_large(self.row_idx.len(), 0.0, "matrix values")?,
             factor: zeroed_large(self.symbolic.len_val(), 0.0, "Cholesky factor")?,
+            inverse_diagonal: Vec::new(),
             stack: MemBuffer::try_new(req)
                 .map_err(|_| Error::too_large("cannot allocate the Cholesky workspace"))?,
         })
@@ -754,6 +795,7 @@ pub struct CholeskyFactor<'p> {
     pattern: &'p CholeskyPattern,
     values: Vec<f64>,
     factor: Vec<f64>,
+    inverse_diagonal: Vec<f64>,
     stack: MemBuffer,
 }
 
@@ -778,8 +820,13 @@ impl CholeskyFactor<'_> {
                 MemStack::new(&mut self.stack),
                 Default::default(),
             )
-            .map(|_| ())
-            .map_err(|e| Error::numerical(format!("the matrix is not positive definite ({e:?})")))
+            .map_err(|e| {
+                Error::numerical(format!("the matrix is not positive definite ({e:?})"))
+            })?;
+        if let Some(sn) = &p.supernodes {
+            sn.inverse_diagonal(&self.factor, &mut self.inverse_diagonal);
+        }
+        Ok(())
     }
 
     /// y = A x with the current `values` (not the factor), x and y in vertex numbering.
@@ -848,7 +895,7 @@ impl CholeskyFactor<'_> {
         for (k, &v) in sn.perm_fwd.iter().enumerate() {
             permuted[k * B..(k + 1) * B].copy_from_slice(&x[v * B..(v + 1) * B]);
         }
-        sn.solve_block8(&self.factor, permuted, &mut ws.tmp);
+        sn.solve_block8(&self.factor, &self.inverse_diagonal, permuted);
         for (k, &v) in sn.perm_fwd.iter().enumerate() {
             x[v * B..(v + 1) * B].copy_from_slice(&permuted[k * B..(k + 1) * B]);
         }
@@ -971,15 +1018,16 @@ mod tests {
             .map(|i| rhs[sn.perm_fwd[i / 8] * 8 + i % 8])
             .collect();
         let mut portable = permuted.clone();
-        let mut tmp = Vec::new();
         // SAFETY: 8 entries per row.
-        unsafe { sn.solve_block8_lanes::<lanes::Portable>(&f.factor, &mut portable, &mut tmp) };
+        unsafe {
+            sn.solve_block8_lanes::<lanes::Portable>(&f.factor, &f.inverse_diagonal, &mut portable)
+        };
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 let mut y = permuted.clone();
                 // SAFETY: the CPU has AVX2.
-                unsafe { sn.solve_block8_avx2(&f.factor, &mut y, &mut tmp) };
+                unsafe { sn.solve_block8_avx2(&f.factor, &f.inverse_diagonal, &mut y) };
                 assert!(
                     y.iter()
                         .zip(&portable)
@@ -989,7 +1037,7 @@ mod tests {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 let mut y = permuted.clone();
                 // SAFETY: the CPU has AVX-512F.
-                unsafe { sn.solve_block8_avx512(&f.factor, &mut y, &mut tmp) };
+                unsafe { sn.solve_block8_avx512(&f.factor, &f.inverse_diagonal, &mut y) };
                 assert!(
                     y.iter()
                         .zip(&portable)

@@ -101,8 +101,9 @@ pub struct GroupWorkspace<'p> {
     /// Σ of the face areas at each vertex (S_i's weights; constant).
     vertex_area: Vec<f64>,
     phi: Vec<f64>,
-    /// S⁻¹A Φ of every member, and the solutions of the step.
+    /// S⁻¹A Φ of every member (in vertex and in block order), and the solutions of the step.
     rhs: Vec<f64>,
+    rhs_block: Vec<f64>,
     next: Vec<f64>,
     previous: Vec<f64>,
     older: Vec<f64>,
@@ -152,6 +153,7 @@ impl<'a> Flow<'a> {
             vertex_area,
             phi: z(),
             rhs: z(),
+            rhs_block: z(),
             next: z(),
             previous: z(),
             older: z(),
@@ -496,6 +498,9 @@ impl<'a> Flow<'a> {
     /// conjugate gradients from `guess`, all preconditioned by the group's factor in one
     /// block solve per iteration; a member stops at its own `PCG_TOLERANCE`. The rules of
     /// `Flow::pcg` otherwise (give-up of a stale factor, no solve after the last iteration).
+    /// The iterates x, r, z, p, q are kept in the pattern's `block_order` (the factor's), so
+    /// that only the start and the end permute (measured on camelhead: a gather and a scatter
+    /// around every block solve took 4 % of the flow).
     #[inline(always)]
     fn pcg_block(&self, ws: &mut GroupWorkspace, may_give_up: bool) -> Pcg {
         let b_norm = column_dots(&ws.rhs, &ws.rhs).map(f64::sqrt);
@@ -506,17 +511,20 @@ impl<'a> Flow<'a> {
                 set_column(&mut ws.next, c, 0.0);
             }
         }
-        ws.x.copy_from_slice(&ws.guess);
-        self.pattern.apply_block::<B>(&ws.values, &ws.x, &mut ws.q);
+        let order = self.pattern.block_order();
+        gather(&ws.guess, &mut ws.x, order);
+        gather(&ws.rhs, &mut ws.rhs_block, order);
+        self.pattern
+            .apply_block_in_block_order::<B>(&ws.values, &ws.x, &mut ws.q);
         for i in 0..ws.x.len() {
-            ws.r[i] = ws.rhs[i] - ws.q[i];
+            ws.r[i] = ws.rhs_block[i] - ws.q[i];
         }
         let mut rr = column_dots(&ws.r, &ws.r);
         let converged = |active: &mut [bool; B], rr: &[f64; B], ws: &mut GroupWorkspace| {
             for c in 0..B {
                 if active[c] && rr[c].sqrt() <= PCG_TOLERANCE * b_norm[c] {
                     active[c] = false;
-                    copy_column(&ws.x, &mut ws.next, c);
+                    scatter_column(&ws.x, &mut ws.next, c, order);
                 }
             }
         };
@@ -540,10 +548,11 @@ impl<'a> Flow<'a> {
                 ws.gave_up += 1;
                 // The converged members' solutions stay in `x`, so the restart finds them
                 // converged at once.
-                ws.guess.copy_from_slice(&ws.x);
+                scatter(&ws.x, &mut ws.guess, order);
                 return Pcg::GaveUp;
             }
-            self.pattern.apply_block::<B>(&ws.values, &ws.p, &mut ws.q);
+            self.pattern
+                .apply_block_in_block_order::<B>(&ws.values, &ws.p, &mut ws.q);
             let pq = column_dots(&ws.p, &ws.q);
             let mut alpha = [0.0; B];
             for c in 0..B {
@@ -551,20 +560,22 @@ impl<'a> Flow<'a> {
                     if !(pq[c] > 0.0) {
                         // Breakdown: this member's PCG cannot go on.
                         ws.pcg_iterations += it as u64;
-                        ws.guess.copy_from_slice(&ws.x);
+                        scatter(&ws.x, &mut ws.guess, order);
                         return self.failed(active, may_give_up);
                     }
                     alpha[c] = rz[c] / pq[c];
                 }
             }
+            // The update and r·r in one pass (the same sums as `column_dots`, row by row).
+            rr = [0.0; B];
             let rows = ws.x.chunks_exact_mut(B).zip(ws.r.chunks_exact_mut(B));
             for ((x, r), (p, q)) in rows.zip(ws.p.chunks_exact(B).zip(ws.q.chunks_exact(B))) {
                 for c in 0..B {
                     x[c] += alpha[c] * p[c];
                     r[c] -= alpha[c] * q[c];
+                    rr[c] += r[c] * r[c];
                 }
             }
-            rr = column_dots(&ws.r, &ws.r);
             converged(&mut active, &rr, ws);
             if !active.iter().any(|&a| a) {
                 ws.pcg_iterations += it as u64 + 1;
@@ -589,7 +600,7 @@ impl<'a> Flow<'a> {
             }
         }
         ws.pcg_iterations += PCG_MAX_ITERATIONS as u64;
-        ws.guess.copy_from_slice(&ws.x);
+        scatter(&ws.x, &mut ws.guess, order);
         self.failed(active, may_give_up)
     }
 
@@ -612,7 +623,7 @@ impl<'a> Flow<'a> {
             }
         }
         ws.factor
-            .solve_block8_in_place(&mut ws.z, &mut ws.permuted, &mut ws.solve);
+            .solve_block8_in_block_order(&mut ws.z, &mut ws.permuted, &mut ws.solve);
     }
 }
 
@@ -644,10 +655,27 @@ fn set_column(a: &mut [f64], c: usize, value: f64) {
     a.chunks_exact_mut(B).for_each(|x| x[c] = value);
 }
 
+/// B-interleaved rows from vertex order into block order (`order[k]`: vertex of row k).
 #[inline(always)]
-fn copy_column(from: &[f64], to: &mut [f64], c: usize) {
-    for (t, f) in to.chunks_exact_mut(B).zip(from.chunks_exact(B)) {
-        t[c] = f[c];
+fn gather(from: &[f64], to: &mut [f64], order: &[u32]) {
+    for (t, &v) in to.chunks_exact_mut(B).zip(order) {
+        t.copy_from_slice(row(from, v as usize));
+    }
+}
+
+/// B-interleaved rows from block order back into vertex order.
+#[inline(always)]
+fn scatter(from: &[f64], to: &mut [f64], order: &[u32]) {
+    for (f, &v) in from.chunks_exact(B).zip(order) {
+        row_mut(to, v as usize).copy_from_slice(f);
+    }
+}
+
+/// Column c of `scatter`.
+#[inline(always)]
+fn scatter_column(from: &[f64], to: &mut [f64], c: usize, order: &[u32]) {
+    for (f, &v) in from.chunks_exact(B).zip(order) {
+        to[v as usize * B + c] = f[c];
     }
 }
 

@@ -579,6 +579,15 @@ pub struct CholeskyPattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
+    /// The vertex of each slot's row (`order[row_idx[s]]`): the products read it instead of
+    /// two dependent lookups; a column's first slot is its diagonal.
+    slot_vertex: Vec<u32>,
+    /// `block_order[k]` is the vertex of row k in the numbering the block solve works in
+    /// (the factor's rows; the vertices' own where there are no supernodes), and
+    /// `slot_block_row` each slot's row in it: the group flow keeps its PCG vectors in this
+    /// numbering, so that a block solve permutes nothing.
+    block_order: Vec<u32>,
+    slot_block_row: Vec<u32>,
     /// `order[k]` is the vertex of row and column k.
     order: Vec<usize>,
     diagonal_slot: Vec<usize>,
@@ -652,8 +661,24 @@ impl CholeskyPattern {
             )));
         }
         let supernodes = Supernodes::extract(&symbolic, &order);
+        let slot_vertex: Vec<u32> = row_idx.iter().map(|&r| order[r] as u32).collect();
+        let block_order: Vec<u32> = match &supernodes {
+            Some(sn) => sn.perm_fwd.iter().map(|&v| v as u32).collect(),
+            None => (0..n as u32).collect(),
+        };
+        let mut block_row_of = vec![0u32; n];
+        for (k, &v) in block_order.iter().enumerate() {
+            block_row_of[v as usize] = k as u32;
+        }
+        let slot_block_row = slot_vertex
+            .iter()
+            .map(|&v| block_row_of[v as usize])
+            .collect();
         Ok(CholeskyPattern {
             n,
+            slot_vertex,
+            block_order,
+            slot_block_row,
             col_ptr,
             row_idx,
             order,
@@ -681,58 +706,102 @@ impl CholeskyPattern {
     /// Y = A_c X_c for B matrices on this pattern at once, values interleaved
     /// (values[slot * B + c]) and so are x and y (x[v * B + c], vertex numbering).
     pub fn apply_block<const B: usize>(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
+        self.apply_block_rows::<B>(&self.slot_vertex, values, x, y);
+    }
+
+    /// `apply_block` with x and y in `block_order` (the group flow's PCG numbering).
+    pub fn apply_block_in_block_order<const B: usize>(
+        &self,
+        values: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
+        self.apply_block_rows::<B>(&self.slot_block_row, values, x, y);
+    }
+
+    /// The numbering `solve_block8_in_block_order` and `apply_block_in_block_order` work in:
+    /// `block_order()[k]` is the vertex of row k.
+    pub fn block_order(&self) -> &[u32] {
+        &self.block_order
+    }
+
+    fn apply_block_rows<const B: usize>(
+        &self,
+        rows: &[u32],
+        values: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
         #[cfg(target_arch = "x86_64")]
         {
             if B % 8 == 0 && std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the CPU has AVX-512F (checked just above).
-                unsafe { self.apply_block_avx512::<B>(values, x, y) };
+                unsafe { self.apply_block_avx512::<B>(rows, values, x, y) };
                 return;
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above).
-                unsafe { self.apply_block_avx2::<B>(values, x, y) };
+                unsafe { self.apply_block_avx2::<B>(rows, values, x, y) };
                 return;
             }
         }
-        self.apply_block_portable::<B>(values, x, y);
+        self.apply_block_portable::<B>(rows, values, x, y);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn apply_block_avx512<const B: usize>(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
-        self.apply_block_portable::<B>(values, x, y);
+    unsafe fn apply_block_avx512<const B: usize>(
+        &self,
+        rows: &[u32],
+        values: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
+        self.apply_block_portable::<B>(rows, values, x, y);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn apply_block_avx2<const B: usize>(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
-        self.apply_block_portable::<B>(values, x, y);
+    unsafe fn apply_block_avx2<const B: usize>(
+        &self,
+        rows: &[u32],
+        values: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
+        self.apply_block_portable::<B>(rows, values, x, y);
     }
 
+    /// y = A x for B matrices on the pattern (values[slot · B + c]) and B vectors, rows
+    /// numbered by `rows` (each slot's row).
     #[inline(always)]
-    fn apply_block_portable<const B: usize>(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
+    fn apply_block_portable<const B: usize>(
+        &self,
+        rows: &[u32],
+        values: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
-            let vj = self.order[j];
+            let (first, end) = (self.col_ptr[j], self.col_ptr[j + 1]);
+            let vj = rows[first] as usize;
             let xj: [f64; B] = x[vj * B..vj * B + B].try_into().unwrap();
             let mut acc = [0.0; B];
-            for s in self.col_ptr[j]..self.col_ptr[j + 1] {
-                let i = self.row_idx[s];
+            let a = &values[first * B..first * B + B];
+            for c in 0..B {
+                acc[c] += a[c] * xj[c];
+            }
+            for (s, &vi) in rows[first + 1..end].iter().enumerate() {
+                let (s, vi) = (first + 1 + s, vi as usize);
                 let a = &values[s * B..s * B + B];
-                if i == j {
-                    for c in 0..B {
-                        acc[c] += a[c] * xj[c];
-                    }
-                } else {
-                    let vi = self.order[i];
-                    let xi = &x[vi * B..vi * B + B];
-                    for c in 0..B {
-                        acc[c] += a[c] * xi[c];
-                    }
-                    let yi = &mut y[vi * B..vi * B + B];
-                    for c in 0..B {
-                        yi[c] += a[c] * xj[c];
-                    }
+                let xi = &x[vi * B..vi * B + B];
+                for c in 0..B {
+                    acc[c] += a[c] * xi[c];
+                }
+                let yi = &mut y[vi * B..vi * B + B];
+                for c in 0..B {
+                    yi[c] += a[c] * xj[c];
                 }
             }
             let yj = &mut y[vj * B..vj * B + B];
@@ -834,19 +903,17 @@ impl CholeskyFactor<'_> {
         let p = self.pattern;
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..p.n {
-            let vj = p.order[j];
+            let (first, end) = (p.col_ptr[j], p.col_ptr[j + 1]);
+            let vj = p.slot_vertex[first] as usize;
             let xj = x[vj];
             let mut acc = 0.0;
-            for s in p.col_ptr[j]..p.col_ptr[j + 1] {
-                let i = p.row_idx[s];
-                let a = self.values[s];
-                let vi = p.order[i];
-                if i == j {
-                    acc += a * xj;
-                } else {
-                    acc += a * x[vi];
-                    y[vi] += a * xj;
-                }
+            acc += self.values[first] * xj;
+            for (a, &vi) in self.values[first + 1..end]
+                .iter()
+                .zip(&p.slot_vertex[first + 1..end])
+            {
+                acc += a * x[vi as usize];
+                y[vi as usize] += a * xj;
             }
             y[vj] += acc;
         }
@@ -898,6 +965,20 @@ impl CholeskyFactor<'_> {
         sn.solve_block8(&self.factor, &self.inverse_diagonal, permuted);
         for (k, &v) in sn.perm_fwd.iter().enumerate() {
             x[v * B..(v + 1) * B].copy_from_slice(&permuted[k * B..(k + 1) * B]);
+        }
+    }
+
+    /// `solve_block8_in_place` with x in the pattern's `block_order`: nothing is permuted.
+    pub fn solve_block8_in_block_order(
+        &self,
+        x: &mut [f64],
+        permuted: &mut Vec<f64>,
+        ws: &mut SolveWorkspace,
+    ) {
+        match &self.pattern.supernodes {
+            Some(sn) => sn.solve_block8(&self.factor, &self.inverse_diagonal, x),
+            // Without supernodes the block order is the vertices' own.
+            None => self.solve_block8_in_place(x, permuted, ws),
         }
     }
 
@@ -1017,6 +1098,19 @@ mod tests {
         let permuted: Vec<f64> = (0..n * 8)
             .map(|i| rhs[sn.perm_fwd[i / 8] * 8 + i % 8])
             .collect();
+        let order = pattern.block_order();
+        assert!(
+            order
+                .iter()
+                .zip(&sn.perm_fwd)
+                .all(|(&a, &b)| a as usize == b)
+        );
+        let mut in_block_order = permuted.clone();
+        f.solve_block8_in_block_order(&mut in_block_order, &mut Vec::new(), &mut ws);
+        for i in 0..n * 8 {
+            let j = order[i / 8] as usize * 8 + i % 8;
+            assert_eq!(in_block_order[i].to_bits(), block[j].to_bits(), "entry {i}");
+        }
         let mut portable = permuted.clone();
         // SAFETY: 8 entries per row.
         unsafe {
@@ -1074,7 +1168,22 @@ mod tests {
         let mut y = vec![0.0; n * 8];
         pattern.apply_block::<8>(&values, &x, &mut y);
         let mut portable = vec![0.0; n * 8];
-        pattern.apply_block_portable::<8>(&values, &x, &mut portable);
+        pattern.apply_block_portable::<8>(&pattern.slot_vertex, &values, &x, &mut portable);
+        // In block order: the same products, rows permuted.
+        let order = pattern.block_order();
+        let x_block: Vec<f64> = (0..n * 8)
+            .map(|i| x[order[i / 8] as usize * 8 + i % 8])
+            .collect();
+        let mut y_block = vec![0.0; n * 8];
+        pattern.apply_block_in_block_order::<8>(&values, &x_block, &mut y_block);
+        for i in 0..n * 8 {
+            let j = order[i / 8] as usize * 8 + i % 8;
+            assert_eq!(
+                y_block[i].to_bits(),
+                y[j].to_bits(),
+                "block order, entry {i}"
+            );
+        }
         for i in 0..n * 8 {
             assert!(
                 (y[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),

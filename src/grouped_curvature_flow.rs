@@ -18,9 +18,9 @@
 //! own early stop. Results depend on the group (the preconditioner is the group's), and the
 //! groups depend on the mesh only (`source_groups`), never on the thread count.
 //!
-//! Memory: a group workspace holds 13 vertex vectors and the face norms (about 2 more) of 8
-//! members each, and the members' matrix values (about 4 more): about 1.2 kB per vertex and
-//! thread besides its factor (14 MB at 11k vertices), against R's 8 n² bytes; like the
+//! Memory: a group workspace holds 14 vertex vectors and the face norms (about 2 more) of 8
+//! members each, and the members' matrix values (about 4 more): about 1.3 kB per vertex and
+//! thread besides its factor (15 MB at 11k vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
 
 use crate::curvature_flow::{

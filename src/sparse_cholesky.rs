@@ -704,12 +704,8 @@ impl CholeskyPattern {
     }
 
     /// Y = A_c X_c for B matrices on this pattern at once, values interleaved
-    /// (values[slot * B + c]) and so are x and y (x[v * B + c], vertex numbering).
-    pub fn apply_block<const B: usize>(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
-        self.apply_block_rows::<B>(&self.slot_vertex, values, x, y);
-    }
-
-    /// `apply_block` with x and y in `block_order` (the group flow's PCG numbering).
+    /// (values[slot * B + c]) and so are x and y (x[k * B + c]), rows numbered in
+    /// `block_order` (the group flow's PCG numbering).
     pub fn apply_block_in_block_order<const B: usize>(
         &self,
         values: &[f64],
@@ -1141,7 +1137,8 @@ mod tests {
         }
     }
 
-    /// The interleaved product of 8 matrices against each matrix's own product, on every path.
+    /// The interleaved product of 8 matrices against each matrix's own product, on every path,
+    /// in vertex and in block order.
     #[test]
     fn block_product_matches_single_products() {
         let (pattern, edges) = grid_factor(12);
@@ -1166,7 +1163,7 @@ mod tests {
             }
         }
         let mut y = vec![0.0; n * 8];
-        pattern.apply_block::<8>(&values, &x, &mut y);
+        pattern.apply_block_rows::<8>(&pattern.slot_vertex, &values, &x, &mut y);
         let mut portable = vec![0.0; n * 8];
         pattern.apply_block_portable::<8>(&pattern.slot_vertex, &values, &x, &mut portable);
         // In block order: the same products, rows permuted.

@@ -17,10 +17,10 @@
 //! as in exact mode (`spectral_embedding::default_sigma`). A component of more than
 //! `flow_vertices` vertices (default `DEFAULT_FLOW_VERTICES`) has its flows run on a proxy:
 //! its isotropic remesh with about that many vertices (`isotropic_remeshing`; only creases
-//! above `PROXY_FEATURE_ANGLE_DEG` kept, unless the curvature weight is on). The landmarks are chosen there and the reverse
-//! estimate made there; each row is carried back to the component's own vertices by
-//! barycentric interpolation at their closest points on the proxy, and each landmark becomes
-//! the component vertex nearest to it. The flow's cost grows faster than n, and what it
+//! above `PROXY_FEATURE_ANGLE_DEG` kept, unless the curvature weight is on). The landmarks
+//! are chosen there and the reverse estimate made there; each row is carried back to the
+//! component's own vertices by barycentric interpolation at their closest points on the
+//! proxy, and each landmark becomes the component vertex nearest to it. The flow's cost grows faster than n, and what it
 //! resolves — which part a vertex belongs to, where the necks are — is a coarse-scale
 //! feature: a 100k-vertex mesh then costs about what a 4k one does, plus the remeshing.
 //!
@@ -550,8 +550,7 @@ fn build_proxy(
     let info = proxy.topology.info;
     // A remesh that keeps creases can come out larger than asked, even larger than the mesh
     // (with the curvature weight on, creases above 30° are kept: the decimated knight, 502
-    // vertices, asked for 300, gave 527): then the mesh itself is
-    // both cheaper and exact.
+    // vertices, asked for 300, gave 527): then the mesh itself is both cheaper and exact.
     let usable = info.n_components == 1
         && info.n_unreferenced_vertices == 0
         && proxy.n_vertices() >= MIN_FLOW_VERTICES

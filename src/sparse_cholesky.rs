@@ -860,6 +860,9 @@ pub struct CholeskyFactor<'p> {
     pattern: &'p CholeskyPattern,
     values: Vec<f64>,
     factor: Vec<f64>,
+    /// 1 / L_jj per factor column, for the block solve. Computed at every factorisation
+    /// (measured on an 11k-vertex grid: 0.03 ms against 5.8 ms for the factorisation) rather
+    /// than on the first block solve, so that it is never stale.
     inverse_diagonal: Vec<f64>,
     stack: MemBuffer,
 }

@@ -6,7 +6,8 @@
 //! factorisations (a stale factor preconditions a few steps) and in single-vector
 //! triangular solves, both bound by the short loops of a mesh's small supernodes rather than
 //! by arithmetic. The fields of neighbouring sources are nearly the same function (they
-//! differ near the sources), so one factor of the group's *mean* matrix preconditions every
+//! differ near the sources), so one factor of the group's *mean* matrix (weighted towards
+//! the members that needed the most iterations, `refactorize_mean`) preconditions every
 //! member's PCG, and the members' vectors are interleaved (x[v · B + c]) so that each
 //! triangular solve, product and assembly reads the shared structure once for all B and
 //! vectorises across them. The members still solve their own systems to the same
@@ -117,6 +118,9 @@ pub struct GroupWorkspace<'p> {
     /// Members still flowing (not padding, not constant, not stopped early).
     live: [bool; B],
     refactor: bool,
+    /// PCG iterations each member needed in its last solve (`PCG_MAX_ITERATIONS` if it did
+    /// not converge): its weight in the next mean factor.
+    member_iterations: [usize; B],
     /// Numeric factorisations, PCG iterations of the group (block solves) and stale-factor
     /// PCG runs given up, so far (for benchmarks).
     pub factorizations: u64,
@@ -166,6 +170,7 @@ impl<'a> Flow<'a> {
             floor: [1.0; B],
             live: [false; B],
             refactor: true,
+            member_iterations: [1; B],
             factorizations: 0,
             pcg_iterations: 0,
             gave_up: 0,
@@ -261,6 +266,7 @@ impl<'a> Flow<'a> {
             };
         }
         ws.refactor = true;
+        ws.member_iterations = [1; B];
         let mut steps = 0u64;
         for step in 0..self.params.iterations {
             if !ws.live.iter().any(|&l| l) {
@@ -447,20 +453,35 @@ impl<'a> Flow<'a> {
         }
     }
 
-    /// Factors the mean of the live members' matrices (the mean of SPD matrices is SPD).
+    /// Factors a weighted mean of the live members' matrices (SPD, as the matrices are),
+    /// each weighted by the PCG iterations it needed in the last solve: the group iterates
+    /// until its slowest member converges, so the factor leans towards the slow ones. Measured
+    /// with `GROUPED=1 examples/gcf_flow_timing` (24 groups), against the plain mean: block
+    /// iterations per group step camelhead 6.29 → 6.00, horse10k 7.05 → 6.62, factorisations
+    /// per source step 0.078 → 0.075 and 0.088 → 0.081; the iterations squared as weights gave
+    /// 6.44 on camelhead (8 groups, 6.38 for the plain mean there), 1 + iterations 6.06.
     #[inline(always)]
     fn refactorize_mean(ws: &mut GroupWorkspace, step: u32) -> Result<()> {
         let live = ws.live;
-        let inverse = 1.0 / live.iter().filter(|&&l| l).count().max(1) as f64;
+        let mut weight = [0.0; B];
+        for c in 0..B {
+            if live[c] {
+                weight[c] = ws.member_iterations[c].max(1) as f64;
+            }
+        }
+        let total: f64 = weight.iter().sum();
+        for w in &mut weight {
+            *w /= total.max(f64::MIN_POSITIVE);
+        }
         let members = ws.values.chunks_exact(B);
         for (mean, member) in ws.factor.values_mut().iter_mut().zip(members) {
             let mut sum = 0.0;
             for c in 0..B {
                 if live[c] {
-                    sum += member[c];
+                    sum += member[c] * weight[c];
                 }
             }
-            *mean = sum * inverse;
+            *mean = sum;
         }
         ws.factor
             .factorize()
@@ -520,15 +541,17 @@ impl<'a> Flow<'a> {
             ws.r[i] = ws.rhs_block[i] - ws.q[i];
         }
         let mut rr = column_dots(&ws.r, &ws.r);
-        let converged = |active: &mut [bool; B], rr: &[f64; B], ws: &mut GroupWorkspace| {
-            for c in 0..B {
-                if active[c] && rr[c].sqrt() <= PCG_TOLERANCE * b_norm[c] {
-                    active[c] = false;
-                    scatter_column(&ws.x, &mut ws.next, c, order);
+        let converged =
+            |active: &mut [bool; B], rr: &[f64; B], ws: &mut GroupWorkspace, it: usize| {
+                for c in 0..B {
+                    if active[c] && rr[c].sqrt() <= PCG_TOLERANCE * b_norm[c] {
+                        ws.member_iterations[c] = it;
+                        active[c] = false;
+                        scatter_column(&ws.x, &mut ws.next, c, order);
+                    }
                 }
-            }
-        };
-        converged(&mut active, &rr, ws);
+            };
+        converged(&mut active, &rr, ws, 0);
         if !active.iter().any(|&a| a) {
             return Pcg::Converged(0);
         }
@@ -546,6 +569,7 @@ impl<'a> Flow<'a> {
             {
                 ws.pcg_iterations += it as u64;
                 ws.gave_up += 1;
+                Self::count_unconverged(ws, &active);
                 // The converged members' solutions stay in `x`, so the restart finds them
                 // converged at once.
                 scatter(&ws.x, &mut ws.guess, order);
@@ -561,6 +585,7 @@ impl<'a> Flow<'a> {
                         // Breakdown: this member's PCG cannot go on.
                         ws.pcg_iterations += it as u64;
                         scatter(&ws.x, &mut ws.guess, order);
+                        Self::count_unconverged(ws, &active);
                         return self.failed(active, may_give_up);
                     }
                     alpha[c] = rz[c] / pq[c];
@@ -576,7 +601,7 @@ impl<'a> Flow<'a> {
                     rr[c] += r[c] * r[c];
                 }
             }
-            converged(&mut active, &rr, ws);
+            converged(&mut active, &rr, ws, it + 1);
             if !active.iter().any(|&a| a) {
                 ws.pcg_iterations += it as u64 + 1;
                 return Pcg::Converged(it + 1);
@@ -601,7 +626,18 @@ impl<'a> Flow<'a> {
         }
         ws.pcg_iterations += PCG_MAX_ITERATIONS as u64;
         scatter(&ws.x, &mut ws.guess, order);
+        Self::count_unconverged(ws, &active);
         self.failed(active, may_give_up)
+    }
+
+    /// The members still iterating when a PCG stops unconverged count as the dearest.
+    #[inline(always)]
+    fn count_unconverged(ws: &mut GroupWorkspace, active: &[bool; B]) {
+        for c in 0..B {
+            if active[c] {
+                ws.member_iterations[c] = PCG_MAX_ITERATIONS;
+            }
+        }
     }
 
     /// A stale factor's failure is a give-up (the caller refactorises); a fresh one's names

@@ -120,12 +120,13 @@ fn main() {
         }
         let st = steps as f64;
         println!(
-            "n {} {sources} groups, {members} sources: {:.3} ms per source per iteration; factorisations per source step {:.3}, group PCG iterations per group step {:.2}, given up {}{}",
+            "n {} {sources} groups, {members} sources: {:.3} ms per source per iteration; factorisations per source step {:.3}, group PCG iterations per group step {:.2}, given up {}, finished alone {}{}",
             ops.n,
             elapsed * 1e3 / st,
             gws.factorizations as f64 / st,
             gws.pcg_iterations as f64 * (members as f64 / sources as f64) / st,
             gws.gave_up,
+            gws.finished_alone,
             if std::env::var("CHECK").is_ok() {
                 format!("; largest difference to single-source flows {worst:.2e} of the range")
             } else {

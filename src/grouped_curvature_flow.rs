@@ -20,8 +20,9 @@
 //! groups depend on the mesh only (`source_groups`), never on the thread count.
 //!
 //! Memory: a group workspace holds 14 vertex vectors and the face norms (about 2 more) of 8
-//! members each, and the members' matrix values (about 4 more): about 1.3 kB per vertex and
-//! thread besides its factor (15 MB at 11k vertices), against R's 8 n² bytes; like the
+//! members each, and the members' matrix values (about 4 more), besides one member's vectors
+//! and values alone: about 1.4 kB per vertex and thread besides its factor (16 MB at 11k
+//! vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
 
 use crate::curvature_flow::{
@@ -29,7 +30,9 @@ use crate::curvature_flow::{
     REFACTOR_AFTER,
 };
 use crate::error::{Error, Result};
-use crate::sparse_cholesky::{CholeskyFactor, GraphAdjacency, SolveWorkspace, breadth_first_order};
+use crate::sparse_cholesky::{
+    CholeskyFactor, GraphAdjacency, SolveWorkspace, breadth_first_order, dot4,
+};
 
 /// Sources per group. Measured on camelhead (11k vertices, one thread, 8 groups each the
 /// first vertex and its nearest neighbours): groups of 2 / 3 / 5 / 8 needed 4.0 / 4.7 / 5.8 /
@@ -115,6 +118,8 @@ pub struct GroupWorkspace<'p> {
     p: Vec<f64>,
     q: Vec<f64>,
     floor: [f64; B],
+    /// One member's matrix and PCG vectors, contiguous in block order (`pcg_alone`).
+    alone: Alone,
     /// Members still flowing (not padding, not constant, not stopped early).
     live: [bool; B],
     refactor: bool,
@@ -126,6 +131,28 @@ pub struct GroupWorkspace<'p> {
     pub factorizations: u64,
     pub pcg_iterations: u64,
     pub gave_up: u64,
+    /// PCG solves whose last active member went on alone (`pcg_alone`).
+    pub finished_alone: u64,
+}
+
+/// A member's own matrix values (slot order) and PCG vectors (block order).
+struct Alone {
+    values: Vec<f64>,
+    x: Vec<f64>,
+    r: Vec<f64>,
+    p: Vec<f64>,
+    z: Vec<f64>,
+    q: Vec<f64>,
+}
+
+/// The CG state of the member `pcg_alone` continues: iterations done, its r·r at the start
+/// and now, its r·z and ‖b‖.
+struct AloneState {
+    done: usize,
+    rr0: f64,
+    rr: f64,
+    rz: f64,
+    b_norm: f64,
 }
 
 /// How a group's PCG ended.
@@ -168,12 +195,21 @@ impl<'a> Flow<'a> {
             p: z(),
             q: z(),
             floor: [1.0; B],
+            alone: Alone {
+                values: vec![0.0; self.pattern.value_len()],
+                x: vec![0.0; n],
+                r: vec![0.0; n],
+                p: vec![0.0; n],
+                z: vec![0.0; n],
+                q: vec![0.0; n],
+            },
             live: [false; B],
             refactor: true,
             member_iterations: [1; B],
             factorizations: 0,
             pcg_iterations: 0,
             gave_up: 0,
+            finished_alone: 0,
         })
     }
 
@@ -609,6 +645,18 @@ impl<'a> Flow<'a> {
             if it + 1 == PCG_MAX_ITERATIONS {
                 break;
             }
+            let mut left = (0..B).filter(|&c| active[c]);
+            if let (Some(c), None) = (left.next(), left.next()) {
+                ws.pcg_iterations += it as u64 + 1;
+                let state = AloneState {
+                    done: it + 1,
+                    rr0: rr0[c],
+                    rr: rr[c],
+                    rz: rz[c],
+                    b_norm: b_norm[c],
+                };
+                return self.pcg_alone(ws, c, state, may_give_up);
+            }
             Self::precondition(ws, &active);
             let rz_next = column_dots(&ws.r, &ws.z);
             let mut beta = [0.0; B];
@@ -628,6 +676,92 @@ impl<'a> Flow<'a> {
         scatter(&ws.x, &mut ws.guess, order);
         Self::count_unconverged(ws, &active);
         self.failed(active, may_give_up)
+    }
+
+    /// The rest of `pcg_block` for its last active member c, on single vectors: a block
+    /// solve costs as much for one member as for eight. Entered after an update of x and r
+    /// (iteration `done`), with the CG state of c; the same iterations as `pcg_block`, so the
+    /// result differs from staying in the block by rounding only. Measured on camelhead (see
+    /// the README's session 11).
+    fn pcg_alone(
+        &self,
+        ws: &mut GroupWorkspace,
+        c: usize,
+        s: AloneState,
+        may_give_up: bool,
+    ) -> Pcg {
+        let order = self.pattern.block_order();
+        let a = &mut ws.alone;
+        for (v, m) in a.values.iter_mut().zip(ws.values.chunks_exact(B)) {
+            *v = m[c];
+        }
+        for k in 0..order.len() {
+            a.x[k] = ws.x[k * B + c];
+            a.r[k] = ws.r[k * B + c];
+            a.p[k] = ws.p[k * B + c];
+        }
+        let (mut rr, mut rz) = (s.rr, s.rz);
+        let mut done = s.done;
+        ws.finished_alone += 1;
+        let outcome = loop {
+            // The end of the last iteration: z = M⁻¹ r and the next direction.
+            a.z.copy_from_slice(&a.r);
+            ws.factor.solve_in_block_order(&mut a.z, &mut ws.solve);
+            let rz_next = dot4(&a.r, &a.z);
+            let beta = rz_next / rz;
+            rz = rz_next;
+            for (p, &z) in a.p.iter_mut().zip(&a.z) {
+                *p = z + beta * *p;
+            }
+            if may_give_up
+                && done >= GIVE_UP_CHECK
+                && Flow::iterations_to_go(s.rr0, rr, done, s.b_norm) > GIVE_UP_REMAINING
+            {
+                ws.gave_up += 1;
+                break Pcg::GaveUp;
+            }
+            self.pattern
+                .apply_block_in_block_order::<1>(&a.values, &a.p, &mut a.q);
+            let pq = dot4(&a.p, &a.q);
+            if !(pq > 0.0) {
+                break Pcg::Failed([false; B]);
+            }
+            let alpha = rz / pq;
+            rr = 0.0;
+            for ((x, r), (&p, &q)) in a.x.iter_mut().zip(&mut a.r).zip(a.p.iter().zip(&a.q)) {
+                *x += alpha * p;
+                *r -= alpha * q;
+                rr += *r * *r;
+            }
+            done += 1;
+            ws.pcg_iterations += 1;
+            if rr.sqrt() <= PCG_TOLERANCE * s.b_norm {
+                break Pcg::Converged(done);
+            }
+            if done == PCG_MAX_ITERATIONS {
+                break Pcg::Failed([false; B]);
+            }
+        };
+        match outcome {
+            Pcg::Converged(its) => {
+                ws.member_iterations[c] = its;
+                for (k, &v) in order.iter().enumerate() {
+                    ws.next[v as usize * B + c] = a.x[k];
+                }
+                outcome
+            }
+            _ => {
+                // As `pcg_block` ends unconverged: every member's iterate into `guess`.
+                for k in 0..order.len() {
+                    ws.x[k * B + c] = a.x[k];
+                }
+                scatter(&ws.x, &mut ws.guess, order);
+                let mut active = [false; B];
+                active[c] = true;
+                Self::count_unconverged(ws, &active);
+                self.failed(active, may_give_up)
+            }
+        }
     }
 
     /// The members still iterating when a PCG stops unconverged count as the dearest.
@@ -830,6 +964,7 @@ mod tests {
                 assert!(diff < 1e-4 * range, "source {s}: {diff} of range {range}");
             }
             if members.len() == GROUP_SIZE {
+                assert!(gws.finished_alone > 0, "no solve was finished alone");
                 let grouped = gws.factorizations - before;
                 assert!(
                     2 * grouped < single_factorizations,

@@ -981,6 +981,15 @@ impl CholeskyFactor<'_> {
         }
     }
 
+    /// y ← A⁻¹ y for one vector in the pattern's `block_order` (nothing is permuted).
+    pub fn solve_in_block_order(&self, y: &mut [f64], ws: &mut SolveWorkspace) {
+        match &self.pattern.supernodes {
+            Some(sn) => sn.solve(&self.factor, y, &mut ws.tmp),
+            // Without supernodes the block order is the vertices' own.
+            None => self.solve_in_place(y, ws),
+        }
+    }
+
     /// x ← A⁻¹ x, x in vertex numbering, with the last factorisation.
     pub fn solve_in_place(&self, x: &mut [f64], ws: &mut SolveWorkspace) {
         let p = self.pattern;

@@ -681,8 +681,10 @@ impl<'a> Flow<'a> {
     /// The rest of `pcg_block` for its last active member c, on single vectors: a block
     /// solve costs as much for one member as for eight. Entered after an update of x and r
     /// (iteration `done`), with the CG state of c; the same iterations as `pcg_block`, so the
-    /// result differs from staying in the block by rounding only. Measured on camelhead (see
-    /// the README's session 11).
+    /// result differs from staying in the block by rounding only. Measured on camelhead: half
+    /// of the group solves end alone (214 of 400 on 4 groups), and 8 groups on one thread in 4
+    /// interleaved pairs took 2.27 / 2.14 / 2.09 / 2.05 → 2.21 / 2.06 / 2.02 / 1.97 ms per
+    /// source and step.
     fn pcg_alone(
         &self,
         ws: &mut GroupWorkspace,

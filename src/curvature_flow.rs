@@ -335,10 +335,7 @@ impl<'a> Flow<'a> {
             if it == PCG_MAX_ITERATIONS {
                 break;
             }
-            if may_give_up
-                && it >= GIVE_UP_CHECK
-                && Self::iterations_to_go(rr0, rr, it, b_norm) > GIVE_UP_REMAINING
-            {
+            if may_give_up && Self::not_worth_going_on(rr0, rr, it, b_norm) {
                 ws.pcg_iterations += it as u64;
                 ws.gave_up += 1;
                 ws.guess.copy_from_slice(&ws.x);
@@ -375,9 +372,15 @@ impl<'a> Flow<'a> {
         false
     }
 
+    /// The give-up rule of a stale factor's PCG (every PCG of the flows): after at least
+    /// `GIVE_UP_CHECK` iterations, more than `GIVE_UP_REMAINING` still to go.
+    pub(crate) fn not_worth_going_on(rr0: f64, rr: f64, it: usize, b_norm: f64) -> bool {
+        it >= GIVE_UP_CHECK && Self::iterations_to_go(rr0, rr, it, b_norm) > GIVE_UP_REMAINING
+    }
+
     /// Iterations still needed to reach the tolerance at the mean rate so far (infinite when
     /// the residual has not decreased).
-    pub(crate) fn iterations_to_go(rr0: f64, rr: f64, it: usize, b_norm: f64) -> f64 {
+    fn iterations_to_go(rr0: f64, rr: f64, it: usize, b_norm: f64) -> f64 {
         let rate = (rr / rr0).powf(0.5 / it as f64);
         if !(rate < 1.0) {
             return f64::INFINITY;

@@ -20,9 +20,10 @@
 //! above `PROXY_FEATURE_ANGLE_DEG` kept, unless the curvature weight is on). The landmarks
 //! are chosen there and the reverse estimate made there; each row is carried back to the
 //! component's own vertices by barycentric interpolation at their closest points on the
-//! proxy, and each landmark becomes the component vertex nearest to it. The flow's cost grows faster than n, and what it
-//! resolves — which part a vertex belongs to, where the necks are — is a coarse-scale
-//! feature: a 100k-vertex mesh then costs about what a 4k one does, plus the remeshing.
+//! proxy, and each landmark becomes the component vertex nearest to it. The flow's cost
+//! grows faster than n, and what it resolves — which part a vertex belongs to, where the
+//! necks are — is a coarse-scale feature: a 100k-vertex mesh then costs about what a 4k one
+//! does, plus the remeshing.
 //!
 //! Sources run in parallel, one per thread (each with its own numeric factor on the shared
 //! symbolic analysis): every row is computed by the same sequential code whatever the thread

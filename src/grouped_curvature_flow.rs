@@ -26,8 +26,7 @@
 //! single-source workspace it is not counted against the memory limit.
 
 use crate::curvature_flow::{
-    Flow, GIVE_UP_CHECK, GIVE_UP_REMAINING, GRADIENT_FLOOR, PCG_MAX_ITERATIONS, PCG_TOLERANCE,
-    REFACTOR_AFTER,
+    Flow, GRADIENT_FLOOR, PCG_MAX_ITERATIONS, PCG_TOLERANCE, REFACTOR_AFTER,
 };
 use crate::error::{Error, Result};
 use crate::sparse_cholesky::{
@@ -597,11 +596,8 @@ impl<'a> Flow<'a> {
         let rr0 = rr;
         for it in 0..PCG_MAX_ITERATIONS {
             if may_give_up
-                && it >= GIVE_UP_CHECK
-                && (0..B).any(|c| {
-                    active[c]
-                        && Flow::iterations_to_go(rr0[c], rr[c], it, b_norm[c]) > GIVE_UP_REMAINING
-                })
+                && (0..B)
+                    .any(|c| active[c] && Flow::not_worth_going_on(rr0[c], rr[c], it, b_norm[c]))
             {
                 ws.pcg_iterations += it as u64;
                 ws.gave_up += 1;
@@ -715,10 +711,7 @@ impl<'a> Flow<'a> {
             for (p, &z) in a.p.iter_mut().zip(&a.z) {
                 *p = z + beta * *p;
             }
-            if may_give_up
-                && done >= GIVE_UP_CHECK
-                && Flow::iterations_to_go(s.rr0, rr, done, s.b_norm) > GIVE_UP_REMAINING
-            {
+            if may_give_up && Flow::not_worth_going_on(s.rr0, rr, done, s.b_norm) {
                 ws.gave_up += 1;
                 break Pcg::GaveUp;
             }

@@ -30,7 +30,8 @@ pub const GRADIENT_FLOOR: f64 = 1e-3;
 
 /// Every step is solved by conjugate gradients preconditioned with the factor of an earlier
 /// step (the weights 1/|∇φ| change little from one step to the next, so a stale factor is a
-/// good preconditioner and a numeric factorisation, ~10× a solve, is saved). The first guess
+/// good preconditioner and a numeric factorisation, ~10× a solve, is saved), scaled by the
+/// change of the diagonal since it was factored (`scale_stale_factor`). The first guess
 /// extrapolates the last steps in time (`first_guess`).
 /// Converged when ‖r‖ ≤ this × ‖b‖. Measured on camelhead (11k vertices, 4 sources, 100
 /// steps): against fields solved to 1e-11 the largest difference is 1.3e-5 of the field's
@@ -136,6 +137,12 @@ pub struct FlowWorkspace<'p> {
     z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
+    /// The diagonal of the matrix last factored, and the stale factor's diagonal scaling
+    /// for the current matrix (`scale_stale_factor`); `scaled` is false while the factor is
+    /// fresh.
+    factored_diagonal: Vec<f64>,
+    scale: Vec<f64>,
+    scaled: bool,
     /// The factor is of an older matrix whose PCG became slow: refactorise at the next step.
     refactor: bool,
     /// Numeric factorisations and PCG iterations so far (for benchmarks).
@@ -193,6 +200,9 @@ impl<'a> Flow<'a> {
             z: vec![0.0; self.ops.n],
             p: vec![0.0; self.ops.n],
             q: vec![0.0; self.ops.n],
+            factored_diagonal: vec![0.0; self.ops.n],
+            scale: vec![1.0; self.ops.n],
+            scaled: false,
             refactor: true,
             factorizations: 0,
             pcg_iterations: 0,
@@ -239,11 +249,13 @@ impl<'a> Flow<'a> {
             self.first_guess(phi, ws, step);
             let fresh = step == 0 || ws.refactor;
             if fresh {
-                Self::refactorize(ws, step)?;
+                self.refactorize(ws, step)?;
+            } else {
+                self.scale_stale_factor(ws);
             }
             let mut solved = Self::pcg(ws, !fresh);
             if !solved && !fresh {
-                Self::refactorize(ws, step)?;
+                self.refactorize(ws, step)?;
                 solved = Self::pcg(ws, false);
             }
             if !solved {
@@ -291,13 +303,56 @@ impl<'a> Flow<'a> {
         }
     }
 
-    fn refactorize(ws: &mut FlowWorkspace, step: u32) -> Result<()> {
+    fn refactorize(&self, ws: &mut FlowWorkspace, step: u32) -> Result<()> {
         ws.factor
             .factorize()
             .map_err(|e| Error::numerical(format!("GCF step {step}: {}", e.message)))?;
+        let values = ws.factor.values_mut();
+        for (v, d) in ws.factored_diagonal.iter_mut().enumerate() {
+            *d = values[self.pattern.diagonal_slot(v)];
+        }
+        ws.scaled = false;
         ws.factorizations += 1;
         ws.refactor = false;
         Ok(())
+    }
+
+    /// The stale factor M of an earlier step's matrix, scaled for the current matrix A:
+    /// z = D M⁻¹ D r with d = (M_ii / A_ii)^¼, the diagonal scaling that exact mode's groups
+    /// apply to their mean factor (`grouped_curvature_flow`'s `scale_preconditioner`, where
+    /// the exponent was measured). From step to step the weights 1/|∇φ| change mostly by a
+    /// factor that varies over the surface, which the scaling absorbs. It gains less here
+    /// than in the groups, where the factor is not any member's own matrix: one thread, each
+    /// source flowed unscaled and scaled in turn in one process, PCG iterations per step,
+    /// factorisations per step and ms per source and step: camelhead (8 sources) 2.81 → 2.76,
+    /// 0.338 → 0.328, 10.60 → 10.27; horse10k (8) 2.65 → 2.60, 0.256 → 0.251, 6.54 → 6.36;
+    /// spot (16) 2.54 → 2.36, 0.225 → 0.206, 1.38 → 1.31. The exponent ½ was worse again
+    /// (camelhead 2.87 iterations, 0.403 factorisations).
+    fn scale_stale_factor(&self, ws: &mut FlowWorkspace) {
+        let values = ws.factor.values_mut();
+        for (v, (d, &m)) in ws.scale.iter_mut().zip(&ws.factored_diagonal).enumerate() {
+            let ratio = m / values[self.pattern.diagonal_slot(v)];
+            *d = if ratio > 0.0 && ratio.is_finite() {
+                ratio.sqrt().sqrt()
+            } else {
+                1.0
+            };
+        }
+        ws.scaled = true;
+    }
+
+    /// z = M⁻¹ r with the factor, scaled while it is stale (`scale_stale_factor`).
+    fn precondition_single(ws: &mut FlowWorkspace) {
+        if ws.scaled {
+            for ((z, &r), &d) in ws.z.iter_mut().zip(&ws.r).zip(&ws.scale) {
+                *z = r * d;
+            }
+            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+            ws.z.iter_mut().zip(&ws.scale).for_each(|(z, &d)| *z *= d);
+        } else {
+            ws.z.copy_from_slice(&ws.r);
+            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+        }
     }
 
     /// Solves the assembled system for `ws.next` (right-hand side in, solution out) by
@@ -319,8 +374,7 @@ impl<'a> Flow<'a> {
         for i in 0..ws.x.len() {
             ws.r[i] = ws.next[i] - ws.q[i];
         }
-        ws.z.copy_from_slice(&ws.r);
-        ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+        Self::precondition_single(ws);
         ws.p.copy_from_slice(&ws.z);
         let mut rz = dot4(&ws.r, &ws.z);
         let mut rr = dot4(&ws.r, &ws.r);
@@ -358,8 +412,7 @@ impl<'a> Flow<'a> {
                 // source and step on camelhead; the same bits).
                 continue;
             }
-            ws.z.copy_from_slice(&ws.r);
-            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
+            Self::precondition_single(ws);
             let rz_next = dot4(&ws.r, &ws.z);
             let beta = rz_next / rz;
             rz = rz_next;
@@ -481,6 +534,9 @@ pub(crate) mod tests {
         let (mesh, ops, pattern) = torus_setup(60, 16);
         let params = FlowParams {
             iterations: 60,
+            // Three times the default step, so that the stale factor's PCG is given up at
+            // times (4 runs here; none at the default since its diagonal scaling).
+            time_step: 0.03,
             ..FlowParams::default()
         };
         let flow = Flow::new(&ops, &pattern, params);

@@ -7,8 +7,9 @@
 //! triangular solves, both bound by the short loops of a mesh's small supernodes rather than
 //! by arithmetic. The fields of neighbouring sources are nearly the same function (they
 //! differ near the sources), so one factor of the group's *mean* matrix (weighted towards
-//! the members that needed the most iterations, `refactorize_mean`) preconditions every
-//! member's PCG, and the members' vectors are interleaved (x[v · B + c]) so that each
+//! the members that needed the most iterations, `refactorize_mean`), scaled for each member
+//! by its own diagonal (`scale_preconditioner`), preconditions every member's PCG, and the
+//! members' vectors are interleaved (x[v · B + c]) so that each
 //! triangular solve, product and assembly reads the shared structure once for all B and
 //! vectorises across them. The members still solve their own systems to the same
 //! `PCG_TOLERANCE`: a member's field differs from its single-source flow by the solver
@@ -19,9 +20,9 @@
 //! own early stop. Results depend on the group (the preconditioner is the group's), and the
 //! groups depend on the mesh only (`source_groups`), never on the thread count.
 //!
-//! Memory: a group workspace holds 14 vertex vectors and the face norms (about 2 more) of 8
+//! Memory: a group workspace holds 15 vertex vectors and the face norms (about 2 more) of 8
 //! members each, and the members' matrix values (about 4 more), besides one member's vectors
-//! and values alone: about 1.4 kB per vertex and thread besides its factor (16 MB at 11k
+//! and values alone: about 1.5 kB per vertex and thread besides its factor (17 MB at 11k
 //! vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
 
@@ -117,6 +118,9 @@ pub struct GroupWorkspace<'p> {
     p: Vec<f64>,
     q: Vec<f64>,
     floor: [f64; B],
+    /// Each member's diagonal scaling of the group's factor, per row in block order
+    /// (`scale_preconditioner`).
+    scale: Vec<f64>,
     /// One member's matrix and PCG vectors, contiguous in block order (`pcg_alone`).
     alone: Alone,
     /// Members still flowing (not padding, not constant, not stopped early).
@@ -137,6 +141,7 @@ pub struct GroupWorkspace<'p> {
 /// A member's own matrix values (slot order) and PCG vectors (block order).
 struct Alone {
     values: Vec<f64>,
+    scale: Vec<f64>,
     x: Vec<f64>,
     r: Vec<f64>,
     p: Vec<f64>,
@@ -194,8 +199,10 @@ impl<'a> Flow<'a> {
             p: z(),
             q: z(),
             floor: [1.0; B],
+            scale: vec![1.0; n * B],
             alone: Alone {
                 values: vec![0.0; self.pattern.value_len()],
+                scale: vec![0.0; n],
                 x: vec![0.0; n],
                 r: vec![0.0; n],
                 p: vec![0.0; n],
@@ -568,6 +575,7 @@ impl<'a> Flow<'a> {
             }
         }
         let order = self.pattern.block_order();
+        self.scale_preconditioner(ws);
         gather(&ws.guess, &mut ws.x, order);
         gather(&ws.rhs, &mut ws.rhs_block, order);
         self.pattern
@@ -590,9 +598,8 @@ impl<'a> Flow<'a> {
         if !active.iter().any(|&a| a) {
             return Pcg::Converged(0);
         }
-        Self::precondition(ws, &active);
+        let mut rz = Self::precondition(ws, &active);
         ws.p.copy_from_slice(&ws.z);
-        let mut rz = column_dots(&ws.r, &ws.z);
         let rr0 = rr;
         for it in 0..PCG_MAX_ITERATIONS {
             if may_give_up
@@ -653,8 +660,7 @@ impl<'a> Flow<'a> {
                 };
                 return self.pcg_alone(ws, c, state, may_give_up);
             }
-            Self::precondition(ws, &active);
-            let rz_next = column_dots(&ws.r, &ws.z);
+            let rz_next = Self::precondition(ws, &active);
             let mut beta = [0.0; B];
             for c in 0..B {
                 if active[c] {
@@ -694,6 +700,7 @@ impl<'a> Flow<'a> {
             *v = m[c];
         }
         for k in 0..order.len() {
+            a.scale[k] = ws.scale[k * B + c];
             a.x[k] = ws.x[k * B + c];
             a.r[k] = ws.r[k * B + c];
             a.p[k] = ws.p[k * B + c];
@@ -703,8 +710,11 @@ impl<'a> Flow<'a> {
         ws.finished_alone += 1;
         let outcome = loop {
             // The end of the last iteration: z = M⁻¹ r and the next direction.
-            a.z.copy_from_slice(&a.r);
+            for ((z, &r), &d) in a.z.iter_mut().zip(&a.r).zip(&a.scale) {
+                *z = r * d;
+            }
             ws.factor.solve_in_block_order(&mut a.z, &mut ws.solve);
+            a.z.iter_mut().zip(&a.scale).for_each(|(z, &d)| *z *= d);
             let rz_next = dot4(&a.r, &a.z);
             let beta = rz_next / rz;
             rz = rz_next;
@@ -779,16 +789,62 @@ impl<'a> Flow<'a> {
         }
     }
 
-    /// z = M⁻¹ r on the active columns (the others zero, so that their p stays put).
+    /// Member c's diagonal scaling of the group's factor: d = (M_kk / A_c,kk)^¼ per row, so
+    /// that c is preconditioned by D⁻¹ M D⁻¹ (applied as D M⁻¹ D, symmetric positive definite
+    /// as M⁻¹ is), a factor that leans towards c's own matrix. Every member's weights 1/|∇φ|
+    /// differ from the mean's mostly by a factor that varies over the surface, which a
+    /// diagonal scaling absorbs; it also follows each member's matrix from step to step while
+    /// the factor goes stale. The exponent ½ would match the diagonals exactly, but the
+    /// off-diagonal entries do not scale like them where that factor varies fast: block PCG
+    /// iterations per group step with the exponent 0 / 0.1 / 0.2 / ¼ / 0.3 / 0.35 / ½,
+    /// camelhead 8 groups (`GROUPED=1 examples/gcf_flow_timing`): 6.05 / 5.51 / 5.18 / 5.14 /
+    /// 5.29 / 5.53 / 6.73; at ¼ on 24 groups: camelhead 5.99 → 5.04, horse10k 6.61 → 4.89,
+    /// spot 8.47 → 4.37, and factorisations per source step 0.075 → 0.064, 0.082 → 0.062 and
+    /// 0.094 → 0.064. Time, one thread, each group flowed unscaled and scaled in turn in one
+    /// process (the shared machine's speed drifts by ±20 % between runs), ms per source and
+    /// step: camelhead (16 groups) 3.73 → 3.27, horse10k (16) 2.79 → 2.55, spot (24) 0.83 →
+    /// 0.57. Fourth roots cost two square roots per row and member, once per PCG run.
     #[inline(always)]
-    fn precondition(ws: &mut GroupWorkspace, active: &[bool; B]) {
-        for (z, r) in ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B)) {
+    fn scale_preconditioner(&self, ws: &mut GroupWorkspace) {
+        let mean = ws.factor.values_mut();
+        let order = self.pattern.block_order();
+        for (&v, d) in order.iter().zip(ws.scale.chunks_exact_mut(B)) {
+            let slot = self.pattern.diagonal_slot(v as usize);
+            let (m, a) = (mean[slot], row(&ws.values, slot));
             for c in 0..B {
-                z[c] = if active[c] { r[c] } else { 0.0 };
+                // Both diagonals are positive where the matrices are SPD; anything else
+                // (a padded or stopped member) is left unscaled.
+                let ratio = m / a[c];
+                d[c] = if ratio > 0.0 && ratio.is_finite() {
+                    ratio.sqrt().sqrt()
+                } else {
+                    1.0
+                };
+            }
+        }
+    }
+
+    /// z = D M⁻¹ D r on the active columns (the others zero, so that their p stays put), the
+    /// member's scaled preconditioner (`scale_preconditioner`); returns r·z per column.
+    #[inline(always)]
+    fn precondition(ws: &mut GroupWorkspace, active: &[bool; B]) -> [f64; B] {
+        let rows = ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
+        for ((z, r), d) in rows.zip(ws.scale.chunks_exact(B)) {
+            for c in 0..B {
+                z[c] = if active[c] { r[c] * d[c] } else { 0.0 };
             }
         }
         ws.factor
             .solve_block8_in_block_order(&mut ws.z, &mut ws.permuted, &mut ws.solve);
+        let mut rz = [0.0; B];
+        let rows = ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
+        for ((z, r), d) in rows.zip(ws.scale.chunks_exact(B)) {
+            for c in 0..B {
+                z[c] *= d[c];
+                rz[c] += r[c] * z[c];
+            }
+        }
+        rz
     }
 }
 

@@ -558,9 +558,10 @@ impl<'a> Flow<'a> {
     }
 
     /// Every live member's system solved for `next` (right-hand sides in `rhs`) by
-    /// conjugate gradients from `guess`, all preconditioned by the group's factor in one
-    /// block solve per iteration; a member stops at its own `PCG_TOLERANCE`. The rules of
-    /// `Flow::pcg` otherwise (give-up of a stale factor, no solve after the last iteration).
+    /// conjugate gradients from `guess`, all preconditioned by the group's factor (scaled
+    /// for each member, `scale_preconditioner`) in one block solve per iteration; a member
+    /// stops at its own `PCG_TOLERANCE`. The rules of `Flow::pcg` otherwise (give-up of a
+    /// stale factor, no solve after the last iteration).
     /// The iterates x, r, z, p, q are kept in the pattern's `block_order` (the factor's), so
     /// that only the start and the end permute (measured on camelhead: a gather and a scatter
     /// around every block solve took 4 % of the flow).
@@ -709,7 +710,7 @@ impl<'a> Flow<'a> {
         let mut done = s.done;
         ws.finished_alone += 1;
         let outcome = loop {
-            // The end of the last iteration: z = M⁻¹ r and the next direction.
+            // The end of the last iteration: z = D M⁻¹ D r and the next direction.
             for ((z, &r), &d) in a.z.iter_mut().zip(&a.r).zip(&a.scale) {
                 *z = r * d;
             }

@@ -21,6 +21,7 @@
 //! future work, Sect. 5) multiplies m_f: the energy becomes ∫ β δ(φ)|∇φ| and the flow slows
 //! at creases and ridges.
 
+use crate::conjugate_gradients::{self, End, Vectors};
 use crate::error::{Error, Result};
 use crate::sparse_cholesky::{CholeskyFactor, CholeskyPattern, SolveWorkspace, dot4};
 use crate::surface_operators::SurfaceOperators;
@@ -119,6 +120,27 @@ pub struct Flow<'a> {
     pub(crate) beta: Option<Vec<f64>>,
 }
 
+/// The single-source flow's system: the matrix assembled in the factor's values, and its
+/// factor, scaled while it is stale.
+struct SingleSystem<'w, 'p> {
+    factor: &'w CholeskyFactor<'p>,
+    solve: &'w mut SolveWorkspace,
+    scale: Option<&'w [f64]>,
+}
+
+impl conjugate_gradients::System for SingleSystem<'_, '_> {
+    #[inline(always)]
+    fn apply(&mut self, p: &[f64], q: &mut [f64]) {
+        self.factor.apply(p, q);
+    }
+
+    #[inline(always)]
+    fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
+        let (factor, solve) = (self.factor, &mut *self.solve);
+        conjugate_gradients::scaled_solve(r, z, self.scale, |z| factor.solve_in_place(z, solve));
+    }
+}
+
 /// Per-thread buffers of the flow.
 pub struct FlowWorkspace<'p> {
     factor: CholeskyFactor<'p>,
@@ -131,18 +153,12 @@ pub struct FlowWorkspace<'p> {
     previous: Vec<f64>,
     older: Vec<f64>,
     guess: Vec<f64>,
-    x: Vec<f64>,
-    /// PCG vectors: residual, preconditioned residual, direction, A·direction.
-    r: Vec<f64>,
-    z: Vec<f64>,
-    p: Vec<f64>,
-    q: Vec<f64>,
+    /// PCG's vectors (x, r, z, p, q).
+    cg: Vectors,
     /// The diagonal of the matrix last factored, and the stale factor's diagonal scaling
-    /// for the current matrix (`scale_stale_factor`); `scaled` is false while the factor is
-    /// fresh.
+    /// for the current matrix (`scale_stale_factor`).
     factored_diagonal: Vec<f64>,
     scale: Vec<f64>,
-    scaled: bool,
     /// The factor is of an older matrix whose PCG became slow: refactorise at the next step.
     refactor: bool,
     /// Numeric factorisations and PCG iterations so far (for benchmarks).
@@ -195,14 +211,9 @@ impl<'a> Flow<'a> {
             previous: vec![0.0; self.ops.n],
             older: vec![0.0; self.ops.n],
             guess: vec![0.0; self.ops.n],
-            x: vec![0.0; self.ops.n],
-            r: vec![0.0; self.ops.n],
-            z: vec![0.0; self.ops.n],
-            p: vec![0.0; self.ops.n],
-            q: vec![0.0; self.ops.n],
+            cg: Vectors::new(self.ops.n),
             factored_diagonal: vec![0.0; self.ops.n],
             scale: vec![1.0; self.ops.n],
-            scaled: false,
             refactor: true,
             factorizations: 0,
             pcg_iterations: 0,
@@ -311,7 +322,6 @@ impl<'a> Flow<'a> {
         for (v, d) in ws.factored_diagonal.iter_mut().enumerate() {
             *d = values[self.pattern.diagonal_slot(v)];
         }
-        ws.scaled = false;
         ws.factorizations += 1;
         ws.refactor = false;
         Ok(())
@@ -338,91 +348,41 @@ impl<'a> Flow<'a> {
                 1.0
             };
         }
-        ws.scaled = true;
-    }
-
-    /// z = M⁻¹ r with the factor, scaled while it is stale (`scale_stale_factor`).
-    fn precondition_single(ws: &mut FlowWorkspace) {
-        if ws.scaled {
-            for ((z, &r), &d) in ws.z.iter_mut().zip(&ws.r).zip(&ws.scale) {
-                *z = r * d;
-            }
-            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
-            ws.z.iter_mut().zip(&ws.scale).for_each(|(z, &d)| *z *= d);
-        } else {
-            ws.z.copy_from_slice(&ws.r);
-            ws.factor.solve_in_place(&mut ws.z, &mut ws.solve);
-        }
     }
 
     /// Solves the assembled system for `ws.next` (right-hand side in, solution out) by
-    /// conjugate gradients from `ws.guess`, preconditioned by the (stale) factor. False when
-    /// it does not converge in `PCG_MAX_ITERATIONS`, or, with `may_give_up` (a stale factor),
-    /// as soon as its rate predicts more than `GIVE_UP_REMAINING` further iterations; `next`
-    /// is then untouched and `guess` holds the last iterate, from which the caller goes on
-    /// with a fresh factor.
-    fn pcg(ws: &mut FlowWorkspace, may_give_up: bool) -> bool {
-        // Dots with four accumulators (`dot4`): one running sum is a chain of dependent
-        // additions.
+    /// conjugate gradients from `ws.guess`, preconditioned by the factor, scaled while it is
+    /// stale (`scale_stale_factor`). False when it does not converge in `PCG_MAX_ITERATIONS`,
+    /// or, with `stale`, as soon as its rate predicts more than `GIVE_UP_REMAINING` further
+    /// iterations; `next` is then untouched and `guess` holds the last iterate, from which
+    /// the caller goes on with a fresh factor.
+    fn pcg(ws: &mut FlowWorkspace, stale: bool) -> bool {
         let b_norm = dot4(&ws.next, &ws.next).sqrt();
         if b_norm == 0.0 {
             ws.next.iter_mut().for_each(|v| *v = 0.0);
             return true;
         }
-        ws.x.copy_from_slice(&ws.guess);
-        ws.factor.apply(&ws.x, &mut ws.q);
-        for i in 0..ws.x.len() {
-            ws.r[i] = ws.next[i] - ws.q[i];
-        }
-        Self::precondition_single(ws);
-        ws.p.copy_from_slice(&ws.z);
-        let mut rz = dot4(&ws.r, &ws.z);
-        let mut rr = dot4(&ws.r, &ws.r);
-        let rr0 = rr;
-        for it in 0..=PCG_MAX_ITERATIONS {
-            if rr.sqrt() <= PCG_TOLERANCE * b_norm {
-                ws.pcg_iterations += it as u64;
-                ws.refactor = it > REFACTOR_AFTER;
-                ws.next.copy_from_slice(&ws.x);
-                return true;
+        let mut system = SingleSystem {
+            factor: &ws.factor,
+            solve: &mut ws.solve,
+            scale: stale.then_some(&ws.scale[..]),
+        };
+        ws.cg.x.copy_from_slice(&ws.guess);
+        let end = conjugate_gradients::solve(&mut system, &mut ws.cg, &ws.next, b_norm, stale);
+        match end {
+            End::Converged(its) => {
+                ws.pcg_iterations += its as u64;
+                ws.refactor = its > REFACTOR_AFTER;
+                ws.next.copy_from_slice(&ws.cg.x);
+                true
             }
-            if it == PCG_MAX_ITERATIONS {
-                break;
-            }
-            if may_give_up && Self::not_worth_going_on(rr0, rr, it, b_norm) {
-                ws.pcg_iterations += it as u64;
-                ws.gave_up += 1;
-                ws.guess.copy_from_slice(&ws.x);
-                return false;
-            }
-            ws.factor.apply(&ws.p, &mut ws.q);
-            let pq = dot4(&ws.p, &ws.q);
-            if !(pq > 0.0) {
-                break;
-            }
-            let alpha = rz / pq;
-            for i in 0..ws.x.len() {
-                ws.x[i] += alpha * ws.p[i];
-                ws.r[i] -= alpha * ws.q[i];
-            }
-            rr = dot4(&ws.r, &ws.r);
-            if rr.sqrt() <= PCG_TOLERANCE * b_norm || it + 1 == PCG_MAX_ITERATIONS {
-                // Converged (or out of iterations): the check at the loop's head needs no z, and
-                // skipping this solve saves one of the ~4.6 a step took (6.4 → 5.55 ms per
-                // source and step on camelhead; the same bits).
-                continue;
-            }
-            Self::precondition_single(ws);
-            let rz_next = dot4(&ws.r, &ws.z);
-            let beta = rz_next / rz;
-            rz = rz_next;
-            for i in 0..ws.x.len() {
-                ws.p[i] = ws.z[i] + beta * ws.p[i];
+            End::GaveUp(its) | End::Failed(its) => {
+                ws.pcg_iterations += its as u64;
+                ws.gave_up += matches!(end, End::GaveUp(_)) as u64;
+                ws.guess.copy_from_slice(&ws.cg.x);
+                false
             }
         }
-        ws.pcg_iterations += PCG_MAX_ITERATIONS as u64;
-        ws.guess.copy_from_slice(&ws.x);
-        false
     }
 
     /// The give-up rule of a stale factor's PCG (every PCG of the flows): after at least

@@ -26,12 +26,13 @@
 //! vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
 
+use crate::conjugate_gradients::{self, End, Vectors};
 use crate::curvature_flow::{
     Flow, GRADIENT_FLOOR, PCG_MAX_ITERATIONS, PCG_TOLERANCE, REFACTOR_AFTER,
 };
 use crate::error::{Error, Result};
 use crate::sparse_cholesky::{
-    CholeskyFactor, GraphAdjacency, SolveWorkspace, breadth_first_order, dot4,
+    CholeskyFactor, CholeskyPattern, GraphAdjacency, SolveWorkspace, breadth_first_order,
 };
 
 /// Sources per group. Measured on camelhead (11k vertices, one thread, 8 groups each the
@@ -138,25 +139,38 @@ pub struct GroupWorkspace<'p> {
     pub finished_alone: u64,
 }
 
-/// A member's own matrix values (slot order) and PCG vectors (block order).
+/// A member's own matrix values (slot order), its scaling of the group's factor and its PCG
+/// vectors (block order).
 struct Alone {
     values: Vec<f64>,
     scale: Vec<f64>,
-    x: Vec<f64>,
-    r: Vec<f64>,
-    p: Vec<f64>,
-    z: Vec<f64>,
-    q: Vec<f64>,
+    cg: Vectors,
 }
 
-/// The CG state of the member `pcg_alone` continues: iterations done, its r·r at the start
-/// and now, its r·z and ‖b‖.
-struct AloneState {
-    done: usize,
-    rr0: f64,
-    rr: f64,
-    rz: f64,
-    b_norm: f64,
+/// The system of the member `pcg_alone` continues: its own matrix, and the group's factor
+/// with the member's scaling, all in block order.
+struct AloneSystem<'w, 'p> {
+    pattern: &'w CholeskyPattern,
+    values: &'w [f64],
+    factor: &'w CholeskyFactor<'p>,
+    solve: &'w mut SolveWorkspace,
+    scale: &'w [f64],
+}
+
+impl conjugate_gradients::System for AloneSystem<'_, '_> {
+    #[inline(always)]
+    fn apply(&mut self, p: &[f64], q: &mut [f64]) {
+        self.pattern
+            .apply_block_in_block_order::<1>(self.values, p, q);
+    }
+
+    #[inline(always)]
+    fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
+        let (factor, solve) = (self.factor, &mut *self.solve);
+        conjugate_gradients::scaled_solve(r, z, Some(self.scale), |z| {
+            factor.solve_in_block_order(z, solve)
+        });
+    }
 }
 
 /// How a group's PCG ended.
@@ -203,11 +217,7 @@ impl<'a> Flow<'a> {
             alone: Alone {
                 values: vec![0.0; self.pattern.value_len()],
                 scale: vec![0.0; n],
-                x: vec![0.0; n],
-                r: vec![0.0; n],
-                p: vec![0.0; n],
-                z: vec![0.0; n],
-                q: vec![0.0; n],
+                cg: Vectors::new(n),
             },
             live: [false; B],
             refactor: true,
@@ -652,7 +662,7 @@ impl<'a> Flow<'a> {
             let mut left = (0..B).filter(|&c| active[c]);
             if let (Some(c), None) = (left.next(), left.next()) {
                 ws.pcg_iterations += it as u64 + 1;
-                let state = AloneState {
+                let state = conjugate_gradients::State {
                     done: it + 1,
                     rr0: rr0[c],
                     rr: rr[c],
@@ -683,16 +693,17 @@ impl<'a> Flow<'a> {
 
     /// The rest of `pcg_block` for its last active member c, on single vectors: a block
     /// solve costs as much for one member as for eight. Entered after an update of x and r
-    /// (iteration `done`), with the CG state of c; the same iterations as `pcg_block`, so the
-    /// result differs from staying in the block by rounding only. Measured on camelhead: half
-    /// of the group solves end alone (214 of 400 on 4 groups), and 8 groups on one thread in 4
-    /// interleaved pairs took 2.27 / 2.14 / 2.09 / 2.05 → 2.21 / 2.06 / 2.02 / 1.97 ms per
-    /// source and step.
+    /// (iteration `state.done`), with the CG state of c, into the single-vector loop that the
+    /// single-source flow runs too (`conjugate_gradients`): the same iterations as
+    /// `pcg_block`, so the result differs from staying in the block by rounding only. Measured
+    /// on camelhead: half of the group solves end alone (214 of 400 on 4 groups), and 8 groups
+    /// on one thread in 4 interleaved pairs took 2.27 / 2.14 / 2.09 / 2.05 → 2.21 / 2.06 /
+    /// 2.02 / 1.97 ms per source and step.
     fn pcg_alone(
         &self,
         ws: &mut GroupWorkspace,
         c: usize,
-        s: AloneState,
+        mut state: conjugate_gradients::State,
         may_give_up: bool,
     ) -> Pcg {
         let order = self.pattern.block_order();
@@ -702,64 +713,37 @@ impl<'a> Flow<'a> {
         }
         for k in 0..order.len() {
             a.scale[k] = ws.scale[k * B + c];
-            a.x[k] = ws.x[k * B + c];
-            a.r[k] = ws.r[k * B + c];
-            a.p[k] = ws.p[k * B + c];
+            a.cg.x[k] = ws.x[k * B + c];
+            a.cg.r[k] = ws.r[k * B + c];
+            a.cg.p[k] = ws.p[k * B + c];
         }
-        let (mut rr, mut rz) = (s.rr, s.rz);
-        let mut done = s.done;
         ws.finished_alone += 1;
-        let outcome = loop {
-            // The end of the last iteration: z = D M⁻¹ D r and the next direction.
-            for ((z, &r), &d) in a.z.iter_mut().zip(&a.r).zip(&a.scale) {
-                *z = r * d;
-            }
-            ws.factor.solve_in_block_order(&mut a.z, &mut ws.solve);
-            a.z.iter_mut().zip(&a.scale).for_each(|(z, &d)| *z *= d);
-            let rz_next = dot4(&a.r, &a.z);
-            let beta = rz_next / rz;
-            rz = rz_next;
-            for (p, &z) in a.p.iter_mut().zip(&a.z) {
-                *p = z + beta * *p;
-            }
-            if may_give_up && Flow::not_worth_going_on(s.rr0, rr, done, s.b_norm) {
-                ws.gave_up += 1;
-                break Pcg::GaveUp;
-            }
-            self.pattern
-                .apply_block_in_block_order::<1>(&a.values, &a.p, &mut a.q);
-            let pq = dot4(&a.p, &a.q);
-            if !(pq > 0.0) {
-                break Pcg::Failed([false; B]);
-            }
-            let alpha = rz / pq;
-            rr = 0.0;
-            for ((x, r), (&p, &q)) in a.x.iter_mut().zip(&mut a.r).zip(a.p.iter().zip(&a.q)) {
-                *x += alpha * p;
-                *r -= alpha * q;
-                rr += *r * *r;
-            }
-            done += 1;
-            ws.pcg_iterations += 1;
-            if rr.sqrt() <= PCG_TOLERANCE * s.b_norm {
-                break Pcg::Converged(done);
-            }
-            if done == PCG_MAX_ITERATIONS {
-                break Pcg::Failed([false; B]);
-            }
+        let mut system = AloneSystem {
+            pattern: self.pattern,
+            values: &a.values,
+            factor: &ws.factor,
+            solve: &mut ws.solve,
+            scale: &a.scale,
         };
-        match outcome {
-            Pcg::Converged(its) => {
+        let done = state.done;
+        // The block PCG stopped after an update: the next direction first.
+        conjugate_gradients::next_direction(&mut system, &mut a.cg, &mut state);
+        let end = conjugate_gradients::iterate(&mut system, &mut a.cg, state, may_give_up);
+        match end {
+            End::Converged(its) => {
+                ws.pcg_iterations += (its - done) as u64;
                 ws.member_iterations[c] = its;
                 for (k, &v) in order.iter().enumerate() {
-                    ws.next[v as usize * B + c] = a.x[k];
+                    ws.next[v as usize * B + c] = a.cg.x[k];
                 }
-                outcome
+                Pcg::Converged(its)
             }
-            _ => {
+            End::GaveUp(its) | End::Failed(its) => {
+                ws.pcg_iterations += (its - done) as u64;
+                ws.gave_up += matches!(end, End::GaveUp(_)) as u64;
                 // As `pcg_block` ends unconverged: every member's iterate into `guess`.
                 for k in 0..order.len() {
-                    ws.x[k * B + c] = a.x[k];
+                    ws.x[k * B + c] = a.cg.x[k];
                 }
                 scatter(&ws.x, &mut ws.guess, order);
                 let mut active = [false; B];

@@ -14,6 +14,7 @@
 //! generates shapes whose parts are known.
 //! [`ffi`] is the C boundary and nothing else.
 
+mod conjugate_gradients;
 pub mod curvature_flow;
 pub mod eigen;
 pub mod error;

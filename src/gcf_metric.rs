@@ -681,10 +681,11 @@ fn group_rows<'a>(
     flow.evolve_group(&mut fields, ws, keep_going)
 }
 
-/// Computes every source's row, group by group; groups are dealt to threads round-robin (a
-/// fixed assignment, and each group's arithmetic is sequential, so the result does not
-/// depend on the threads). The calling thread takes a share too and reports progress
-/// between its flow steps.
+/// Computes every source's row, group by group; each thread takes the next group from a
+/// shared queue when it is done with one (each group's arithmetic is sequential and its own,
+/// so the result does not depend on which thread takes it, nor on the thread count; a fixed
+/// round-robin deal left one thread idle while the other finished its share). The calling
+/// thread takes groups too and reports progress between its flow steps.
 #[allow(clippy::too_many_arguments)]
 fn run_sources(
     s: &ComponentSetup,
@@ -699,28 +700,32 @@ fn run_sources(
     let n = s.ops.n;
     let threads = threads.clamp(1, groups.len().max(1));
     let mut unassigned: Vec<Option<&mut [f64]>> = rows.chunks_mut(n).map(Some).collect();
-    type Share<'r> = Vec<Vec<(usize, &'r mut [f64])>>;
-    let mut shares: Vec<Share> = (0..threads).map(|_| Vec::new()).collect();
-    for (g, group) in groups.iter().enumerate() {
-        let members = group
-            .iter()
-            .map(|&k| {
-                let row = unassigned[k as usize]
-                    .take()
-                    .expect("a source in two groups");
-                (k as usize, row)
-            })
-            .collect();
-        shares[g % threads].push(members);
-    }
+    type Group<'r> = Vec<(usize, &'r mut [f64])>;
+    let queue: Vec<Group> = groups
+        .iter()
+        .map(|group| {
+            group
+                .iter()
+                .map(|&k| {
+                    let row = unassigned[k as usize]
+                        .take()
+                        .expect("a source in two groups");
+                    (k as usize, row)
+                })
+                .collect()
+        })
+        .collect();
+    let queue = std::sync::Mutex::new(queue.into_iter());
+    // Nothing can panic while the lock is held, but a poisoned queue is still a queue.
+    let next_group = || queue.lock().unwrap_or_else(|e| e.into_inner()).next();
     let stop = AtomicBool::new(false);
     let finished = AtomicUsize::new(0);
     let total = sources.len() as f32;
-    let run_share = |share: Share, keep_going: &dyn Fn() -> bool| -> Result<u64> {
+    let take_groups = |keep_going: &dyn Fn() -> bool| -> Result<u64> {
         let mut single: Option<FlowWorkspace> = None;
         let mut grouped: Option<GroupWorkspace> = None;
         let mut steps = 0u64;
-        for mut group in share {
+        while let Some(mut group) = next_group() {
             if !keep_going() {
                 return Err(Error::cancelled("gcf-flow"));
             }
@@ -761,14 +766,13 @@ fn run_sources(
         }
         !stop.load(Ordering::Relaxed)
     };
+    let worker_keep_going = || !stop.load(Ordering::Relaxed);
+    let (take_groups, worker_keep_going) = (&take_groups, &worker_keep_going);
     std::thread::scope(|scope| {
-        let mut shares = shares.into_iter();
-        let mine = shares.next().unwrap_or_default();
-        let worker_keep_going = || !stop.load(Ordering::Relaxed);
-        let handles: Vec<_> = shares
-            .map(|share| scope.spawn(move || run_share(share, &worker_keep_going)))
+        let handles: Vec<_> = (1..threads)
+            .map(|_| scope.spawn(move || take_groups(worker_keep_going)))
             .collect();
-        let mut result = run_share(mine, &report);
+        let mut result = take_groups(&report);
         while handles.iter().any(|h| !h.is_finished()) {
             report();
             std::thread::sleep(std::time::Duration::from_millis(10));

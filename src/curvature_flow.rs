@@ -341,9 +341,10 @@ impl<'a> Flow<'a> {
     fn scale_stale_factor(&self, ws: &mut FlowWorkspace) {
         let values = ws.factor.values_mut();
         for (v, (d, &m)) in ws.scale.iter_mut().zip(&ws.factored_diagonal).enumerate() {
-            let ratio = m / values[self.pattern.diagonal_slot(v)];
+            // The root in f32, as in `scale_preconditioner`.
+            let ratio = (m / values[self.pattern.diagonal_slot(v)]) as f32;
             *d = if ratio > 0.0 && ratio.is_finite() {
-                ratio.sqrt().sqrt()
+                f64::from(ratio.sqrt().sqrt())
             } else {
                 1.0
             };

@@ -790,7 +790,7 @@ impl<'a> Flow<'a> {
     /// 0.094 → 0.064. Time, one thread, each group flowed unscaled and scaled in turn in one
     /// process (the shared machine's speed drifts by ±20 % between runs), ms per source and
     /// step: camelhead (16 groups) 3.73 → 3.27, horse10k (16) 2.79 → 2.55, spot (24) 0.83 →
-    /// 0.57. Fourth roots cost two square roots per row and member, once per PCG run.
+    /// 0.57. Fourth roots cost two (f32) square roots per row and member, once per PCG run.
     #[inline(always)]
     fn scale_preconditioner(&self, ws: &mut GroupWorkspace) {
         let mean = ws.factor.values_mut();

@@ -46,6 +46,23 @@ pub(crate) fn scaled_solve(
     }
 }
 
+/// One row's scale d = (m / a)^¼ of a factor whose diagonal entry is m, for a matrix whose
+/// diagonal entry is a (the flows' `scale_stale_factor` and `scale_preconditioner`). Both are
+/// positive where the matrices are SPD; anything else (a padded or stopped group member), or a
+/// ratio beyond f32's range, is left unscaled (1). The roots are taken in f32: an f32 square
+/// root is exactly rounded like an f64 one, so every path gives the same bits, and a scale
+/// needs no more digits. Measured (perf, camelhead groups, AVX2): the group's scale loop took
+/// 6.5 % of the flow with scalar f64 roots, 7 % vectorised in f64, 1.9 % in f32.
+#[inline(always)]
+pub(crate) fn diagonal_scale(m: f64, a: f64) -> f64 {
+    let ratio = (m / a) as f32;
+    if ratio > 0.0 && ratio.is_finite() {
+        f64::from(ratio.sqrt().sqrt())
+    } else {
+        1.0
+    }
+}
+
 /// The iterate x, residual r, preconditioned residual z, direction p and q = A p.
 pub(crate) struct Vectors {
     pub x: Vec<f64>,
@@ -92,6 +109,14 @@ pub(crate) enum End {
     GaveUp(usize),
     /// `PCG_MAX_ITERATIONS` reached, or a breakdown (p·Ap ≤ 0).
     Failed(usize),
+}
+
+impl End {
+    pub fn iterations(self) -> usize {
+        match self {
+            End::Converged(its) | End::GaveUp(its) | End::Failed(its) => its,
+        }
+    }
 }
 
 /// PCG for A x = b from the first guess in `v.x` (b with ‖b‖ = `b_norm` > 0). The solution,

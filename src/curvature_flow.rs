@@ -341,13 +341,7 @@ impl<'a> Flow<'a> {
     fn scale_stale_factor(&self, ws: &mut FlowWorkspace) {
         let values = ws.factor.values_mut();
         for (v, (d, &m)) in ws.scale.iter_mut().zip(&ws.factored_diagonal).enumerate() {
-            // The root in f32, as in `scale_preconditioner`.
-            let ratio = (m / values[self.pattern.diagonal_slot(v)]) as f32;
-            *d = if ratio > 0.0 && ratio.is_finite() {
-                f64::from(ratio.sqrt().sqrt())
-            } else {
-                1.0
-            };
+            *d = conjugate_gradients::diagonal_scale(m, values[self.pattern.diagonal_slot(v)]);
         }
     }
 
@@ -370,15 +364,14 @@ impl<'a> Flow<'a> {
         };
         ws.cg.x.copy_from_slice(&ws.guess);
         let end = conjugate_gradients::solve(&mut system, &mut ws.cg, &ws.next, b_norm, stale);
+        ws.pcg_iterations += end.iterations() as u64;
         match end {
             End::Converged(its) => {
-                ws.pcg_iterations += its as u64;
                 ws.refactor = its > REFACTOR_AFTER;
                 ws.next.copy_from_slice(&ws.cg.x);
                 true
             }
-            End::GaveUp(its) | End::Failed(its) => {
-                ws.pcg_iterations += its as u64;
+            End::GaveUp(_) | End::Failed(_) => {
                 ws.gave_up += matches!(end, End::GaveUp(_)) as u64;
                 ws.guess.copy_from_slice(&ws.cg.x);
                 false

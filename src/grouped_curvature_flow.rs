@@ -731,17 +731,16 @@ impl<'a> Flow<'a> {
         // The block PCG stopped after an update: the next direction first.
         conjugate_gradients::next_direction(&mut system, &mut a.cg, &mut state);
         let end = conjugate_gradients::iterate(&mut system, &mut a.cg, state, may_give_up);
+        ws.pcg_iterations += (end.iterations() - done) as u64;
         match end {
             End::Converged(its) => {
-                ws.pcg_iterations += (its - done) as u64;
                 ws.member_iterations[c] = its;
                 for (k, &v) in order.iter().enumerate() {
                     ws.next[v as usize * B + c] = a.cg.x[k];
                 }
                 Pcg::Converged(its)
             }
-            End::GaveUp(its) | End::Failed(its) => {
-                ws.pcg_iterations += (its - done) as u64;
+            End::GaveUp(_) | End::Failed(_) => {
                 ws.gave_up += matches!(end, End::GaveUp(_)) as u64;
                 // As `pcg_block` ends unconverged: every member's iterate into `guess`.
                 for k in 0..order.len() {
@@ -790,7 +789,8 @@ impl<'a> Flow<'a> {
     /// 0.094 → 0.064. Time, one thread, each group flowed unscaled and scaled in turn in one
     /// process (the shared machine's speed drifts by ±20 % between runs), ms per source and
     /// step: camelhead (16 groups) 3.73 → 3.27, horse10k (16) 2.79 → 2.55, spot (24) 0.83 →
-    /// 0.57. Fourth roots cost two (f32) square roots per row and member, once per PCG run.
+    /// 0.57. Fourth roots cost two f32 square roots per row and member, once per PCG run
+    /// (`conjugate_gradients::diagonal_scale`).
     #[inline(always)]
     fn scale_preconditioner(&self, ws: &mut GroupWorkspace) {
         let mean = ws.factor.values_mut();
@@ -799,21 +799,11 @@ impl<'a> Flow<'a> {
             let slot = self.pattern.diagonal_slot(v as usize);
             // The members' diagonal is copied out of `values`: read through a reference, the
             // compiler could not rule out that `d` overlaps it, and the row ran as scalar
-            // divisions and roots. The roots are taken in f32 (as exact a rounding as f64's,
-            // so the same bits on every path; a scale needs no more digits): f64 roots cost
-            // 2–3× as much on AVX2. perf, camelhead groups: this loop took 7 % of the whole
-            // flow, 2 % now, and the flow ~11 % less time (sampled against the block solve's
-            // fixed work). A ratio beyond f32's range is taken as invalid.
+            // divisions and roots (with `diagonal_scale`'s f32 roots, the flow took ~11 % less
+            // time: perf, sampled against the block solve's fixed work).
             let (m, a) = (mean[slot], *row(&ws.values, slot));
             for c in 0..B {
-                // Both diagonals are positive where the matrices are SPD; anything else
-                // (a padded or stopped member) is left unscaled.
-                let ratio = (m / a[c]) as f32;
-                d[c] = if ratio > 0.0 && ratio.is_finite() {
-                    f64::from(ratio.sqrt().sqrt())
-                } else {
-                    1.0
-                };
+                d[c] = conjugate_gradients::diagonal_scale(m, a[c]);
             }
         }
     }

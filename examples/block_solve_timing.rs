@@ -1,5 +1,6 @@
-//! One triangular solve pair against a block of 8 interleaved right-hand sides on a mesh's
-//! flow matrix (same process, medians of 5 runs of 200).
+//! One f64 triangular solve pair against the f32 block solve of 8 interleaved right-hand
+//! sides (the group flow's preconditioner) on a mesh's flow matrix (same process, medians of
+//! 5 runs of 200).
 //! cargo run --release --example block_solve_timing -- FILE
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
@@ -19,7 +20,7 @@ fn main() {
     let vertices: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
     let ops = SurfaceOperators::new(&mesh, &vertices).unwrap();
     let pattern = CholeskyPattern::new(ops.n, &ops.edges, usize::MAX).unwrap();
-    let mut f = pattern.new_factor().unwrap();
+    let mut f = pattern.new_block_factor().unwrap();
     let vals = f.values_mut();
     for v in 0..ops.n {
         vals[pattern.diagonal_slot(v)] = ops.mass[v];
@@ -28,34 +29,41 @@ fn main() {
     f.factorize().unwrap();
     let mut ws = pattern.new_workspace().unwrap();
     const B: usize = 8;
-    let rhs: Vec<f64> = (0..ops.n * B)
-        .map(|i| ops.mass[i / B] * (1.0 + (i % B) as f64))
+    let order = pattern.block_order();
+    // Right-hand sides of about unit size, as the group flow passes them.
+    let rhs: Vec<f32> = (0..ops.n * B)
+        .map(|i| (ops.mass[order[i / B] as usize] / ops.mass[0] * (1.0 + (i % B) as f64)) as f32)
         .collect();
     let (mut single, mut block) = (vec![], vec![]);
     let mut x = vec![0.0; ops.n];
     let mut y = rhs.clone();
-    let mut permuted = Vec::new();
+    let mut units = 1.0;
     let reps = 200;
     for _ in 0..5 {
         let t = Instant::now();
         for _ in 0..reps {
-            x.iter_mut().zip(&ops.mass).for_each(|(a, &m)| *a = m);
+            for (k, &v) in order.iter().enumerate() {
+                x[v as usize] = rhs[k * B] as f64;
+            }
             f.solve_in_place(&mut x, &mut ws);
         }
         single.push(t.elapsed().as_secs_f64() * 1e3 / reps as f64);
         let t = Instant::now();
         for _ in 0..reps {
             y.copy_from_slice(&rhs);
-            f.solve_block8_in_place(&mut y, &mut permuted, &mut ws);
+            units = f.solve_block8_rounded_in_block_order(&mut y, &mut ws);
         }
         block.push(t.elapsed().as_secs_f64() * 1e3 / reps as f64);
     }
-    let err = (0..ops.n)
-        .map(|v| (y[v * B] - x[v]).abs() / x[v].abs().max(1e-300))
+    let largest = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = order
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| (y[k * B] as f64 * units - x[v as usize]).abs() / largest)
         .fold(0.0, f64::max);
     let (s, b) = (median(single), median(block));
     println!(
-        "n {}: single solve {s:.3} ms, block of {B} {b:.3} ms ({:.2}× a single, {:.3} ms per right-hand side); column 0 vs single: relative {err:.1e}",
+        "n {}: single f64 solve {s:.3} ms, f32 block of {B} {b:.3} ms ({:.2}× a single, {:.3} ms per right-hand side); column 0 vs single: {err:.1e} of its largest entry",
         ops.n,
         b / s,
         b / B as f64

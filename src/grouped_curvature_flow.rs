@@ -20,10 +20,10 @@
 //! own early stop. Results depend on the group (the preconditioner is the group's), and the
 //! groups depend on the mesh only (`source_groups`), never on the thread count.
 //!
-//! Memory: a group workspace holds 15 vertex vectors and the face norms (about 2 more) of 8
-//! members each, and the members' matrix values (about 4 more), besides one member's vectors
-//! and values alone: about 1.5 kB per vertex and thread besides its factor (17 MB at 11k
-//! vertices), against R's 8 n² bytes; like the
+//! Memory: a group workspace holds 14 vertex vectors, one in f32, and the face norms (about 2
+//! more) of 8 members each, and the members' matrix values (about 4 more), besides one
+//! member's vectors and values alone: about 1.5 kB per vertex and thread besides its factor
+//! and the factor's f32 copy (17 MB at 11k vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
 
 use crate::conjugate_gradients::{self, End, Vectors};
@@ -33,6 +33,7 @@ use crate::curvature_flow::{
 use crate::error::{Error, Result};
 use crate::sparse_cholesky::{
     CholeskyFactor, CholeskyPattern, GraphAdjacency, SolveWorkspace, breadth_first_order,
+    power_of_two_at_most,
 };
 
 /// Sources per group. Measured on camelhead (11k vertices, one thread, 8 groups each the
@@ -98,7 +99,6 @@ const GROUP_RADIUS: usize = 3;
 pub struct GroupWorkspace<'p> {
     factor: CholeskyFactor<'p>,
     pub solve: SolveWorkspace,
-    permuted: Vec<f64>,
     /// The members' matrix values (slot · B + c), face |∇φ| (f · B + c) and vertex S (v · B + c).
     values: Vec<f64>,
     grad_norm: Vec<f64>,
@@ -116,6 +116,8 @@ pub struct GroupWorkspace<'p> {
     x: Vec<f64>,
     r: Vec<f64>,
     z: Vec<f64>,
+    /// D r in f32 and block order, the block solve's right-hand sides (`precondition`).
+    z32: Vec<f32>,
     p: Vec<f64>,
     q: Vec<f64>,
     floor: [f64; B],
@@ -193,9 +195,8 @@ impl<'a> Flow<'a> {
         }
         let z = || vec![0.0; n * B];
         Ok(GroupWorkspace {
-            factor: self.pattern.new_factor()?,
+            factor: self.pattern.new_block_factor()?,
             solve: self.pattern.new_workspace()?,
-            permuted: z(),
             values: vec![0.0; self.pattern.value_len() * B],
             grad_norm: vec![0.0; ops.faces.len() * B],
             vertex_grad: z(),
@@ -210,6 +211,7 @@ impl<'a> Flow<'a> {
             x: z(),
             r: z(),
             z: z(),
+            z32: vec![0.0; n * B],
             p: z(),
             q: z(),
             floor: [1.0; B],
@@ -611,7 +613,7 @@ impl<'a> Flow<'a> {
         if !active.iter().any(|&a| a) {
             return Pcg::Converged(0);
         }
-        let mut rz = Self::precondition(ws, &active);
+        let mut rz = Self::precondition(ws, &active, &rr);
         ws.p.copy_from_slice(&ws.z);
         let rr0 = rr;
         for it in 0..PCG_MAX_ITERATIONS {
@@ -673,7 +675,7 @@ impl<'a> Flow<'a> {
                 };
                 return self.pcg_alone(ws, c, state, may_give_up);
             }
-            let rz_next = Self::precondition(ws, &active);
+            let rz_next = Self::precondition(ws, &active, &rr);
             let mut beta = [0.0; B];
             for c in 0..B {
                 if active[c] {
@@ -697,7 +699,8 @@ impl<'a> Flow<'a> {
     /// solve costs as much for one member as for eight. Entered after an update of x and r
     /// (iteration `state.done`), with the CG state of c, into the single-vector loop that the
     /// single-source flow runs too (`conjugate_gradients`): the same iterations as
-    /// `pcg_block`, so the result differs from staying in the block by rounding only. Measured
+    /// `pcg_block` (with the preconditioner's solve in f64 instead of `precondition`'s f32),
+    /// so the result differs from staying in the block by rounding only. Measured
     /// on camelhead: half of the group solves end alone (214 of 400 on 4 groups), and 8 groups
     /// on one thread in 4 interleaved pairs took 2.27 / 2.14 / 2.09 / 2.05 → 2.21 / 2.06 /
     /// 2.02 / 1.97 ms per source and step.
@@ -809,22 +812,48 @@ impl<'a> Flow<'a> {
     }
 
     /// z = D M⁻¹ D r on the active columns (the others zero, so that their p stays put), the
-    /// member's scaled preconditioner (`scale_preconditioner`); returns r·z per column.
+    /// member's scaled preconditioner (`scale_preconditioner`); returns r·z per column. M⁻¹ is
+    /// applied in f32 (`solve_block8_rounded_in_block_order`): it only preconditions, while
+    /// r, x and the products stay in f64, so the members still converge to `PCG_TOLERANCE`
+    /// of their own systems. Each column enters in units of a power of two near its ‖r‖ (from
+    /// `rr`, its r·r), which keeps the scaling exact and the solve in f32's range as r
+    /// shrinks. Measured on camelhead (8 groups, one thread, AVX2-only machine, alternating
+    /// runs, ms per source and step): 2.46 / 2.53 / 2.56 / 2.37 → 2.14 / 2.31 / 2.09 / 2.40;
+    /// block iterations per group step 5.14 → 5.19, factorisations per source step 0.066
+    /// (the same), largest difference to single-source flows 5.39e-5 of the range (the same).
     #[inline(always)]
-    fn precondition(ws: &mut GroupWorkspace, active: &[bool; B]) -> [f64; B] {
-        let rows = ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
-        for ((z, r), d) in rows.zip(ws.scale.chunks_exact(B)) {
-            for c in 0..B {
-                z[c] = if active[c] { r[c] * d[c] } else { 0.0 };
+    fn precondition(ws: &mut GroupWorkspace, active: &[bool; B], rr: &[f64; B]) -> [f64; B] {
+        let mut to_unit = [0.0; B];
+        for c in 0..B {
+            if active[c] {
+                to_unit[c] = 1.0 / power_of_two_at_most(rr[c].sqrt());
             }
         }
-        ws.factor
-            .solve_block8_in_block_order(&mut ws.z, &mut ws.permuted, &mut ws.solve);
-        let mut rz = [0.0; B];
-        let rows = ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
+        let rows = ws.z32.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
         for ((z, r), d) in rows.zip(ws.scale.chunks_exact(B)) {
             for c in 0..B {
-                z[c] *= d[c];
+                z[c] = if active[c] {
+                    (r[c] * d[c] * to_unit[c]) as f32
+                } else {
+                    0.0
+                };
+            }
+        }
+        let units = ws
+            .factor
+            .solve_block8_rounded_in_block_order(&mut ws.z32, &mut ws.solve);
+        let mut from_unit = [0.0; B];
+        for c in 0..B {
+            if active[c] {
+                from_unit[c] = units / to_unit[c];
+            }
+        }
+        let mut rz = [0.0; B];
+        let rows = ws.z.chunks_exact_mut(B).zip(ws.r.chunks_exact(B));
+        let solved = ws.scale.chunks_exact(B).zip(ws.z32.chunks_exact(B));
+        for ((z, r), (d, y)) in rows.zip(solved) {
+            for c in 0..B {
+                z[c] = y[c] as f64 * from_unit[c] * d[c];
                 rz[c] += r[c] * z[c];
             }
         }

@@ -65,8 +65,8 @@ impl Supernodes {
     /// the same code is compiled for 4-wide vectors (measured on a loaded machine, same
     /// process: 1.6 → 0.75–1.0 ms a solve at 11k vertices); no fused multiply-add and no
     /// reordering, so both paths give the same bits.
-    /// (A factor rounded to f32, tried as the flow's preconditioner, was no faster: the sweeps
-    /// are bound by their short loops, not by memory traffic.)
+    /// (A factor rounded to f32, tried as the single-source flow's preconditioner with y in
+    /// f64, was no faster: the sweeps are bound by their short loops, not by memory traffic.)
     pub(crate) fn solve(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -149,32 +149,46 @@ impl Supernodes {
 }
 
 impl Supernodes {
-    /// 1 / L_jj for every factor column j.
-    fn inverse_diagonal(&self, values: &[f64], out: &mut Vec<f64>) {
-        out.clear();
-        for s in 0..self.start.len() {
+    /// The factor rounded to f32 for `solve_block8`, in units of a power of two u near its
+    /// largest diagonal entry (dividing by u is exact), with 1 / L_jj in the same units:
+    /// L / u and u / L_jj, so that neither overflows nor flushes to zero on a mesh of any
+    /// scale. Returns u.
+    fn round_to_f32(&self, values: &[f64], factor: &mut [f32], inverse: &mut [f32]) -> f64 {
+        let diagonal = |s: usize| {
             let nc = self.ncols[s];
             let nr = nc + self.pattern_offset[s + 1] - self.pattern_offset[s];
-            out.extend((0..nc).map(|j| values[self.value_offset[s] + j * nr + j]));
+            (0..nc).map(move |j| values[self.value_offset[s] + j * nr + j])
+        };
+        let largest = (0..self.start.len())
+            .flat_map(diagonal)
+            .fold(0.0f64, f64::max);
+        let unit = power_of_two_at_most(largest);
+        for (r, &l) in factor.iter_mut().zip(values) {
+            *r = (l / unit) as f32;
         }
-        out.iter_mut().for_each(|d| *d = 1.0 / *d);
+        let diagonals = (0..self.start.len()).flat_map(diagonal);
+        for (r, d) in inverse.iter_mut().zip(diagonals) {
+            *r = (unit / d) as f32;
+        }
+        unit
     }
 
-    /// `solve` for B right-hand sides interleaved (y[i * B + c]): each entry of the factor is
-    /// read once for all B, and the B-wide updates vectorise. Measured at 11k vertices (same
-    /// process): 8 right-hand sides in 1.36 ms against 0.63 ms for one (2.15×), 16 in 3.1×;
-    /// 0.92–0.95 ms (1.45×) since the sweeps are written for the latency of their vector
-    /// operations (see `solve_block8_lanes`). It is only the group flow's preconditioner, so
-    /// it need not match `solve` bit for bit: it differs by rounding (~1e-15 relative).
-    pub(crate) fn solve_block8(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
+    /// `solve` for 8 right-hand sides interleaved (y[i * 8 + c]), in f32 on the factor rounded
+    /// by `round_to_f32` (its units: y ← u² (L Lᵀ)⁻¹ y): each entry of the factor is read once
+    /// for all 8, and a row of 8 is one vector. It is only the group flow's preconditioner,
+    /// whose PCG keeps its residuals in f64, so it need not be exact: it differs from `solve`
+    /// by ~1e-6 relative. Measured at 11k vertices (camelhead, same process,
+    /// `examples/block_solve_timing.rs`): in f64, 8 right-hand sides took 1.36 ms against
+    /// 0.63 ms for one, then 0.92 ms once written for the latency of their vector operations
+    /// (`solve_block8_lanes`); on an AVX2-only machine, where a row of 8 f64 takes two
+    /// vectors, f64 took 0.92–1.52 ms and f32 0.66–0.92 ms (three runs; 1.4–1.65×). Earlier
+    /// sessions on AVX-512 machines found a factor rounded to f32 with y in f64 no faster (the
+    /// conversions cost what the bytes saved); with y in f32 too, a row is one 256-bit vector
+    /// on either machine.
+    pub(crate) fn solve_block8(&self, values: &[f32], inverse_diagonal: &[f32], y: &mut [f32]) {
         assert_eq!(y.len(), self.perm_fwd.len() * 8);
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has AVX-512F (checked just above); y holds 8 per row.
-                unsafe { self.solve_block8_avx512(values, inverse_diagonal, y) };
-                return;
-            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above); y holds 8 per row.
                 unsafe { self.solve_block8_avx2(values, inverse_diagonal, y) };
@@ -186,23 +200,17 @@ impl Supernodes {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn solve_block8_avx512(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
-        unsafe { self.solve_block8_lanes::<lanes::Avx512>(values, inverse_diagonal, y) };
-    }
-
-    #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn solve_block8_avx2(&self, values: &[f64], inverse_diagonal: &[f64], y: &mut [f64]) {
+    unsafe fn solve_block8_avx2(&self, values: &[f32], inverse_diagonal: &[f32], y: &mut [f32]) {
         unsafe { self.solve_block8_lanes::<lanes::Avx2>(values, inverse_diagonal, y) };
     }
 
     /// The sweeps of `solve` on rows of 8 (one `Lanes` value each); rows are addressed by
     /// the factor's own indices, which are < n, and y has 8 n entries (checked by the caller).
-    /// An 8-wide row is one vector, so the sweeps are bound by the latency of dependent vector
-    /// operations, not by memory (a factor rounded to f32 was slower). Against `solve`'s
-    /// order, measured on camelhead (one block solve 1.21 → 0.92 ms, the group flow 2.55 →
-    /// 2.25 ms per source and step, one thread):
+    /// A row is one vector, so the sweeps are bound by the latency of dependent vector
+    /// operations. Against `solve`'s order, measured on camelhead in f64 on AVX-512 (one
+    /// block solve 1.21 → 0.92 ms, the group flow 2.55 → 2.25 ms per source and step, one
+    /// thread):
     /// - forward, a wide supernode's below-diagonal rows are summed over its columns in
     ///   registers, four rows at a time, instead of in a buffer stored and reloaded per column
     ///   (15 %);
@@ -213,9 +221,9 @@ impl Supernodes {
     #[inline(always)]
     unsafe fn solve_block8_lanes<L: lanes::Lanes>(
         &self,
-        values: &[f64],
-        inverse_diagonal: &[f64],
-        y: &mut [f64],
+        values: &[f32],
+        inverse_diagonal: &[f32],
+        y: &mut [f32],
     ) {
         let yp = y.as_mut_ptr();
         let ns = self.start.len();
@@ -248,11 +256,11 @@ impl Supernodes {
                     }
                 }
                 let bp = block.as_ptr().add(nc);
-                let xs = yp.add(start * 8) as *const f64;
+                let xs = yp.add(start * 8) as *const f32;
                 let quads = pat.len() / 4;
                 for q in 0..quads {
                     let k = 4 * q;
-                    let zero = L::splat(0.0);
+                    let zero = L::zero();
                     let (mut a0, mut a1, mut a2, mut a3) = (zero, zero, zero, zero);
                     for j in 0..nc {
                         let xj = L::load(xs.add(j * 8));
@@ -268,7 +276,7 @@ impl Supernodes {
                     }
                 }
                 for k in 4 * quads..pat.len() {
-                    let mut a = L::splat(0.0);
+                    let mut a = L::zero();
                     for j in 0..nc {
                         a = a.add(L::splat(*bp.add(j * nr + k)).mul(L::load(xs.add(j * 8))));
                     }
@@ -286,7 +294,7 @@ impl Supernodes {
                     let col = &block[j * nr..(j + 1) * nr];
                     let below = &col[nc..];
                     let (mut a0, mut a1, mut a2, mut a3) =
-                        (L::splat(0.0), L::splat(0.0), L::splat(0.0), L::splat(0.0));
+                        (L::zero(), L::zero(), L::zero(), L::zero());
                     let quads = pat.len() / 4;
                     for q in 0..quads {
                         let k = 4 * q;
@@ -314,32 +322,37 @@ impl Supernodes {
     }
 }
 
-/// Eight f64 lanes as one AVX-512 register, two AVX2 registers or a plain array: the same
-/// IEEE operations (no fused multiply-add), so every path gives the same bits.
+/// Eight f32 lanes as one AVX2 register or a plain array: the same IEEE operations (no fused
+/// multiply-add), so both paths give the same bits.
 mod lanes {
     pub trait Lanes: Copy {
-        unsafe fn load(p: *const f64) -> Self;
-        unsafe fn store(self, p: *mut f64);
-        unsafe fn splat(x: f64) -> Self;
+        unsafe fn load(p: *const f32) -> Self;
+        unsafe fn store(self, p: *mut f32);
+        unsafe fn splat(x: f32) -> Self;
+        unsafe fn zero() -> Self;
         unsafe fn add(self, o: Self) -> Self;
         unsafe fn sub(self, o: Self) -> Self;
         unsafe fn mul(self, o: Self) -> Self;
     }
 
     #[derive(Clone, Copy)]
-    pub struct Portable([f64; 8]);
+    pub struct Portable([f32; 8]);
     impl Lanes for Portable {
         #[inline(always)]
-        unsafe fn load(p: *const f64) -> Self {
-            Portable(unsafe { *(p as *const [f64; 8]) })
+        unsafe fn load(p: *const f32) -> Self {
+            Portable(unsafe { *(p as *const [f32; 8]) })
         }
         #[inline(always)]
-        unsafe fn store(self, p: *mut f64) {
-            unsafe { *(p as *mut [f64; 8]) = self.0 };
+        unsafe fn store(self, p: *mut f32) {
+            unsafe { *(p as *mut [f32; 8]) = self.0 };
         }
         #[inline(always)]
-        unsafe fn splat(x: f64) -> Self {
+        unsafe fn splat(x: f32) -> Self {
             Portable([x; 8])
+        }
+        #[inline(always)]
+        unsafe fn zero() -> Self {
+            Portable([0.0; 8])
         }
         #[inline(always)]
         unsafe fn add(self, o: Self) -> Self {
@@ -356,7 +369,7 @@ mod lanes {
     }
 
     #[cfg(target_arch = "x86_64")]
-    pub use x86::{Avx2, Avx512};
+    pub use x86::Avx2;
 
     #[cfg(target_arch = "x86_64")]
     mod x86 {
@@ -364,75 +377,42 @@ mod lanes {
         use std::arch::x86_64::*;
 
         #[derive(Clone, Copy)]
-        pub struct Avx512(__m512d);
-        impl Lanes for Avx512 {
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn load(p: *const f64) -> Self {
-                Avx512(unsafe { _mm512_loadu_pd(p) })
-            }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn store(self, p: *mut f64) {
-                unsafe { _mm512_storeu_pd(p, self.0) }
-            }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn splat(x: f64) -> Self {
-                Avx512(_mm512_set1_pd(x))
-            }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn add(self, o: Self) -> Self {
-                Avx512(_mm512_add_pd(self.0, o.0))
-            }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn sub(self, o: Self) -> Self {
-                Avx512(_mm512_sub_pd(self.0, o.0))
-            }
-            #[inline]
-            #[target_feature(enable = "avx512f")]
-            unsafe fn mul(self, o: Self) -> Self {
-                Avx512(_mm512_mul_pd(self.0, o.0))
-            }
-        }
-
-        #[derive(Clone, Copy)]
-        pub struct Avx2(__m256d, __m256d);
+        pub struct Avx2(__m256);
         impl Lanes for Avx2 {
             #[inline]
             #[target_feature(enable = "avx2")]
-            unsafe fn load(p: *const f64) -> Self {
-                unsafe { Avx2(_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(4))) }
+            unsafe fn load(p: *const f32) -> Self {
+                Avx2(unsafe { _mm256_loadu_ps(p) })
             }
             #[inline]
             #[target_feature(enable = "avx2")]
-            unsafe fn store(self, p: *mut f64) {
-                unsafe {
-                    _mm256_storeu_pd(p, self.0);
-                    _mm256_storeu_pd(p.add(4), self.1);
-                }
+            unsafe fn store(self, p: *mut f32) {
+                unsafe { _mm256_storeu_ps(p, self.0) }
             }
             #[inline]
             #[target_feature(enable = "avx2")]
-            unsafe fn splat(x: f64) -> Self {
-                Avx2(_mm256_set1_pd(x), _mm256_set1_pd(x))
+            unsafe fn splat(x: f32) -> Self {
+                Avx2(_mm256_set1_ps(x))
+            }
+            #[inline]
+            #[target_feature(enable = "avx2")]
+            unsafe fn zero() -> Self {
+                Avx2(_mm256_setzero_ps())
             }
             #[inline]
             #[target_feature(enable = "avx2")]
             unsafe fn add(self, o: Self) -> Self {
-                Avx2(_mm256_add_pd(self.0, o.0), _mm256_add_pd(self.1, o.1))
+                Avx2(_mm256_add_ps(self.0, o.0))
             }
             #[inline]
             #[target_feature(enable = "avx2")]
             unsafe fn sub(self, o: Self) -> Self {
-                Avx2(_mm256_sub_pd(self.0, o.0), _mm256_sub_pd(self.1, o.1))
+                Avx2(_mm256_sub_ps(self.0, o.0))
             }
             #[inline]
             #[target_feature(enable = "avx2")]
             unsafe fn mul(self, o: Self) -> Self {
-                Avx2(_mm256_mul_pd(self.0, o.0), _mm256_mul_pd(self.1, o.1))
+                Avx2(_mm256_mul_ps(self.0, o.0))
             }
         }
     }
@@ -830,10 +810,24 @@ impl CholeskyPattern {
             pattern: self,
             values: zeroed_large(self.row_idx.len(), 0.0, "matrix values")?,
             factor: zeroed_large(self.symbolic.len_val(), 0.0, "Cholesky factor")?,
-            inverse_diagonal: Vec::new(),
+            rounded: None,
             stack: MemBuffer::try_new(req)
                 .map_err(|_| Error::too_large("cannot allocate the Cholesky workspace"))?,
         })
+    }
+
+    /// `new_factor` that also keeps its factor rounded to f32 for
+    /// `solve_block8_rounded_in_block_order` (half the factor's bytes more).
+    pub fn new_block_factor(&self) -> Result<CholeskyFactor<'_>> {
+        let mut factor = self.new_factor()?;
+        if self.supernodes.is_some() {
+            factor.rounded = Some(RoundedFactor {
+                factor: zeroed_large(self.symbolic.len_val(), 0.0, "rounded Cholesky factor")?,
+                inverse_diagonal: zeroed_large(self.n, 0.0, "rounded Cholesky factor")?,
+                unit: 1.0,
+            });
+        }
+        Ok(factor)
     }
 
     /// Scratch space for solves with any factor of this pattern (one per thread).
@@ -860,11 +854,27 @@ pub struct CholeskyFactor<'p> {
     pattern: &'p CholeskyPattern,
     values: Vec<f64>,
     factor: Vec<f64>,
-    /// 1 / L_jj per factor column, for the block solve. Computed at every factorisation
-    /// (measured on an 11k-vertex grid: 0.03 ms against 5.8 ms for the factorisation) rather
-    /// than on the first block solve, so that it is never stale.
-    inverse_diagonal: Vec<f64>,
+    /// Kept by a `new_block_factor` with supernodes.
+    rounded: Option<RoundedFactor>,
     stack: MemBuffer,
+}
+
+/// The factor in f32 for the block solve (`Supernodes::round_to_f32`), with 1 / L_jj, in
+/// units of `unit`. Rounded at every factorisation (a pass over the factor, a fraction of the
+/// factorisation's time) rather than on the first block solve, so that it is never stale.
+struct RoundedFactor {
+    factor: Vec<f32>,
+    inverse_diagonal: Vec<f32>,
+    unit: f64,
+}
+
+/// The largest power of two ≤ x for a normal positive x, else 1.
+pub(crate) fn power_of_two_at_most(x: f64) -> f64 {
+    if x.is_normal() && x > 0.0 {
+        f64::from_bits(x.to_bits() & 0x7ff0_0000_0000_0000)
+    } else {
+        1.0
+    }
 }
 
 impl CholeskyFactor<'_> {
@@ -891,8 +901,8 @@ impl CholeskyFactor<'_> {
             .map_err(|e| {
                 Error::numerical(format!("the matrix is not positive definite ({e:?})"))
             })?;
-        if let Some(sn) = &p.supernodes {
-            sn.inverse_diagonal(&self.factor, &mut self.inverse_diagonal);
+        if let (Some(sn), Some(r)) = (&p.supernodes, &mut self.rounded) {
+            r.unit = sn.round_to_f32(&self.factor, &mut r.factor, &mut r.inverse_diagonal);
         }
         Ok(())
     }
@@ -934,51 +944,42 @@ impl CholeskyFactor<'_> {
         }
     }
 
-    /// X ← A⁻¹ X for 8 right-hand sides interleaved in vertex numbering (x[v * 8 + c]), with
-    /// the last factorisation; `permuted` is scratch of n × 8.
-    pub fn solve_block8_in_place(
+    /// Y ← u² A⁻¹ Y in f32 for 8 right-hand sides interleaved in the pattern's
+    /// `block_order` (y[k * 8 + c]), with the last factorisation rounded to f32
+    /// (`Supernodes::solve_block8`); returns 1 / u², the power of two that turns Y into A⁻¹
+    /// of the input (exactly: it only undoes the rounded factor's units). Scale each column
+    /// to about unit size before (a power of two keeps that exact too), so that neither the
+    /// right-hand side nor the solution leaves f32's range. A factor from `new_factor` (not
+    /// `new_block_factor`) is a caller's mistake and panics.
+    pub fn solve_block8_rounded_in_block_order(
         &self,
-        x: &mut [f64],
-        permuted: &mut Vec<f64>,
+        y: &mut [f32],
         ws: &mut SolveWorkspace,
-    ) {
+    ) -> f64 {
         const B: usize = 8;
         let p = self.pattern;
+        assert_eq!(y.len(), p.n * B);
         let Some(sn) = &p.supernodes else {
+            // Without supernodes (not built by `CholeskyPattern::new`, which always asks
+            // faer for them) the block order is the vertices' own: column by column in f64.
             let mut column = vec![0.0; p.n];
             for c in 0..B {
-                for (v, y) in column.iter_mut().enumerate() {
-                    *y = x[v * B + c];
+                for (v, x) in column.iter_mut().enumerate() {
+                    *x = y[v * B + c] as f64;
                 }
                 self.solve_in_place(&mut column, ws);
-                for (v, &y) in column.iter().enumerate() {
-                    x[v * B + c] = y;
+                for (v, &x) in column.iter().enumerate() {
+                    y[v * B + c] = x as f32;
                 }
             }
-            return;
+            return 1.0;
         };
-        permuted.resize(p.n * B, 0.0);
-        for (k, &v) in sn.perm_fwd.iter().enumerate() {
-            permuted[k * B..(k + 1) * B].copy_from_slice(&x[v * B..(v + 1) * B]);
-        }
-        sn.solve_block8(&self.factor, &self.inverse_diagonal, permuted);
-        for (k, &v) in sn.perm_fwd.iter().enumerate() {
-            x[v * B..(v + 1) * B].copy_from_slice(&permuted[k * B..(k + 1) * B]);
-        }
-    }
-
-    /// `solve_block8_in_place` with x in the pattern's `block_order`: nothing is permuted.
-    pub fn solve_block8_in_block_order(
-        &self,
-        x: &mut [f64],
-        permuted: &mut Vec<f64>,
-        ws: &mut SolveWorkspace,
-    ) {
-        match &self.pattern.supernodes {
-            Some(sn) => sn.solve_block8(&self.factor, &self.inverse_diagonal, x),
-            // Without supernodes the block order is the vertices' own.
-            None => self.solve_block8_in_place(x, permuted, ws),
-        }
+        let r = self
+            .rounded
+            .as_ref()
+            .expect("a block factor (`new_block_factor`)");
+        sn.solve_block8(&r.factor, &r.inverse_diagonal, y);
+        1.0 / (r.unit * r.unit)
     }
 
     /// y ← A⁻¹ y for one vector in the pattern's `block_order` (nothing is permuted).
@@ -1077,75 +1078,65 @@ mod tests {
         }
     }
 
-    /// The 8-wide block solve against 8 single solves, and its AVX-512, AVX2 and portable
-    /// paths against each other bit for bit (those the CPU has).
+    /// The 8-wide f32 block solve against 8 single f64 solves, on matrices scaled by 1, 1e-60
+    /// and 1e60, and the path the CPU takes (AVX2 where it has it) against the portable one
+    /// bit for bit.
     #[test]
     fn block_solve_matches_single_solves_on_every_path() {
         let (pattern, edges) = grid_factor(30);
         let n = pattern.n();
-        let mut f = pattern.new_factor().unwrap();
-        fill_values(&pattern, &edges, 0, f.values_mut());
-        f.factorize().unwrap();
-        let sn = pattern.supernodes.as_ref().unwrap();
-        assert!(sn.ncols.iter().any(|&c| c > 1), "no wide supernode to test");
-        let mut ws = pattern.new_workspace().unwrap();
-        let rhs: Vec<f64> = (0..n * 8).map(|i| ((i * 37) % 101) as f64 - 50.0).collect();
-        let mut block = rhs.clone();
-        f.solve_block8_in_place(&mut block, &mut Vec::new(), &mut ws);
-        for c in 0..8 {
-            let mut x: Vec<f64> = (0..n).map(|v| rhs[v * 8 + c]).collect();
-            f.solve_in_place(&mut x, &mut ws);
-            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for v in 0..n {
-                assert!(
-                    (block[v * 8 + c] - x[v]).abs() <= 1e-12 * scale,
-                    "column {c} row {v}"
-                );
+        // Any scale: the rounded factor's units keep f32 in range (1e30² overflows f32).
+        for scale in [1.0, 1e-30, 1e30] {
+            let mut f = pattern.new_block_factor().unwrap();
+            fill_values(&pattern, &edges, 0, f.values_mut());
+            f.values_mut().iter_mut().for_each(|a| *a *= scale * scale);
+            f.factorize().unwrap();
+            let sn = pattern.supernodes.as_ref().unwrap();
+            assert!(sn.ncols.iter().any(|&c| c > 1), "no wide supernode to test");
+            let mut ws = pattern.new_workspace().unwrap();
+            let order = pattern.block_order();
+            assert!(
+                order
+                    .iter()
+                    .zip(&sn.perm_fwd)
+                    .all(|(&a, &b)| a as usize == b)
+            );
+            let rhs: Vec<f64> = (0..n * 8).map(|i| ((i * 37) % 101) as f64 - 50.0).collect();
+            let mut block: Vec<f32> = (0..n * 8)
+                .map(|i| rhs[order[i / 8] as usize * 8 + i % 8] as f32)
+                .collect();
+            let input = block.clone();
+            let units = f.solve_block8_rounded_in_block_order(&mut block, &mut ws);
+            for c in 0..8 {
+                let mut x: Vec<f64> = (0..n).map(|v| rhs[v * 8 + c]).collect();
+                f.solve_in_place(&mut x, &mut ws);
+                let largest = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (k, &v) in order.iter().enumerate() {
+                    let y = block[k * 8 + c] as f64 * units;
+                    // f32's rounding, through the factor's condition (about 1e3 here).
+                    assert!(
+                        (y - x[v as usize]).abs() <= 1e-4 * largest,
+                        "scale {scale}, column {c} row {v}: {y} against {}",
+                        x[v as usize]
+                    );
+                }
             }
-        }
-        let permuted: Vec<f64> = (0..n * 8)
-            .map(|i| rhs[sn.perm_fwd[i / 8] * 8 + i % 8])
-            .collect();
-        let order = pattern.block_order();
-        assert!(
-            order
-                .iter()
-                .zip(&sn.perm_fwd)
-                .all(|(&a, &b)| a as usize == b)
-        );
-        let mut in_block_order = permuted.clone();
-        f.solve_block8_in_block_order(&mut in_block_order, &mut Vec::new(), &mut ws);
-        for i in 0..n * 8 {
-            let j = order[i / 8] as usize * 8 + i % 8;
-            assert_eq!(in_block_order[i].to_bits(), block[j].to_bits(), "entry {i}");
-        }
-        let mut portable = permuted.clone();
-        // SAFETY: 8 entries per row.
-        unsafe {
-            sn.solve_block8_lanes::<lanes::Portable>(&f.factor, &f.inverse_diagonal, &mut portable)
-        };
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                let mut y = permuted.clone();
-                // SAFETY: the CPU has AVX2.
-                unsafe { sn.solve_block8_avx2(&f.factor, &f.inverse_diagonal, &mut y) };
-                assert!(
-                    y.iter()
-                        .zip(&portable)
-                        .all(|(a, b)| a.to_bits() == b.to_bits())
-                );
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                let mut y = permuted.clone();
-                // SAFETY: the CPU has AVX-512F.
-                unsafe { sn.solve_block8_avx512(&f.factor, &f.inverse_diagonal, &mut y) };
-                assert!(
-                    y.iter()
-                        .zip(&portable)
-                        .all(|(a, b)| a.to_bits() == b.to_bits())
-                );
-            }
+            let r = f.rounded.as_ref().unwrap();
+            let mut portable = input.clone();
+            // SAFETY: 8 entries per row.
+            unsafe {
+                sn.solve_block8_lanes::<lanes::Portable>(
+                    &r.factor,
+                    &r.inverse_diagonal,
+                    &mut portable,
+                )
+            };
+            assert!(
+                block
+                    .iter()
+                    .zip(&portable)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
         }
     }
 

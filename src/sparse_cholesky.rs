@@ -163,8 +163,10 @@ impl Supernodes {
             .flat_map(diagonal)
             .fold(0.0f64, f64::max);
         let unit = power_of_two_at_most(largest);
+        // The reciprocal of a power of two is exact, so this multiplication is the division.
+        let per_unit = 1.0 / unit;
         for (r, &l) in factor.iter_mut().zip(values) {
-            *r = (l / unit) as f32;
+            *r = (l * per_unit) as f32;
         }
         let diagonals = (0..self.start.len()).flat_map(diagonal);
         for (r, d) in inverse.iter_mut().zip(diagonals) {

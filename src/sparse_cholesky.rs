@@ -65,8 +65,8 @@ impl Supernodes {
     /// the same code is compiled for 4-wide vectors (measured on a loaded machine, same
     /// process: 1.6 → 0.75–1.0 ms a solve at 11k vertices); no fused multiply-add and no
     /// reordering, so both paths give the same bits.
-    /// (A factor rounded to f32, tried as the single-source flow's preconditioner with y in
-    /// f64, was no faster: the sweeps are bound by their short loops, not by memory traffic.)
+    /// (A factor rounded to f32 for this single-vector solve was no faster: its sweeps are
+    /// bound by their short loops, not by memory traffic. The block solve is in f32.)
     pub(crate) fn solve(&self, values: &[f64], y: &mut [f64], tmp: &mut Vec<f64>) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -184,9 +184,9 @@ impl Supernodes {
     /// 0.63 ms for one, then 0.92 ms once written for the latency of their vector operations
     /// (`solve_block8_lanes`); on an AVX2-only machine, where a row of 8 f64 takes two
     /// vectors, f64 took 0.92–1.52 ms and f32 0.66–0.92 ms (three runs; 1.4–1.65×). Earlier
-    /// sessions on AVX-512 machines found a factor rounded to f32 with y in f64 no faster (the
-    /// conversions cost what the bytes saved); with y in f32 too, a row is one 256-bit vector
-    /// on either machine.
+    /// sessions on AVX-512 machines found an f32 copy of the factor alone (y in f64) not
+    /// worth keeping (at most ~5 % of a step: the solve was bound by its row updates, not by
+    /// bytes); with y in f32 too, a row is one 256-bit vector on either machine.
     pub(crate) fn solve_block8(&self, values: &[f32], inverse_diagonal: &[f32], y: &mut [f32]) {
         assert_eq!(y.len(), self.perm_fwd.len() * 8);
         #[cfg(target_arch = "x86_64")]
@@ -697,8 +697,8 @@ impl CholeskyPattern {
         self.apply_block_rows::<B>(&self.slot_block_row, values, x, y);
     }
 
-    /// The numbering `solve_block8_in_block_order` and `apply_block_in_block_order` work in:
-    /// `block_order()[k]` is the vertex of row k.
+    /// The numbering `solve_block8_rounded_in_block_order` and `apply_block_in_block_order`
+    /// work in: `block_order()[k]` is the vertex of row k.
     pub fn block_order(&self) -> &[u32] {
         &self.block_order
     }

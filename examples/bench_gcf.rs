@@ -109,8 +109,11 @@ fn main() {
             ));
         }
     }
+    // A sample's groups are not the whole metric's: on camelhead it has run 15–35 % below the
+    // whole (session 14: 0.80 against 1.20), so it only estimates the bar; --exact-10k
+    // measures it.
     println!(
-        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores: {}",
+        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: the whole metric has run 15-35 % above the sample on camelhead; --exact-10k measures it)",
         bar.join(", ")
     );
 
@@ -129,7 +132,11 @@ fn main() {
         };
         p.metric.mode = MetricMode::Exact;
         let (exact, tm, ts) = segment(&raw.to_mesh(), &p);
-        println!("   measured: metric {tm:.0} s, segmentation {ts:.2} s");
+        let ms = tm * 1e3 / (100.0 * n_10k as f64);
+        println!(
+            "   measured: metric {tm:.0} s = {ms:.3} ms per vertex per iteration (bar {}), segmentation {ts:.2} s",
+            if ms <= 1.0 { "PASS" } else { "FAIL" }
+        );
         p.metric.mode = MetricMode::Landmark;
         let (landmark, tm, ts) = segment(&raw.to_mesh(), &p);
         println!(

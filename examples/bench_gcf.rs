@@ -113,7 +113,7 @@ fn main() {
     // whole (session 14: 0.80 against 1.20), so it only estimates the bar; --exact-10k
     // measures it.
     println!(
-        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: the whole metric has run 15-35 % above the sample on camelhead; --exact-10k measures it)",
+        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: on camelhead the sample has run 15-35 % below the whole metric; --exact-10k measures that)",
         bar.join(", ")
     );
 

@@ -109,11 +109,11 @@ fn main() {
             ));
         }
     }
-    // A sample's groups are not the whole metric's: on camelhead it has run 15–35 % below the
-    // whole (session 14: 0.80 against 1.20), so it only estimates the bar; --exact-10k
+    // A sample's groups are not the whole metric's: it has run 9–25 % below the whole on
+    // camelhead (session 14: 0.80 against 0.87), so it only estimates the bar; --exact-10k
     // measures it.
     println!(
-        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: on camelhead the sample has run 15-35 % below the whole metric; --exact-10k measures that)",
+        "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: on camelhead the sample has run 9-25 % below the whole metric; --exact-10k measures that)",
         bar.join(", ")
     );
 

@@ -72,6 +72,7 @@ fn main() {
             flow_vertices: n,
         }],
         n_vertices: n,
+        warnings: vec![],
     };
     let labels = |q: &GcfParams| {
         gcf_segment(&mesh, &exact, q, usize::MAX, &mut Progress::none())
@@ -192,6 +193,7 @@ fn nystrom_ceiling(mesh: &gcfseg::Mesh, exact: &GcfMetric, p: &GcfParams, stored
                     flow_vertices: n,
                 }],
                 n_vertices: n,
+                warnings: vec![],
             };
             let labels = gcf_segment(mesh, &metric, &q, usize::MAX, &mut Progress::none())
                 .unwrap()

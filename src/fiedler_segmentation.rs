@@ -116,6 +116,9 @@ pub struct Segmentation {
     pub fiedler: Vec<f64>,
     /// A GCF segmentation's evidence for its k, per component (empty for a Fiedler one).
     pub gcf_components: Vec<crate::gcf_segmentation::GcfComponentSpectrum>,
+    /// What the method could not do as asked and did instead (a k clamped to what the mesh
+    /// allows, a fallback path taken), in words a person can read. Empty when it did as asked.
+    pub warnings: Vec<String>,
 }
 
 /// Spectra already computed on a handle, per weight kind, so that a change of k, window or
@@ -394,6 +397,7 @@ fn label_components(
         components,
         fiedler,
         gcf_components: vec![],
+        warnings: vec![],
     };
     if params.split_connected {
         seg.count = split_connected(

@@ -173,6 +173,9 @@ pub struct GcfMetric {
     pub params: MetricParams,
     pub components: Vec<ComponentMetric>,
     pub n_vertices: usize,
+    /// What the computation did other than asked (a fallback path taken), in words a person
+    /// can read. Empty when it did as asked.
+    pub warnings: Vec<String>,
 }
 
 impl GcfMetric {
@@ -273,6 +276,7 @@ pub fn compute_gcf_metric(
         params: *params,
         components,
         n_vertices: mesh.n_vertices(),
+        warnings: vec![],
     })
 }
 

@@ -219,6 +219,7 @@ pub fn gcf_segment(
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
         gcf_components: spectra,
+        warnings: vec![],
     };
     if params.split_connected {
         seg.count = split_connected(

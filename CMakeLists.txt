@@ -41,11 +41,11 @@ else()
     # a fraction of a second.
     add_custom_target(gcfseg_cargo ALL
         COMMAND "${CMAKE_COMMAND}" -E env "CARGO_TARGET_DIR=${GCFSEG_CARGO_TARGET_DIR}"
-                "${GCFSEG_CARGO}" build --release --lib
+                "${GCFSEG_CARGO}" build --release -p gcfseg-capi --lib
                 --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
         BYPRODUCTS "${_gcfseg_library}"
         WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-        COMMENT "cargo build --release --lib (libgcfseg.so)"
+        COMMENT "cargo build --release -p gcfseg-capi --lib (libgcfseg.so)"
         USES_TERMINAL VERBATIM)
 endif()
 

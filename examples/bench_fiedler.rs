@@ -12,7 +12,7 @@
 //! list as little-endian u32 pairs in the solver's local numbering, unit weights, M = I) and
 //! the Fiedler vector it found (`OUT/fiedler_KEY.npy`, f64), then times, `--repeat` times
 //! each:
-//!   * `gcfseg::eigen::smallest_nonzero_eigenpairs(&local, EIGENPAIRS, usize::MAX, ..)`
+//!   * `gcfseg::numerics::eigen::smallest_nonzero_eigenpairs(&local, EIGENPAIRS, usize::MAX, ..)`
 //!     (grounded Cholesky factorisation included), and
 //!   * the whole `gcfseg::fiedler_segment` with default parameters (fresh spectrum cache
 //!     each time, so nothing is reused between repetitions).
@@ -28,8 +28,8 @@
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use gcfseg::fiedler_segmentation::{EIGENPAIRS, component_vertex_lists};
-use gcfseg::laplacian::{LocalLaplacian, laplacian};
+use gcfseg::fiedler::segmentation::{EIGENPAIRS, component_vertex_lists};
+use gcfseg::geometry::laplacian::{LocalLaplacian, laplacian};
 use gcfseg::{FiedlerParams, Progress, SpectrumCache, Weights};
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -307,7 +307,7 @@ fn run_one(case: &Case, args: &Args) -> String {
     for _ in 0..args.repeat {
         drop(pairs.take()); // free the previous result before the next solve
         let t = Instant::now();
-        let p = gcfseg::eigen::smallest_nonzero_eigenpairs(
+        let p = gcfseg::numerics::eigen::smallest_nonzero_eigenpairs(
             &local,
             EIGENPAIRS,
             usize::MAX,

@@ -1,4 +1,4 @@
-//! Benchmark (not a test) of the GCF method, issue 4's figures:
+//! Benchmark (not a test) of the GCF method:
 //!  1. exact mode's flow time per vertex (source) per iteration on ~2.5k, ~5k and ~10k-vertex
 //!     meshes (spot, elephant, camelhead and horse10k), all cores, beside the paper's Table 1 (MATLAB,
 //!     i7-4770): N of exact mode's source groups (default 24, each up to 8 neighbouring
@@ -17,9 +17,9 @@
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
-use gcfseg::gcf_metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric, exact_flow_sample};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
-use gcfseg::segmentation_quality::matched_agreement;
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric, exact_flow_sample};
+use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 use gcfseg::{Mesh, Progress};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -110,7 +110,7 @@ fn main() {
         }
     }
     // A sample's groups are not the whole metric's: it has run 9–25 % below the whole on
-    // camelhead (session 14: 0.80 against 0.87), so it only estimates the bar; --exact-10k
+    // camelhead (0.80 against 0.87), so it only estimates the bar; --exact-10k
     // measures it.
     println!(
         "   bar: at most 1 ms per vertex per iteration at 10k on 2 cores, on this sample: {}\n   (an estimate: on camelhead the sample has run 9-25 % below the whole metric; --exact-10k measures that)",

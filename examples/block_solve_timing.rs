@@ -5,8 +5,8 @@
 #[path = "../tests/support/mod.rs"]
 #[allow(dead_code)]
 mod support;
-use gcfseg::sparse_cholesky::CholeskyPattern;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::geometry::surface_operators::SurfaceOperators;
+use gcfseg::numerics::sparse_cholesky::CholeskyPattern;
 use std::time::Instant;
 
 fn median(mut t: Vec<f64>) -> f64 {

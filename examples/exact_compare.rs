@@ -29,14 +29,14 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{
     ComponentMetric, GcfMetric, MetricMode, farthest_point_sampling_with_distances,
 };
-use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
-use gcfseg::geodesic_distance::EdgeGraph;
-use gcfseg::segmentation_quality::matched_agreement;
-use gcfseg::spectral_embedding::embed_exact;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::gcf::segmentation::{GcfParams, component_sigma, gcf_segment};
+use gcfseg::gcf::spectral_embedding::embed_exact;
+use gcfseg::geometry::geodesic_distance::EdgeGraph;
+use gcfseg::geometry::surface_operators::SurfaceOperators;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

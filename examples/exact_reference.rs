@@ -12,9 +12,9 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
-use gcfseg::segmentation_quality::matched_agreement;
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{MetricMode, compute_gcf_metric};
+use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 use std::time::Instant;
 
 fn main() {

@@ -3,10 +3,10 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric};
-use gcfseg::kmeans::kmeans;
-use gcfseg::segmentation_quality::matched_agreement;
-use gcfseg::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_landmarks};
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{MetricMode, MetricParams, compute_gcf_metric};
+use gcfseg::gcf::spectral_embedding::{Embedding, default_sigma, embed_exact, embed_landmarks};
+use gcfseg::segmentation::kmeans::kmeans;
 
 fn cluster(e: &Embedding, k: usize, seed: u64) -> Vec<u32> {
     let mut c = e.coords.clone();

@@ -14,10 +14,10 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::curvature_flow::{Flow, FlowParams};
-use gcfseg::geodesic_distance::{DistanceSolver, InitialMetric};
-use gcfseg::sparse_cholesky::CholeskyPattern;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::gcf::curvature_flow::{Flow, FlowParams};
+use gcfseg::geometry::geodesic_distance::{DistanceSolver, InitialMetric};
+use gcfseg::geometry::surface_operators::SurfaceOperators;
+use gcfseg::numerics::sparse_cholesky::CholeskyPattern;
 use std::time::Instant;
 
 fn main() {
@@ -43,7 +43,7 @@ fn main() {
     if std::env::var("GROUPED").is_ok() {
         // Exact mode's grouped flows: `sources` groups spread over the mesh, each member's
         // field against its single-source flow.
-        let groups = gcfseg::grouped_curvature_flow::source_groups(ops.n, &ops.edges).unwrap();
+        let groups = gcfseg::gcf::grouped_flow::source_groups(ops.n, &ops.edges).unwrap();
         let mut sizes = [0usize; 9];
         groups.iter().for_each(|g| sizes[g.len()] += 1);
         println!("group sizes (count of groups with 0..8 members): {sizes:?}");

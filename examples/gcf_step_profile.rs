@@ -2,8 +2,8 @@
 //! cargo run --release --example gcf_step_profile -- FILE
 #[path = "../tests/support/mod.rs"]
 mod support;
-use gcfseg::sparse_cholesky::CholeskyPattern;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::geometry::surface_operators::SurfaceOperators;
+use gcfseg::numerics::sparse_cholesky::CholeskyPattern;
 use std::time::Instant;
 
 fn main() {

@@ -22,14 +22,14 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{
     ComponentMetric, GcfMetric, MetricMode, compute_gcf_metric,
     farthest_point_sampling_with_distances, gcf_distance,
 };
-use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
-use gcfseg::geodesic_distance::EdgeGraph;
-use gcfseg::segmentation_quality::matched_agreement;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::gcf::segmentation::{GcfParams, component_sigma, gcf_segment};
+use gcfseg::geometry::geodesic_distance::EdgeGraph;
+use gcfseg::geometry::surface_operators::SurfaceOperators;
 
 fn relative_asymmetry(r: &[f64], n: usize) -> f64 {
     let (mut asym, mut total) = (0.0, 0.0);
@@ -69,6 +69,7 @@ fn main() {
         |rows: Vec<f64>, sources: Vec<u32>, source_weights: Vec<f64>, exact: bool| GcfMetric {
             params: p.metric,
             n_vertices: n,
+            warnings: vec![],
             components: vec![ComponentMetric {
                 vertices: all.clone(),
                 exact,

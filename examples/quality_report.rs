@@ -1,10 +1,10 @@
-//! The quality report (issue 9): segments shapes whose parts are known and prints the Princeton
+//! The quality report: segments shapes whose parts are known and prints the Princeton
 //! benchmark's measures against the ground truth, so that a change that makes segmentations
 //! worse shows.
 //!
 //! Shapes: chains of 2–5 beads (spheres on thin necks, one part per bead, parts meeting in the
 //! middle of each neck) at two resolutions and the dumbbell (two halves), generated as surfaces
-//! of revolution (`tests/support`); and `gcfseg::ground_truth_shapes::ground_truth_set()`: a
+//! of revolution (`tests/support`); and `gcfseg::eval::ground_truth_shapes::ground_truth_set()`: a
 //! torso with head and four limbs (6 parts), a table (top and 4 legs), a mug with a handle
 //! (genus 1), an L and a U bracket (exact polyhedra with sharp creases), each isotropic at two
 //! resolutions, anisotropic and adaptively refined.
@@ -23,10 +23,10 @@
 #[allow(dead_code)]
 mod support;
 
-use gcfseg::gcf_metric::{GcfMetric, MetricMode, compute_gcf_metric};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
-use gcfseg::ground_truth_shapes::ground_truth_set;
-use gcfseg::segmentation_quality::{Quality, compare};
+use gcfseg::eval::ground_truth_shapes::ground_truth_set;
+use gcfseg::eval::quality::{Quality, compare};
+use gcfseg::gcf::metric::{GcfMetric, MetricMode, compute_gcf_metric};
+use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 use gcfseg::{FiedlerParams, Mesh, Progress, SpectrumCache, Weights, fiedler_segment};
 use std::time::Instant;
 

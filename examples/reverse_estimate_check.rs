@@ -28,13 +28,13 @@
 #[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
-use gcfseg::gcf_metric::{
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::metric::{
     ComponentMetric, GcfMetric, MetricMode, farthest_point_sampling_with_distances, gcf_distance,
 };
-use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
-use gcfseg::geodesic_distance::EdgeGraph;
-use gcfseg::segmentation_quality::matched_agreement;
-use gcfseg::surface_operators::SurfaceOperators;
+use gcfseg::gcf::segmentation::{GcfParams, component_sigma, gcf_segment};
+use gcfseg::geometry::geodesic_distance::EdgeGraph;
+use gcfseg::geometry::surface_operators::SurfaceOperators;
 
 fn read_f64(path: &str) -> Option<Vec<f64>> {
     let bytes = std::fs::read(path).ok()?;
@@ -169,6 +169,7 @@ fn main() {
                 flow_vertices: n,
             }],
             n_vertices: n,
+            warnings: vec![],
         };
         let mut q = p;
         q.metric.mode = MetricMode::Landmark;

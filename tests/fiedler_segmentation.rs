@@ -1,8 +1,8 @@
 //! The whole Fiedler method on generated shapes with known answers and on real meshes.
 mod support;
 
-use gcfseg::fiedler_profile::band;
-use gcfseg::labels::face_values;
+use gcfseg::fiedler::profile::band;
+use gcfseg::segmentation::labels::face_values;
 use gcfseg::{
     ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
     fiedler_segment, refine_segment,
@@ -120,7 +120,7 @@ fn labels_follow_the_thresholds_on_vertices_and_face_centroids() {
         assert_eq!(l, band(&c.cuts.thresholds, fv[f]));
     }
     // Labels grow with the Fiedler value, and every band holds at least half a window.
-    let sizes = gcfseg::labels::label_sizes(&seg.vertex_labels, 4);
+    let sizes = gcfseg::segmentation::labels::label_sizes(&seg.vertex_labels, 4);
     assert!(
         sizes.iter().all(|&s| s >= c.profile.window / 2),
         "{sizes:?} window {}",
@@ -231,7 +231,7 @@ fn a_mesh_with_a_boundary_segments_like_a_closed_one() {
 }
 
 fn assert_segments_connected(mesh: &Mesh, labels: &[u32], count: usize) {
-    let mut sets = gcfseg::mesh::DisjointSets::new(labels.len()).unwrap();
+    let mut sets = gcfseg::geometry::mesh::DisjointSets::new(labels.len()).unwrap();
     let mut by_edge = std::collections::HashMap::new();
     for (f, t) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {

@@ -4,12 +4,12 @@
 //! scale and refinement, boundaries, several components, landmark against exact.
 mod support;
 
-use gcfseg::curvature_flow::FlowParams;
-use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
-use gcfseg::gcf_segmentation::{GcfParams, component_sigma, gcf_segment};
-use gcfseg::geodesic_distance::InitialMetric;
-use gcfseg::segmentation_quality::matched_agreement;
-use gcfseg::spectral_embedding::{embed_landmarks, landmark_kernel_width};
+use gcfseg::eval::quality::matched_agreement;
+use gcfseg::gcf::curvature_flow::FlowParams;
+use gcfseg::gcf::metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
+use gcfseg::gcf::segmentation::{GcfParams, component_sigma, gcf_segment};
+use gcfseg::gcf::spectral_embedding::{embed_landmarks, landmark_kernel_width};
+use gcfseg::geometry::geodesic_distance::InitialMetric;
 use gcfseg::{ErrorKind, Mesh, Progress, Segmentation};
 use support::RawMesh;
 
@@ -473,7 +473,7 @@ fn a_cluster_without_faces_is_merged() {
     };
     for k in 1..=4 {
         let s = segment(&tet.to_mesh(), &params(k, MetricMode::Exact, 10));
-        let sizes = gcfseg::labels::label_sizes(&s.face_labels, s.count);
+        let sizes = gcfseg::segmentation::labels::label_sizes(&s.face_labels, s.count);
         assert!(sizes.iter().all(|&c| c > 0), "k = {k}: {sizes:?}");
         assert!(s.vertex_labels.iter().all(|&l| (l as usize) < s.count));
     }

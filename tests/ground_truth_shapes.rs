@@ -1,9 +1,9 @@
-//! The generated ground-truth shapes (`gcfseg::ground_truth_shapes`): one closed, manifold,
+//! The generated ground-truth shapes (`gcfseg::eval::ground_truth_shapes`): one closed, manifold,
 //! connected, outward-facing surface each, of the genus the shape has, with every part present
 //! and labelled where it must be, in the triangle sizes each sampling promises.
 
 use gcfseg::Mesh;
-use gcfseg::ground_truth_shapes::{
+use gcfseg::eval::ground_truth_shapes::{
     LabelledShape, Sampling, bracket_l, bracket_u, ground_truth_set, mug, table, torso,
 };
 use glam::DVec3;

@@ -1,10 +1,10 @@
 //! Isotropic remeshing and segmentation of the homogenised mesh, on generated meshes.
 mod support;
 
-use gcfseg::homogenised_segmentation::fiedler_segment_homogenised;
-use gcfseg::isotropic_remeshing::{
+use gcfseg::geometry::isotropic_remeshing::{
     RemeshParams, SurfaceLocator, isotropic_remesh, isotropic_remesh_with_progress,
 };
+use gcfseg::segmentation::homogenised::fiedler_segment_homogenised;
 use gcfseg::{FiedlerParams, Mesh, Progress, SpectrumCache, fiedler_segment};
 use glam::DVec3;
 
@@ -300,7 +300,7 @@ fn mean_edge(m: &Mesh) -> f64 {
 /// helps there only partly.
 #[test]
 fn homogenising_brings_back_the_even_segmentation_by_the_quality_measures() {
-    use gcfseg::segmentation_quality::{Quality, compare};
+    use gcfseg::eval::quality::{Quality, compare};
     struct Case {
         name: &'static str,
         k: usize,
@@ -600,10 +600,10 @@ fn the_remesher_reports_progress_within_rounds_and_can_be_cancelled() {
 
 #[test]
 fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
-    use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric};
-    use gcfseg::gcf_segmentation::{GcfParams, gcf_segment};
-    use gcfseg::homogenised_segmentation::gcf_segment_homogenised;
-    use gcfseg::segmentation_quality::compare;
+    use gcfseg::eval::quality::compare;
+    use gcfseg::gcf::metric::{MetricMode, MetricParams, compute_gcf_metric};
+    use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
+    use gcfseg::segmentation::homogenised::gcf_segment_homogenised;
     // Landmarks and a short flow keep it quick; the same parameters on both meshes.
     let mut params = GcfParams {
         k: 2,
@@ -735,7 +735,8 @@ fn the_output_size_is_bounded_before_remeshing() {
     let out =
         isotropic_remesh_with_progress(&sphere, &l, 100_000_000, &mut Progress::none()).unwrap();
     assert!(
-        (out.mesh.triangles.len() as f64) * gcfseg::isotropic_remeshing::REMESH_BYTES_PER_FACE
+        (out.mesh.triangles.len() as f64)
+            * gcfseg::geometry::isotropic_remeshing::REMESH_BYTES_PER_FACE
             < 100_000_000.0
     );
 }
@@ -747,7 +748,7 @@ fn the_output_size_is_bounded_before_remeshing() {
 /// the whole grid for every NaN vertex.
 #[test]
 fn closest_point_on_a_triangle_with_coincident_corners_is_finite() {
-    use gcfseg::isotropic_remeshing::closest_point_on_triangle;
+    use gcfseg::geometry::isotropic_remeshing::closest_point_on_triangle;
     let (a, c) = (DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0));
     let m = DVec3::new(0.7, 0.0, 0.0); // collinear, not coincident: the fallback
     for tri in [

@@ -2,8 +2,8 @@
 //! the dense reference.
 mod support;
 
-use gcfseg::eigen::{dense_eigenpairs, smallest_nonzero_eigenpairs};
-use gcfseg::laplacian::{LocalLaplacian, Weights, laplacian};
+use gcfseg::geometry::laplacian::{LocalLaplacian, Weights, laplacian};
+use gcfseg::numerics::eigen::{dense_eigenpairs, smallest_nonzero_eigenpairs};
 use gcfseg::{Mesh, Progress};
 use std::f64::consts::PI;
 
@@ -188,18 +188,18 @@ fn sparse_solver_matches_dense_reference_on_real_meshes() {
                     .all(|&v| xs[v as usize] < lo + 0.2 * (hi - lo))
             })
             .collect();
-        gcfseg::mesh::sub_mesh(&camel.to_mesh(), &faces)
+        gcfseg::geometry::mesh::sub_mesh(&camel.to_mesh(), &faces)
             .unwrap()
             .mesh
     };
     for (name, mesh) in [("knight", &knight), ("camel part", &camel_part)] {
-        let comps = gcfseg::fiedler_segmentation::component_vertex_lists(mesh);
+        let comps = gcfseg::fiedler::segmentation::component_vertex_lists(mesh);
         let biggest = comps.iter().max_by_key(|c| c.len()).unwrap();
         for weights in [Weights::Unit, Weights::Cotangent] {
             let lap = laplacian(mesh, weights).unwrap();
             let local = LocalLaplacian::restrict(mesh, &lap, biggest).unwrap();
             assert!(
-                local.n > gcfseg::eigen::DENSE_MAX_VERTICES,
+                local.n > gcfseg::numerics::eigen::DENSE_MAX_VERTICES,
                 "{name}: {} vertices",
                 local.n
             );

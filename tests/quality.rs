@@ -2,7 +2,7 @@
 //! shapes whose parts are known.
 mod support;
 
-use gcfseg::segmentation_quality::compare;
+use gcfseg::eval::quality::compare;
 use gcfseg::{FiedlerParams, Progress, Segmentation, SpectrumCache, Weights, fiedler_segment};
 
 fn automatic(raw: &support::RawMesh, weights: Weights) -> Segmentation {
@@ -40,8 +40,8 @@ fn automatic_k_counts_the_beads() {
             // peak (a gap well beyond the rule's).
             let c = &seg.components[0];
             let (last, next) = (&c.peaks[radii.len() - 2], &c.peaks[radii.len() - 1]);
-            assert!(last.prominence >= gcfseg::fiedler_profile::PEAK_FLOOR * c.peak_level);
-            assert!(last.prominence > 1.5 * gcfseg::fiedler_profile::NECK_GAP * next.prominence);
+            assert!(last.prominence >= gcfseg::fiedler::profile::PEAK_FLOOR * c.peak_level);
+            assert!(last.prominence > 1.5 * gcfseg::fiedler::profile::NECK_GAP * next.prominence);
             // And the cuts are in the necks: the parts are the beads.
             let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
             assert!(
@@ -96,14 +96,15 @@ fn a_given_k_keeps_the_same_evidence() {
         .map(|p| p.position)
         .collect();
     first.sort_unstable();
-    let snapped = gcfseg::fiedler_profile::cuts_at_peaks(&three.components[0].profile, &first);
+    let snapped = gcfseg::fiedler::profile::cuts_at_peaks(&three.components[0].profile, &first);
     assert_eq!(snapped, three.components[0].cuts);
 }
 
 // ---- the GCF method's automatic k: the eigengap of its spectral embedding -----------------
 
-use gcfseg::gcf_metric::{MetricMode, compute_gcf_metric};
-use gcfseg::gcf_segmentation::{AUTO_K_MAX, GcfParams, automatic_k, eigengaps, gcf_segment};
+use gcfseg::gcf::automatic_k::{AUTO_K_MAX, automatic_k, eigengaps};
+use gcfseg::gcf::metric::{MetricMode, compute_gcf_metric};
+use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 
 /// logit λ = ln(λ / (1 − λ)), by hand.
 fn logit(l: f64) -> f64 {

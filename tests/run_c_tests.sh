@@ -68,8 +68,8 @@ cc --version | head -n 1
 c++ --version | head -n 1
 valgrind --version
 
-section "cargo build --release --lib"
-cargo build --release --lib
+section "cargo build --release -p gcfseg-capi --lib"
+cargo build --release -p gcfseg-capi --lib
 [ -f "$LIB" ] || die "$LIB was not built"
 mkdir -p "$OUT"
 

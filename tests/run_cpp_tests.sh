@@ -6,7 +6,7 @@
 #
 # 1. installs what it needs when missing (as root, with apt-get): g++, cmake, pkg-config,
 #    valgrind, libopenmesh-dev (Debian's OpenMesh 9.0, the reference);
-# 2. cargo build --release --lib (a no-op when the library is fresh);
+# 2. cargo build --release -p gcfseg-capi --lib (a no-op when the library is fresh);
 # 3. compiles each header on its own: gcfseg.h as C++11/14/17, gcfseg.hpp as C++17 and C++20,
 #    with and without exceptions (and checks that C++14 gets its one-line #error),
 #    gcfseg_openmesh.hpp as C++17 and C++20;
@@ -72,8 +72,8 @@ cmake --version | head -n 1
 valgrind --version
 echo "OpenMesh $(dpkg-query -W -f '${Version}' libopenmesh-dev 2>/dev/null || echo '(not from dpkg)')"
 
-section "cargo build --release --lib"
-cargo build --release --lib
+section "cargo build --release -p gcfseg-capi --lib"
+cargo build --release -p gcfseg-capi --lib
 [ -f "$LIB" ] || die "$LIB was not built"
 mkdir -p "$OUT"
 

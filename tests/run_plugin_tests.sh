@@ -7,7 +7,7 @@
 #    libeigen3-dev cmake g++ make dpkg-dev), Xvfb (xvfb xauth), a deb-src entry for the system's
 #    Debian release when none is configured, and a Python venv (.venv, shared with
 #    tests/run_python_tests.sh) with numpy and pymeshlab.
-# 2. Builds libgcfseg (cargo build --release --lib, incremental), fetches MeshLab's source once
+# 2. Builds libgcfseg (cargo build --release -p gcfseg-capi --lib, incremental), fetches MeshLab's source once
 #    (apt-get source meshlab, into ~/.cache/gcfseg-meshlab) and builds the plugin against it
 #    (plugin/meshlab/build.sh), then lays out a user-owned MeshLab in build/meshlab-user with
 #    plugin/meshlab/install-user.sh (nothing under /usr is written).

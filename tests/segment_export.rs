@@ -1,7 +1,7 @@
 //! Segment export: per-segment meshes that reassemble the input, and the cut curves.
 mod support;
 
-use gcfseg::segment_export::{segment_boundaries, segment_mesh};
+use gcfseg::segmentation::export::{segment_boundaries, segment_mesh};
 use gcfseg::{FiedlerParams, Mesh, NO_LABEL, Progress, SpectrumCache, fiedler_segment};
 
 fn segment(mesh: &Mesh, k: usize) -> gcfseg::Segmentation {

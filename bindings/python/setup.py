@@ -4,7 +4,7 @@
 isolation (setuptools and wheel come from PyPI). The shared library is
 
 * the file named by ``GCFSEG_LIBRARY`` when that variable is set (a prebuilt library), or
-* built here with ``cargo build --release --lib`` in the repository root, found relative to
+* built here with ``cargo build --release -p gcfseg-capi --lib`` in the repository root, found relative to
   this file (``bindings/python/setup.py`` -> ``../..``), and located through cargo's JSON
   messages (so ``CARGO_TARGET_DIR`` and the like are honoured);
 
@@ -85,7 +85,7 @@ def _build_library() -> Path:
             f"gcfseg: no Cargo.toml of gcfseg at {HERE.parent.parent} (this package must be "
             "built from bindings/python of the gcfseg repository), and GCFSEG_LIBRARY is not "
             f"set to a prebuilt {LIBRARY_FILENAME}")
-    cmd = [_cargo(), "build", "--release", "--lib", "--message-format=json-render-diagnostics"]
+    cmd = [_cargo(), "build", "--release", "-p", "gcfseg-capi", "--lib", "--message-format=json-render-diagnostics"]
     print(f"gcfseg: running {' '.join(cmd)} in {root}", file=sys.stderr, flush=True)
     proc = subprocess.run(cmd, cwd=root, stdout=subprocess.PIPE, text=True)
     found = []

@@ -4,17 +4,17 @@
 use crate::io::{self, LoadedMesh};
 use crate::{demo, palette, plot, render};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use gcfseg::curvature_flow::FlowParams;
-use gcfseg::fiedler_profile::ProfileFilter;
-use gcfseg::fiedler_segmentation::ComponentRun;
-use gcfseg::gcf_metric::{GcfMetric, MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
-use gcfseg::geodesic_distance::InitialMetric;
-use gcfseg::homogenised_segmentation::{fiedler_segment_homogenised, gcf_segment_homogenised};
-use gcfseg::isotropic_remeshing::RemeshParams;
+use gcfseg::fiedler::profile::ProfileFilter;
+use gcfseg::fiedler::segmentation::ComponentRun;
+use gcfseg::gcf::curvature_flow::FlowParams;
+use gcfseg::gcf::metric::{GcfMetric, MetricMode, MetricParams, gcf_distance};
+use gcfseg::gcf::segmentation::GcfParams;
+use gcfseg::geometry::geodesic_distance::InitialMetric;
+use gcfseg::geometry::isotropic_remeshing::RemeshParams;
+use gcfseg::segmentation::homogenised::{fiedler_segment_homogenised, gcf_segment_homogenised};
 use gcfseg::{
-    ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, SpectrumCache, Weights,
-    fiedler_segment, refine_segment,
+    ErrorKind, FiedlerParams, Mesh, NO_LABEL, Progress, Segmentation, Session, Weights,
+    refine_segment,
 };
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -90,7 +90,7 @@ pub enum ModeArg {
 }
 
 /// The GCF flow's options, shared by `segment --method gcf` (and `--weights gcf`) and
-/// `distance`. Defaults are the core's (`gcfseg::gcf_segmentation::GcfParams::default()`).
+/// `distance`. Defaults are the core's (`gcfseg::gcf::segmentation::GcfParams::default()`).
 #[derive(Args, Debug, Clone)]
 pub struct FlowArgs {
     /// GCF: the initial distance the flow starts from
@@ -571,7 +571,7 @@ fn quality(a: &QualityArgs) -> Result<(), Failure> {
     let n = mesh.triangles.len();
     let labels = read_seg(&a.labels, n)?;
     let truth = read_seg(&a.ground_truth, n)?;
-    let q = gcfseg::segmentation_quality::compare(&mesh, &labels, &truth)
+    let q = gcfseg::eval::quality::compare(&mesh, &labels, &truth)
         .map_err(|e| core_failure(e, &input.name))?;
     let finite = |x: f64| {
         if x.is_finite() {
@@ -864,7 +864,7 @@ fn components_json(seg: &Segmentation) -> Value {
             "thresholds": c.cuts.thresholds,
             "first_segment": c.first_label,
             // The evidence of the automatic k (-k 0): the ranked candidate cuts.
-            "automatic_k": 1 + gcfseg::fiedler_profile::automatic_cut_count(&c.peaks, c.peak_level),
+            "automatic_k": 1 + gcfseg::fiedler::profile::automatic_cut_count(&c.peaks, c.peak_level),
             "peak_level": c.peak_level,
             "peak_prominences": c.peaks.iter().take(10).map(|p| p.prominence).collect::<Vec<_>>(),
             "peak_positions": c.peaks.iter().take(10).map(|p| p.position).collect::<Vec<_>>(),
@@ -887,7 +887,7 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
             "k": c.k,
             "automatic_k": c.automatic_k,
             "eigenvalues": c.eigenvalues,
-            "eigengaps": gcfseg::gcf_segmentation::eigengaps(&c.eigenvalues),
+            "eigengaps": gcfseg::gcf::automatic_k::eigengaps(&c.eigenvalues),
         })
     });
     json!({
@@ -895,8 +895,8 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
         "listed": list.len(),
         "automatic_k_rule": format!(
             "the k in 2..{} with the largest eigengap, eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
-            gcfseg::gcf_segmentation::AUTO_K_MAX,
-            e = gcfseg::gcf_segmentation::AUTO_K_EPSILON
+            gcfseg::gcf::automatic_k::AUTO_K_MAX,
+            e = gcfseg::gcf::automatic_k::AUTO_K_EPSILON
         ),
         "list": list,
     })
@@ -1083,7 +1083,7 @@ fn export_segments(
     seg: &Segmentation,
     format: ExportFormat,
 ) -> Result<(), Failure> {
-    use gcfseg::segment_export::{segment_boundaries, segment_mesh};
+    use gcfseg::segmentation::export::{segment_boundaries, segment_mesh};
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::runtime(format!("cannot create {}: {e}", dir.display())))?;
     let to_array = |v: &u32| mesh.positions[*v as usize].to_array();
@@ -1237,7 +1237,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
     let memory_limit = usize::try_from(a.memory_limit).unwrap_or(usize::MAX);
     let mut clock = StageClock::new();
     let bar = Bar::new(!a.quiet);
-    let mut metric: Option<GcfMetric> = None;
+    let mut session = Session::new(mesh, memory_limit);
     let mut remeshed: Option<(f64, usize, usize)> = None; // L, vertices, faces
     let seg = {
         let mut callback = |f: f32, stage: &str| {
@@ -1246,13 +1246,24 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
             true
         };
         let mut progress = Progress::new(&mut callback);
-        let mut cache = SpectrumCache::default();
         let mut run = || -> gcfseg::Result<Segmentation> {
             if let Some(remesh) = &remesh {
                 let h = if gcf_method {
-                    gcf_segment_homogenised(&mesh, &gcf_params, remesh, memory_limit, &mut progress)
+                    gcf_segment_homogenised(
+                        session.mesh(),
+                        &gcf_params,
+                        remesh,
+                        memory_limit,
+                        &mut progress,
+                    )
                 } else {
-                    fiedler_segment_homogenised(&mesh, &params, remesh, memory_limit, &mut progress)
+                    fiedler_segment_homogenised(
+                        session.mesh(),
+                        &params,
+                        remesh,
+                        memory_limit,
+                        &mut progress,
+                    )
                 }?;
                 let r = &h.remeshed;
                 remeshed = Some((
@@ -1265,28 +1276,19 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
                 seg.components.clear();
                 return Ok(seg);
             }
-            let share = if gcf_method { 0.95 } else { 0.9 };
-            if needs_metric {
-                let m = progress.within(0.0, share, |p| {
-                    compute_gcf_metric(&mesh, &gcf_params.metric, memory_limit, p)
-                })?;
-                metric = Some(m);
-            }
-            let m = metric.as_ref();
-            let rest = if needs_metric { share } else { 0.0 };
             if gcf_method {
-                let m = m.expect("metric computed");
-                progress.within(rest, 1.0, |p| {
-                    gcf_segment(&mesh, m, &gcf_params, memory_limit, p)
-                })
-            } else {
-                if let Some(m) = m {
-                    cache.set_gcf_laplacian(gcf_laplacian(&mesh, m)?);
-                }
-                progress.within(rest, 1.0, |p| {
-                    fiedler_segment(&mesh, &params, &mut cache, memory_limit, p)
-                })
+                return session.gcf_segment(&gcf_params, &mut progress).cloned();
             }
+            let share = 0.9;
+            let rest = if needs_metric {
+                progress.within(0.0, share, |p| {
+                    session.ensure_metric(&gcf_params.metric, p).map(|_| ())
+                })?;
+                share
+            } else {
+                0.0
+            };
+            progress.within(rest, 1.0, |p| session.fiedler_segment(&params, p).cloned())
         };
         run()
     };
@@ -1295,6 +1297,8 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         bar.finish();
         core_failure(e, &input.name)
     })?;
+    let metric = session.metric();
+    let mesh = session.mesh();
     timings.append(&mut clock.totals);
     let first = seg;
     // Refinement cuts a segment with its own Fiedler vector: the GCF affinity does not apply.
@@ -1563,7 +1567,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         "input": info,
         "method": if gcf_method { "gcf" } else { "fiedler" },
         "parameters": parameters,
-        "gcf_metric": metric.as_ref().map(metric_json),
+        "gcf_metric": metric.map(metric_json),
         "segments": {
             "count": seg.count,
             "faces_per_segment": face_sizes,

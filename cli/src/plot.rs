@@ -5,7 +5,7 @@
 
 use crate::palette;
 use crate::render::{Rgb, register_fonts};
-use gcfseg::fiedler_segmentation::ComponentRun;
+use gcfseg::fiedler::segmentation::ComponentRun;
 use plotters::prelude::*;
 
 const CUT: RGBColor = RGBColor(200, 0, 0);

@@ -240,7 +240,7 @@ fn options_reach_the_core() {
         k: 2,
         window: 0.1,
         weights: Weights::Cotangent,
-        filter: gcfseg::fiedler_profile::ProfileFilter::AverageThenAbsolute,
+        filter: gcfseg::fiedler::profile::ProfileFilter::AverageThenAbsolute,
         split_connected: true,
         thresholds: None,
     };

@@ -6,10 +6,10 @@
 mod support;
 use support::{fails, gcfseg, ok, read_labels, scratch, summary};
 
-use gcfseg::curvature_flow::FlowParams;
-use gcfseg::gcf_metric::{MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
-use gcfseg::gcf_segmentation::{GcfParams, gcf_laplacian, gcf_segment};
-use gcfseg::geodesic_distance::InitialMetric;
+use gcfseg::gcf::curvature_flow::FlowParams;
+use gcfseg::gcf::metric::{MetricMode, MetricParams, compute_gcf_metric, gcf_distance};
+use gcfseg::gcf::segmentation::{GcfParams, gcf_laplacian, gcf_segment};
+use gcfseg::geometry::geodesic_distance::InitialMetric;
 use gcfseg::{FiedlerParams, Progress, SpectrumCache, Weights, fiedler_segment, refine_segment};
 use gcfseg_cli::app::{core_mesh, outputs};
 use gcfseg_cli::io::read_mesh;
@@ -566,8 +566,8 @@ fn gcf_picture_shows_every_segment() {
 
 #[test]
 fn homogenise_labels_the_input_as_the_core_does() {
-    use gcfseg::homogenised_segmentation::{fiedler_segment_homogenised, gcf_segment_homogenised};
-    use gcfseg::isotropic_remeshing::RemeshParams;
+    use gcfseg::geometry::isotropic_remeshing::RemeshParams;
+    use gcfseg::segmentation::homogenised::{fiedler_segment_homogenised, gcf_segment_homogenised};
     let dir = scratch("homogenise");
     let k = knight();
     let mesh = knight_mesh();

@@ -39,7 +39,7 @@ SOURCE=$(meshlab_source)
 echo "MeshLab source: $SOURCE" >&2
 
 # Cargo rebuilds only what changed; the plugin links to the cdylib.
-(cd "$ROOT" && cargo build --release --lib >&2)
+(cd "$ROOT" && cargo build --release -p gcfseg-capi --lib >&2)
 
 cmake -S "$ROOT/plugin/meshlab" -B "$BUILD" -DMESHLAB_SOURCE_DIR="$SOURCE" \
     -DGCFSEG_LIBRARY="$ROOT/target/release/libgcfseg.so" >&2

@@ -251,7 +251,7 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     return true;
 }
 
-// issue 9: GCF automatic k
+// The evidence behind GCF's automatic k, in the log.
 void FilterGcfsegPlugin::logGcfSpectra(gcfseg_mesh *handle)
 {
     size_t components = 0;

@@ -2657,7 +2657,7 @@ static void test_automatic_k(void) {
     mesh_clear(&m);
 }
 
-/* ---- issue 9: GCF automatic k ---------------------------------------------------------- */
+/* ---- GCF automatic k ----------------------------------------------------------------- */
 
 /* logit of an eigenvalue clamped to [eps, 1 - eps], as gcfseg_gcf_spectrum documents. */
 static double clamped_logit(double x, double eps) {

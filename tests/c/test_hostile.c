@@ -1,5 +1,5 @@
 /*
- * The hostile-input catalogue of the gcfseg C API (issue 8): a table of cases, each a misuse
+ * The hostile-input catalogue of the gcfseg C API: a table of cases, each a misuse
  * or an odd mesh with its expected outcome — a specific status and a fragment of the message,
  * or a documented result (labels, counts, untouched buffers). The library must never crash,
  * abort, read or write out of bounds (tests/run_c_tests.sh runs this natively, under
@@ -2012,7 +2012,7 @@ static int gcf_odd_mesh(void) {
     return ok;
 }
 
-/* ---- issue 9: GCF automatic k ---------------------------------------------------------- */
+/* ---- GCF automatic k ----------------------------------------------------------------- */
 
 /* The GCF evidence getters misused: NOT_READY before a GCF segmentation and after a Fiedler
  * one, NULL, a component that does not exist, a short struct or capacity. */
@@ -2481,7 +2481,7 @@ static int remesh_params_prefix_only(void) {
 
 /* Output size refused before allocating: a tiny L (50 M faces), the memory limit (about 200
  * bytes per face), and a zero-area strip with a tiny L (no area, but its edges would be
- * split without end: regression of issue 10). */
+ * split without end). */
 static int remesh_output_too_large(void) {
     WITH_FRESH(gcfseg_mesh *r = (gcfseg_mesh *)(void *)&m; gcfseg_remesh_params rp = rp_fast();
                rp.target_edge_length = 1e-300;
@@ -2844,7 +2844,7 @@ static const hostile_case k_cases[] = {
     HEAVY(gcf_exact_metric_memory_limit, "TOO_LARGE in bytes before allocating; 0 = default works"),
     HEAVY(gcf_cancel_at_once, "CANCELLED, no metric kept, handle usable"),
     HEAVY(gcf_odd_mesh, "OK: components, unreferenced, duplicate, repeated index"),
-    /* issue 9: segmentation quality and the automatic k's peaks */
+    /* segmentation quality and the automatic k's peaks */
     CASE(compare_null_arguments, "NULL_POINTER naming mesh, out, labels_a, labels_b"),
     CASE(compare_wrong_face_count, "INVALID_ARGUMENT before reading (n_faces -1, +1, SIZE_MAX, 0)"),
     CASE(compare_struct_sizes, "0 refused; short and long structs written up to their size"),
@@ -2852,12 +2852,12 @@ static const hostile_case k_cases[] = {
     CASE(compare_odd_meshes, "OK: zero area (counts), a cut without counterpart (+inf), x 1e300 and x 1e-310 as unscaled (regression)"),
     CASE(peaks_not_ready_and_bad_arguments, "NOT_READY before and after GCF; INVALID_ARGUMENT; NULL_POINTER"),
     CASE(peaks_capacity_too_small, "BUFFER_TOO_SMALL, scalars filled, arrays untouched"),
-    /* issue 10: segment export */
+    /* segment export */
     CASE(segment_mesh_not_ready_and_bad_arguments, "NOT_READY (also after a cancel); INVALID_ARGUMENT; NULL_POINTER"),
     CASE(segment_mesh_capacities_too_small, "BUFFER_TOO_SMALL naming the capacity, arrays untouched"),
     CASE(boundaries_capacities_too_small, "BUFFER_TOO_SMALL naming the capacity, arrays untouched"),
     CASE(export_odd_mesh, "OK: one segment no curve; border, fin, unreferenced vertex"),
-    /* issue 10: remeshing and the homogenised segmentations */
+    /* remeshing and the homogenised segmentations */
     CASE(remesh_params_default_sized_sizes, "NULL_POINTER; size < 8 refused; only `size` bytes written"),
     CASE(remesh_bad_params, "INVALID_ARGUMENT naming the field, *out = NULL"),
     CASE(remesh_params_prefix_only, "OK: fields past struct_size take defaults"),
@@ -2869,7 +2869,7 @@ static const hostile_case k_cases[] = {
     HEAVY(gcf_homogenised_bad_params, "INVALID_ARGUMENT before remeshing; TOO_LARGE exact metric; results kept"),
     HEAVY(remesh_cancel, "CANCELLED at the first report and within a round, results kept"),
     CASE(homogenised_progress_reenters, "BUSY inside the callback, outer call OK"),
-    /* issue 9: GCF automatic k */
+    /* GCF automatic k */
     CASE(gcf_spectrum_misuse, "NOT_READY, NULL_POINTER, INVALID_ARGUMENT, BUFFER_TOO_SMALL"),
     HEAVY(gcf_automatic_k_odd_mesh, "OK: k chosen per component, at most its vertex count"),
 };

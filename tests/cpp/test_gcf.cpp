@@ -460,7 +460,7 @@ void bad_parameters() {
     CHECK(moved.face_labels() == labels);
 }
 
-// issue 9: GCF automatic k
+// GCF automatic k
 void automatic_k_and_spectrum() {
     check::section("k = 0 and gcf_spectrum on the knight: bit for bit the C API's");
     const Arrays &m = knight();

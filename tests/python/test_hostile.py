@@ -1,4 +1,4 @@
-"""Hostile and odd input through the Python binding (issue 8): the same catalogue as
+"""Hostile and odd input through the Python binding: the same catalogue as
 tests/c/test_hostile.c, for what a numpy caller can pass. The error paths of the binding are in
 test_errors.py; here: odd-but-accepted meshes give their documented result, and extreme values
 get their own status and message (never a crash)."""

@@ -1025,7 +1025,7 @@ class Mesh:
         self._long_call(lib.gcfseg_compute_gcf_metric, (byref(params),), progress,
                         "gcf_metric")
 
-    #: The name issue 7 gave it: the same as :meth:`compute_gcf_metric`.
+    #: Another name of :meth:`compute_gcf_metric`, kept for callers that use it.
     gcf_metric = compute_gcf_metric
 
     def gcf_segment(

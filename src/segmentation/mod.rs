@@ -1,0 +1,26 @@
+//! What both methods produce, and the stages they share: the [`Segmentation`] type,
+//! [`kmeans`], vertex and face [`labels`], per-segment meshes and cut curves ([`export`]),
+//! and the segmentation of a homogenised (remeshed) mesh carried back to the input
+//! ([`homogenised`]).
+
+pub mod export;
+pub mod homogenised;
+pub mod kmeans;
+pub mod labels;
+
+/// A segmentation of a mesh: labels per vertex and face and the evidence behind them.
+#[derive(Clone, Debug)]
+pub struct Segmentation {
+    pub vertex_labels: Vec<u32>,
+    pub face_labels: Vec<u32>,
+    pub count: usize,
+    pub components: Vec<crate::fiedler::spectrum::ComponentRun>,
+    /// Fiedler value per vertex of the mesh (NaN for vertices the computation did not cover:
+    /// unreferenced ones, or those outside the refined segment).
+    pub fiedler: Vec<f64>,
+    /// A GCF segmentation's evidence for its k, per component (empty for a Fiedler one).
+    pub gcf_components: Vec<crate::gcf::automatic_k::GcfComponentSpectrum>,
+    /// What the method could not do as asked and did instead (a k clamped to what the mesh
+    /// allows, a fallback path taken), in words a person can read. Empty when it did as asked.
+    pub warnings: Vec<String>,
+}

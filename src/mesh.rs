@@ -106,15 +106,44 @@ impl Mesh {
 }
 
 pub fn is_degenerate_face(tri: [u32; 3], p: [DVec3; 3]) -> bool {
-    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+    if has_repeated_index(tri) {
         return true;
     }
-    let longest = (p[1] - p[0])
-        .length_squared()
-        .max((p[2] - p[1]).length_squared())
-        .max((p[0] - p[2]).length_squared());
-    let double_area = (p[1] - p[0]).cross(p[2] - p[0]).length();
+    // Compared on the face's own scale: corners divided by a power of two near their largest
+    // coordinate, then edges by one near their largest component (both exact), so that the
+    // test is the same at 1e300 (where the squares overflow) and 1e-300 (where they underflow).
+    let s = power_of_two_below(p.iter().map(|q| q.abs().max_element()).fold(0.0, f64::max));
+    if s == 0.0 {
+        return true;
+    }
+    let q = p.map(|x| x / s);
+    let e = [q[1] - q[0], q[2] - q[1], q[0] - q[2]];
+    let m = power_of_two_below(e.iter().map(|x| x.abs().max_element()).fold(0.0, f64::max));
+    if m == 0.0 {
+        return true;
+    }
+    let e = e.map(|x| x / m);
+    let longest = e.iter().map(|x| x.length_squared()).fold(0.0, f64::max);
+    let double_area = e[0].cross(-e[2]).length();
     double_area <= DEGENERATE_AREA_RATIO * longest || longest == 0.0
+}
+
+/// True when a face names one vertex twice: it has no edges of its own (the header's
+/// definitions leave such faces out of the edge and manifoldness counts).
+pub fn has_repeated_index(tri: [u32; 3]) -> bool {
+    tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]
+}
+
+/// The largest power of two at most `x` (x >= 0 finite), `f64::MIN_POSITIVE` for subnormal
+/// x (dividing by it is still exact), 0 for 0: dividing by it scales without rounding.
+fn power_of_two_below(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else if x < f64::MIN_POSITIVE {
+        f64::MIN_POSITIVE
+    } else {
+        f64::from_bits(x.to_bits() & 0x7ff0_0000_0000_0000)
+    }
 }
 
 /// Disjoint sets with path halving; union by smaller root so that each set's root is its
@@ -172,14 +201,6 @@ impl Topology {
 
         let mut edges = Vec::new();
         let mut edge_face_count = Vec::new();
-        let mut corner_sets = DisjointSets::new(triangles.len() * 3)?;
-        let corner = |t: u32, v: u32| -> u32 {
-            let k = triangles[t as usize]
-                .iter()
-                .position(|&x| x == v)
-                .unwrap_or(0);
-            t * 3 + k as u32
-        };
         let mut i = 0;
         while i < incidences.len() {
             let (a, b, _) = incidences[i];
@@ -189,14 +210,9 @@ impl Topology {
             }
             edges.push([a, b]);
             edge_face_count.push((j - i) as u32);
-            // Two faces meeting at a manifold edge share the fans of both its end points.
-            if j - i == 2 {
-                let (f, g) = (incidences[i].2, incidences[i + 1].2);
-                corner_sets.union(corner(f, a), corner(g, a));
-                corner_sets.union(corner(f, b), corner(g, b));
-            }
             i = j;
         }
+        let counts = EdgeCounts::of(triangles, &incidences)?;
 
         let mut vertex_sets = DisjointSets::new(n)?;
         let mut referenced = try_vec(n, false, "vertex flags")?;
@@ -225,11 +241,11 @@ impl Topology {
         let info = MeshInfo {
             n_vertices: n,
             n_faces: triangles.len(),
-            n_edges: edges.len(),
+            n_edges: counts.edges,
             n_components,
-            n_boundary_edges: edge_face_count.iter().filter(|&&c| c == 1).count(),
-            n_nonmanifold_edges: edge_face_count.iter().filter(|&&c| c > 2).count(),
-            n_nonmanifold_vertices: count_nonmanifold_vertices(n, triangles, &mut corner_sets)?,
+            n_boundary_edges: counts.boundary,
+            n_nonmanifold_edges: counts.nonmanifold,
+            n_nonmanifold_vertices: counts.nonmanifold_vertices(n, triangles)?,
             n_degenerate_faces: triangles
                 .iter()
                 .filter(|tri| is_degenerate_face(**tri, tri.map(|v| positions[v as usize])))
@@ -252,28 +268,81 @@ impl Topology {
     }
 }
 
-/// A vertex is non-manifold when its incident faces form more than one fan (faces linked
-/// through manifold edges around it), e.g. two cones touching at their tips.
-fn count_nonmanifold_vertices(
-    n: usize,
-    triangles: &[[u32; 3]],
-    corner_sets: &mut DisjointSets,
-) -> Result<usize> {
-    // The root of a corner set is its smallest corner; a vertex is non-manifold when it owns
-    // corners whose roots differ. Count, per vertex, the corners that are their own root.
-    let mut fans = try_vec(n, 0u32, "fan counts")?;
-    for (t, tri) in triangles.iter().enumerate() {
-        for (k, &v) in tri.iter().enumerate() {
-            if tri[..k].contains(&v) {
-                continue; // a repeated index is the same corner
+/// The edge and manifoldness counts of `gcfseg_mesh_info`, by the header's definitions: faces
+/// with a repeated index have no edges and belong to no fan, so they are left out of all of
+/// them (a face (i, i, j) on the boundary edge i–j leaves it a boundary edge). The pipeline's
+/// own edge list (`Topology::edges`) keeps their edges, which link i and j as the faces do.
+struct EdgeCounts {
+    edges: usize,
+    boundary: usize,
+    nonmanifold: usize,
+    /// Corners linked across manifold edges: each set is a fan.
+    corner_sets: DisjointSets,
+}
+
+impl EdgeCounts {
+    fn of(triangles: &[[u32; 3]], incidences: &[(u32, u32, u32)]) -> Result<EdgeCounts> {
+        let mut corner_sets = DisjointSets::new(triangles.len() * 3)?;
+        let corner = |t: u32, v: u32| -> u32 {
+            let k = triangles[t as usize]
+                .iter()
+                .position(|&x| x == v)
+                .unwrap_or(0);
+            t * 3 + k as u32
+        };
+        let proper: Vec<&(u32, u32, u32)> = incidences
+            .iter()
+            .filter(|inc| !has_repeated_index(triangles[inc.2 as usize]))
+            .collect();
+        let (mut edges, mut boundary, mut nonmanifold) = (0, 0, 0);
+        let mut i = 0;
+        while i < proper.len() {
+            let (a, b, _) = *proper[i];
+            let mut j = i;
+            while j < proper.len() && proper[j].0 == a && proper[j].1 == b {
+                j += 1;
             }
-            let c = (t * 3 + k) as u32;
-            if corner_sets.find(c) == c {
-                fans[v as usize] += 1;
+            edges += 1;
+            match j - i {
+                1 => boundary += 1,
+                2 => {
+                    // Two faces meeting at a manifold edge share the fans of both its ends.
+                    let (f, g) = (proper[i].2, proper[i + 1].2);
+                    corner_sets.union(corner(f, a), corner(g, a));
+                    corner_sets.union(corner(f, b), corner(g, b));
+                }
+                _ => nonmanifold += 1,
+            }
+            i = j;
+        }
+        Ok(EdgeCounts {
+            edges,
+            boundary,
+            nonmanifold,
+            corner_sets,
+        })
+    }
+
+    /// A vertex is non-manifold when its incident faces form more than one fan (faces linked
+    /// through manifold edges around it), e.g. two cones touching at their tips.
+    fn nonmanifold_vertices(mut self, n: usize, triangles: &[[u32; 3]]) -> Result<usize> {
+        // The root of a corner set is its smallest corner; a vertex is non-manifold when it
+        // owns corners whose roots differ. Count, per vertex, the corners that are their own
+        // root.
+        let mut fans = try_vec(n, 0u32, "fan counts")?;
+        for (t, tri) in triangles.iter().enumerate() {
+            if has_repeated_index(*tri) {
+                continue;
+            }
+            for (k, &v) in tri.iter().enumerate() {
+                let c = (t * 3 + k) as u32;
+                if self.corner_sets.find(c) == c {
+                    fans[v as usize] += 1;
+                }
             }
         }
+        Ok(fans.iter().filter(|&&f| f > 1).count())
     }
-    Ok(fans.iter().filter(|&&f| f > 1).count())
 }
 
 fn count_duplicate_faces(triangles: &[[u32; 3]]) -> Result<usize> {
@@ -289,21 +358,27 @@ fn count_duplicate_faces(triangles: &[[u32; 3]]) -> Result<usize> {
     Ok(keys.windows(2).filter(|w| w[0] == w[1]).count())
 }
 
-/// A face's area; when that overflows, computed again on coordinates scaled into [-1, 1], so
-/// that huge coordinates (1e300) give +inf (the area itself overflows), never the NaN of
-/// inf − inf.
+/// A face's area, computed on the face's own scale (corners divided by a power of two near
+/// their largest coordinate, edges by one near their largest component) and scaled back, so
+/// that neither the squares nor the cross product overflow or underflow on the way: huge
+/// coordinates (1e300) give +inf only when the area itself overflows, never the NaN of
+/// inf − inf, and tiny ones (1e-300) give 0 only when the area itself underflows.
 fn face_area(p: [DVec3; 3]) -> f64 {
-    let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
-    if a.is_finite() {
-        return a;
+    let s = power_of_two_below(p.iter().map(|q| q.abs().max_element()).fold(0.0, f64::max));
+    if s == 0.0 {
+        return 0.0;
     }
-    let s = p.iter().map(|q| q.abs().max_element()).fold(0.0, f64::max);
     let q = p.map(|x| x / s);
-    0.5 * (q[1] - q[0]).cross(q[2] - q[0]).length() * s * s
+    let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
+    let m = power_of_two_below(e1.abs().max_element().max(e2.abs().max_element()));
+    if m == 0.0 {
+        return 0.0;
+    }
+    0.5 * (e1 / m).cross(e2 / m).length() * m * m * s * s
 }
 
-/// The referenced vertices' bounding-box diagonal, scaled like `face_area`: finite whenever
-/// it is representable.
+/// The referenced vertices' bounding-box diagonal, computed on the box's own scale like
+/// `face_area`: finite and nonzero whenever it is representable (1e300 and 1e-300 alike).
 fn bbox_diagonal(positions: &[DVec3], referenced: &[bool]) -> f64 {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -314,12 +389,16 @@ fn bbox_diagonal(positions: &[DVec3], referenced: &[bool]) -> f64 {
     if lo.x > hi.x {
         return 0.0;
     }
-    let d = (hi - lo).length();
-    if d.is_finite() {
-        return d;
+    let s = power_of_two_below(lo.abs().max_element().max(hi.abs().max_element()));
+    if s == 0.0 {
+        return 0.0;
     }
-    let s = lo.abs().max_element().max(hi.abs().max_element());
-    (hi / s - lo / s).length() * s
+    let e = hi / s - lo / s;
+    let m = power_of_two_below(e.max_element());
+    if m == 0.0 {
+        return 0.0;
+    }
+    (e / m).length() * m * s
 }
 
 /// The sub-mesh made of some faces of a mesh: its vertices are those the faces reference,

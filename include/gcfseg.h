@@ -164,7 +164,8 @@ typedef struct gcfseg_fiedler_params {
   // sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
   size_t struct_size;
   // Segments per connected component (the paper's k). Default 3. 0: chosen per component
-  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
+  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+  // the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
   uint32_t k;
   // A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
   uint32_t weights;
@@ -221,7 +222,8 @@ typedef struct gcfseg_gcf_params {
   // sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
   size_t struct_size;
   // Segments per connected component. Default 4. 0: chosen per component from the eigengap
-  // of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
+  // of its spectral embedding (see `gcfseg_get_gcf_spectrum`). More than the mesh allows:
+  // the most it allows, with a warning (see `gcfseg_warning_count`).
   uint32_t k;
   // A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
   uint32_t initial_metric;
@@ -598,8 +600,10 @@ enum gcfseg_status gcfseg_isotropic_remesh(const struct gcfseg_mesh *mesh,
                                            struct gcfseg_mesh **out);
 
 // Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
-// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
-// The counts are those of `gcfseg_mesh_info`.
+// `triangles` (3 per face, `triangles_len` >= 3 × n_faces). Either may be NULL (not wanted;
+// its length is then ignored) and the other is still copied; both NULL is a no-op that
+// returns `GCFSEG_OK`. A non-NULL array that is too short gives `GCFSEG_BUFFER_TOO_SMALL`
+// and nothing is written. The counts are those of `gcfseg_mesh_info`.
 enum gcfseg_status gcfseg_mesh_get_geometry(const struct gcfseg_mesh *mesh,
                                             double *positions,
                                             size_t positions_len,
@@ -647,9 +651,10 @@ enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
 // on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
 // `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
 // export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
-// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
-// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
-// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+// remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
+// with a warning). Progress: the remesher's stages, the metric's, embedding and k-means,
+// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+// stay.
 enum gcfseg_status gcfseg_gcf_segment_homogenised(struct gcfseg_mesh *mesh,
                                                   const struct gcfseg_gcf_params *params,
                                                   const struct gcfseg_remesh_params *remesh);
@@ -663,6 +668,29 @@ enum gcfseg_status gcfseg_gcf_component_count(const struct gcfseg_mesh *mesh, si
 enum gcfseg_status gcfseg_get_gcf_spectrum(const struct gcfseg_mesh *mesh,
                                            size_t component,
                                            struct gcfseg_gcf_spectrum *spectrum);
+
+// The number of warnings of the last segmentation call on this handle into `*out`: 0 when
+// the method did as asked, and after a failed call (the warnings are cleared when a
+// segmentation call starts). The segmentation calls (`gcfseg_fiedler_segment`,
+// `gcfseg_fiedler_refine`, `gcfseg_gcf_segment` and their `_homogenised` forms) follow one
+// rule when asked for more than the mesh allows: they do the best possible and return
+// `GCFSEG_OK` with a warning. A k larger than the vertex count, than the separated maxima of
+// every component's Fiedler profile, or than the distinct points of a GCF embedding (fewer
+// dimensions than k) gives each component the most segments it allows, and the warning
+// "k = <k> is more than the mesh allows: <why>, so at most k = <r>; segmented with k = <r>"
+// (for `gcfseg_fiedler_refine` prefixed by "refining segment <s>: "). Parameters invalid
+// whatever the mesh (a window outside (0, 1), a NaN or negative value, an unknown enum value,
+// thresholds that leave a band empty) still fail with `GCFSEG_INVALID_ARGUMENT`. Other calls
+// leave the warnings as they are.
+enum gcfseg_status gcfseg_warning_count(const struct gcfseg_mesh *mesh, size_t *out);
+
+// Copies warning `index` (0 ≤ index < `gcfseg_warning_count`) of the last segmentation call
+// into `buf`, as `gcfseg_last_error_message` does: NUL-terminated, truncated to `len - 1`
+// bytes of UTF-8 (`buf` may be NULL when `len` is 0, to ask for the length). Returns the
+// warning's full length in bytes, without the NUL; a warning is never empty, so 0 means
+// there is none: `index` out of range, `mesh` NULL or busy (`buf` then gets "" when `len` >
+// 0, and `gcfseg_last_error_message` says which).
+size_t gcfseg_get_warning(const struct gcfseg_mesh *mesh, size_t index, char *buf, size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

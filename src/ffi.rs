@@ -187,7 +187,8 @@ pub struct gcfseg_gcf_params {
     /// sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
     pub struct_size: usize,
     /// Segments per connected component. Default 4. 0: chosen per component from the eigengap
-    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
+    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`). More than the mesh allows:
+    /// the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
     pub initial_metric: u32,
@@ -237,7 +238,8 @@ pub struct gcfseg_fiedler_params {
     /// sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
     pub struct_size: usize,
     /// Segments per connected component (the paper's k). Default 3. 0: chosen per component
-    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
+    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+    /// the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
     pub weights: u32,
@@ -332,6 +334,8 @@ struct HandleState {
     gcf_metric: Option<GcfMetric>,
     /// Which method made `segmentation` (the Fiedler getters need a Fiedler segmentation).
     segmented_by_gcf: bool,
+    /// The warnings of the last segmentation call (`gcfseg_warning_count`).
+    warnings: Vec<String>,
 }
 
 thread_local! {
@@ -459,6 +463,7 @@ fn lock(mesh: *const gcfseg_mesh) -> Result<MutexGuard<'static, HandleState>> {
             g.cache = SpectrumCache::default();
             g.segmentation = None;
             g.gcf_metric = None;
+            g.warnings.clear();
             Ok(g)
         }
     }
@@ -600,6 +605,7 @@ fn new_handle(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<*mut gc
         segmentation: None,
         gcf_metric: None,
         segmented_by_gcf: false,
+        warnings: Vec::new(),
     };
     Ok(Box::into_raw(Box::new(gcfseg_mesh {
         state: Mutex::new(state),
@@ -916,6 +922,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
+        guard.warnings.clear();
         let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
         let state = &mut *guard;
         let seg = with_progress(&state.progress, |p| {
@@ -927,6 +934,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
                 p,
             )
         })?;
+        state.warnings = seg.warnings.clone();
         state.segmentation = Some(seg);
         state.segmented_by_gcf = false;
         Ok(())
@@ -946,6 +954,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
+        guard.warnings.clear();
         let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
         let state = &mut *guard;
         let current = state.segmentation.as_ref().ok_or_else(|| {
@@ -966,6 +975,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
                 p,
             )
         })?;
+        state.warnings = seg.warnings.clone();
         state.segmentation = Some(seg);
         state.segmented_by_gcf = false;
         Ok(())
@@ -1314,6 +1324,7 @@ pub unsafe extern "C" fn gcfseg_gcf_segment(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
+        guard.warnings.clear();
         let params = unsafe { gcf_params(params) }?;
         let state = &mut *guard;
         params.validate(&state.mesh)?;
@@ -1332,6 +1343,7 @@ pub unsafe extern "C" fn gcfseg_gcf_segment(
             let metric = state.gcf_metric.as_ref().expect("metric computed");
             p.within(0.9, 1.0, |p| gcf_segment(mesh, metric, &params, limit, p))
         })?;
+        state.warnings = seg.warnings.clone();
         state.segmentation = Some(seg);
         state.segmented_by_gcf = true;
         Ok(())
@@ -1669,8 +1681,10 @@ pub unsafe extern "C" fn gcfseg_isotropic_remesh(
 }
 
 /// Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
-/// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
-/// The counts are those of `gcfseg_mesh_info`.
+/// `triangles` (3 per face, `triangles_len` >= 3 × n_faces). Either may be NULL (not wanted;
+/// its length is then ignored) and the other is still copied; both NULL is a no-op that
+/// returns `GCFSEG_OK`. A non-NULL array that is too short gives `GCFSEG_BUFFER_TOO_SMALL`
+/// and nothing is written. The counts are those of `gcfseg_mesh_info`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
     mesh: *const gcfseg_mesh,
@@ -1682,9 +1696,6 @@ pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
     boundary(|| {
         let state = lock(mesh)?;
         let m = &state.mesh;
-        if positions.is_null() && triangles.is_null() {
-            return Err(null("positions and triangles"));
-        }
         if !positions.is_null() {
             check_capacity(3 * m.n_vertices(), positions_len, "positions")?;
         }
@@ -1723,6 +1734,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
+        guard.warnings.clear();
         let params = unsafe { fiedler_params(params, guard.mesh.n_vertices()) }?;
         let remesh = unsafe { remesh_params(remesh) }?;
         if params.weights == Weights::Gcf {
@@ -1736,6 +1748,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
         })?;
         let mut seg = result.segmentation;
         seg.components.clear();
+        state.warnings = seg.warnings.clone();
         state.segmentation = Some(seg);
         state.segmented_by_gcf = false;
         Ok(())
@@ -1925,9 +1938,10 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
 /// on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
 /// `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
 /// export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
-/// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
-/// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
-/// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+/// remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
+/// with a warning). Progress: the remesher's stages, the metric's, embedding and k-means,
+/// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+/// stay.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
     mesh: *mut gcfseg_mesh,
@@ -1936,6 +1950,7 @@ pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
 ) -> gcfseg_status {
     boundary(|| {
         let mut guard = lock(mesh)?;
+        guard.warnings.clear();
         let params = unsafe { gcf_params(params) }?;
         let remesh = unsafe { remesh_params(remesh) }?;
         let state = &mut *guard;
@@ -1950,6 +1965,7 @@ pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
         })?;
         let mut seg = result.segmentation;
         seg.components.clear();
+        state.warnings = seg.warnings.clone();
         state.segmentation = Some(seg);
         state.segmented_by_gcf = true;
         Ok(())
@@ -2071,6 +2087,74 @@ pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
         }
         Ok(())
     })
+}
+
+// ---- issue 28: best effort, and the warnings that say so ----
+
+/// The number of warnings of the last segmentation call on this handle into `*out`: 0 when
+/// the method did as asked, and after a failed call (the warnings are cleared when a
+/// segmentation call starts). The segmentation calls (`gcfseg_fiedler_segment`,
+/// `gcfseg_fiedler_refine`, `gcfseg_gcf_segment` and their `_homogenised` forms) follow one
+/// rule when asked for more than the mesh allows: they do the best possible and return
+/// `GCFSEG_OK` with a warning. A k larger than the vertex count, than the separated maxima of
+/// every component's Fiedler profile, or than the distinct points of a GCF embedding (fewer
+/// dimensions than k) gives each component the most segments it allows, and the warning
+/// "k = <k> is more than the mesh allows: <why>, so at most k = <r>; segmented with k = <r>"
+/// (for `gcfseg_fiedler_refine` prefixed by "refining segment <s>: "). Parameters invalid
+/// whatever the mesh (a window outside (0, 1), a NaN or negative value, an unknown enum value,
+/// thresholds that leave a band empty) still fail with `GCFSEG_INVALID_ARGUMENT`. Other calls
+/// leave the warnings as they are.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_warning_count(
+    mesh: *const gcfseg_mesh,
+    out: *mut usize,
+) -> gcfseg_status {
+    boundary(|| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let state = lock(mesh)?;
+        unsafe { *out = state.warnings.len() };
+        Ok(())
+    })
+}
+
+/// Copies warning `index` (0 ≤ index < `gcfseg_warning_count`) of the last segmentation call
+/// into `buf`, as `gcfseg_last_error_message` does: NUL-terminated, truncated to `len - 1`
+/// bytes of UTF-8 (`buf` may be NULL when `len` is 0, to ask for the length). Returns the
+/// warning's full length in bytes, without the NUL; a warning is never empty, so 0 means
+/// there is none: `index` out of range, `mesh` NULL or busy (`buf` then gets "" when `len` >
+/// 0, and `gcfseg_last_error_message` says which).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_warning(
+    mesh: *const gcfseg_mesh,
+    index: usize,
+    buf: *mut c_char,
+    len: usize,
+) -> usize {
+    let mut needed = 0usize;
+    let _ = boundary(|| {
+        if !buf.is_null() && len > 0 {
+            unsafe { *buf = 0 };
+        }
+        let state = lock(mesh)?;
+        let w = state.warnings.get(index).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "warning {index} does not exist: the last segmentation call left {}",
+                state.warnings.len()
+            ))
+        })?;
+        if !buf.is_null() && len > 0 {
+            let n = w.len().min(len - 1);
+            unsafe {
+                std::ptr::copy_nonoverlapping(w.as_ptr(), buf as *mut u8, n);
+                *buf.add(n) = 0;
+            }
+        }
+        needed = w.len();
+        Ok(())
+    });
+    needed
 }
 
 #[cfg(test)]

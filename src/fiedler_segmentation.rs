@@ -6,7 +6,9 @@
 //!
 //! Several components: λ2 = 0 on a disconnected graph, so each component is segmented on its
 //! own; `k` is the number of bands per component, a component too small for `k` bands gets as
-//! many as its profile allows, and the call fails only when no component can take `k`.
+//! many as its profile allows. When no component can take `k` (k above the vertex count, or
+//! above the maxima of every profile) the call still succeeds, with the most bands any
+//! component allows, and says so in `Segmentation::warnings` (best effort, never a refusal).
 //! Labels are numbered by component (in order of their smallest vertex index), then by
 //! increasing Fiedler value. Unreferenced vertices get `NO_LABEL`.
 
@@ -58,20 +60,18 @@ impl Default for FiedlerParams {
 }
 
 impl FiedlerParams {
-    pub fn validate(&self, mesh: &Mesh) -> Result<()> {
+    pub fn validate(&self, _mesh: &Mesh) -> Result<()> {
         if !(self.window > 0.0 && self.window < 1.0) {
             return Err(Error::invalid_argument(format!(
                 "window must be a fraction of the vertex count in (0, 1), got {}",
                 self.window
             )));
         }
+        // A k larger than the mesh allows (than its vertex count, or its profile's maxima) is
+        // not an error: the segmentation takes the most bands it can and says so in
+        // `Segmentation::warnings`.
         match &self.thresholds {
             Some(t) => fiedler_profile::validate_thresholds(t),
-            None if self.k > mesh.n_vertices() => Err(Error::invalid_argument(format!(
-                "k = {} is larger than the number of vertices ({})",
-                self.k,
-                mesh.n_vertices()
-            ))),
             None => Ok(()),
         }
     }
@@ -346,6 +346,7 @@ fn label_components(
     if params.thresholds.is_none() {
         drop_faceless_bands(mesh, &fiedler, &mut components);
     }
+    let mut warnings = Vec::new();
     if params.thresholds.is_none() && params.k > 1 {
         let best = components
             .iter()
@@ -357,14 +358,13 @@ fn label_components(
                 .iter()
                 .max_by_key(|c| c.profile.sorted.len())
                 .expect("a mesh has a component");
-            return Err(Error::invalid_argument(format!(
-                "k = {} is more than the mesh allows: its largest component ({} vertices, window {} vertices) has only {} separated maxima in its filtered Fiedler profile, so at most k = {}; lower k or the window",
+            warnings.push(k_clamped_warning(
                 params.k,
+                best + 1,
                 largest.profile.sorted.len(),
                 largest.profile.window,
                 largest.cuts.positions.len(),
-                best + 1
-            )));
+            ));
         }
     }
     let mut next = 0u32;
@@ -397,7 +397,7 @@ fn label_components(
         components,
         fiedler,
         gcf_components: vec![],
-        warnings: vec![],
+        warnings,
     };
     if params.split_connected {
         seg.count = split_connected(
@@ -408,6 +408,20 @@ fn label_components(
         )?;
     }
     Ok(seg)
+}
+
+/// The warning of a k that no component can take: each component got as many bands as its
+/// profile allows, `reached` at most.
+fn k_clamped_warning(
+    k: usize,
+    reached: usize,
+    vertices: usize,
+    window: usize,
+    maxima: usize,
+) -> String {
+    format!(
+        "k = {k} is more than the mesh allows: its largest component ({vertices} vertices, window {window} vertices) has only {maxima} separated maxima in its filtered Fiedler profile, so at most k = {reached}; segmented with k = {reached}"
+    )
 }
 
 /// A band can hold vertices but no face centroid (in a component of a few faces); a segment
@@ -487,6 +501,12 @@ pub fn refine_segment(
         out.fiedler[gv as usize] = local.fiedler[lv];
     }
     out.count = current.count + local.count - 1;
+    // The warnings of this call: the refinement's, not those of the segmentation refined.
+    out.warnings = local
+        .warnings
+        .iter()
+        .map(|w| format!("refining segment {target}: {w}"))
+        .collect();
     out.components = local
         .components
         .into_iter()

@@ -3,7 +3,9 @@
 //! weights for the Fiedler segmentation.
 //!
 //! Several components: each is embedded and clustered on its own into min(k, its vertex count)
-//! segments (components do not see each other through R); k = 0 chooses k per component from
+//! segments (components do not see each other through R; k-means gives fewer when the
+//! embedding has fewer distinct points); when no component reaches k the call still succeeds
+//! and `Segmentation::warnings` says so. k = 0 chooses k per component from
 //! the eigengap of its embedding ([`automatic_k`]). Labels are numbered by component
 //! (in order of their smallest vertex), then by the smallest vertex of each cluster. A face
 //! takes its corners' label when they agree, otherwise the cluster whose centroid is nearest
@@ -69,15 +71,10 @@ impl Default for GcfParams {
 }
 
 impl GcfParams {
-    pub fn validate(&self, mesh: &Mesh) -> Result<()> {
+    pub fn validate(&self, _mesh: &Mesh) -> Result<()> {
+        // A k larger than the mesh allows is not an error: each component gets the most
+        // segments it can and `Segmentation::warnings` says so (see `gcf_segment`).
         self.metric.validate()?;
-        if self.k > mesh.n_vertices() {
-            return Err(Error::invalid_argument(format!(
-                "k = {} is larger than the number of vertices ({})",
-                self.k,
-                mesh.n_vertices()
-            )));
-        }
         if !(self.sigma >= 0.0 && self.sigma.is_finite()) {
             return Err(Error::invalid_argument(format!(
                 "sigma must be finite and >= 0 (0: the default), got {}",
@@ -212,6 +209,14 @@ pub fn gcf_segment(
         &mut face_labels,
         next_label as usize,
     );
+    let mut warnings = metric.warnings.clone();
+    warnings.extend(k_clamped_warning(
+        mesh,
+        metric,
+        params,
+        &clusterings,
+        &face_labels,
+    ));
     let mut seg = Segmentation {
         vertex_labels,
         face_labels,
@@ -219,7 +224,7 @@ pub fn gcf_segment(
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
         gcf_components: spectra,
-        warnings: vec![],
+        warnings,
     };
     if params.split_connected {
         seg.count = split_connected(
@@ -272,6 +277,84 @@ fn cluster_component(
         k,
     };
     Ok((emb, clustering, spectrum))
+}
+
+/// The warning of a k that no component can take (best effort: each component got the most
+/// segments it could): `None` when k is automatic or some component has k segments.
+fn k_clamped_warning(
+    mesh: &Mesh,
+    metric: &GcfMetric,
+    params: &GcfParams,
+    clusterings: &[(Embedding, Clustering, u32)],
+    face_labels: &[u32],
+) -> Option<String> {
+    if params.k <= 1 {
+        return None;
+    }
+    // Segments per component: the distinct labels of its faces (labels are numbered by
+    // component, so a component's labels are contiguous and counted by their range).
+    let n_components = metric.components.len();
+    let mut lo = vec![u32::MAX; n_components];
+    let mut hi = vec![0u32; n_components];
+    for (t, &l) in mesh.triangles.iter().zip(face_labels) {
+        let c = mesh.topology.vertex_component[t[0] as usize] as usize;
+        lo[c] = lo[c].min(l);
+        hi[c] = hi[c].max(l);
+    }
+    let segments = |c: usize| {
+        if lo[c] > hi[c] {
+            0
+        } else {
+            (hi[c] - lo[c] + 1) as usize
+        }
+    };
+    // The component that got the most (ties: the larger one, then the first).
+    let best = (0..n_components).max_by(|&a, &b| {
+        segments(a)
+            .cmp(&segments(b))
+            .then(
+                metric.components[a]
+                    .vertices
+                    .len()
+                    .cmp(&metric.components[b].vertices.len()),
+            )
+            .then(b.cmp(&a))
+    })?;
+    let reached = segments(best);
+    if reached >= params.k {
+        return None;
+    }
+    let n = metric.components[best].vertices.len();
+    let (emb, cl, _) = &clusterings[best];
+    let clusters = cl.centroids.len() / emb.dims.max(1);
+    let which = if n_components == 1 {
+        "the mesh".to_string()
+    } else {
+        format!("its best component ({n} vertices)")
+    };
+    let reason = if params.k > n {
+        if n_components == 1 {
+            format!("the mesh has only {n} vertices")
+        } else {
+            format!("its largest component has only {n} vertices")
+        }
+    } else if clusters < params.k {
+        let hint = if emb.dims < params.k {
+            " (dims >= k gives k-means more room)"
+        } else {
+            ""
+        };
+        format!(
+            "the {}-dimensional embedding of {which} has only {clusters} distinct points{hint}",
+            emb.dims
+        )
+    } else {
+        format!("only {reached} of the {clusters} k-means clusters of {which} label a face")
+    };
+    Some(format!(
+        "k = {} is more than the mesh allows: {reason}, so at most k = {reached}; segmented with k = {reached}",
+        params.k
+    ))
 }
 
 /// A cluster that labels no face (a few vertices between faces of other clusters, or k larger

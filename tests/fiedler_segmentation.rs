@@ -173,8 +173,6 @@ fn given_thresholds_reproduce_the_automatic_cut_and_are_validated() {
 fn invalid_parameters_are_rejected_with_their_reason() {
     let mesh = support::data_mesh("decimated-knight.off").to_mesh();
     for (p, needle) in [
-        (params(10_000), "larger than the number of vertices"),
-        (params(400), "more than the mesh allows"),
         (
             FiedlerParams {
                 window: 0.0,
@@ -201,6 +199,91 @@ fn invalid_parameters_are_rejected_with_their_reason() {
         assert_eq!(err.kind, ErrorKind::InvalidArgument);
         assert!(err.message.contains(needle), "{:?} → {}", p, err.message);
     }
+}
+
+/// Issue 28: a k more than the mesh allows is not refused: every component gets the most
+/// bands it allows, and the segmentation says so in its warnings.
+#[test]
+fn k_more_than_the_mesh_allows_gives_the_most_it_allows_and_a_warning() {
+    let mesh = support::data_mesh("decimated-knight.off").to_mesh();
+    assert!(segment(&mesh, &params(2)).unwrap().warnings.is_empty());
+    let mut reached = None;
+    for k in [400, 10_000, u32::MAX as usize] {
+        let seg = segment(&mesh, &params(k)).unwrap();
+        assert!(seg.count >= 2 && seg.count < 400, "k = {k}: {}", seg.count);
+        assert_eq!(*reached.get_or_insert(seg.count), seg.count, "k = {k}");
+        assert!(seg.face_labels.iter().all(|&l| (l as usize) < seg.count));
+        assert_eq!(seg.warnings.len(), 1, "k = {k}: {:?}", seg.warnings);
+        let w = &seg.warnings[0];
+        assert!(
+            w.starts_with(&format!("k = {k} is more than the mesh allows: ")),
+            "{w}"
+        );
+        assert!(
+            w.ends_with(&format!(
+                "so at most k = {0}; segmented with k = {0}",
+                seg.count
+            )),
+            "{w}"
+        );
+    }
+    // The default k = 3 on a mesh of one triangle, and on a tetrahedron.
+    let one = Mesh::new(
+        vec![glam::DVec3::ZERO, glam::DVec3::X, glam::DVec3::Y],
+        vec![[0, 1, 2]],
+    )
+    .unwrap();
+    let tet = Mesh::new(
+        vec![
+            glam::DVec3::ZERO,
+            glam::DVec3::X,
+            glam::DVec3::Y,
+            glam::DVec3::Z,
+        ],
+        vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+    )
+    .unwrap();
+    for m in [&one, &tet] {
+        let seg = segment(m, &FiedlerParams::default()).unwrap();
+        assert_eq!(seg.count, 1);
+        assert_eq!(seg.warnings.len(), 1);
+        assert!(
+            seg.warnings[0].contains("k = 3 is more than the mesh allows"),
+            "{}",
+            seg.warnings[0]
+        );
+        assert!(seg.warnings[0].contains("so at most k = 1"));
+    }
+    // Refining a segment into more pieces than it takes: the most it takes, and the warning
+    // of the refinement only (not that of the segmentation refined).
+    let seg = segment(&mesh, &params(400)).unwrap();
+    let refined = refine_segment(
+        &mesh,
+        &seg,
+        0,
+        &params(200),
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    assert!(refined.count >= seg.count);
+    assert_eq!(refined.warnings.len(), 1, "{:?}", refined.warnings);
+    assert!(
+        refined.warnings[0]
+            .starts_with("refining segment 0: k = 200 is more than the mesh allows: "),
+        "{}",
+        refined.warnings[0]
+    );
+    let refined = refine_segment(
+        &mesh,
+        &segment(&mesh, &params(2)).unwrap(),
+        0,
+        &params(1),
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    assert!(refined.warnings.is_empty());
 }
 
 #[test]

@@ -360,7 +360,6 @@ fn too_large_cancel_and_bad_parameters() {
             ..p
         },
         GcfParams { sigma: -1.0, ..p },
-        GcfParams { k: n + 1, ..p },
     ] {
         let e = gcf_segment(&mesh, &m, &bad, usize::MAX, &mut Progress::none())
             .err()
@@ -477,6 +476,57 @@ fn a_cluster_without_faces_is_merged() {
         assert!(sizes.iter().all(|&c| c > 0), "k = {k}: {sizes:?}");
         assert!(s.vertex_labels.iter().all(|&l| (l as usize) < s.count));
     }
+}
+
+/// Issue 28: more segments than the mesh allows is not refused: the most it allows, and a
+/// warning that says why (more than the vertices; fewer distinct embedding points than k).
+#[test]
+fn k_more_than_the_mesh_allows_gives_the_most_it_allows_and_a_warning() {
+    let raw = beads(0.3);
+    let mesh = raw.to_mesh();
+    let n = raw.positions.len();
+    let p = params(3, MetricMode::Exact, 10);
+    let m = metric(&mesh, &p);
+    let run = |q: &GcfParams| gcf_segment(&mesh, &m, q, usize::MAX, &mut Progress::none());
+    assert!(run(&p).unwrap().warnings.is_empty());
+    for k in [n + 1, u32::MAX as usize] {
+        let s = run(&GcfParams { k, ..p }).unwrap();
+        assert!(s.count >= 3 && s.count <= n, "k = {k}: {}", s.count);
+        assert!(s.face_labels.iter().all(|&l| (l as usize) < s.count));
+        assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+        let w = &s.warnings[0];
+        assert!(
+            w.starts_with(&format!(
+                "k = {k} is more than the mesh allows: the mesh has only {n} vertices, so at most k = "
+            )),
+            "{w}"
+        );
+        assert!(
+            w.ends_with(&format!("segmented with k = {}", s.count)),
+            "{w}"
+        );
+    }
+    // One embedding dimension: rows normalised to ±1, so k-means has at most 3 points.
+    let s = run(&GcfParams { k: 5, dims: 1, ..p }).unwrap();
+    assert!(s.count < 5);
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    let w = &s.warnings[0];
+    assert!(
+        w.contains(
+            "k = 5 is more than the mesh allows: the 1-dimensional embedding of the mesh has only"
+        ),
+        "{w}"
+    );
+    assert!(
+        w.contains("distinct points (dims >= k gives k-means more room)"),
+        "{w}"
+    );
+    assert!(
+        w.ends_with(&format!("segmented with k = {}", s.count)),
+        "{w}"
+    );
+    // The automatic k never warns.
+    assert!(run(&GcfParams { k: 0, ..p }).unwrap().warnings.is_empty());
 }
 
 /// The default σ in landmark mode is the median of R over vertex pairs, as in exact mode:

@@ -63,11 +63,21 @@ fn cotangent_laplacian(mesh: &Mesh) -> Result<Laplacian> {
         }
         let p = mesh.corners(t);
         let double_area = (p[1] - p[0]).cross(p[2] - p[0]).length();
+        if !double_area.is_finite() {
+            // Huge coordinates (1e300): the masses (areas) are not representable.
+            return Err(Error::numerical(
+                "cotangent weights overflowed: coordinates are too large",
+            ));
+        }
+        // Cotangents do not depend on the scale: computed on the face's own (exactly, by a
+        // power of two), so that tiny coordinates (1e-310) do not underflow them into 0 / 0.
+        let q = crate::mesh::on_own_scale(p);
+        let scaled_double_area = (q[1] - q[0]).cross(q[2] - q[0]).length();
         for k in 0..3 {
             // The angle at corner k is opposite the edge (k+1, k+2).
             let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-            let (u, v) = (p[i] - p[k], p[j] - p[k]);
-            let cot = u.dot(v) / double_area;
+            let (u, v) = (q[i] - q[k], q[j] - q[k]);
+            let cot = u.dot(v) / scaled_double_area;
             w[edge_index(edges, tri[i], tri[j])] += 0.5 * cot;
             mass[tri[k] as usize] += double_area / 6.0;
         }

@@ -128,6 +128,13 @@ pub fn is_degenerate_face(tri: [u32; 3], p: [DVec3; 3]) -> bool {
     double_area <= DEGENERATE_AREA_RATIO * longest || longest == 0.0
 }
 
+/// A face's corners divided by the power of two at most their largest coordinate (exact): the
+/// same shape, coordinates of magnitude below 2, whatever the scale (for cotangents, normals).
+pub(crate) fn on_own_scale(p: [DVec3; 3]) -> [DVec3; 3] {
+    let s = power_of_two_below(p.iter().map(|q| q.abs().max_element()).fold(0.0, f64::max));
+    if s == 0.0 { p } else { p.map(|x| x / s) }
+}
+
 /// True when a face names one vertex twice: it has no edges of its own (the header's
 /// definitions leave such faces out of the edge and manifoldness counts).
 pub fn has_repeated_index(tri: [u32; 3]) -> bool {

@@ -1002,6 +1002,51 @@ static void test_mesh_info(void) {
         CHECK(vl[7] == GCFSEG_NO_LABEL && vl[8] == GCFSEG_NO_LABEL);
         gcfseg_mesh_free(h);
     }
+    /* Issue 28: the same mesh at the ends of the double range has the same counts and a
+     * diagonal proportional to the scale (its faces are not degenerate at 1e300, its diagonal
+     * is not 0 at 1e-300). */
+    {
+        mesh_t m = {0};
+        add_torus(&m, 24, 8, 3.0, 2.0, 0.5);
+        gcfseg_mesh_stats one = {0};
+        one.struct_size = sizeof one;
+        h = new_handle(&m);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &one));
+        gcfseg_mesh_free(h);
+        const double scales[] = {1e300, 1e-300};
+        for (int i = 0; i < 2; i++) {
+            double *q = xmalloc(3 * m.nv * sizeof *q);
+            for (size_t k = 0; k < 3 * m.nv; k++) q[k] = m.pos[k] * scales[i];
+            CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(q, m.nv, m.tri, m.nt, &h));
+            info.struct_size = sizeof info;
+            CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+            CHECK(info.n_degenerate_faces == 0 && one.n_degenerate_faces == 0);
+            CHECK(info.n_edges == one.n_edges && info.n_boundary_edges == one.n_boundary_edges);
+            CHECK(info.n_nonmanifold_edges == one.n_nonmanifold_edges);
+            CHECK(info.n_nonmanifold_vertices == one.n_nonmanifold_vertices);
+            CHECK(info.n_components == one.n_components);
+            CHECK(info.bbox_diagonal > 0 && isfinite(info.bbox_diagonal));
+            CHECK(fabs(info.bbox_diagonal - one.bbox_diagonal * scales[i]) <=
+                  1e-12 * one.bbox_diagonal * scales[i]);
+            gcfseg_mesh_free(h);
+            free(q);
+        }
+        mesh_clear(&m);
+    }
+    /* Issue 28: a repeated-index face on a boundary edge has no edges of its own: the edge
+     * stays a boundary edge, nothing becomes non-manifold (header: "edges of repeated-index
+     * faces excluded", non-manifold = "three or more incident faces"). */
+    {
+        const double p[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+        const uint32_t t[] = {0, 1, 2, 1, 3, 2, 0, 0, 1, 1, 1, 3};
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_new(p, 4, t, 4, &h));
+        info.struct_size = sizeof info;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(h, &info));
+        CHECK(info.n_faces == 4 && info.n_degenerate_faces == 2);
+        CHECK(info.n_edges == 5 && info.n_boundary_edges == 4);
+        CHECK(info.n_nonmanifold_edges == 0 && info.n_nonmanifold_vertices == 0);
+        gcfseg_mesh_free(h);
+    }
 }
 
 static void test_params(void) {
@@ -1087,8 +1132,8 @@ static void test_segment_arguments(void) {
     uint32_t *before = get_labels(h, GCFSEG_FACE, m.nt);
 
     p = params_k(100000, GCFSEG_WEIGHTS_UNIT, 0); /* k = 0 is the automatic k */
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    CHECK(strstr(errmsg(), "k = 100000") != NULL);
+    CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p)); /* best effort: below */
+    CHECK(errmsg()[0] == '\0');
     p = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
     p.window = 0.0;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
@@ -1115,15 +1160,69 @@ static void test_segment_arguments(void) {
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
     p.struct_size = 4;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    /* k larger than the mesh allows: more than its vertices, or more than its profile's
-     * separated maxima */
-    p = params_k((uint32_t)m.nv + 1, GCFSEG_WEIGHTS_UNIT, 0);
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    p = params_k(200, GCFSEG_WEIGHTS_UNIT, 0);
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    CHECK(strstr(errmsg(), "k = 200") != NULL);
-    p = params_k(UINT32_MAX, GCFSEG_WEIGHTS_UNIT, 0);
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+    /* Issue 28: k larger than the mesh allows (more than its vertices, or more than its
+     * profile's separated maxima) is best effort: GCFSEG_OK, the most segments the mesh
+     * allows, and one warning that says so. */
+    {
+        size_t nw = 99, most = 0;
+        char w[1024], small[8];
+        p = params_k(200, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        most = segment_count(h);
+        CHECK(most >= 2 && most < 200);
+        uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(labels_valid(fl, m.nt, most, NULL));
+        free(fl);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 1);
+        size_t len = gcfseg_get_warning(h, 0, NULL, 0);
+        CHECK(len > 0 && len < sizeof w);
+        memset(w, 'x', sizeof w);
+        CHECK(gcfseg_get_warning(h, 0, w, sizeof w) == len);
+        CHECK(strlen(w) == len);
+        CHECK(strstr(w, "k = 200 is more than the mesh allows: ") == w);
+        char tail[128];
+        snprintf(tail, sizeof tail, "so at most k = %zu; segmented with k = %zu", most, most);
+        CHECK(strstr(w, tail) != NULL && strlen(strstr(w, tail)) == strlen(tail));
+        printf("   warning: %s\n", w);
+        /* truncated copies, like gcfseg_last_error_message */
+        memset(small, 'x', sizeof small);
+        CHECK(gcfseg_get_warning(h, 0, small, sizeof small) == len);
+        CHECK(strlen(small) == sizeof small - 1 && memcmp(small, w, sizeof small - 1) == 0);
+        small[0] = 'x';
+        CHECK(gcfseg_get_warning(h, 0, small, 1) == len && small[0] == '\0');
+        /* no such warning: 0, "" and a message */
+        memset(small, 'x', sizeof small);
+        CHECK(gcfseg_get_warning(h, 1, small, sizeof small) == 0 && small[0] == '\0');
+        CHECK(strstr(errmsg(), "warning 1 does not exist") != NULL);
+        CHECK(gcfseg_get_warning(NULL, 0, small, sizeof small) == 0 && small[0] == '\0');
+        CHECK(strstr(errmsg(), "mesh is NULL") != NULL);
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_warning_count(NULL, &nw));
+        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_warning_count(h, NULL));
+        /* more than the vertices, and UINT32_MAX: the same best */
+        p = params_k((uint32_t)m.nv + 1, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == most);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 1);
+        p = params_k(UINT32_MAX, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK(segment_count(h) == most);
+        CHECK(gcfseg_get_warning(h, 0, w, sizeof w) > 0);
+        CHECK(strstr(w, "k = 4294967295 is more than the mesh allows") == w);
+        /* a call that does as asked has no warning; so has a failed one */
+        p = params_k(2, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 0);
+        p = params_k(200, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
+        p.window = NAN;
+        CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 0);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, NULL));
+    }
     /* thresholds: unsorted, repeated, NaN, infinite, NULL with a count */
     {
         const double unsorted[] = {0.01, -0.01};
@@ -1954,7 +2053,8 @@ static void test_determinism_and_threads(void) {
         jobs[i].inherited_error_len = (size_t)-1;
     }
     /* Leave an error message on this thread; the workers must not see it, nor change it. */
-    gcfseg_fiedler_params bad = params_k(100000, GCFSEG_WEIGHTS_UNIT, 0);
+    gcfseg_fiedler_params bad = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+    bad.window = NAN;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(jobs[0].handle, &bad));
     size_t main_error_len = gcfseg_last_error_message(NULL, 0);
     CHECK(main_error_len > 0);
@@ -2042,9 +2142,6 @@ static void test_gcf(void) {
 
     /* Rejected parameters, each with its own message (k = 0 is the automatic k: below). */
     gcfseg_gcf_params bad = p;
-    bad.k = (uint32_t)m.nv + 1;
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
-    CHECK(strstr(errmsg(), "larger than the number of vertices") != NULL);
     bad = p; bad.mode = 7;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment(h, &bad));
     CHECK(strstr(errmsg(), "mode") != NULL);
@@ -2093,6 +2190,28 @@ static void test_gcf(void) {
     free(vl2);
     free(vl);
     free(fl);
+    /* Issue 28: k above the vertex count is best effort (the stored metric is reused). */
+    {
+        gcfseg_gcf_params big = p;
+        big.k = (uint32_t)m.nv + 1;
+        size_t nw = 0, most = 0;
+        char w[1024];
+        CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &big));
+        most = segment_count(h);
+        CHECK(most >= 2 && most <= m.nv);
+        fl = get_labels(h, GCFSEG_FACE, m.nt);
+        CHECK(labels_valid(fl, m.nt, most, NULL));
+        free(fl);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 1);
+        CHECK(gcfseg_get_warning(h, 0, w, sizeof w) > 0);
+        CHECK(strstr(w, "is more than the mesh allows: the mesh has only ") != NULL);
+        printf("   warning: %s\n", w);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
+        CHECK(segment_count(h) == 2);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_warning_count(h, &nw));
+        CHECK(nw == 0);
+    }
 
     /* No Fiedler vector after a GCF segmentation; refining it works. */
     double fv[1];
@@ -2332,7 +2451,8 @@ static void test_remeshing(void) {
         uint32_t *tri = xmalloc(3 * st.n_faces * sizeof(uint32_t));
         CHECK_STATUS(GCFSEG_BUFFER_TOO_SMALL,
                      gcfseg_mesh_get_geometry(r, pos, 3 * st.n_vertices - 1, tri, 3 * st.n_faces));
-        CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_get_geometry(r, NULL, 0, NULL, 0));
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_get_geometry(r, NULL, 0, NULL, 0)); /* a no-op */
+        CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_get_geometry(r, NULL, 5, NULL, 7));
         CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_mesh_get_geometry(NULL, pos, 3, tri, 3));
         CHECK_STATUS(GCFSEG_OK,
                      gcfseg_mesh_get_geometry(r, pos, 3 * st.n_vertices, tri, 3 * st.n_faces));

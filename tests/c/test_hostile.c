@@ -536,7 +536,8 @@ static int denormal_coordinates_unit(void) {
     return scaled_capsule(1e-310, GCFSEG_WEIGHTS_UNIT, GCFSEG_OK, NULL, 1);
 }
 
-/* All areas underflow to zero: every face degenerate, unit scales (documented fallback). */
+/* Faces keep their shape at any scale (issue 28): cotangents on each face's own scale; the
+ * masses, whose areas underflow to zero, regularised to equal ones. */
 static int denormal_coordinates_cotangent(void) {
     return scaled_capsule(1e-310, GCFSEG_WEIGHTS_COTANGENT, GCFSEG_OK, NULL, 0);
 }
@@ -765,7 +766,26 @@ static int single_triangle_k1(void) {
     return ok;
 }
 
-/* One face cannot make two segments with faces: refused, naming the limit. */
+/* Issue 28: the last segmentation call left exactly one warning, and it contains `needle`. */
+static int warned_impl(int line, const gcfseg_mesh *h, const char *needle) {
+    size_t n = 0;
+    char w[1024];
+    if (gcfseg_warning_count(h, &n) != GCFSEG_OK || n != 1) {
+        why("line %d: %zu warnings, expected 1", line, n);
+        return 0;
+    }
+    w[0] = '\0';
+    size_t len = gcfseg_get_warning(h, 0, w, sizeof w);
+    if (len == 0 || len != strlen(w) || !strstr(w, needle)) {
+        why("line %d: warning \"%s\" (length %zu) does not contain \"%s\"", line, w, len, needle);
+        return 0;
+    }
+    return 1;
+}
+#define WARNED(h, needle) warned_impl(__LINE__, (h), (needle))
+
+/* One face cannot make two segments with faces: best effort (issue 28), one segment and a
+ * warning naming the limit. */
 static int single_triangle_k2(void) {
     mesh_t m = {0};
     vtx(&m, 0, 0, 0);
@@ -776,13 +796,15 @@ static int single_triangle_k2(void) {
     gcfseg_fiedler_params p = params_k(2);
     int ok = h != NULL;
     if (ok) ok = expect_impl(__LINE__, "segment k=2", (int)gcfseg_fiedler_segment(h, &p),
-                             GCFSEG_INVALID_ARGUMENT, "at most k = 1");
+                             GCFSEG_OK, NULL);
+    if (ok) ok = count_of(h) == 1 && WARNED(h, "k = 2 is more than the mesh allows: ");
+    if (ok) ok = WARNED(h, "so at most k = 1; segmented with k = 1");
     gcfseg_mesh_free(h);
     mesh_clear(&m);
     return ok;
 }
 
-/* k larger than the vertex count. */
+/* k larger than the vertex count: best effort (issue 28). */
 static int single_triangle_k4(void) {
     mesh_t m = {0};
     vtx(&m, 0, 0, 0);
@@ -793,7 +815,8 @@ static int single_triangle_k4(void) {
     gcfseg_fiedler_params p = params_k(4);
     int ok = h != NULL;
     if (ok) ok = expect_impl(__LINE__, "segment k=4", (int)gcfseg_fiedler_segment(h, &p),
-                             GCFSEG_INVALID_ARGUMENT, "k = 4 is larger than the number of vertices (3)");
+                             GCFSEG_OK, NULL);
+    if (ok) ok = count_of(h) == 1 && WARNED(h, "k = 4 is more than the mesh allows: ");
     gcfseg_mesh_free(h);
     mesh_clear(&m);
     return ok;
@@ -829,8 +852,10 @@ static int thousands_of_tets_k2(void) {
     gcfseg_mesh *h = mk(&m);
     int ok = h != NULL;
     if (ok) ok = expect_impl(__LINE__, "segment k=2", (int)gcfseg_fiedler_segment(h, &p),
-                             GCFSEG_INVALID_ARGUMENT, "(4 vertices, window 1 vertices) has only 0 separated maxima");
-    if (ok) ok = strstr(g_message, "so at most k = 1") != NULL;
+                             GCFSEG_OK, NULL);
+    if (ok) ok = check_result(h, &m, 2000) != 0;
+    if (ok) ok = WARNED(h, "(4 vertices, window 1 vertices) has only 0 separated maxima");
+    if (ok) ok = WARNED(h, "so at most k = 1");
     gcfseg_mesh_free(h);
     mesh_clear(&m);
     return ok;
@@ -987,15 +1012,31 @@ static int k_one(void) {
     return ok;
 }
 
-static int k_uint32_max(void) {
-    gcfseg_fiedler_params p = params_k(UINT32_MAX);
-    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k = 4294967295 is larger than the number of vertices");
+/* Issue 28: a k more than the mesh allows is best effort: OK, the most segments the capsule
+ * allows, and a warning. */
+static int segment_expect_warning(const gcfseg_fiedler_params *p, const char *needle) {
+    mesh_t m = {0};
+    make_capsule(&m);
+    gcfseg_mesh *h = mk(&m);
+    int ok = h != NULL;
+    if (ok) ok = expect_impl(__LINE__, "gcfseg_fiedler_segment", (int)gcfseg_fiedler_segment(h, p),
+                             GCFSEG_OK, NULL);
+    if (ok) ok = check_result(h, &m, 0) != 0 && count_of(h) < p->k;
+    if (ok) ok = WARNED(h, needle);
+    gcfseg_mesh_free(h);
+    mesh_clear(&m);
+    return ok;
 }
 
-/* k equal to the vertex count: allowed by the count, refused by the profile. */
+static int k_uint32_max(void) {
+    gcfseg_fiedler_params p = params_k(UINT32_MAX);
+    return segment_expect_warning(&p, "k = 4294967295 is more than the mesh allows");
+}
+
+/* k equal to the vertex count: more than the profile allows. */
 static int k_equal_to_vertex_count(void) {
     gcfseg_fiedler_params p = params_k(122);
-    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "is more than the mesh allows");
+    return segment_expect_warning(&p, "k = 122 is more than the mesh allows");
 }
 
 static int window_zero(void) {
@@ -1035,7 +1076,7 @@ static int window_tiny(void) {
 static int window_almost_one(void) {
     gcfseg_fiedler_params p = params_k(2);
     p.window = 0.999;
-    if (!segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "more than the mesh allows")) return 0;
+    if (!segment_expect_warning(&p, "so at most k = 1; segmented with k = 1")) return 0;
     p.k = 1;
     return segment_expect(&p, GCFSEG_OK, NULL);
 }
@@ -1150,7 +1191,7 @@ static int params_struct_size_prefix_only(void) {
     p.struct_size = offsetof(gcfseg_fiedler_params, k);
     if (!segment_expect(&p, GCFSEG_OK, NULL)) return 0;
     p.struct_size = offsetof(gcfseg_fiedler_params, k) + sizeof p.k; /* now k is read */
-    return segment_expect(&p, GCFSEG_INVALID_ARGUMENT, "k = 4294967295 is larger");
+    return segment_expect_warning(&p, "k = 4294967295 is more than the mesh allows");
 }
 
 static int params_struct_size_larger(void) {
@@ -1416,8 +1457,7 @@ static int refine_bad_segment(void) {
 }
 
 static int refine_bad_params(void) {
-    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(UINT32_MAX);
-               T(GCFSEG_INVALID_ARGUMENT, "is larger than the number of vertices", gcfseg_fiedler_refine(h, 1, &p));
+    WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p;
                p = params_k(2); p.window = NAN;
                T(GCFSEG_INVALID_ARGUMENT, "window", gcfseg_fiedler_refine(h, 1, &p));
                p = params_k(2); p.struct_size = 1;
@@ -1425,11 +1465,16 @@ static int refine_bad_params(void) {
                ok = ok && count_of(h) == 3 && check_result(h, &m, 3);)
 }
 
-/* Refining a segment into more pieces than it can take. */
+/* Refining a segment into more pieces than it can take: best effort (issue 28), the most
+ * pieces it takes and the refinement's warning. */
 static int refine_too_many_pieces(void) {
     WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(200);
-               T(GCFSEG_INVALID_ARGUMENT, "larger than the number of vertices", gcfseg_fiedler_refine(h, 1, &p));
-               ok = ok && count_of(h) == 3;)
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_refine(h, 1, &p));
+               ok = ok && count_of(h) >= 3 && count_of(h) != (size_t)-1;
+               ok = ok && WARNED(h, "refining segment 1: k = 200 is more than the mesh allows: ");
+               p = params_k(UINT32_MAX);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_refine(h, 1, &p));
+               ok = ok && WARNED(h, "refining segment 1: k = 4294967295 is more than the mesh allows: ");)
 }
 
 static int refine_then_getters(void) {
@@ -1877,9 +1922,21 @@ static int gcf_params_default_null(void) {
     return 1;
 }
 
-static int gcf_bad_params(void) {
+/* Issue 28: GCF with k above the vertex count, or more than a 1-dimensional embedding
+ * allows: best effort, with a warning. */
+static int gcf_k_more_than_the_mesh_allows(void) {
     WITH_FRESH(gcfseg_gcf_params p = gcf_k(UINT32_MAX);
-               T(GCFSEG_INVALID_ARGUMENT, "larger than the number of vertices", gcfseg_gcf_segment(h, &p));
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 0); g_gcf_result = 0;
+               ok = ok && WARNED(h, "k = 4294967295 is more than the mesh allows: the mesh has only 122 vertices");
+               p = gcf_k(6); p.dims = 1;
+               T(GCFSEG_OK, NULL, gcfseg_gcf_segment(h, &p));
+               g_gcf_result = 1; ok = ok && check_result(h, &m, 0) && count_of(h) < 6; g_gcf_result = 0;
+               ok = ok && WARNED(h, "the 1-dimensional embedding of the mesh has only");)
+}
+
+static int gcf_bad_params(void) {
+    WITH_FRESH(gcfseg_gcf_params p;
                p = gcf_k(3); p.initial_metric = 99;
                T(GCFSEG_INVALID_ARGUMENT, "initial_metric", gcfseg_gcf_segment(h, &p));
                p = gcf_k(3); p.mode = 7;
@@ -2584,7 +2641,7 @@ static int geometry_bad_buffers(void) {
     WITH_FRESH(double *pos = malloc((3 * m.nv + 1) * sizeof *pos); uint32_t *t = malloc((3 * m.nt + 1) * sizeof *t);
                pos[0] = -7; t[0] = 0xDEADu;
                T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_mesh_get_geometry(NULL, pos, 3 * m.nv, t, 3 * m.nt));
-               T(GCFSEG_NULL_POINTER, "positions and triangles is NULL", gcfseg_mesh_get_geometry(h, NULL, 3 * m.nv, NULL, 3 * m.nt));
+               T(GCFSEG_OK, NULL, gcfseg_mesh_get_geometry(h, NULL, 3 * m.nv, NULL, 3 * m.nt)); /* a no-op */
                T(GCFSEG_BUFFER_TOO_SMALL, "positions needs 366 entries but the buffer holds 365", gcfseg_mesh_get_geometry(h, pos, 3 * m.nv - 1, t, 3 * m.nt));
                T(GCFSEG_BUFFER_TOO_SMALL, "triangles needs 720 entries but the buffer holds 0", gcfseg_mesh_get_geometry(h, pos, 3 * m.nv, t, 0));
                ok = ok && pos[0] == -7 && t[0] == 0xDEADu; /* nothing written by a refused call */
@@ -2597,8 +2654,8 @@ static int geometry_bad_buffers(void) {
 }
 
 /* The homogenised Fiedler segmentation: bad Fiedler and remesh parameters (their own
- * messages), GCF weights, a threshold count refused before the array is read, k beyond what
- * the remeshed mesh allows; every failure keeps the earlier result. */
+ * messages), GCF weights, a threshold count refused before the array is read; every failure
+ * keeps the earlier result. k beyond what the remeshed mesh allows: OK with a warning. */
 static int fiedler_homogenised_bad_params(void) {
     WITH_FRESH(gcfseg_remesh_params rp = rp_fast(); gcfseg_fiedler_params p = params_k(2);
                T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
@@ -2615,8 +2672,11 @@ static int fiedler_homogenised_bad_params(void) {
                T(GCFSEG_INVALID_ARGUMENT, "gcfseg_fiedler_params.struct_size is 0", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
                p = params_k(2); rp.feature_angle_deg = NAN;
                T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = NaN", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
-               rp = rp_fast(); p = params_k(UINT32_MAX);
-               T(GCFSEG_INVALID_ARGUMENT, "k", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               rp = rp_fast(); p = params_k(UINT32_MAX); /* issue 28: best effort, a warning */
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
+               ok = ok && WARNED(h, "k = 4294967295 is more than the mesh allows");
+               p = params_k(2);
+               T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
                T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_segment_homogenised(NULL, NULL, NULL));
                ok = ok && check_result(h, &m, 2);
                /* What stays: labels, NaN-free interpolated Fiedler values, no profile. */
@@ -2655,8 +2715,7 @@ static int gcf_homogenised_bad_params(void) {
                T(GCFSEG_INVALID_ARGUMENT, "gcfseg_gcf_params.struct_size is 0", gcfseg_gcf_segment_homogenised(h, &q, &rp));
                q = p; rp.struct_size = 3;
                T(GCFSEG_INVALID_ARGUMENT, "gcfseg_remesh_params.struct_size is 3", gcfseg_gcf_segment_homogenised(h, &q, &rp));
-               rp = rp_fast(); q.k = UINT32_MAX;
-               T(GCFSEG_INVALID_ARGUMENT, "is larger than the number of vertices", gcfseg_gcf_segment_homogenised(h, &q, &rp));
+               rp = rp_fast();
                T(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_gcf_segment_homogenised(NULL, &p, &rp));
                /* A limit the remeshing fits in (its estimate, under 0.5 MB) but the remeshed
                 * mesh's exact metric (8 n^2 bytes) does not. */
@@ -2746,7 +2805,7 @@ static const hostile_case k_cases[] = {
     CASE(huge_coordinates_info, "area +inf, finite diagonal"),
     CASE(huge_symmetric_tet, "OK, finite Fiedler vector (regression)"),
     HEAVY(denormal_coordinates_unit, "OK, the unscaled mesh's labels"),
-    CASE(denormal_coordinates_cotangent, "OK (degenerate faces, unit scales)"),
+    CASE(denormal_coordinates_cotangent, "OK (cotangents on the faces' own scale)"),
     HEAVY(all_vertices_coincident, "info: all degenerate; OK with unit and cotangent weights"),
     CASE(zero_area_faces, "OK, 2 segments"),
     CASE(needle_triangles, "OK, 3 segments"),
@@ -2757,25 +2816,25 @@ static const hostile_case k_cases[] = {
     HEAVY(nonmanifold_vertex, "info: 1 non-manifold vertex; OK"),
     CASE(unreferenced_vertices, "OK, NO_LABEL and NaN on unreferenced vertices"),
     CASE(single_triangle_k1, "OK, 1 segment"),
-    CASE(single_triangle_k2, "INVALID_ARGUMENT: at most k = 1"),
-    CASE(single_triangle_k4, "INVALID_ARGUMENT: k larger than the vertex count"),
+    CASE(single_triangle_k2, "OK, 1 segment, warning: at most k = 1"),
+    CASE(single_triangle_k4, "OK, 1 segment, warning: k larger than the vertex count"),
     HEAVY(thousands_of_components, "OK, 3000 segments"),
     HEAVY(thousands_of_tets_and_a_capsule, "OK, 3 + 2000 segments (k per component, as many as each allows)"),
-    HEAVY(thousands_of_tets_k2, "INVALID_ARGUMENT: no component takes k = 2, at most k = 1"),
+    HEAVY(thousands_of_tets_k2, "OK with a warning: no component takes k = 2, at most k = 1"),
     HEAVY(boundary_only_strip, "OK, k = 2 cuts across the strip, unit and cotangent"),
     CASE(float_mesh_of_f32_extremes, "OK"),
     CASE(handle_copies_input, "results independent of the caller's arrays"),
     /* parameters */
     CASE(k_zero, "OK: the automatic k"),
     CASE(k_one, "OK, 1 segment"),
-    CASE(k_uint32_max, "INVALID_ARGUMENT"),
-    CASE(k_equal_to_vertex_count, "INVALID_ARGUMENT: more than the mesh allows"),
+    CASE(k_uint32_max, "OK with a warning: more than the mesh allows"),
+    CASE(k_equal_to_vertex_count, "OK with a warning: more than the mesh allows"),
     CASE(window_zero, "INVALID_ARGUMENT"),
     CASE(window_one, "INVALID_ARGUMENT"),
     CASE(window_nan, "INVALID_ARGUMENT"),
     CASE(window_negative_and_infinite, "INVALID_ARGUMENT"),
     CASE(window_tiny, "OK (one vertex)"),
-    HEAVY(window_almost_one, "INVALID_ARGUMENT for k = 2, OK for k = 1"),
+    HEAVY(window_almost_one, "OK with a warning for k = 2, OK for k = 1"),
     CASE(thresholds_unsorted, "INVALID_ARGUMENT: strictly increasing"),
     CASE(thresholds_equal, "INVALID_ARGUMENT: strictly increasing"),
     CASE(thresholds_nan, "INVALID_ARGUMENT: not finite"),
@@ -2820,7 +2879,7 @@ static const hostile_case k_cases[] = {
     /* refinement */
     CASE(refine_bad_segment, "INVALID_ARGUMENT, results kept"),
     CASE(refine_bad_params, "INVALID_ARGUMENT, results kept"),
-    CASE(refine_too_many_pieces, "INVALID_ARGUMENT, results kept"),
+    CASE(refine_too_many_pieces, "OK with the refinement's warning"),
     CASE(refine_then_getters, "OK, 4 segments, profile of the refined part"),
     /* progress */
     CASE(progress_cancel_at_once, "CANCELLED at the first report, handle usable"),
@@ -2838,6 +2897,7 @@ static const hostile_case k_cases[] = {
     /* the GCF API */
     CASE(gcf_params_default_null, "NULL_POINTER; a short struct written up to its size"),
     CASE(gcf_bad_params, "INVALID_ARGUMENT naming the field, nothing computed"),
+    CASE(gcf_k_more_than_the_mesh_allows, "OK with a warning: k above the vertices, dims 1"),
     CASE(gcf_weights_without_metric, "GCFSEG_WEIGHTS_GCF before a metric: NOT_READY"),
     CASE(gcf_null_handle_and_buffers, "NULL_POINTER"),
     CASE(gcf_distance_bad_source_and_buffer, "INVALID_ARGUMENT, BUFFER_TOO_SMALL, NULL_POINTER; then OK"),
@@ -2864,7 +2924,7 @@ static const hostile_case k_cases[] = {
     CASE(remesh_output_too_large, "TOO_LARGE before allocating (50 M faces, memory limit, zero-area strip)"),
     CASE(remesh_no_surface_and_huge, "INVALID_MESH: no surface; NUMERICAL_FAILURE: area +inf"),
     HEAVY(remesh_odd_mesh, "OK: components, unreferenced, duplicate, repeated index, fin"),
-    CASE(geometry_bad_buffers, "NULL_POINTER; BUFFER_TOO_SMALL untouched; OK with one array"),
+    CASE(geometry_bad_buffers, "NULL_POINTER; BUFFER_TOO_SMALL untouched; OK with one or no array"),
     HEAVY(fiedler_homogenised_bad_params, "INVALID_ARGUMENT naming the field, results kept"),
     HEAVY(gcf_homogenised_bad_params, "INVALID_ARGUMENT before remeshing; TOO_LARGE exact metric; results kept"),
     HEAVY(remesh_cancel, "CANCELLED at the first report and within a round, results kept"),

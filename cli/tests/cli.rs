@@ -483,12 +483,7 @@ fn bad_input_fails_with_one_line() {
         fails(&[cmd, "garbage.ply"], &dir, 1, "not a PLY file");
         fails(&[cmd, "index.obj"], &dir, 1, "index value out of range");
     }
-    fails(
-        &["segment", "-k", "100000", "--method", "gcf"],
-        &dir,
-        2,
-        "larger than the number of vertices",
-    );
+    // (-k above what the mesh allows is best effort since issue 28, not a failure.)
     fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
     fails(&["segment", "--window", "1.5"], &dir, 2, "window");
     fails(

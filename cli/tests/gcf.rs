@@ -462,12 +462,7 @@ fn bad_gcf_options_fail_with_one_line() {
     let dir = scratch("bad");
     let k = knight();
     let kn = k.to_str().unwrap();
-    fails(
-        &["segment", kn, "--method", "gcf", "-k", "503"],
-        &dir,
-        2,
-        "larger than the number of vertices",
-    );
+    // (-k 503, above the knight's vertices, is best effort since issue 28, not a failure.)
     fails(
         &["segment", kn, "--method", "gcf", "--metric", "geodesic"],
         &dir,

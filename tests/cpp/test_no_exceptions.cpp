@@ -25,9 +25,10 @@ int main() {
     CHECK(mesh.try_face_labels().status() == gcfseg::Status::NotReady);
 
     gcfseg::FiedlerParams params;
-    params.k = 100000; // more than the vertices (k = 0 means automatic k)
+    params.window = 2.0; // outside (0, 1); a k above what the mesh allows is best effort (#28)
     gcfseg::Result<void> r = mesh.try_fiedler_segment(params);
     CHECK(r.status() == gcfseg::Status::InvalidArgument && !r.message().empty());
+    params = gcfseg::FiedlerParams();
 
     // Cancel from the callable, then succeed on the same handle.
     int calls = 0;

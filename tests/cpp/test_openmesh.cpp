@@ -267,8 +267,11 @@ void errors_and_progress() {
     auto c = gcfseg::openmesh::to_gcfseg(om);
     // Results asked for before a segmentation.
     CHECK(gcfseg::openmesh::try_write_segments(om, c.mesh, c.map).status() == gcfseg::Status::NotReady);
-    // k too large for the mesh: the C API's InvalidArgument, through the all-in-one form.
-    auto too_many = gcfseg::openmesh::try_fiedler_segment(other, params_k(1000));
+    // A bad window: the C API's InvalidArgument, through the all-in-one form (a k too large
+    // for the mesh is best effort since issue 28).
+    gcfseg::FiedlerParams bad_window = params_k(3);
+    bad_window.window = 1.5;
+    auto too_many = gcfseg::openmesh::try_fiedler_segment(other, bad_window);
     CHECK(too_many.status() == gcfseg::Status::InvalidArgument && !too_many.message().empty());
     CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
 

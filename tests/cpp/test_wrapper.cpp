@@ -293,9 +293,11 @@ void errors_as_exceptions() {
     auto e = error_of([&] { mesh.face_labels(); });
     CHECK_EQ(e.first, gcfseg::Status::NotReady);
     CHECK(!e.second.empty());
-    e = error_of([&] { mesh.fiedler_segment(params_k(100000)); });
+    gcfseg::FiedlerParams bad_window = params_k(3); // (k above the mesh's: best effort, #28)
+    bad_window.window = -1.0;
+    e = error_of([&] { mesh.fiedler_segment(bad_window); });
     CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);
-    CHECK(e.second.find('k') != std::string::npos);
+    CHECK(e.second.find("window") != std::string::npos);
     gcfseg::FiedlerParams p;
     p.window = 1.5;
     CHECK_EQ(error_of([&] { mesh.fiedler_segment(p); }).first, gcfseg::Status::InvalidArgument);
@@ -353,7 +355,9 @@ void errors_as_results() {
     gcfseg::Mesh &mesh = *created;
     auto labels = mesh.try_face_labels();
     CHECK_EQ(labels.status(), gcfseg::Status::NotReady);
-    gcfseg::Result<void> done = mesh.try_fiedler_segment(params_k(100000));
+    gcfseg::FiedlerParams bad_window = params_k(3); // (k above the mesh's: best effort, #28)
+    bad_window.window = -1.0;
+    gcfseg::Result<void> done = mesh.try_fiedler_segment(bad_window);
     CHECK_EQ(done.status(), gcfseg::Status::InvalidArgument);
     CHECK(!done.message().empty());
     CHECK(mesh.try_fiedler_segment(params_k(2)).ok());

@@ -665,7 +665,7 @@ def main():
                "has no gcfseg segmentation to refine")
     error_case("refine with no face selected", knight,
                script(fiedler_filter(SEGMENT), fiedler_filter(REFINE, 2)), "no face is selected")
-    error_case("k too large", knight, script(fiedler_filter(SEGMENT, k=100000)), "invalid argument")
+    # (k too large: best effort with a warning since issue 28, no longer an error.)
     error_case("k negative", knight, script(fiedler_filter(SEGMENT, k=-1)), "k must be at least 0")
     error_case("threshold not a number", knight, script(fiedler_filter(SEGMENT, thresholds="0.1, abc")),
                'threshold "abc" is not a number')
@@ -674,8 +674,6 @@ def main():
 
     gcf_fast = dict(mode="landmark", iterations=2)
     error_case("GCF k negative", knight, script(gcf_filter(k=-1, **gcf_fast)), "k must be at least 0")
-    error_case("GCF k too large", knight, script(gcf_filter(k=100000, **gcf_fast)),
-               "larger than the number of vertices")
     error_case("GCF time step negative", knight, script(gcf_filter(time_step=-0.01, **gcf_fast)),
                "time_step is")
     error_case("GCF sigma negative", knight, script(gcf_filter(sigma=-1.0, **gcf_fast)), "sigma must be")

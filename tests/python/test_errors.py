@@ -172,7 +172,7 @@ def test_invalid_mesh(vertices, faces, needle):
 # -- GCFSEG_INVALID_ARGUMENT ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, needle", [
-    (dict(k=100000), "k = 100000"),
+    (dict(window=2.0), "window"),  # (a k above what the mesh allows is best effort: issue 28)
     (dict(window=0.0), "window"),
     (dict(window=1.0), "window"),
     (dict(window=float("nan")), "window"),

@@ -273,8 +273,9 @@ def test_heat_method_distance_against_pymeshlab(name):
 def test_gcf_errors():
     v, f = knight()
     mesh = gcfseg.Mesh(v, f)
-    with pytest.raises(gcfseg.InvalidArgumentError, match="k = 100000") as info:
-        mesh.gcf_segment(k=100000, **FAST)
+    # (A k above what the mesh allows is best effort since issue 28, not an error.)
+    with pytest.raises(gcfseg.InvalidArgumentError, match="sigma must be") as info:
+        mesh.gcf_segment(sigma=-1.0, **FAST)
     assert info.value.status == 3
     with pytest.raises(gcfseg.InvalidArgumentError, match="source vertex 502 is out of range"):
         mesh.gcf_distance(502, iterations=0)

@@ -119,9 +119,8 @@ def test_many_components_and_k_per_component():
     tf = np.array([q for t in tets for q in t[1]], np.uint32)
     m = gcfseg.Mesh(tv, tf)
     assert m.info().n_components == 500
-    with pytest.raises(gcfseg.InvalidArgumentError) as e:
-        m.fiedler_segment(k=2)
-    assert "at most k = 1" in e.value.message
+    m.fiedler_segment(k=2)  # more than any component allows: best effort (issue 28)
+    check_result(m, tf, 500)
     m.fiedler_segment(k=1)
     check_result(m, tf, 500)
     cv, cf = capsule()
@@ -137,24 +136,21 @@ def test_many_components_and_k_per_component():
 def test_single_triangle():
     m = gcfseg.Mesh(np.eye(3), [[0, 1, 2]])
     assert list(m.fiedler_segment(k=1)) == [0]
-    with pytest.raises(gcfseg.InvalidArgumentError) as e:
-        m.fiedler_segment(k=2)
-    assert "at most k = 1" in e.value.message
-    with pytest.raises(gcfseg.InvalidArgumentError) as e:
-        m.fiedler_segment(k=4)
-    assert "larger than the number of vertices (3)" in e.value.message
+    # More than the mesh allows: best effort, one segment (issue 28).
+    assert list(m.fiedler_segment(k=2)) == [0]
+    assert list(m.fiedler_segment(k=4)) == [0]
 
 
 @pytest.mark.parametrize("kwargs, needle", [
     (dict(window=1e-300), None),
-    (dict(window=0.999), "more than the mesh allows"),
+    (dict(window=0.999), "best effort"),
     (dict(window=float("inf")), "window"),
     (dict(window=-0.5), "window"),
     (dict(thresholds=[1e6]), "leaves a band empty"),
     (dict(thresholds=[0.0, 0.0]), "strictly increasing"),
     (dict(thresholds=[-np.inf]), "not finite"),
     (dict(thresholds=np.zeros(122)), "params.n_thresholds = 122"),
-    (dict(k=122), "more than the mesh allows"),
+    (dict(k=122), "best effort"),
 ])
 def test_parameters_at_the_edges(kwargs, needle):
     v, f = capsule()
@@ -162,6 +158,10 @@ def test_parameters_at_the_edges(kwargs, needle):
     if needle is None:
         m.fiedler_segment(k=3, **kwargs)
         check_result(m, f, 3)
+        return
+    if needle == "best effort":  # more than the mesh allows (issue 28): the most it allows
+        m.fiedler_segment(k=kwargs.pop("k", 2), **kwargs)
+        check_result(m, f, m.segment_count)
         return
     with pytest.raises(gcfseg.InvalidArgumentError) as e:
         m.fiedler_segment(k=kwargs.pop("k", 2), **kwargs)

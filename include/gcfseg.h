@@ -135,20 +135,26 @@ typedef struct gcfseg_mesh_stats {
   size_t n_edges;
   // Connected components of the referenced vertices.
   size_t n_components;
-  // Edges with exactly one incident face.
+  // Edges with exactly one incident face. Here and below, faces with a repeated index have
+  // no edges and are in no fan: a face (i, i, j) on a boundary edge leaves it a boundary.
   size_t n_boundary_edges;
   // Edges with three or more incident faces.
   size_t n_nonmanifold_edges;
   // Vertices whose incident faces form more than one fan.
   size_t n_nonmanifold_vertices;
-  // Faces with a repeated index or (numerically) zero area.
+  // Faces with a repeated index or (numerically) zero area: twice the area at most 1e-12
+  // times the longest edge squared, compared on the face's own scale, so that the count is
+  // the same at any scale (1e300 and 1e-300 alike).
   size_t n_degenerate_faces;
   // Faces with the same vertex set as an earlier face.
   size_t n_duplicate_faces;
   // Vertices no face references; they get `GCFSEG_NO_LABEL`.
   size_t n_unreferenced_vertices;
+  // Computed without spurious overflow or underflow: +inf or 0 only when the area itself
+  // is not representable.
   double surface_area;
-  // Diagonal of the bounding box of the referenced vertices.
+  // Diagonal of the bounding box of the referenced vertices, computed without spurious
+  // overflow or underflow (proportional to the scale from 1e-300 to 1e300).
   double bbox_diagonal;
 } gcfseg_mesh_stats;
 

@@ -136,20 +136,26 @@ pub struct gcfseg_mesh_stats {
     pub n_edges: usize,
     /// Connected components of the referenced vertices.
     pub n_components: usize,
-    /// Edges with exactly one incident face.
+    /// Edges with exactly one incident face. Here and below, faces with a repeated index have
+    /// no edges and are in no fan: a face (i, i, j) on a boundary edge leaves it a boundary.
     pub n_boundary_edges: usize,
     /// Edges with three or more incident faces.
     pub n_nonmanifold_edges: usize,
     /// Vertices whose incident faces form more than one fan.
     pub n_nonmanifold_vertices: usize,
-    /// Faces with a repeated index or (numerically) zero area.
+    /// Faces with a repeated index or (numerically) zero area: twice the area at most 1e-12
+    /// times the longest edge squared, compared on the face's own scale, so that the count is
+    /// the same at any scale (1e300 and 1e-300 alike).
     pub n_degenerate_faces: usize,
     /// Faces with the same vertex set as an earlier face.
     pub n_duplicate_faces: usize,
     /// Vertices no face references; they get `GCFSEG_NO_LABEL`.
     pub n_unreferenced_vertices: usize,
+    /// Computed without spurious overflow or underflow: +inf or 0 only when the area itself
+    /// is not representable.
     pub surface_area: f64,
-    /// Diagonal of the bounding box of the referenced vertices.
+    /// Diagonal of the bounding box of the referenced vertices, computed without spurious
+    /// overflow or underflow (proportional to the scale from 1e-300 to 1e300).
     pub bbox_diagonal: f64,
 }
 

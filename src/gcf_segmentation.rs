@@ -336,7 +336,7 @@ fn k_clamped_warning(
         if n_components == 1 {
             format!("the mesh has only {n} vertices")
         } else {
-            format!("its largest component has only {n} vertices")
+            format!("its best component (the one with the most segments) has only {n} vertices")
         }
     } else if clusters < params.k {
         let hint = if emb.dims < params.k {

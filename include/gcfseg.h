@@ -131,7 +131,8 @@ typedef struct gcfseg_fiedler_params {
   // sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
   size_t struct_size;
   // Segments per connected component (the paper's k). Default 3. 0: chosen per component
-  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
+  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+  // the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
   uint32_t k;
   // A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
   uint32_t weights;
@@ -235,7 +236,8 @@ typedef struct gcfseg_gcf_params {
   // sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
   size_t struct_size;
   // Segments per connected component. Default 4. 0: chosen per component from the eigengap
-  // of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
+  // of its spectral embedding (see `gcfseg_get_gcf_spectrum`). More than the mesh allows:
+  // the most it allows, with a warning (see `gcfseg_warning_count`).
   uint32_t k;
   // A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
   uint32_t initial_metric;
@@ -320,20 +322,26 @@ typedef struct gcfseg_mesh_stats {
   size_t n_edges;
   // Connected components of the referenced vertices.
   size_t n_components;
-  // Edges with exactly one incident face.
+  // Edges with exactly one incident face. Here and below, faces with a repeated index have
+  // no edges and are in no fan: a face (i, i, j) on a boundary edge leaves it a boundary.
   size_t n_boundary_edges;
   // Edges with three or more incident faces.
   size_t n_nonmanifold_edges;
   // Vertices whose incident faces form more than one fan.
   size_t n_nonmanifold_vertices;
-  // Faces with a repeated index or (numerically) zero area.
+  // Faces with a repeated index or (numerically) zero area: twice the area at most 1e-12
+  // times the longest edge squared, compared on the face's own scale, so that the count is
+  // the same at any scale (1e300 and 1e-300 alike).
   size_t n_degenerate_faces;
   // Faces with the same vertex set as an earlier face.
   size_t n_duplicate_faces;
   // Vertices no face references; they get `GCFSEG_NO_LABEL`.
   size_t n_unreferenced_vertices;
+  // Computed without spurious overflow or underflow: +inf or 0 only when the area itself
+  // is not representable.
   double surface_area;
-  // Diagonal of the bounding box of the referenced vertices.
+  // Diagonal of the bounding box of the referenced vertices, computed without spurious
+  // overflow or underflow (proportional to the scale from 1e-300 to 1e300).
   double bbox_diagonal;
 } gcfseg_mesh_stats;
 
@@ -549,9 +557,10 @@ enum gcfseg_status gcfseg_gcf_distance(const struct gcfseg_mesh *mesh,
 // on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
 // `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
 // export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
-// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
-// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
-// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+// remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
+// with a warning). Progress: the remesher's stages, the metric's, embedding and k-means,
+// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+// stay.
 enum gcfseg_status gcfseg_gcf_segment_homogenised(struct gcfseg_mesh *mesh,
                                                   const struct gcfseg_gcf_params *params,
                                                   const struct gcfseg_remesh_params *remesh);
@@ -593,8 +602,10 @@ enum gcfseg_status gcfseg_mesh_info(const struct gcfseg_mesh *mesh, struct gcfse
 enum gcfseg_status gcfseg_mesh_set_memory_limit(struct gcfseg_mesh *mesh, uint64_t bytes);
 
 // Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
-// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
-// The counts are those of `gcfseg_mesh_info`.
+// `triangles` (3 per face, `triangles_len` >= 3 × n_faces). Either may be NULL (not wanted;
+// its length is then ignored) and the other is still copied; both NULL is a no-op that
+// returns `GCFSEG_OK`. A non-NULL array that is too short gives `GCFSEG_BUFFER_TOO_SMALL`
+// and nothing is written. The counts are those of `gcfseg_mesh_info`.
 enum gcfseg_status gcfseg_mesh_get_geometry(const struct gcfseg_mesh *mesh,
                                             double *positions,
                                             size_t positions_len,
@@ -663,6 +674,29 @@ const char *gcfseg_status_str(int status);
 // `buf` (NUL-terminated, truncated to `len - 1` bytes; `buf` may be NULL when `len` is 0).
 // Returns the message's full length in bytes, without the NUL, like snprintf.
 size_t gcfseg_last_error_message(char *buf, size_t len);
+
+// The number of warnings of the last segmentation call on this handle into `*out`: 0 when
+// the method did as asked, and after a failed call (the warnings are cleared when a
+// segmentation call starts). The segmentation calls (`gcfseg_fiedler_segment`,
+// `gcfseg_fiedler_refine`, `gcfseg_gcf_segment` and their `_homogenised` forms) follow one
+// rule when asked for more than the mesh allows: they do the best possible and return
+// `GCFSEG_OK` with a warning. A k larger than the vertex count, than the separated maxima of
+// every component's Fiedler profile, or than the distinct points of a GCF embedding (fewer
+// dimensions than k) gives each component the most segments it allows, and the warning
+// "k = <k> is more than the mesh allows: <why>, so at most k = <r>; segmented with k = <r>"
+// (for `gcfseg_fiedler_refine` prefixed by "refining segment <s>: "). Parameters invalid
+// whatever the mesh (a window outside (0, 1), a NaN or negative value, an unknown enum value,
+// thresholds that leave a band empty) still fail with `GCFSEG_INVALID_ARGUMENT`. Other calls
+// leave the warnings as they are.
+enum gcfseg_status gcfseg_warning_count(const struct gcfseg_mesh *mesh, size_t *out);
+
+// Copies warning `index` (0 ≤ index < `gcfseg_warning_count`) of the last segmentation call
+// into `buf`, as `gcfseg_last_error_message` does: NUL-terminated, truncated to `len - 1`
+// bytes of UTF-8 (`buf` may be NULL when `len` is 0, to ask for the length). Returns the
+// warning's full length in bytes, without the NUL; a warning is never empty, so 0 means
+// there is none: `index` out of range, `mesh` NULL or busy (`buf` then gets "" when `len` >
+// 0, and `gcfseg_last_error_message` says which).
+size_t gcfseg_get_warning(const struct gcfseg_mesh *mesh, size_t index, char *buf, size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

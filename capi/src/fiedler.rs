@@ -49,7 +49,8 @@ pub struct gcfseg_fiedler_params {
     /// sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
     pub struct_size: usize,
     /// Segments per connected component (the paper's k). Default 3. 0: chosen per component
-    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`).
+    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+    /// the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
     pub weights: u32,
@@ -246,7 +247,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment(
     mesh: *mut gcfseg_mesh,
     params: *const gcfseg_fiedler_params,
 ) -> gcfseg_status {
-    on_handle(mesh, |guard| {
+    segmentation_call(mesh, |guard| {
         let params = unsafe { fiedler_params(params, guard.session.mesh().n_vertices()) }?;
         let state = &mut *guard;
         with_progress(&state.progress, |p| {
@@ -266,7 +267,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
     segment: u32,
     params: *const gcfseg_fiedler_params,
 ) -> gcfseg_status {
-    on_handle(mesh, |guard| {
+    segmentation_call(mesh, |guard| {
         let params = unsafe { fiedler_params(params, guard.session.mesh().n_vertices()) }?;
         let state = &mut *guard;
         state.session.segmentation()?;
@@ -392,7 +393,7 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
     params: *const gcfseg_fiedler_params,
     remesh: *const gcfseg_remesh_params,
 ) -> gcfseg_status {
-    on_handle(mesh, |guard| {
+    segmentation_call(mesh, |guard| {
         let params = unsafe { fiedler_params(params, guard.session.mesh().n_vertices()) }?;
         let remesh = unsafe { remesh_params(remesh) }?;
         if params.weights == Weights::Gcf {

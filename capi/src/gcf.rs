@@ -47,7 +47,8 @@ pub struct gcfseg_gcf_params {
     /// sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
     pub struct_size: usize,
     /// Segments per connected component. Default 4. 0: chosen per component from the eigengap
-    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`).
+    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`). More than the mesh allows:
+    /// the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
     pub initial_metric: u32,
@@ -222,7 +223,7 @@ pub unsafe extern "C" fn gcfseg_gcf_segment(
     mesh: *mut gcfseg_mesh,
     params: *const gcfseg_gcf_params,
 ) -> gcfseg_status {
-    on_handle(mesh, |guard| {
+    segmentation_call(mesh, |guard| {
         let params = unsafe { gcf_params(params) }?;
         let state = &mut *guard;
         params.validate(state.session.mesh())?;
@@ -272,16 +273,17 @@ pub unsafe extern "C" fn gcfseg_gcf_distance(
 /// on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
 /// `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
 /// export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
-/// remeshing, except k against the vertex count, which is the remeshed mesh's. Progress: the
-/// remesher's stages, the metric's, embedding and k-means, "transfer labels"; cancelled, the
-/// call returns `GCFSEG_CANCELLED` and the earlier results stay.
+/// remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
+/// with a warning). Progress: the remesher's stages, the metric's, embedding and k-means,
+/// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
+/// stay.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
     mesh: *mut gcfseg_mesh,
     params: *const gcfseg_gcf_params,
     remesh: *const gcfseg_remesh_params,
 ) -> gcfseg_status {
-    on_handle(mesh, |guard| {
+    segmentation_call(mesh, |guard| {
         let params = unsafe { gcf_params(params) }?;
         let remesh = unsafe { remesh_params(remesh) }?;
         let state = &mut *guard;

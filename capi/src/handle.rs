@@ -24,20 +24,26 @@ pub struct gcfseg_mesh_stats {
     pub n_edges: usize,
     /// Connected components of the referenced vertices.
     pub n_components: usize,
-    /// Edges with exactly one incident face.
+    /// Edges with exactly one incident face. Here and below, faces with a repeated index have
+    /// no edges and are in no fan: a face (i, i, j) on a boundary edge leaves it a boundary.
     pub n_boundary_edges: usize,
     /// Edges with three or more incident faces.
     pub n_nonmanifold_edges: usize,
     /// Vertices whose incident faces form more than one fan.
     pub n_nonmanifold_vertices: usize,
-    /// Faces with a repeated index or (numerically) zero area.
+    /// Faces with a repeated index or (numerically) zero area: twice the area at most 1e-12
+    /// times the longest edge squared, compared on the face's own scale, so that the count is
+    /// the same at any scale (1e300 and 1e-300 alike).
     pub n_degenerate_faces: usize,
     /// Faces with the same vertex set as an earlier face.
     pub n_duplicate_faces: usize,
     /// Vertices no face references; they get `GCFSEG_NO_LABEL`.
     pub n_unreferenced_vertices: usize,
+    /// Computed without spurious overflow or underflow: +inf or 0 only when the area itself
+    /// is not representable.
     pub surface_area: f64,
-    /// Diagonal of the bounding box of the referenced vertices.
+    /// Diagonal of the bounding box of the referenced vertices, computed without spurious
+    /// overflow or underflow (proportional to the scale from 1e-300 to 1e300).
     pub bbox_diagonal: f64,
 }
 
@@ -50,6 +56,8 @@ pub(crate) struct HandleState {
     /// The mesh, the results computed on it and the rule for reusing them.
     pub(crate) session: Session,
     pub(crate) progress: ProgressHook,
+    /// The warnings of the last segmentation call (`gcfseg_warning_count`).
+    pub(crate) warnings: Vec<String>,
 }
 
 /// Locks a handle for one call; a second concurrent call gets `GCFSEG_BUSY`. A handle whose
@@ -66,6 +74,7 @@ pub(crate) fn lock(mesh: *const gcfseg_mesh) -> Result<MutexGuard<'static, Handl
             handle.state.clear_poison();
             let mut g = p.into_inner();
             g.session.clear_results();
+            g.warnings.clear();
             Ok(g)
         }
     }
@@ -80,6 +89,20 @@ pub(crate) fn on_handle(
     boundary(|| work(&mut *lock(mesh)?))
 }
 
+/// The frame of a segmentation call: as `on_handle`, with the handle's warnings cleared
+/// first and, on success, set to those of the segmentation the call stored.
+pub(crate) fn segmentation_call(
+    mesh: *const gcfseg_mesh,
+    work: impl FnOnce(&mut HandleState) -> Result<()>,
+) -> gcfseg_status {
+    on_handle(mesh, |state| {
+        state.warnings.clear();
+        work(state)?;
+        state.warnings = state.session.segmentation()?.0.warnings.clone();
+        Ok(())
+    })
+}
+
 pub(crate) fn new_handle(
     positions: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
@@ -92,6 +115,7 @@ pub(crate) fn new_handle(
             callback: None,
             user_data: std::ptr::null_mut(),
         },
+        warnings: Vec::new(),
     };
     Ok(Box::into_raw(Box::new(gcfseg_mesh {
         state: Mutex::new(state),
@@ -248,8 +272,10 @@ pub unsafe extern "C" fn gcfseg_mesh_set_memory_limit(
 }
 
 /// Copies the handle's mesh: `positions` (3 per vertex, `positions_len` >= 3 × n_vertices) and
-/// `triangles` (3 per face, `triangles_len` >= 3 × n_faces); either may be NULL (not wanted).
-/// The counts are those of `gcfseg_mesh_info`.
+/// `triangles` (3 per face, `triangles_len` >= 3 × n_faces). Either may be NULL (not wanted;
+/// its length is then ignored) and the other is still copied; both NULL is a no-op that
+/// returns `GCFSEG_OK`. A non-NULL array that is too short gives `GCFSEG_BUFFER_TOO_SMALL`
+/// and nothing is written. The counts are those of `gcfseg_mesh_info`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
     mesh: *const gcfseg_mesh,
@@ -260,9 +286,6 @@ pub unsafe extern "C" fn gcfseg_mesh_get_geometry(
 ) -> gcfseg_status {
     on_handle(mesh, |state| {
         let m = state.session.mesh();
-        if positions.is_null() && triangles.is_null() {
-            return Err(null("positions and triangles"));
-        }
         if !positions.is_null() {
             check_capacity(3 * m.n_vertices(), positions_len, "positions")?;
         }

@@ -1,7 +1,9 @@
-//! Status codes, the thread-local error message and the panic boundary every exported
-//! function runs in.
+//! Status codes, the thread-local error message, the panic boundary every exported function
+//! runs in, and the warnings of a segmentation that did its best instead of failing.
 
-use gcfseg_core::error::{ErrorKind, Result};
+use crate::call::null;
+use crate::handle::{gcfseg_mesh, lock, on_handle};
+use gcfseg_core::error::{Error, ErrorKind, Result};
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -134,4 +136,69 @@ pub unsafe extern "C" fn gcfseg_last_error_message(buf: *mut c_char, len: usize)
         })
     })
     .unwrap_or(0)
+}
+
+/// The number of warnings of the last segmentation call on this handle into `*out`: 0 when
+/// the method did as asked, and after a failed call (the warnings are cleared when a
+/// segmentation call starts). The segmentation calls (`gcfseg_fiedler_segment`,
+/// `gcfseg_fiedler_refine`, `gcfseg_gcf_segment` and their `_homogenised` forms) follow one
+/// rule when asked for more than the mesh allows: they do the best possible and return
+/// `GCFSEG_OK` with a warning. A k larger than the vertex count, than the separated maxima of
+/// every component's Fiedler profile, or than the distinct points of a GCF embedding (fewer
+/// dimensions than k) gives each component the most segments it allows, and the warning
+/// "k = <k> is more than the mesh allows: <why>, so at most k = <r>; segmented with k = <r>"
+/// (for `gcfseg_fiedler_refine` prefixed by "refining segment <s>: "). Parameters invalid
+/// whatever the mesh (a window outside (0, 1), a NaN or negative value, an unknown enum value,
+/// thresholds that leave a band empty) still fail with `GCFSEG_INVALID_ARGUMENT`. Other calls
+/// leave the warnings as they are.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_warning_count(
+    mesh: *const gcfseg_mesh,
+    out: *mut usize,
+) -> gcfseg_status {
+    on_handle(mesh, |state| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        unsafe { *out = state.warnings.len() };
+        Ok(())
+    })
+}
+
+/// Copies warning `index` (0 ≤ index < `gcfseg_warning_count`) of the last segmentation call
+/// into `buf`, as `gcfseg_last_error_message` does: NUL-terminated, truncated to `len - 1`
+/// bytes of UTF-8 (`buf` may be NULL when `len` is 0, to ask for the length). Returns the
+/// warning's full length in bytes, without the NUL; a warning is never empty, so 0 means
+/// there is none: `index` out of range, `mesh` NULL or busy (`buf` then gets "" when `len` >
+/// 0, and `gcfseg_last_error_message` says which).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_get_warning(
+    mesh: *const gcfseg_mesh,
+    index: usize,
+    buf: *mut c_char,
+    len: usize,
+) -> usize {
+    let mut needed = 0usize;
+    let _ = boundary(|| {
+        if !buf.is_null() && len > 0 {
+            unsafe { *buf = 0 };
+        }
+        let state = lock(mesh)?;
+        let w = state.warnings.get(index).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "warning {index} does not exist: the last segmentation call left {}",
+                state.warnings.len()
+            ))
+        })?;
+        if !buf.is_null() && len > 0 {
+            let n = w.len().min(len - 1);
+            unsafe {
+                std::ptr::copy_nonoverlapping(w.as_ptr(), buf as *mut u8, n);
+                *buf.add(n) = 0;
+            }
+        }
+        needed = w.len();
+        Ok(())
+    });
+    needed
 }

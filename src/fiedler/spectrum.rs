@@ -26,7 +26,7 @@ pub struct ComponentRun {
     /// Every candidate cut of the profile, ranked as the automatic cuts take them (the first
     /// k − 1 are the cuts for k), with its prominence: the evidence behind an automatic k.
     pub peaks: Vec<Peak>,
-    /// The scale of the prominences (`fiedler_profile::peak_level`).
+    /// The scale of the prominences (`profile::peak_level`).
     pub peak_level: f64,
     /// Label of this component's first band.
     pub first_label: u32,

@@ -35,7 +35,7 @@
 //! thread; workers stop within one flow step.
 
 use crate::curvature_flow::{Flow, FlowParams, FlowWorkspace};
-use crate::error::{Error, Result, try_vec};
+use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::geodesic_distance::{DistanceSolver, EdgeGraph, InitialMetric};
 use crate::grouped_curvature_flow::{GroupWorkspace, source_groups};
 use crate::isotropic_remeshing::{RemeshParams, SurfaceLocator, isotropic_remesh};
@@ -261,6 +261,7 @@ pub fn compute_gcf_metric(
     let total: usize = lists.iter().map(|c| c.len()).sum::<usize>().max(1);
     let mut done = 0usize;
     let mut components = Vec::with_capacity(lists.len());
+    let mut warnings = Vec::new();
     for vertices in lists {
         let (a, b) = (
             done as f32 / total as f32,
@@ -268,16 +269,46 @@ pub fn compute_gcf_metric(
         );
         done += vertices.len();
         let c = progress.within(a, b, |p| {
-            component_metric(mesh, vertices, params, memory_limit - needed, p)
+            component_metric(
+                mesh,
+                vertices,
+                params,
+                memory_limit - needed,
+                &mut warnings,
+                p,
+            )
         })?;
+        check_metric(&c)?;
         components.push(c);
     }
     Ok(GcfMetric {
         params: *params,
         components,
         n_vertices: mesh.n_vertices(),
-        warnings: vec![],
+        warnings,
     })
+}
+
+/// The metric stage's check: every entry of R finite, or a numerical failure naming the first
+/// that is not (by mesh vertex ids).
+pub fn check_metric(c: &ComponentMetric) -> Result<()> {
+    let n = c.vertices.len();
+    match c.rows.iter().position(|r| !r.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(Error::numerical(format!(
+            "metric: R(source {}, vertex {}) is not finite ({}) in the {}-vertex component of vertex {}{}",
+            c.vertices[c.sources[k / n] as usize],
+            c.vertices[k % n],
+            c.rows[k],
+            n,
+            c.vertices[0],
+            if c.flow_vertices < n {
+                format!(", flowed on a proxy of {} vertices", c.flow_vertices)
+            } else {
+                String::new()
+            }
+        ))),
+    }
 }
 
 /// Everything one component's sources share.
@@ -297,6 +328,7 @@ fn component_metric(
     vertices: Vec<u32>,
     params: &MetricParams,
     memory_limit: usize,
+    warnings: &mut Vec<String>,
     progress: &mut Progress,
 ) -> Result<ComponentMetric> {
     let n = vertices.len();
@@ -321,18 +353,38 @@ fn component_metric(
         });
     }
     if !exact && n > params.flow_vertex_limit() {
-        if let Some(proxy) = progress.within(0.0, 0.05, |p| {
-            p.report(0.0, "gcf-proxy")?;
-            let creases = if params.flow.feature_weight > 0.0 {
-                RemeshParams::default().feature_angle_deg
-            } else {
-                PROXY_FEATURE_ANGLE_DEG
-            };
-            build_proxy(mesh, &vertices, params.flow_vertex_limit(), creases)
-        })? {
-            return progress.within(0.05, 1.0, |p| {
-                landmarks_on_proxy(mesh, vertices, &proxy, params, memory_limit, p)
-            });
+        // A proxy whose flows fail numerically is retried once at twice the size, then the
+        // flows run on the component itself (within the memory limit), and the warnings say so.
+        let mut target = params.flow_vertex_limit();
+        let mut failure: Option<Error> = None;
+        while target < n {
+            match proxy_metric(mesh, &vertices, target, params, memory_limit, progress) {
+                Ok(None) => break, // no usable proxy: the component itself, as asked for
+                Ok(Some(c)) => {
+                    if let Some(e) = failure {
+                        warnings.push(format!(
+                            "the GCF flows of the {n}-vertex component of vertex {} failed numerically on its proxy ({}); they ran on a finer proxy of {} vertices instead",
+                            vertices[0], e.message, c.flow_vertices
+                        ));
+                    }
+                    return Ok(c);
+                }
+                Err(e) if e.kind == ErrorKind::NumericalFailure && failure.is_none() => {
+                    failure = Some(e);
+                    target = target.saturating_mul(2);
+                }
+                Err(e) if e.kind == ErrorKind::NumericalFailure => {
+                    failure = Some(e);
+                    break;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        if let Some(e) = failure {
+            warnings.push(format!(
+                "the GCF flows of the {n}-vertex component of vertex {} failed numerically on its proxy ({}); they ran on the component itself instead",
+                vertices[0], e.message
+            ));
         }
     }
     let s = setup(mesh, &vertices, memory_limit)?;
@@ -357,6 +409,41 @@ fn component_metric(
         steps,
         flow_vertices: n,
     })
+}
+
+/// Landmark mode on a proxy of about `target` vertices (see `build_proxy`), checked finite
+/// (`check_metric`); None when no usable proxy comes out.
+fn proxy_metric(
+    mesh: &Mesh,
+    vertices: &[u32],
+    target: usize,
+    params: &MetricParams,
+    memory_limit: usize,
+    progress: &mut Progress,
+) -> Result<Option<ComponentMetric>> {
+    let Some(proxy) = progress.within(0.0, 0.05, |p| {
+        p.report(0.0, "gcf-proxy")?;
+        let creases = if params.flow.feature_weight > 0.0 {
+            RemeshParams::default().feature_angle_deg
+        } else {
+            PROXY_FEATURE_ANGLE_DEG
+        };
+        build_proxy(mesh, vertices, target, creases)
+    })?
+    else {
+        return Ok(None);
+    };
+    let c = progress.within(0.05, 1.0, |p| {
+        landmarks_on_proxy(mesh, vertices.to_vec(), &proxy, params, memory_limit, p)
+    })?;
+    #[cfg(test)]
+    if tests::FAIL_PROXY_BELOW.with(|f| proxy.n_vertices() < f.get()) {
+        return Err(Error::numerical(
+            "metric: a test's injected failure on the proxy",
+        ));
+    }
+    check_metric(&c)?;
+    Ok(Some(c))
 }
 
 /// Landmark mode's result on one surface (the component, or its proxy).
@@ -633,7 +720,16 @@ fn landmarks_on_proxy(
             row[x] = (0..3).map(|i| hit.bary[i] * pr[t[i] as usize]).sum();
         }
     }
-    symmetrise(&mut rows, &sources, n);
+    // The landmark block is the proxy's own, exactly symmetric with a zero diagonal
+    // (`reverse_estimate`): a landmark is its vertex. Interpolated at that vertex's closest
+    // point it was not, where the fields are steepest (at the sources): on PSB vase 365 one
+    // landmark's R to itself came out 0.058, 2400 σ, which made its self-affinity 0 and its
+    // Nyström degree 0 (issue 27).
+    for (ka, &a) in kept.iter().enumerate() {
+        for (kb, &b) in kept.iter().enumerate() {
+            rows[ka * n + sources[kb] as usize] = proxy_rows[a * np + proxy_sources[b] as usize];
+        }
+    }
     Ok(ComponentMetric {
         vertices,
         sources,
@@ -1036,6 +1132,12 @@ pub fn gcf_distance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    thread_local! {
+        /// A proxy of fewer vertices than this fails as if its flows had failed numerically
+        /// (`proxy_metric`): the fallback's test.
+        pub(super) static FAIL_PROXY_BELOW: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
 
     /// Raw fields r_s(x) = φ(x) + c_s (one function, an offset per source): then
     /// R(x, l) = R(l, x) = |φ(x) − φ(l)| and the estimate must give it exactly, whatever the

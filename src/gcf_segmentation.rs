@@ -11,7 +11,7 @@
 
 use crate::error::{Error, Result, try_vec};
 use crate::fiedler_segmentation::Segmentation;
-use crate::gcf_metric::{ComponentMetric, GcfMetric, MetricParams};
+use crate::gcf_metric::{ComponentMetric, GcfMetric, MetricParams, check_metric};
 use crate::kmeans::{Clustering, kmeans};
 use crate::labels::split_connected;
 use crate::laplacian::{Laplacian, Weights};
@@ -219,7 +219,7 @@ pub fn gcf_segment(
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
         gcf_components: spectra,
-        warnings: vec![],
+        warnings: metric.warnings.clone(),
     };
     if params.split_connected {
         seg.count = split_connected(
@@ -233,6 +233,18 @@ pub fn gcf_segment(
     Ok(seg)
 }
 
+/// The affinity stage's check of its width: finite and ≥ 0 (0 only for a metric that is 0).
+fn check_width(what: &str, width: f64, c: &ComponentMetric) -> Result<()> {
+    if width.is_finite() && width >= 0.0 {
+        return Ok(());
+    }
+    Err(Error::numerical(format!(
+        "affinity: {what} is {width} on the {}-vertex component of vertex {}",
+        c.vertices.len(),
+        c.vertices[0]
+    )))
+}
+
 fn cluster_component(
     c: &ComponentMetric,
     params: &GcfParams,
@@ -242,13 +254,18 @@ fn cluster_component(
     let n = c.vertices.len();
     // The eigenpairs the automatic k looks at, and at least those the embedding needs.
     let wanted = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
+    // Each stage's output is checked finite before the next (metric, affinity, embedding: the
+    // embedding's own checks), so that a numerical failure names its stage.
+    check_metric(c)?;
     let sigma = component_sigma(c, params.sigma);
+    check_width("σ", sigma, c)?;
     let full = progress.within(0.0, 0.7, |p| {
         if c.exact {
             embed_exact(&c.rows, n, sigma, wanted, memory_limit, p)
         } else {
             // Exact mode's σ, turned into the width of the uncut kernel that matches it.
             let width = landmark_kernel_width(&c.rows, &c.sources, &c.source_weights, n, sigma)?;
+            check_width("the landmark kernel width", width, c)?;
             embed_landmarks(&c.rows, &c.sources, n, width, wanted, p)
         }
     })?;

@@ -34,6 +34,10 @@ pub const DEFAULT_SIGMA_FRACTION: f64 = 0.5;
 /// 1e-4 and 100 % at 1e-2; with 64 and 128 landmarks on ≥ 99.8 % at every cutoff.
 pub const NYSTROM_RCOND: f64 = 1e-2;
 
+/// Least degree of a vertex in the Nyström extension: its affinity to itself, W(x, x) = 1,
+/// a lower bound of every true degree (see `embed_landmarks`).
+const DEGREE_FLOOR: f64 = 1.0;
+
 /// Components up to this size use the dense eigensolver in exact mode.
 pub const DENSE_MAX: usize = 400;
 
@@ -264,7 +268,30 @@ pub fn embed_exact(
         lanczos_top_eigenpairs(&w, dims, memory_limit, progress)?
     };
     progress.report(1.0, "embedding")?;
-    Ok(scaled_embedding(n, &values, |i, j| vectors[j][i]))
+    let emb = scaled_embedding(n, &values, |i, j| vectors[j][i]);
+    check_embedding(&emb)?;
+    Ok(emb)
+}
+
+/// The embedding stage's check: every eigenvalue and coordinate finite, or a numerical
+/// failure naming the first that is not (k-means would otherwise reject it as a bad input).
+fn check_embedding(emb: &Embedding) -> Result<()> {
+    if let Some(j) = emb.eigenvalues.iter().position(|l| !l.is_finite()) {
+        return Err(Error::numerical(format!(
+            "embedding: eigenvalue {j} of N is not finite ({})",
+            emb.eigenvalues[j]
+        )));
+    }
+    if let Some(k) = emb.coords.iter().position(|x| !x.is_finite()) {
+        let dims = emb.dims.max(1);
+        return Err(Error::numerical(format!(
+            "embedding: coordinate {} of vertex {} is not finite ({})",
+            k % dims,
+            k / dims,
+            emb.coords[k]
+        )));
+    }
+    Ok(())
 }
 
 /// Y = Λ^½ E (eigenvalues clamped at 0: the top few of N are positive; rounding aside).
@@ -547,17 +574,25 @@ pub fn embed_landmarks(
     let mut degree: Vec<f64> = (0..n)
         .map(|x| (0..m).map(|i| c[(i, x)] * t[i]).sum())
         .collect();
-    // The low-rank form can leave a degree at or below 0 far from every landmark; such a vertex
-    // gets the smallest positive degree (it is then pulled towards the origin of the embedding).
-    let floor = degree
-        .iter()
-        .copied()
-        .filter(|d| *d > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    if !floor.is_finite() {
-        return Err(Error::numerical("the Nyström degrees are all non-positive"));
+    if let Some(x) = degree.iter().position(|d| !d.is_finite()) {
+        return Err(Error::numerical(format!(
+            "affinity: the Nyström degree of vertex {x} is not finite ({}; σ {sigma:e})",
+            degree[x]
+        )));
     }
-    degree.iter_mut().for_each(|d| *d = d.max(floor));
+    if degree.iter().all(|d| *d <= 0.0) {
+        return Err(Error::numerical(
+            "affinity: the Nyström degrees are all non-positive",
+        ));
+    }
+    // The low-rank form can leave a degree below its true value, even at or below 0, far from
+    // every landmark (or at a landmark whose affinity to itself the carried-back metric had
+    // lost). A true degree Σ_y W(x, y) is at least W(x, x) = 1, so that is the floor. Not the
+    // smallest positive degree, as before: on a metric flattened into one plateau (σ tiny)
+    // with a far part, that was a denormal (4e-309 on PSB vase 365, 2e-320 on table 146), its
+    // 1/√d above 1e154, the product of two such scales below overflowed to ∞, and 0 · ∞ gave
+    // NaN coordinates (issue 27). Floored at 1 a vertex's scale is at most 1.
+    degree.iter_mut().for_each(|d| *d = d.max(DEGREE_FLOOR));
     let scale: Vec<f64> = degree.iter().map(|d| 1.0 / d.sqrt()).collect();
     // C̃ = D_L^−½ C D^−½ (both the landmark and the column vertex's degree).
     for x in 0..n {
@@ -584,12 +619,14 @@ pub fn embed_landmarks(
             coords[x * dims + j] = y[(x, j)];
         }
     }
-    Ok(Embedding {
+    let emb = Embedding {
         n,
         dims,
         coords,
         eigenvalues: lambda,
-    })
+    };
+    check_embedding(&emb)?;
+    Ok(emb)
 }
 
 /// A^p on the span of A's eigenvalues above `NYSTROM_RCOND` × the largest (0 elsewhere).

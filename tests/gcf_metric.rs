@@ -584,3 +584,52 @@ fn horse10k_landmark_labels_agree_with_stored_exact_ones() {
         assert!(a >= 0.98, "flow vertices {flow_vertices}: {a}");
     }
 }
+
+/// Issue 27: a big bead (radius 1) and a small one (0.3) at the ends of a long thin tube
+/// (radius 0.08, length 3), with the defaults (landmark flows on a 4000-vertex proxy of the
+/// 6083 vertices) and the automatic k. The flow flattens the big bead into one plateau, so σ
+/// is tiny (about 1e-5 of the tube's length) while the tube and the small bead lie thousands
+/// of σ away: Nyström degrees there came out 0 or denormal (1e-321), the old floor at the
+/// smallest positive degree scaled them by 1e160, the products overflowed, and k-means got
+/// NaN ("bad parameter: k-means: coordinate 0 of point 0 is not finite"), as on 15 PSB meshes
+/// (cups, tables, busts, vases). Now: a segmentation, every stage finite, and the landmark
+/// block carried back from the proxy symmetric with a zero diagonal (a landmark is its vertex).
+#[test]
+fn a_long_thin_tube_from_a_big_bead_segments_with_the_defaults() {
+    let raw = support::beads(&[1.0, 0.3], 3.0, 0.08, 0.05, 0);
+    let mesh = raw.to_mesh();
+    let n = mesh.n_vertices();
+    let p = GcfParams {
+        k: 0,
+        ..GcfParams::default()
+    };
+    let m = metric(&mesh, &p);
+    let c = &m.components[0];
+    assert!(
+        c.flow_vertices < n,
+        "the flows ran on a proxy: {}",
+        c.flow_vertices
+    );
+    assert!(c.rows.iter().all(|r| r.is_finite() && *r >= 0.0));
+    for (a, &la) in c.sources.iter().enumerate() {
+        assert_eq!(c.rows[a * n + la as usize], 0.0, "R(landmark {a}, itself)");
+        for &lb in &c.sources {
+            let b = c.sources.iter().position(|&s| s == lb).unwrap();
+            assert_eq!(c.rows[a * n + lb as usize], c.rows[b * n + la as usize]);
+        }
+    }
+    let sigma = component_sigma(c, 0.0);
+    println!("n = {n}, proxy {} vertices, σ = {sigma:e}", c.flow_vertices);
+    let seg = gcf_segment(&mesh, &m, &p, usize::MAX, &mut Progress::none()).unwrap();
+    let spectrum = &seg.gcf_components[0];
+    println!("eigenvalues {:?}, k = {}", spectrum.eigenvalues, spectrum.k);
+    assert!(spectrum.eigenvalues.iter().all(|l| l.is_finite()));
+    assert!(seg.count >= 2, "{}", seg.count);
+    assert!(seg.vertex_labels.iter().all(|&l| (l as usize) < seg.count));
+    assert!(seg.face_labels.iter().all(|&l| (l as usize) < seg.count));
+    assert!(seg.warnings.is_empty(), "{:?}", seg.warnings);
+    // A given k as well.
+    let p4 = GcfParams { k: 4, ..p };
+    let seg = gcf_segment(&mesh, &m, &p4, usize::MAX, &mut Progress::none()).unwrap();
+    assert_eq!(seg.count, 4);
+}

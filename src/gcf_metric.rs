@@ -1139,6 +1139,59 @@ mod tests {
         pub(super) static FAIL_PROXY_BELOW: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
     }
 
+    /// A proxy whose flows fail numerically (injected: `FAIL_PROXY_BELOW`) is retried at
+    /// twice the size, then the flows run on the component itself; the warnings say which,
+    /// and the metric is the one of the path taken.
+    #[test]
+    fn a_proxy_that_fails_numerically_falls_back_to_a_finer_one_then_the_component() {
+        use crate::ground_truth_shapes::{Sampling, torso};
+        let mesh = torso(0.05, Sampling::Uniform).unwrap().mesh;
+        let n = mesh.n_vertices();
+        let mut params = MetricParams {
+            mode: MetricMode::Landmark,
+            landmarks: 8,
+            flow_vertices: 400,
+            ..MetricParams::default()
+        };
+        params.flow.iterations = 5;
+        assert!(n > 1000, "{n}");
+        let run = |fail_below: usize| {
+            FAIL_PROXY_BELOW.with(|f| f.set(fail_below));
+            let m = compute_gcf_metric(&mesh, &params, usize::MAX, &mut Progress::none());
+            FAIL_PROXY_BELOW.with(|f| f.set(0));
+            m.unwrap()
+        };
+        let asked = run(0);
+        assert!(asked.warnings.is_empty(), "{:?}", asked.warnings);
+        let proxy = asked.components[0].flow_vertices;
+        assert!(proxy < 600, "{proxy} of {n}");
+        let finer = run(proxy + 1);
+        let c = &finer.components[0];
+        assert!(
+            c.flow_vertices > proxy && c.flow_vertices < n,
+            "{}",
+            c.flow_vertices
+        );
+        assert_eq!(finer.warnings.len(), 1);
+        assert!(
+            finer.warnings[0].contains("finer proxy"),
+            "{}",
+            finer.warnings[0]
+        );
+        let full = run(usize::MAX);
+        assert_eq!(full.components[0].flow_vertices, n);
+        assert_eq!(full.warnings.len(), 1);
+        assert!(
+            full.warnings[0].contains("component itself"),
+            "{}",
+            full.warnings[0]
+        );
+        let mut on_mesh = params;
+        on_mesh.flow_vertices = usize::MAX;
+        let direct = compute_gcf_metric(&mesh, &on_mesh, usize::MAX, &mut Progress::none());
+        assert_eq!(full.components[0].rows, direct.unwrap().components[0].rows);
+    }
+
     /// Raw fields r_s(x) = φ(x) + c_s (one function, an offset per source): then
     /// R(x, l) = R(l, x) = |φ(x) − φ(l)| and the estimate must give it exactly, whatever the
     /// weights. With a bump at each source (R no longer symmetric) the block is still exactly

@@ -610,14 +610,6 @@ fn a_long_thin_tube_from_a_big_bead_segments_with_the_defaults() {
         "the flows ran on a proxy: {}",
         c.flow_vertices
     );
-    assert!(c.rows.iter().all(|r| r.is_finite() && *r >= 0.0));
-    for (a, &la) in c.sources.iter().enumerate() {
-        assert_eq!(c.rows[a * n + la as usize], 0.0, "R(landmark {a}, itself)");
-        for &lb in &c.sources {
-            let b = c.sources.iter().position(|&s| s == lb).unwrap();
-            assert_eq!(c.rows[a * n + lb as usize], c.rows[b * n + la as usize]);
-        }
-    }
     let sigma = component_sigma(c, 0.0);
     println!("n = {n}, proxy {} vertices, σ = {sigma:e}", c.flow_vertices);
     let seg = gcf_segment(&mesh, &m, &p, usize::MAX, &mut Progress::none()).unwrap();
@@ -628,6 +620,14 @@ fn a_long_thin_tube_from_a_big_bead_segments_with_the_defaults() {
     assert!(seg.vertex_labels.iter().all(|&l| (l as usize) < seg.count));
     assert!(seg.face_labels.iter().all(|&l| (l as usize) < seg.count));
     assert!(seg.warnings.is_empty(), "{:?}", seg.warnings);
+    assert!(c.rows.iter().all(|r| r.is_finite() && *r >= 0.0));
+    for (a, &la) in c.sources.iter().enumerate() {
+        assert_eq!(c.rows[a * n + la as usize], 0.0, "R(landmark {a}, itself)");
+        for &lb in &c.sources {
+            let b = c.sources.iter().position(|&s| s == lb).unwrap();
+            assert_eq!(c.rows[a * n + lb as usize], c.rows[b * n + la as usize]);
+        }
+    }
     // A given k as well.
     let p4 = GcfParams { k: 4, ..p };
     let seg = gcf_segment(&mesh, &m, &p4, usize::MAX, &mut Progress::none()).unwrap();

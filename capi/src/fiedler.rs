@@ -270,7 +270,11 @@ pub unsafe extern "C" fn gcfseg_fiedler_refine(
     segmentation_call(mesh, |guard| {
         let params = unsafe { fiedler_params(params, guard.session.mesh().n_vertices()) }?;
         let state = &mut *guard;
-        state.session.segmentation()?;
+        if state.session.segmentation().is_err() {
+            return Err(Error::not_ready(
+                "refining needs a segmentation: call gcfseg_fiedler_segment or gcfseg_gcf_segment first",
+            ));
+        }
         if params.weights == Weights::Gcf {
             return Err(Error::invalid_argument(
                 "refining uses the Fiedler vector of the segment alone: use unit or cotangent weights",

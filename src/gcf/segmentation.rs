@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result, try_vec};
 use crate::gcf::automatic_k::{AUTO_K_MAX, GcfComponentSpectrum, automatic_k};
-use crate::gcf::metric::{ComponentMetric, GcfMetric, MetricParams};
+use crate::gcf::metric::{ComponentMetric, GcfMetric, MetricParams, check_metric};
 use crate::gcf::spectral_embedding::{
     Embedding, default_sigma, embed_exact, embed_landmarks, landmark_kernel_width,
 };
@@ -176,6 +176,18 @@ pub fn gcf_segment(
     Ok(seg)
 }
 
+/// The affinity stage's check of its width: finite and ≥ 0 (0 only for a metric that is 0).
+fn check_width(what: &str, width: f64, c: &ComponentMetric) -> Result<()> {
+    if width.is_finite() && width >= 0.0 {
+        return Ok(());
+    }
+    Err(Error::numerical(format!(
+        "affinity: {what} is {width} on the {}-vertex component of vertex {}",
+        c.vertices.len(),
+        c.vertices[0]
+    )))
+}
+
 fn cluster_component(
     c: &ComponentMetric,
     params: &GcfParams,
@@ -185,13 +197,18 @@ fn cluster_component(
     let n = c.vertices.len();
     // The eigenpairs the automatic k looks at, and at least those the embedding needs.
     let wanted = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
+    // Each stage's output is checked finite before the next (metric, affinity, embedding: the
+    // embedding's own checks), so that a numerical failure names its stage.
+    check_metric(c)?;
     let sigma = component_sigma(c, params.sigma);
+    check_width("σ", sigma, c)?;
     let full = progress.within(0.0, 0.7, |p| {
         if c.exact {
             embed_exact(&c.rows, n, sigma, wanted, memory_limit, p)
         } else {
             // Exact mode's σ, turned into the width of the uncut kernel that matches it.
             let width = landmark_kernel_width(&c.rows, &c.sources, &c.source_weights, n, sigma)?;
+            check_width("the landmark kernel width", width, c)?;
             embed_landmarks(&c.rows, &c.sources, n, width, wanted, p)
         }
     })?;

@@ -536,7 +536,7 @@ static int denormal_coordinates_unit(void) {
     return scaled_capsule(1e-310, GCFSEG_WEIGHTS_UNIT, GCFSEG_OK, NULL, 1);
 }
 
-/* Faces keep their shape at any scale (issue 28): cotangents on each face's own scale; the
+/* Faces keep their shape at any scale: cotangents on each face's own scale; the
  * masses, whose areas underflow to zero, regularised to equal ones. */
 static int denormal_coordinates_cotangent(void) {
     return scaled_capsule(1e-310, GCFSEG_WEIGHTS_COTANGENT, GCFSEG_OK, NULL, 0);
@@ -784,7 +784,7 @@ static int warned_impl(int line, const gcfseg_mesh *h, const char *needle) {
 }
 #define WARNED(h, needle) warned_impl(__LINE__, (h), (needle))
 
-/* One face cannot make two segments with faces: best effort (issue 28), one segment and a
+/* One face cannot make two segments with faces: best effort, one segment and a
  * warning naming the limit. */
 static int single_triangle_k2(void) {
     mesh_t m = {0};
@@ -804,7 +804,7 @@ static int single_triangle_k2(void) {
     return ok;
 }
 
-/* k larger than the vertex count: best effort (issue 28). */
+/* k larger than the vertex count: best effort. */
 static int single_triangle_k4(void) {
     mesh_t m = {0};
     vtx(&m, 0, 0, 0);
@@ -1465,7 +1465,7 @@ static int refine_bad_params(void) {
                ok = ok && count_of(h) == 3 && check_result(h, &m, 3);)
 }
 
-/* Refining a segment into more pieces than it can take: best effort (issue 28), the most
+/* Refining a segment into more pieces than it can take: best effort, the most
  * pieces it takes and the refinement's warning. */
 static int refine_too_many_pieces(void) {
     WITH_FRESH(T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL)); gcfseg_fiedler_params p = params_k(200);
@@ -2672,7 +2672,7 @@ static int fiedler_homogenised_bad_params(void) {
                T(GCFSEG_INVALID_ARGUMENT, "gcfseg_fiedler_params.struct_size is 0", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
                p = params_k(2); rp.feature_angle_deg = NAN;
                T(GCFSEG_INVALID_ARGUMENT, "feature_angle_deg = NaN", gcfseg_fiedler_segment_homogenised(h, &p, &rp));
-               rp = rp_fast(); p = params_k(UINT32_MAX); /* issue 28: best effort, a warning */
+               rp = rp_fast(); p = params_k(UINT32_MAX); /* best effort, a warning */
                T(GCFSEG_OK, NULL, gcfseg_fiedler_segment_homogenised(h, &p, &rp));
                ok = ok && WARNED(h, "k = 4294967295 is more than the mesh allows");
                p = params_k(2);

@@ -665,7 +665,7 @@ def main():
                "has no gcfseg segmentation to refine")
     error_case("refine with no face selected", knight,
                script(fiedler_filter(SEGMENT), fiedler_filter(REFINE, 2)), "no face is selected")
-    # (k too large: best effort with a warning since issue 28, no longer an error.)
+    # (k too large: best effort with a warning, not an error.)
     error_case("k negative", knight, script(fiedler_filter(SEGMENT, k=-1)), "k must be at least 0")
     error_case("threshold not a number", knight, script(fiedler_filter(SEGMENT, thresholds="0.1, abc")),
                'threshold "abc" is not a number')

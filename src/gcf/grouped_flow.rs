@@ -510,7 +510,7 @@ impl<'a> Flow<'a> {
     /// Factors a weighted mean of the live members' matrices (SPD, as the matrices are),
     /// each weighted by the PCG iterations it needed in the last solve: the group iterates
     /// until its slowest member converges, so the factor leans towards the slow ones. Measured
-    /// with `GROUPED=1 examples/gcf_flow_timing` (24 groups), against the plain mean: block
+    /// with `GROUPED=1 cargo run --release --example gcf_flow_timing` (24 groups), against the plain mean: block
     /// iterations per group step camelhead 6.29 → 6.00, horse10k 7.05 → 6.62, factorisations
     /// per source step 0.078 → 0.075 and 0.088 → 0.081; the iterations squared as weights gave
     /// 6.44 on camelhead (8 groups, 6.38 for the plain mean there), 1 + iterations 6.06.
@@ -786,7 +786,7 @@ impl<'a> Flow<'a> {
     /// the factor goes stale. The exponent ½ would match the diagonals exactly, but the
     /// off-diagonal entries do not scale like them where that factor varies fast: block PCG
     /// iterations per group step with the exponent 0 / 0.1 / 0.2 / ¼ / 0.3 / 0.35 / ½,
-    /// camelhead 8 groups (`GROUPED=1 examples/gcf_flow_timing`): 6.05 / 5.51 / 5.18 / 5.14 /
+    /// camelhead 8 groups (`GROUPED=1 cargo run --release --example gcf_flow_timing`): 6.05 / 5.51 / 5.18 / 5.14 /
     /// 5.29 / 5.53 / 6.73; at ¼ on 24 groups: camelhead 5.99 → 5.04, horse10k 6.61 → 4.89,
     /// spot 8.47 → 4.37, and factorisations per source step 0.075 → 0.064, 0.082 → 0.062 and
     /// 0.094 → 0.064. Time, one thread, each group flowed unscaled and scaled in turn in one

@@ -840,7 +840,7 @@ const REVERSE_SUPPORT: f64 = 5.0;
 /// radius max_x g_min(x); continuous across the landmarks' Voronoi boundaries, and nearly all
 /// on one landmark next to it.
 ///
-/// Measured against exact labels (after matching labels; `examples/landmark_symmetry_check.rs`):
+/// Measured against exact labels (after matching labels; `bench/landmark_symmetry_check.rs`):
 /// decimated knight (k = 6) at 32 / 64 / 128 landmarks 0.994 / 0.998 / 1.0 (rows R(l, ·) alone
 /// 0.936 / 0.783 / 0.779); spot (k = 5) at 32 / 64 / 128 0.988 / 0.990 / 0.993 (0.974 / 0.976 /
 /// 0.980), beads 0.999–1.0 (0.986). The estimates that lost: the nearest landmark's value

@@ -84,7 +84,7 @@ impl Embedding {
 /// plain median of the rows of 64 / 128 / 256 landmarks 0.02868 / 0.02942 / 0.03009, the
 /// weighted one 0.03277 / 0.03325 / 0.03354. Nyström fed the exact rows at 64 landmarks gave
 /// labels agreeing with exact mode's on 82.9 % of the vertices at the plain median and on
-/// 99.1 % at the weighted one (`examples/exact_compare.rs`).
+/// 99.1 % at the weighted one (`bench/exact_compare.rs`).
 pub fn default_sigma(rows: &[f64], sources: &[u32], weights: &[f64], n: usize) -> f64 {
     debug_assert_eq!(sources.len(), weights.len());
     let total = rows.len();

@@ -180,7 +180,7 @@ impl Supernodes {
     /// for all 8, and a row of 8 is one vector. It is only the group flow's preconditioner,
     /// whose PCG keeps its residuals in f64, so it need not be exact: it differs from `solve`
     /// by ~1e-6 relative. Measured at 11k vertices (camelhead, same process,
-    /// `examples/block_solve_timing.rs`): in f64, 8 right-hand sides took 1.36 ms against
+    /// `bench/block_solve_timing.rs`): in f64, 8 right-hand sides took 1.36 ms against
     /// 0.63 ms for one, then 0.92 ms once written for the latency of their vector operations
     /// (`solve_block8_lanes`); on an AVX2-only machine, where a row of 8 f64 takes two
     /// vectors, f64 took 0.92–1.52 ms and f32 0.66–0.92 ms (three runs; 1.4–1.65×). On

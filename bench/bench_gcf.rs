@@ -256,8 +256,8 @@ fn stored_labels(file: &str) -> Option<Vec<u32>> {
 
 /// Landmark labels of a 10k mesh at k = 6 (`default_labels`) and at the default k (4) against
 /// its exact ones, stored in `tests/data/PREFIX_k6.labels` and `PREFIX_k4.labels` (exact mode
-/// takes 17–33 min there: written by `examples/exact_reference.rs` and
-/// `examples/exact_compare.rs`; stale when the metric's or the segmentation's defaults
+/// takes 17–33 min there: written by `bench/exact_reference.rs` and
+/// `bench/exact_compare.rs`; stale when the metric's or the segmentation's defaults
 /// change); with `more`, also at 128 and 256 landmarks (k = 6). Returns the k = 6 labels.
 fn landmarks_against_exact_10k(
     mesh: &Mesh,

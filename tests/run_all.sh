@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The README's test command: installs what the tests need, then runs every suite.
 #   bash tests/run_all.sh
-# Suites: Rust (core and CLI: unit + integration, includes the header-in-sync test), C (API
-# test under valgrind, header stands alone, exported symbols, the README's example), Python
-# (bindings/python, tests/python: pytest in .venv), C++ (include/gcfseg.hpp and the OpenMesh
-# adapter: CTest, cross-checks against pymeshlab through .venv, so after Python), MeshLab plugin
+# Suites: Rust (core and CLI: unit + integration, includes the header-in-sync test; the Rust
+# example), C (API test under valgrind, header stands alone, exported symbols, the README's
+# example, examples/c), Python (bindings/python, tests/python: pytest in .venv; examples/python
+# and the README's snippet), C++ (include/gcfseg.hpp and the OpenMesh adapter: CTest,
+# cross-checks against pymeshlab through .venv, so after Python; examples/cpp), MeshLab plugin
 # (plugin/meshlab, tests/plugin: meshlabserver under Xvfb against the C API).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,7 +41,12 @@ fi
 section "Rust: unit and integration tests (core and CLI)"
 cargo test --release --all-targets --workspace
 
-section "C: API test, valgrind, header, exported symbols"
+section "Rust: the example a user copies (examples/rust/segment.rs)"
+mkdir -p build/rust
+cargo run --release --example segment -- tests/data/decimated-knight.off build/rust/segment.labels
+[ "$(wc -l <build/rust/segment.labels)" -eq 1000 ] || { echo "examples/rust/segment.rs: no 1000 labels"; exit 1; }
+
+section "C: API test, valgrind, header, exported symbols, the C example"
 bash tests/run_c_tests.sh
 
 section "Python: binding against the C API, pymeshlab, threads, Ctrl-C"

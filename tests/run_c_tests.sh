@@ -2,8 +2,9 @@
 # The C API tests: builds the cdylib, checks that include/gcfseg.h compiles on its own as C and
 # as C++, compiles and runs tests/c/test_api.c natively, under valgrind and under ASan + UBSan,
 # runs the hostile-input catalogue tests/c/test_hostile.c natively, under ASan + UBSan and
-# (without its heavy cases) under valgrind, and checks that the shared library exports exactly
-# the functions the header declares.
+# (without its heavy cases) under valgrind, builds and runs the README's C example and
+# examples/c/segment_off.c, and checks that the shared library exports exactly the functions the
+# header declares.
 #
 # Run from the project root:  bash tests/run_c_tests.sh
 # Needs cargo, cc, c++, nm and valgrind (valgrind is installed with apt-get when missing and
@@ -204,6 +205,18 @@ elif cc -std=c99 -Wall -Wextra -Werror -pedantic -Iinclude "$OUT/readme_example.
     echo "README example: ok"
 else
     failed "the README's C example does not build, run, or print 2 segments"
+fi
+
+section "the C example examples/c/segment_off.c compiles and runs"
+# An OFF file in, both methods with k = 0, one face label per line out (decimated-knight: 1000).
+rm -f "$OUT/segment_off" "$OUT/segment_off.labels"
+if cc -std=c99 -Wall -Wextra -Werror -pedantic -O1 -Iinclude examples/c/segment_off.c -o "$OUT/segment_off" \
+    -L"$LIB_DIR" -lgcfseg -Wl,-rpath,"$LIB_DIR" \
+    && "$OUT/segment_off" tests/data/decimated-knight.off "$OUT/segment_off.labels" \
+    && [ "$(wc -l <"$OUT/segment_off.labels")" -eq 1000 ]; then
+    echo "examples/c/segment_off.c: ok"
+else
+    failed "examples/c/segment_off.c does not build, run, or write 1000 face labels"
 fi
 
 section "exported symbols == functions declared in the header"

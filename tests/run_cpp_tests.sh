@@ -17,7 +17,8 @@
 #    and adapter tests;
 # 5. installs the CMake package into a scratch prefix and builds the README's C++ example
 #    against it twice, with find_package(gcfseg COMPONENTS openmesh) and with pkg-config,
-#    then runs it on a real mesh.
+#    then runs it on a real mesh;
+# 6. builds examples/cpp/openmesh_segment.cpp with g++ and runs it on a real mesh.
 # The cross-checks need the project's .venv (pymeshlab and the binding); when it is missing,
 # tests/run_python_tests.sh --collect-only sets it up (and collects, without running, the
 # Python tests). Every step runs even after an earlier one failed (unless it depends on it);
@@ -191,6 +192,18 @@ EOF
             failed "the README's C++ example through pkg-config gcfseg-openmesh"
         fi
     fi
+fi
+
+section "the C++ example examples/cpp/openmesh_segment.cpp (g++, OpenMesh)"
+rm -f "$OUT/openmesh_segment" "$OUT/openmesh_segment.ply"
+if g++ -std=c++17 -Wall -Wextra -Werror -O1 -Iinclude examples/cpp/openmesh_segment.cpp \
+        -o "$OUT/openmesh_segment" -L"$ROOT/target/release" -lgcfseg -lOpenMeshCore \
+        -Wl,-rpath,"$ROOT/target/release" \
+    && "$OUT/openmesh_segment" tests/data/decimated-knight.off "$OUT/openmesh_segment.ply" \
+    && head -c 400 "$OUT/openmesh_segment.ply" | grep -q 'property uchar red'; then
+    echo "examples/cpp/openmesh_segment.cpp: built, ran, wrote a coloured PLY"
+else
+    failed "examples/cpp/openmesh_segment.cpp does not build, run, or write a coloured PLY"
 fi
 
 finish

@@ -7,7 +7,8 @@
 # binding with `pip install ./bindings/python` (which builds libgcfseg with cargo and bundles
 # it), then runs pytest on tests/python. Works on a fresh Debian machine as root: a missing
 # C compiler, python3-venv, or a system library that pymeshlab's wheel needs is installed with
-# apt-get. Exits non-zero when any test fails or when no test ran (pytest's exit code 5).
+# apt-get. Then runs examples/python/*.py and the README's Python snippet. Exits non-zero when
+# any test or example fails or when no test ran (pytest's exit code 5).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -114,4 +115,23 @@ if [ "$rc" -eq 5 ]; then
 elif [ "$rc" -ne 0 ]; then
     die "pytest exited with $rc (after $((SECONDS - START)) s)"
 fi
+
+# The examples a user copies and the README's Python snippet, run as written from the root
+# (not when pytest only collects: tests/run_cpp_tests.sh sets .venv up that way).
+case " $* " in
+*" --collect-only "*) ;;
+*)
+    section "examples/python and the README's Python snippet"
+    OUT="$ROOT/build/python"
+    mkdir -p "$OUT"
+    "$PY" examples/python/segment_numpy.py tests/data/decimated-knight.off "$OUT/segment_numpy.labels" \
+        || die "examples/python/segment_numpy.py"
+    [ "$(wc -l <"$OUT/segment_numpy.labels")" -eq 1000 ] || die "segment_numpy.py: no 1000 labels"
+    "$PY" examples/python/segment_pymeshlab.py tests/data/decimated-knight.off "$OUT/segment_pymeshlab.ply" \
+        || die "examples/python/segment_pymeshlab.py"
+    awk '/^```python$/{f=1;next} /^```$/{f=0} f' README.md >"$OUT/readme_snippet.py"
+    [ -s "$OUT/readme_snippet.py" ] || die "no \`\`\`python block in README.md"
+    "$PY" "$OUT/readme_snippet.py" || die "the README's Python snippet"
+    ;;
+esac
 echo "run_python_tests.sh: all Python tests passed in $((SECONDS - START)) s"

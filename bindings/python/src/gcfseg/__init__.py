@@ -63,6 +63,7 @@ from .adapters import (
     to_trimesh,
 )
 from . import plot
+from .io import load, read_mesh
 
 try:
     from importlib.metadata import PackageNotFoundError, version as _dist_version
@@ -131,3 +132,4 @@ __all__ = [
     "LIBRARY_FILENAME",
     "__version__",
 ]
+__all__ += ["load", "read_mesh"]

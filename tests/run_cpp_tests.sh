@@ -196,7 +196,7 @@ fi
 
 section "the C++ example examples/cpp/openmesh_segment.cpp (g++, OpenMesh)"
 rm -f "$OUT/openmesh_segment" "$OUT/openmesh_segment.ply"
-if g++ -std=c++17 -Wall -Wextra -Werror -O1 -Iinclude examples/cpp/openmesh_segment.cpp \
+if g++ -std=c++17 -Wall -Wextra -Werror -Iinclude examples/cpp/openmesh_segment.cpp \
         -o "$OUT/openmesh_segment" -L"$ROOT/target/release" -lgcfseg -lOpenMeshCore \
         -Wl,-rpath,"$ROOT/target/release" \
     && "$OUT/openmesh_segment" tests/data/decimated-knight.off "$OUT/openmesh_segment.ply" \

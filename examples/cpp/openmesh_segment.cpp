@@ -1,14 +1,14 @@
-// Reads a mesh with OpenMesh (OFF, OBJ, PLY, STL), segments it with the GCF method (k = 0:
-// the number of segments chosen automatically) through include/gcfseg_openmesh.hpp, and writes
-// it with a colour per segment. From the repository root, with g++ and libopenmesh-dev:
-//
-//   cargo build --release -p gcfseg-capi
-//   g++ -std=c++17 examples/cpp/openmesh_segment.cpp -Iinclude -Ltarget/release -lgcfseg \
-//       -lOpenMeshCore -Wl,-rpath,$PWD/target/release -o openmesh_segment
-//   ./openmesh_segment tests/data/decimated-knight.off knight_segments.ply
-//
-// With CMake: find_package(gcfseg COMPONENTS openmesh) and the target gcfseg::openmesh
-// (docs/cpp-openmesh.md).
+/* Reads a mesh with OpenMesh (OFF, OBJ, PLY, STL), segments it with the GCF method (k = 0:
+ * the number of segments chosen automatically) through include/gcfseg_openmesh.hpp, and writes
+ * it with a colour per segment. From the repository root, with g++ and libopenmesh-dev:
+ *
+ *   cargo build --release -p gcfseg-capi
+ *   g++ -std=c++17 examples/cpp/openmesh_segment.cpp -Iinclude -Ltarget/release -lgcfseg \
+ *       -lOpenMeshCore -Wl,-rpath,$PWD/target/release -o openmesh_segment
+ *   ./openmesh_segment tests/data/decimated-knight.off knight_segments.ply
+ *
+ * With CMake: find_package(gcfseg COMPONENTS openmesh) and the target gcfseg::openmesh
+ * (docs/cpp-openmesh.md). */
 #include "gcfseg_openmesh.hpp"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>

@@ -30,6 +30,6 @@ print(f"wrote {out}")
 # Check: pymeshlab reads the labels back from the saved face quality.
 check = pymeshlab.MeshSet()
 check.load_new_mesh(out)
-quality = check.current_mesh().face_quality_array()
+quality = check.current_mesh().face_scalar_array()
 if mesh.segment_count == 0 or not (quality.astype(int) == labels).all():
     sys.exit("the saved face quality differs from the labels")

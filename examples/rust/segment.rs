@@ -13,7 +13,7 @@ use std::io::Write;
 /// A small OFF reader: "OFF", the counts, n vertex lines, then faces as "N i0 i1 ... iN-1"
 /// (polygons are fanned into triangles). Comments start with '#'.
 fn read_off(path: &str) -> Result<Mesh, Box<dyn Error>> {
-    let text = std::fs::read_to_string(path)?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     let mut tokens = text
         .lines()
         .map(|line| line.split('#').next().unwrap_or(""))
@@ -44,7 +44,17 @@ fn read_off(path: &str) -> Result<Mesh, Box<dyn Error>> {
     Ok(Mesh::new(positions, triangles)?)
 }
 
-fn main() -> Result<(), Box<dyn Error>> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
     let input = args
         .get(1)
@@ -67,20 +77,26 @@ fn main() -> Result<(), Box<dyn Error>> {
         k: 0,
         ..FiedlerParams::default()
     };
-    let count = session.fiedler_segment(&fiedler, &mut Progress::none())?.count;
+    let count = session
+        .fiedler_segment(&fiedler, &mut Progress::none())?
+        .count;
     println!("Fiedler: {count} segments");
 
-    // The GCF method, k = 0 (automatic), with a progress callback (return false to cancel).
+    // The GCF method, k = 0 (automatic), with a progress callback (return false to cancel);
+    // it is called often, so it prints only when the stage changes.
     let gcf = GcfParams {
         k: 0,
         ..GcfParams::default()
     };
+    let mut last_stage = String::new();
     let mut report = |fraction: f32, stage: &str| {
-        eprint!("\r{:3.0}% {stage:<12}", 100.0 * fraction);
+        if stage != last_stage {
+            eprintln!("{:3.0}% {stage}", 100.0 * fraction);
+            last_stage = stage.to_string();
+        }
         true
     };
     let segmentation = session.gcf_segment(&gcf, &mut Progress::new(&mut report))?;
-    eprintln!();
     println!("GCF: {} segments", segmentation.count);
     for warning in &segmentation.warnings {
         println!("warning: {warning}");

@@ -41,7 +41,7 @@ def write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray, fmt: str) -> 
         fh.write(header.encode())
         if fmt == "ascii":
             for v in vertices:
-                fh.write(f"{v[0]!r} {v[1]!r} {v[2]!r} 7\n".encode())
+                fh.write(" ".join(repr(float(c)) for c in v).encode() + b" 7\n")
             for f in faces:
                 fh.write((f"{len(f)} " + " ".join(map(str, f)) + " 0.5\n").encode())
             return

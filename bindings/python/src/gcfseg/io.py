@@ -86,7 +86,7 @@ def read_mesh(path: PathLike, *, reader: str = "auto") -> Tuple[np.ndarray, np.n
             errors.append("trimesh: no triangle")
             continue
         try:
-            return _checked(path, vertices, faces, weld=(ext == ".stl"))
+            return _checked(vertices, faces, weld=(ext == ".stl"))
         except ValueError as e:
             errors.append(f"{name}: {e}")
             continue
@@ -102,18 +102,18 @@ def load(path: PathLike, *, reader: str = "auto") -> Mesh:
 
 
 # -- shared checks -------------------------------------------------------------------------------
-def _checked(path: str, vertices: Any, faces: Any, weld: bool) -> Tuple[np.ndarray, np.ndarray]:
+def _checked(vertices: Any, faces: Any, weld: bool) -> Tuple[np.ndarray, np.ndarray]:
     v = np.asarray(vertices, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] < 3:
-        raise ValueError(f"{path}: vertices of shape {v.shape}, not (n, 3)")
+        raise ValueError(f"vertices of shape {v.shape}, not (n, 3)")
     v = np.ascontiguousarray(v[:, :3])
     f = np.asarray(faces)
     if f.size == 0:
-        raise ValueError(f"{path}: no triangle in the file")
+        raise ValueError("no triangle in the file")
     f = f.reshape(-1, 3).astype(np.int64)
     if f.min() < 0 or f.max() >= len(v):
         bad = int(f[(f < 0) | (f >= len(v))][0])
-        raise ValueError(f"{path}: a face refers to vertex {bad}; the file has {len(v)} vertices")
+        raise ValueError(f"a face refers to vertex {bad}; the file has {len(v)} vertices")
     if weld:
         v, f = _weld(v, f)
     return v, np.ascontiguousarray(f, dtype=np.uint32)

@@ -123,10 +123,11 @@ def test_ply_polygons_are_fanned_in_place(tmp_path):
     np.testing.assert_array_equal(f, [[0, 1, 2], [0, 2, 3], [1, 4, 2]])
 
 
-def test_meshio_reader_when_installed():
-    pytest.importorskip("meshio")
-    v, f = gcfseg.read_mesh(DATA_DIR / "decimated-knight.off", reader="meshio")
-    vb, fb = gcfseg.read_mesh(DATA_DIR / "decimated-knight.off", reader="builtin")
+@pytest.mark.parametrize("name", SMALL_FILES)
+def test_meshio_reader_when_installed(name):
+    pytest.importorskip("meshio")  # not installed by tests/run_python_tests.sh
+    v, f = gcfseg.read_mesh(DATA_DIR / name, reader="meshio")
+    vb, fb = gcfseg.read_mesh(DATA_DIR / name, reader="builtin")
     np.testing.assert_array_equal(v, vb)
     np.testing.assert_array_equal(f, fb)
 

@@ -147,7 +147,10 @@ def _read_trimesh(path: str, ext: str):
 def _read_meshio(path: str, ext: str):
     import meshio  # ImportError: not installed
 
-    m = meshio.read(path)
+    try:
+        m = meshio.read(path)
+    except SystemExit as e:  # meshio 5 exits on some files it cannot read
+        raise ValueError(f"meshio gave up (exit {e.code})") from None
     polygons: List[np.ndarray] = []
     for block in m.cells:
         data = np.asarray(block.data)

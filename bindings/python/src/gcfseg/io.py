@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 import re
 import struct
+import warnings
 from typing import Any, List, Tuple
 
 import numpy as np
@@ -148,7 +149,9 @@ def _read_meshio(path: str, ext: str):
     import meshio  # ImportError: not installed
 
     try:
-        m = meshio.read(path)
+        with warnings.catch_warnings():  # meshio's STL size check overflows on text files
+            warnings.simplefilter("ignore", RuntimeWarning)
+            m = meshio.read(path)
     except SystemExit as e:  # meshio 5 exits on some files it cannot read
         raise ValueError(f"meshio gave up (exit {e.code})") from None
     polygons: List[np.ndarray] = []

@@ -83,6 +83,18 @@ def test_auto_reader_is_trimesh_when_installed():
         np.testing.assert_array_equal(a, b)
 
 
+def test_obj_with_texture_coordinates_keeps_its_vertices(tmp_path):
+    """The default reader keeps an OBJ's vertices whole (trimesh would split them where the
+    texture coordinates differ, and drop the unreferenced one)."""
+    path = tmp_path / "uv.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\n"
+                    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
+                    "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\nf -5/1 -3/3 -2/4\n")
+    vertices, faces = gcfseg.read_mesh(path)
+    assert len(vertices) == 5
+    np.testing.assert_array_equal(faces, [[0, 1, 2], [0, 2, 3], [0, 2, 3]])
+
+
 def test_off_counts_match_the_header():
     vertices, faces = gcfseg.read_mesh(DATA_DIR / "decimated-knight.off", reader="builtin")
     assert vertices.shape == (502, 3) and faces.shape == (1000, 3)

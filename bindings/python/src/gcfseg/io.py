@@ -6,7 +6,9 @@
 
 Files are read by trimesh (``process=False``: the file's vertex and face order is kept) or, when
 trimesh is missing, by meshio; without either, or when they fail, by a small reader built in
-here for OFF, OBJ, PLY (ASCII, binary little- and big-endian) and STL (ASCII and binary).
+here for OFF, OBJ, PLY (ASCII, binary little- and big-endian) and STL (ASCII and binary). OBJ
+files go to the built-in reader first: trimesh splits an OBJ's vertices where texture
+coordinates or normals differ, which would cut the surface along its seams.
 
 The arrays follow the command line's rules (``cli/src/io.rs``): vertices in file order,
 unreferenced ones kept; polygons split into triangles (fans); STL corners, which the format
@@ -45,7 +47,8 @@ def read_mesh(path: PathLike, *, reader: str = "auto") -> Tuple[np.ndarray, np.n
     Args:
         path: the file; its extension names the format.
         reader: ``"auto"`` (trimesh, else meshio, else the built-in reader; the built-in
-            reader also when the external one fails on a format it knows), or one of
+            reader also when the external one fails on a format it knows, and first for OBJ,
+            whose vertices trimesh splits along texture and normal seams), or one of
             ``"trimesh"``, ``"meshio"``, ``"builtin"`` to use only that one.
 
     Raises:
@@ -67,7 +70,9 @@ def read_mesh(path: PathLike, *, reader: str = "auto") -> Tuple[np.ndarray, np.n
     if reader in ("auto", "meshio"):
         tried.append(("meshio", _read_meshio))
     if reader in ("auto", "builtin"):
-        tried.append(("builtin", _read_builtin))
+        # OBJ: the built-in reader first. trimesh splits an OBJ's vertices along its texture
+        # and normal seams (and drops unreferenced ones), which cuts the surface apart.
+        tried.insert(0 if ext == ".obj" else len(tried), ("builtin", _read_builtin))
     for name, read in tried:
         try:
             vertices, faces = read(path, ext)

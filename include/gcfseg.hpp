@@ -24,6 +24,9 @@
  * the wrapper rethrows it once the C call has returned (from the try_ forms too: it is the
  * caller's exception, not a gcfseg failure).
  *
+ * Best effort: a segmentation asked for more than the mesh allows (a k too large) succeeds
+ * with the most it allows; warnings() (try_warnings()) then holds what it did instead.
+ *
  * Threads: as in C, different Mesh objects may be used from different threads at once; a
  * second call on a busy handle fails with Status::Busy.
  *
@@ -774,6 +777,32 @@ public:
         return p;
     }
 
+    /// The warnings of the last segmentation call (fiedler_segment, fiedler_refine,
+    /// gcf_segment, their _homogenised forms): empty when it did as asked, and after a failed
+    /// call; other calls leave them. Best effort: a k above what the mesh allows (the vertex
+    /// count, the separated maxima of a Fiedler profile, the distinct points of a GCF
+    /// embedding) is no failure: the call succeeds with the most segments the mesh allows and
+    /// a warning says so ("k = 200 is more than the mesh allows: ...; segmented with k = 12").
+    /// Busy when another thread's call on this handle runs (or replaced them) meanwhile.
+    Result<std::vector<std::string>> try_warnings() const {
+        std::size_t count = 0;
+        gcfseg_status status = gcfseg_warning_count(handle_, &count);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        std::vector<std::string> out;
+        out.reserve(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            // Two calls, like last_error_message; 0: none (busy, or another call's count).
+            const std::size_t length = gcfseg_get_warning(handle_, i, nullptr, 0);
+            std::string text(length, '\0');
+            if (length == 0 || gcfseg_get_warning(handle_, i, &text[0], length + 1) != length)
+                return detail::Failure{Status::Busy, "the warnings changed while being read "
+                                                     "(another call on this mesh): " +
+                                                         last_error_message()};
+            out.push_back(std::move(text));
+        }
+        return out;
+    }
+
     /// Components of the last GCF segmentation (the valid `component` arguments of
     /// gcf_spectrum); NotReady unless the last segmentation is a gcf_segment.
     Result<std::size_t> try_gcf_component_count() const {
@@ -840,6 +869,7 @@ public:
     FiedlerProfile fiedler_profile(std::size_t component) const {
         return try_fiedler_profile(component).value();
     }
+    std::vector<std::string> warnings() const { return try_warnings().value(); }
     std::size_t gcf_component_count() const { return try_gcf_component_count().value(); }
     GcfSpectrum gcf_spectrum(std::size_t component) const {
         return try_gcf_spectrum(component).value();

@@ -10,6 +10,8 @@
  *   gcfseg::openmesh::write_segments(om, converted.mesh, converted.map);
  *   // om now has int properties "segment" on vertices and faces, and colours.
  *   gcfseg::openmesh::gcf_segment(om, gcf_params);        // the GCF method, all in one
+ *   std::vector<std::string> said;                        // what a best-effort call did
+ *   gcfseg::openmesh::fiedler_segment(om, params, {}, &said);   // instead (k too large)
  *   gcfseg::openmesh::gcf_distance(om, om.vertex_handle(0), gcf_params);
  *   gcfseg::openmesh::fiedler_segment_homogenised(om, params, remesh);   // remeshed first,
  *   gcfseg::openmesh::gcf_segment_homogenised(om, gcf_params, remesh);   // labels for om
@@ -242,13 +244,21 @@ Result<void> try_write_segments(OMesh &mesh, const gcfseg::Mesh &segmented, cons
 
 namespace detail {
 /// Converts `mesh`, runs `segment` (a try_ call on the gcfseg::Mesh) and writes its labels
-/// into `mesh`; the number of segments. Nothing is written when a step fails.
+/// into `mesh`; the number of segments, and into `*warnings` (when not null) the warnings of
+/// the segmentation (cleared first). Nothing is written when a step fails.
 template <class OMesh, class Segment>
-Result<std::size_t> try_segment_and_write(OMesh &mesh, const WriteOptions &options, Segment segment) {
+Result<std::size_t> try_segment_and_write(OMesh &mesh, const WriteOptions &options, Segment segment,
+                                          std::vector<std::string> *warnings) {
+    if (warnings) warnings->clear();
     auto converted = try_to_gcfseg(mesh);
     if (!converted) return gcfseg::detail::Failure{converted.status(), converted.message()};
     auto segmented = segment(converted->mesh);
     if (!segmented) return gcfseg::detail::Failure{segmented.status(), segmented.message()};
+    if (warnings) {
+        auto said = converted->mesh.try_warnings();
+        if (!said) return gcfseg::detail::Failure{said.status(), said.message()};
+        *warnings = std::move(said).value();
+    }
     auto written = try_write_segments(mesh, converted->mesh, converted->map, options);
     if (!written) return gcfseg::detail::Failure{written.status(), written.message()};
     return converted->mesh.try_segment_count();
@@ -256,12 +266,16 @@ Result<std::size_t> try_segment_and_write(OMesh &mesh, const WriteOptions &optio
 } // namespace detail
 
 /// All in one: segments `mesh` by its Fiedler vector and writes the results into it;
-/// returns the number of segments.
+/// returns the number of segments. Best effort: a k above what the mesh allows segments with
+/// the most it allows and succeeds; `*warnings` (when not null) then gets what the library
+/// said (gcfseg::Mesh::warnings(); empty when it did as asked). So do the other all-in-one
+/// segmentations below.
 template <class OMesh>
 Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
-                                        const WriteOptions &options = {}) {
+                                        const WriteOptions &options = {},
+                                        std::vector<std::string> *warnings = nullptr) {
     return detail::try_segment_and_write(
-        mesh, options, [&](gcfseg::Mesh &m) { return m.try_fiedler_segment(params); });
+        mesh, options, [&](gcfseg::Mesh &m) { return m.try_fiedler_segment(params); }, warnings);
 }
 
 /// All in one, the GCF method: segments `mesh` with gcf_segment(params) and writes the
@@ -271,9 +285,10 @@ Result<std::size_t> try_fiedler_segment(OMesh &mesh, const FiedlerParams &params
 /// fiedler_segment makes a fresh mesh and gets NotReady.)
 template <class OMesh>
 Result<std::size_t> try_gcf_segment(OMesh &mesh, const GcfParams &params = {},
-                                    const WriteOptions &options = {}) {
+                                    const WriteOptions &options = {},
+                                    std::vector<std::string> *warnings = nullptr) {
     return detail::try_segment_and_write(
-        mesh, options, [&](gcfseg::Mesh &m) { return m.try_gcf_segment(params); });
+        mesh, options, [&](gcfseg::Mesh &m) { return m.try_gcf_segment(params); }, warnings);
 }
 
 /// All in one, homogenised first (the Fiedler paper's preprocessing): the isotropic remesh of
@@ -282,10 +297,12 @@ Result<std::size_t> try_gcf_segment(OMesh &mesh, const GcfParams &params = {},
 template <class OMesh>
 Result<std::size_t> try_fiedler_segment_homogenised(OMesh &mesh, const FiedlerParams &params = {},
                                                     const RemeshParams &remesh = {},
-                                                    const WriteOptions &options = {}) {
-    return detail::try_segment_and_write(mesh, options, [&](gcfseg::Mesh &m) {
-        return m.try_fiedler_segment_homogenised(params, remesh);
-    });
+                                                    const WriteOptions &options = {},
+                                                    std::vector<std::string> *warnings = nullptr) {
+    return detail::try_segment_and_write(
+        mesh, options,
+        [&](gcfseg::Mesh &m) { return m.try_fiedler_segment_homogenised(params, remesh); },
+        warnings);
 }
 
 /// All in one, the GCF method on the isotropic remesh of `mesh`, labels carried back
@@ -293,10 +310,12 @@ Result<std::size_t> try_fiedler_segment_homogenised(OMesh &mesh, const FiedlerPa
 template <class OMesh>
 Result<std::size_t> try_gcf_segment_homogenised(OMesh &mesh, const GcfParams &params = {},
                                                 const RemeshParams &remesh = {},
-                                                const WriteOptions &options = {}) {
-    return detail::try_segment_and_write(mesh, options, [&](gcfseg::Mesh &m) {
-        return m.try_gcf_segment_homogenised(params, remesh);
-    });
+                                                const WriteOptions &options = {},
+                                                std::vector<std::string> *warnings = nullptr) {
+    return detail::try_segment_and_write(
+        mesh, options,
+        [&](gcfseg::Mesh &m) { return m.try_gcf_segment_homogenised(params, remesh); },
+        warnings);
 }
 
 /// Writes one value per vertex (a gcf_distance result, by vertex idx) into `mesh` as the
@@ -355,23 +374,27 @@ void write_segments(OMesh &mesh, const gcfseg::Mesh &segmented, const TriangleMa
 }
 template <class OMesh>
 std::size_t fiedler_segment(OMesh &mesh, const FiedlerParams &params = {},
-                            const WriteOptions &options = {}) {
-    return try_fiedler_segment(mesh, params, options).value();
+                            const WriteOptions &options = {},
+                            std::vector<std::string> *warnings = nullptr) {
+    return try_fiedler_segment(mesh, params, options, warnings).value();
 }
 template <class OMesh>
-std::size_t gcf_segment(OMesh &mesh, const GcfParams &params = {}, const WriteOptions &options = {}) {
-    return try_gcf_segment(mesh, params, options).value();
+std::size_t gcf_segment(OMesh &mesh, const GcfParams &params = {}, const WriteOptions &options = {},
+                        std::vector<std::string> *warnings = nullptr) {
+    return try_gcf_segment(mesh, params, options, warnings).value();
 }
 template <class OMesh>
 std::size_t fiedler_segment_homogenised(OMesh &mesh, const FiedlerParams &params = {},
                                         const RemeshParams &remesh = {},
-                                        const WriteOptions &options = {}) {
-    return try_fiedler_segment_homogenised(mesh, params, remesh, options).value();
+                                        const WriteOptions &options = {},
+                                        std::vector<std::string> *warnings = nullptr) {
+    return try_fiedler_segment_homogenised(mesh, params, remesh, options, warnings).value();
 }
 template <class OMesh>
 std::size_t gcf_segment_homogenised(OMesh &mesh, const GcfParams &params = {},
-                                    const RemeshParams &remesh = {}, const WriteOptions &options = {}) {
-    return try_gcf_segment_homogenised(mesh, params, remesh, options).value();
+                                    const RemeshParams &remesh = {}, const WriteOptions &options = {},
+                                    std::vector<std::string> *warnings = nullptr) {
+    return try_gcf_segment_homogenised(mesh, params, remesh, options, warnings).value();
 }
 template <class OMesh>
 void write_vertex_values(OMesh &mesh, const std::vector<double> &values,

@@ -246,7 +246,8 @@ pub struct SegmentArgs {
     /// GCF: worker threads for the metric (0: all cores); results do not depend on it
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
-    /// No progress bar and no result lines on the terminal (errors still go to stderr)
+    /// No progress bar and no result lines on the terminal (errors and warnings, such as a k
+    /// clamped to what the mesh allows, still go to stderr)
     #[arg(short, long)]
     pub quiet: bool,
     /// Also write every segment as a mesh of its own into DIR (segment_0.ply, …: its faces,
@@ -771,6 +772,15 @@ impl Bar {
         self.bar.set_message(format!("{prefix}{stage}"));
         self.bar
             .set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    }
+    /// A segmentation's warnings on stderr, one line each, above the bar (shown with --quiet
+    /// too, like errors).
+    fn warn(&self, warnings: &[String]) {
+        self.bar.suspend(|| {
+            for w in warnings {
+                eprintln!("gcfseg: warning: {w}");
+            }
+        });
     }
     fn finish(&self) {
         let mut done = self.finished.lock().unwrap_or_else(|e| e.into_inner());
@@ -1297,6 +1307,8 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         bar.finish();
         core_failure(e, &input.name)
     })?;
+    // Best effort: a k the mesh cannot reach was clamped; say so, even with --quiet.
+    bar.warn(&seg.warnings);
     let metric = session.metric();
     let mesh = session.mesh();
     timings.append(&mut clock.totals);
@@ -1338,6 +1350,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
                 f
             })?;
             timings.push(("refine".into(), t.elapsed().as_secs_f64()));
+            bar.warn(&r.warnings);
             Some(r)
         }
     };
@@ -1577,6 +1590,13 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         "components": if gcf_method { Value::Null } else { components_json(&first) },
         "gcf_components": if gcf_method { gcf_components_json(&first) } else { Value::Null },
         "refined_components": refined.as_ref().map(components_json),
+        // The segmentation's warnings, then the refinement's: what was done instead of what
+        // was asked (a k clamped to what the mesh allows); empty when it did as asked.
+        "warnings": first
+            .warnings
+            .iter()
+            .chain(refined.iter().flat_map(|r| r.warnings.iter()))
+            .collect::<Vec<_>>(),
         "timings_seconds": timings.iter().map(|(n, t)| (n.clone(), json!(t))).collect::<serde_json::Map<String, Value>>(),
         "outputs": {
             "folder": dir.display().to_string(),

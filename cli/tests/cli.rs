@@ -557,6 +557,80 @@ fn bad_input_fails_with_one_line() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The warnings of a run: stderr's `gcfseg: warning: ` lines, without the prefix.
+fn warning_lines(out: &std::process::Output) -> Vec<String> {
+    String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .filter_map(|l| l.strip_prefix("gcfseg: warning: ").map(str::to_owned))
+        .collect()
+}
+
+fn summary_warnings(dir: &Path) -> Vec<String> {
+    summary(dir)["warnings"]
+        .as_array()
+        .expect("summary.json has a warnings list")
+        .iter()
+        .map(|w| w.as_str().unwrap().to_owned())
+        .collect()
+}
+
+#[test]
+fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
+    let dir = scratch("clamped");
+    let mesh = data("hourglass_ico.obj");
+    let m = mesh.to_str().unwrap();
+    // Best effort: exit 0, the segmentation with the most segments the mesh allows, and the
+    // warning on stderr (with --quiet too) and in summary.json.
+    for method in ["fiedler", "gcf"] {
+        let out_dir = dir.join(method);
+        let o = out_dir.to_str().unwrap();
+        let mut args = vec!["segment", m, "-k", "500", "--method", method, "-q", "--out", o];
+        if method == "gcf" {
+            args.extend(["--mode", "exact", "--iterations", "2"]);
+        }
+        let run = gcfseg(&args, &dir);
+        let stdout = ok(&run);
+        assert!(stdout.is_empty(), "--quiet printed {stdout}");
+        let warnings = warning_lines(&run);
+        assert_eq!(warnings.len(), 1, "{method}: {:?}", run);
+        assert!(
+            warnings[0].contains("k = 500 is more than the mesh allows"),
+            "{method}: {warnings:?}"
+        );
+        assert_eq!(summary_warnings(&out_dir), warnings, "{method}");
+        let count = summary(&out_dir)["segments"]["count"].as_u64().unwrap();
+        assert!((2..500).contains(&count), "{method}: {count} segments");
+        assert!(
+            warnings[0].ends_with(&format!("segmented with k = {count}")),
+            "{method}: {warnings:?}"
+        );
+    }
+    // A refinement asked for too many segments: its warning, after the segmentation's (none).
+    let out_dir = dir.join("refine");
+    let o = out_dir.to_str().unwrap();
+    let run = gcfseg(
+        &[
+            "segment", m, "-k", "2", "--refine", "0", "--refine-k", "500", "--out", o,
+        ],
+        &dir,
+    );
+    ok(&run);
+    let warnings = warning_lines(&run);
+    assert_eq!(warnings.len(), 1, "{run:?}");
+    assert!(
+        warnings[0].starts_with("refining segment 0: k = 500 is more than the mesh allows"),
+        "{warnings:?}"
+    );
+    assert_eq!(summary_warnings(&out_dir), warnings);
+    // A run that does as asked: no warning, an empty list.
+    let out_dir = dir.join("normal");
+    let run = gcfseg(&["segment", m, "-k", "2", "--out", out_dir.to_str().unwrap()], &dir);
+    ok(&run);
+    assert!(warning_lines(&run).is_empty(), "{run:?}");
+    assert!(summary_warnings(&out_dir).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn help_explains_every_option() {
     let out = ok(&gcfseg(&["segment", "--help"], &std::env::temp_dir()));

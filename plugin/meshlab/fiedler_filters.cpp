@@ -263,6 +263,7 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
                                       : gcfseg_fiedler_segment(handle, &choice.params);
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure(homogenise ? "homogenised Fiedler segmentation" : "Fiedler segmentation", status));
+    logWarnings(handle);
     Segmentation segmentation;
     if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);
@@ -302,6 +303,7 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     gcfseg_status status = gcfseg_fiedler_refine(handle, segment, &choice.params);
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure(QString("refining segment %1").arg(segment), status));
+    logWarnings(handle);
     Segmentation after;
     if (!readSegmentation(handle, arrays, after, error))
         return fail(error);

@@ -162,6 +162,12 @@ void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation
                            .arg(parts.join(" "))));
 }
 
+void FilterGcfsegPlugin::logWarnings(const gcfseg_mesh *handle)
+{
+    for (const QString &warning : gcfsegWarnings(handle))
+        Log(GLLogStream::WARNING, "%s", qUtf8Printable("gcfseg: warning: " + warning));
+}
+
 bool FilterGcfsegPlugin::addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                                    const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
                                    QString &error)

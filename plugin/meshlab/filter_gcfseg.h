@@ -75,6 +75,9 @@ private:
     gcfseg_mesh *cachedHandle(MeshModel &model, const MeshArrays &arrays, vcg::CallBackPos *cb,
                               QString &error);
     void logSegmentSizes(const QString &what, const Segmentation &segmentation);
+    // Logs each warning of the handle's last segmentation call as a MeshLab warning,
+    // "gcfseg: warning: <text>" (best effort: a k too large was clamped; the filter succeeds).
+    void logWarnings(const gcfseg_mesh *handle);
     // addSegmentLayers (segment_output.h), each new layer logged with its name and sizes
     // ("gcfseg: layer \"segment 2\": 130 vertices, 240 faces").
     bool addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,

@@ -235,6 +235,7 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
     const char *what = homogenise ? "homogenised GCF segmentation" : "GCF segmentation";
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure(what, status));
+    logWarnings(handle);
     Segmentation segmentation;
     if (!readSegmentation(handle, arrays, segmentation, error))
         return fail(error);

@@ -99,3 +99,22 @@ bool readSegmentation(const gcfseg_mesh *mesh, const MeshArrays &arrays, Segment
     }
     return true;
 }
+
+QStringList gcfsegWarnings(const gcfseg_mesh *mesh)
+{
+    QStringList out;
+    size_t count = 0;
+    if (gcfseg_warning_count(mesh, &count) != GCFSEG_OK)
+        return out;
+    for (size_t i = 0; i < count; ++i) {
+        // Two calls, as for the error message; 0 means none (never for a valid index).
+        const size_t length = gcfseg_get_warning(mesh, i, nullptr, 0);
+        if (length == 0)
+            break;
+        std::string text(length + 1, '\0');
+        gcfseg_get_warning(mesh, i, &text[0], text.size());
+        text.resize(length);
+        out << QString::fromStdString(text);
+    }
+    return out;
+}

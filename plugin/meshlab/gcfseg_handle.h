@@ -9,6 +9,7 @@
 #include <wrap/callback.h>
 
 #include <QString>
+#include <QStringList>
 #include <memory>
 #include <vector>
 
@@ -45,5 +46,10 @@ struct Segmentation {
 
 bool readSegmentation(const gcfseg_mesh *mesh, const MeshArrays &arrays, Segmentation &out,
                       QString &error);
+
+// The warnings of the handle's last segmentation call (gcfseg_warning_count,
+// gcfseg_get_warning): what a best-effort call did instead of what was asked (a k above what
+// the mesh allows, clamped to the most it allows); empty when it did as asked.
+QStringList gcfsegWarnings(const gcfseg_mesh *mesh);
 
 #endif

@@ -288,6 +288,43 @@ void errors_and_progress() {
     CHECK(OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(om, "segment"));
 }
 
+void best_effort_warnings() {
+    check::section("best effort: a k too large, the warnings of the all-in-one forms");
+    const meshes::Arrays bell = meshes::dumbbell(), box = meshes::box();
+    TriMesh om = from_arrays<TriMesh>(bell);
+    std::vector<std::string> said{"left from before"};
+    const std::size_t n = gcfseg::openmesh::fiedler_segment(om, params_k(100000), {}, &said);
+    CHECK(n >= 2 && n < 100000);
+    CHECK(OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(om, "segment"));
+    CHECK_EQ(said.size(), static_cast<std::size_t>(1));
+    CHECK(!said.empty() && said[0].find("k = 100000 is more than the mesh allows") == 0 &&
+          said[0].find("segmented with k = " + std::to_string(n)) != std::string::npos);
+    // As asked: none (the list is cleared first).
+    CHECK_EQ(gcfseg::openmesh::fiedler_segment(om, params_k(3), {}, &said), static_cast<std::size_t>(3));
+    CHECK(said.empty());
+    // Without the pointer: as before.
+    CHECK(gcfseg::openmesh::try_fiedler_segment(om, params_k(100000)).ok());
+
+    const gcfseg::GcfParams fast = gcfseg::GcfParams()
+                                       .with_mode(gcfseg::MetricMode::Exact)
+                                       .with_iterations(2)
+                                       .with_k(50);
+    TriMesh small = from_arrays<TriMesh>(box); // 12 vertices
+    auto gcf = gcfseg::openmesh::try_gcf_segment(small, fast, {}, &said);
+    CHECK(gcf.ok() && *gcf <= box.n_vertices());
+    CHECK(!said.empty() && said[0].find("k = 50 is more than the mesh allows") != std::string::npos);
+    gcfseg::RemeshParams remesh;
+    auto homogenised = gcfseg::openmesh::try_fiedler_segment_homogenised(small, params_k(100000), remesh, {}, &said);
+    CHECK(homogenised.ok());
+    CHECK(!said.empty() && said[0].find("more than the mesh allows") != std::string::npos);
+    // A failure leaves the list empty.
+    gcfseg::FiedlerParams bad_window = params_k(3);
+    bad_window.window = 1.5;
+    CHECK(gcfseg::openmesh::try_fiedler_segment(small, bad_window, {}, &said).status() ==
+          gcfseg::Status::InvalidArgument);
+    CHECK(said.empty());
+}
+
 void write_and_read_back() {
     check::section("a coloured PLY written by OpenMesh, read back");
     const meshes::Arrays bell = meshes::dumbbell();
@@ -468,6 +505,7 @@ int main() {
     polygon_mesh();
     deleted_faces_and_options();
     errors_and_progress();
+    best_effort_warnings();
     write_and_read_back();
     gcf_segment_and_distance();
     homogenised_all_in_one();

@@ -369,6 +369,69 @@ void errors_as_results() {
     CHECK(mesh.try_info().value().n_faces == box.n_triangles());
 }
 
+/// The warnings of `h`'s last segmentation, by direct C calls.
+std::vector<std::string> c_warnings(gcfseg_mesh *h) {
+    std::size_t n = 0;
+    gcfseg_warning_count(h, &n);
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < n; ++i) {
+        std::string w(gcfseg_get_warning(h, i, nullptr, 0), '\0');
+        gcfseg_get_warning(h, i, &w[0], w.size() + 1);
+        out.push_back(w);
+    }
+    return out;
+}
+
+void best_effort_warnings() {
+    check::section("best effort: a k too large is clamped, with warnings()");
+    const Arrays bell = meshes::dumbbell();
+    gcfseg::Mesh mesh(bell.positions, bell.triangles);
+    CHECK(mesh.warnings().empty()); // before any segmentation
+    mesh.fiedler_segment(params_k(3));
+    CHECK(mesh.warnings().empty());
+    gcfseg::Result<void> done = mesh.try_fiedler_segment(params_k(100000));
+    CHECK(done.ok());
+    const std::size_t count = mesh.segment_count();
+    CHECK(count >= 2 && count < 100000);
+    std::vector<std::string> said = mesh.warnings();
+    CHECK_EQ(said.size(), static_cast<std::size_t>(1));
+    if (!said.empty()) {
+        CHECK(said[0].find("k = 100000 is more than the mesh allows") == 0);
+        const std::string tail = "segmented with k = " + std::to_string(count);
+        CHECK(said[0].size() > tail.size() &&
+              said[0].compare(said[0].size() - tail.size(), tail.size(), tail) == 0);
+    }
+    auto tried = mesh.try_warnings();
+    CHECK(tried.ok() && *tried == said);
+    // The same text as the C API's on the same mesh and parameters.
+    gcfseg_mesh *h = nullptr;
+    gcfseg_mesh_new(bell.positions.data(), bell.n_vertices(), bell.triangles.data(),
+                    bell.n_triangles(), &h);
+    gcfseg_fiedler_params c = c_params(100000);
+    CHECK_EQ(gcfseg_fiedler_segment(h, &c), GCFSEG_OK);
+    CHECK(c_warnings(h) == said);
+    gcfseg_mesh_free(h);
+
+    // A refinement: its own warning, prefixed by the segment.
+    mesh.fiedler_segment(params_k(2));
+    mesh.fiedler_refine(0, params_k(100000));
+    said = mesh.warnings();
+    CHECK(said.size() == 1 && said[0].find("refining segment 0: k = 100000") == 0);
+    // A failed call clears them; a later call that does as asked leaves none.
+    gcfseg::FiedlerParams bad_window = params_k(3);
+    bad_window.window = -1.0;
+    CHECK_EQ(mesh.try_fiedler_segment(bad_window).status(), gcfseg::Status::InvalidArgument);
+    CHECK(mesh.warnings().empty());
+    mesh.fiedler_segment(params_k(100000));
+    CHECK(!mesh.warnings().empty());
+    mesh.fiedler_segment(params_k(2));
+    CHECK(mesh.warnings().empty());
+    // A moved-from Mesh has no handle: NullPointer, not a crash.
+    gcfseg::Mesh moved = std::move(mesh);
+    CHECK_EQ(mesh.try_warnings().status(), gcfseg::Status::NullPointer);
+    CHECK(moved.warnings().empty());
+}
+
 void progress_and_cancel() {
     check::section("progress callables: report, cancel, busy");
     // The library caches a mesh's spectrum per weights: only the first segmentation with
@@ -531,6 +594,7 @@ int main() {
     move_semantics();
     errors_as_exceptions();
     errors_as_results();
+    best_effort_warnings();
     progress_and_cancel();
     callable_that_throws();
     threads();

@@ -24,6 +24,7 @@ import subprocess
 import sys
 import time
 import traceback
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -557,6 +558,31 @@ def error_case(name, mesh_path, mlx, expected):
         return lines[0]
 
 
+def best_effort_case(name, mesh_path, mlx, reference, stages=FIEDLER_STAGES):
+    """A k above what the mesh allows: the filter succeeds (exit 0) with the most the mesh allows,
+    the labels equal the C API's for the same call (`reference(ref)` on the PLY's arrays), and
+    meshlabserver's log shows each warning the library left, as "gcfseg: warning: <text>"."""
+    @check(f"best effort: {name}")
+    def _():
+        proc, (out,) = run_server("best-effort-" + re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-"),
+                                  mesh_path, mlx)
+        expect_success(proc, [out], stages)
+        v, f, vq, fq = load_ply(out)
+        ref = reference_mesh(v, f)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gcfseg.GcfsegWarning)  # read from ref.warnings
+            reference(ref)
+        said = ref.warnings
+        assert said and all("is more than the mesh allows" in w for w in said), \
+            f"the reference call left no k warning: {said}"
+        log = proc.stdout + proc.stderr
+        for w in said:
+            assert f"gcfseg: warning: {w}" in log, \
+                f"no 'gcfseg: warning: {w}' line in the log:\n{log[-1500:]}"
+        assert "Problem with filter" not in log
+        return assert_labels_equal(vq, fq, ref) + f"; {said[-1]}"
+
+
 def write_off(path, vertices, faces):
     with open(path, "w") as out:
         out.write(f"OFF\n{len(vertices)} {len(faces)} 0\n")
@@ -665,7 +691,22 @@ def main():
                "has no gcfseg segmentation to refine")
     error_case("refine with no face selected", knight,
                script(fiedler_filter(SEGMENT), fiedler_filter(REFINE, 2)), "no face is selected")
-    # (k too large: best effort with a warning since issue 28, no longer an error.)
+    # k too large: best effort since issue 28, the most the mesh allows and a warning in the log.
+    best_effort_case("Fiedler k too large", knight, script(fiedler_filter(SEGMENT, k=100000)),
+                     lambda ref: ref.fiedler_segment(100000, window=f32(0.05)))
+    best_effort_case("refine k too large", knight,
+                     script(fiedler_filter(SEGMENT, 3), select_face_quality(1),
+                            fiedler_filter(REFINE, 100000)),
+                     lambda ref: (ref.fiedler_segment(3, window=f32(0.05)),
+                                  ref.refine(1, 100000, window=f32(0.05))))
+    best_effort_case("GCF k too large", knight, script(gcf_filter(k=600, mode="landmark", iterations=2)),
+                     lambda ref: gcf.gcf_segment(ref, **gcf_fields(dict(k=600, mode="landmark",
+                                                                        iterations=2))),
+                     stages=GCF_STAGES)
+    best_effort_case("homogenised Fiedler k too large", knight,
+                     script(fiedler_filter(SEGMENT, k=100000, homogenise=True)),
+                     lambda ref: ref.fiedler_segment_homogenised(100000, window=f32(0.05)),
+                     stages=())
     error_case("k negative", knight, script(fiedler_filter(SEGMENT, k=-1)), "k must be at least 0")
     error_case("threshold not a number", knight, script(fiedler_filter(SEGMENT, thresholds="0.1, abc")),
                'threshold "abc" is not a number')

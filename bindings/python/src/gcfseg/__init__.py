@@ -13,7 +13,9 @@ numpy arrays out, no algorithm in Python. ::
     field = mesh.gcf_distance(0, iterations=0)   # heat-method geodesic distance from vertex 0
     q = gcfseg.compare(mesh, labels, truth)      # Princeton benchmark measures vs ground truth
 
-Errors are :class:`GcfsegError` subclasses, one per C status.
+Errors are :class:`GcfsegError` subclasses, one per C status. A segmentation asked for more
+than the mesh allows (a k too large) does the most it can and issues a :class:`GcfsegWarning`
+(also kept in ``mesh.warnings``).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from .errors import (
     BusyError,
     CancelledError,
     GcfsegError,
+    GcfsegWarning,
     InternalError,
     InvalidArgumentError,
     InvalidMeshError,
@@ -104,6 +107,7 @@ __all__ = [
     "FILTERS",
     "NO_LABEL",
     "GcfsegError",
+    "GcfsegWarning",
     "NullPointerError",
     "InvalidMeshError",
     "InvalidArgumentError",

@@ -310,6 +310,8 @@ _PROTOTYPES = {
         c_int, [_MESH_P, POINTER(FiedlerParams), POINTER(RemeshParams)]),
     "gcfseg_gcf_segment_homogenised": (
         c_int, [_MESH_P, POINTER(GcfParams), POINTER(RemeshParams)]),
+    "gcfseg_warning_count": (c_int, [_MESH_P, POINTER(c_size_t)]),
+    "gcfseg_get_warning": (c_size_t, [_MESH_P, c_size_t, POINTER(c_char), c_size_t]),
 }
 
 

@@ -2,7 +2,8 @@
 
 Every failed C call raises the subclass of its status, carrying ``.status`` (the integer code),
 ``.status_name`` (the library's ``gcfseg_status_str``) and ``.message`` (the library's
-``gcfseg_last_error_message``, which names the offending element or argument).
+``gcfseg_last_error_message``, which names the offending element or argument). A segmentation
+that did its best instead of what was asked succeeds and issues a :class:`GcfsegWarning`.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Dict, Optional, Type
 from ._library import LibraryNotFoundError, lib
 
 __all__ = [
+    "GcfsegWarning",
     "GcfsegError",
     "NullPointerError",
     "InvalidMeshError",
@@ -44,6 +46,20 @@ def last_error_message() -> str:
     buf = ctypes.create_string_buffer(needed + 1)
     lib.gcfseg_last_error_message(buf, len(buf))
     return buf.value.decode("utf-8", "replace")
+
+
+class GcfsegWarning(UserWarning):
+    """What a segmentation did instead of what was asked, issued with :func:`warnings.warn`.
+
+    The library does the best it can when asked for more than the mesh allows (a k above the
+    vertex count, above the separated maxima of the Fiedler profile or the distinct points of
+    the GCF embedding): it segments with the most it allows, succeeds, and leaves a warning
+    (``gcfseg_warning_count``, ``gcfseg_get_warning``) such as ``"k = 200 is more than the
+    mesh allows: ...; segmented with k = 12"``. Every segmentation method of
+    :class:`~gcfseg.Mesh` issues each as a :class:`GcfsegWarning` and keeps them in
+    :attr:`Mesh.warnings <gcfseg.Mesh.warnings>`. ``warnings.simplefilter("error",
+    GcfsegWarning)`` turns them into exceptions; ``"ignore"`` silences them.
+    """
 
 
 class GcfsegError(Exception):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import operator
 import threading
+import warnings as _warnings
 import weakref
 from ctypes import POINTER, byref, c_double, c_size_t, c_uint32, c_void_p
 from dataclasses import dataclass, fields
@@ -37,7 +38,7 @@ from ._library import (
     lib,
 )
 from ._progress import LongCall, ProgressArg
-from .errors import BusyError, check, error_for_status, last_error_message
+from .errors import BusyError, GcfsegWarning, check, error_for_status, last_error_message
 
 __all__ = [
     "Mesh",
@@ -527,6 +528,38 @@ class Mesh:
         finally:
             self._leave()
 
+    def _segmentation_call(self, fn, args: tuple, progress: ProgressArg, desc: str) -> None:
+        """A segmentation: :meth:`_long_call`, then each of its warnings issued as a
+        :class:`GcfsegWarning` pointing at the caller of the public method."""
+        self._long_call(fn, args, progress, desc)
+        for text in self.warnings:
+            # 1: here, 2: the public segmentation method, 3: its caller.
+            _warnings.warn(text, GcfsegWarning, stacklevel=3)
+
+    @property
+    def warnings(self) -> "list[str]":
+        """The warnings of the last segmentation call on this mesh (``gcfseg_warning_count``,
+        ``gcfseg_get_warning``): empty when it did as asked, and after a failed call. A k
+        above what the mesh allows is not an error: the mesh is segmented with the most
+        segments it allows and a warning such as ``"k = 200 is more than the mesh allows:
+        ...; segmented with k = 12"`` says so (also issued as a :class:`GcfsegWarning` by the
+        segmentation method). Other calls leave the list as it is."""
+        h = self._enter()
+        try:
+            count = c_size_t()
+            self._check(lib.gcfseg_warning_count(h, byref(count)))
+            out = []
+            for i in range(int(count.value)):
+                needed = lib.gcfseg_get_warning(h, i, None, 0)
+                if needed == 0:  # another thread's segmentation replaced them
+                    break
+                buf = ctypes.create_string_buffer(needed + 1)
+                lib.gcfseg_get_warning(h, i, buf, len(buf))
+                out.append(buf.value.decode("utf-8", "replace"))
+            return out
+        finally:
+            self._leave()
+
     # -- the mesh -----------------------------------------------------------------------------
     @property
     def vertices(self) -> np.ndarray:
@@ -622,14 +655,19 @@ class Mesh:
         Returns:
             The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
+        Warns:
+            GcfsegWarning: k above what the mesh allows (the vertex count, the separated
+                maxima of a component's filtered profile): segmented with the most it allows
+                (the text is also in :attr:`warnings`).
+
         Raises:
-            InvalidArgumentError: k too large, window outside (0, 1), bad thresholds.
+            InvalidArgumentError: window outside (0, 1), bad thresholds.
             NotReadyError: ``weights="gcf"`` without a GCF metric on the mesh.
             TooLargeError, NumericalFailureError, CancelledError, BusyError: see their docs.
         """
         params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
-        self._long_call(lib.gcfseg_fiedler_segment, (byref(params),), progress,
-                        "fiedler_segment")
+        self._segmentation_call(lib.gcfseg_fiedler_segment, (byref(params),), progress,
+                                "fiedler_segment")
         del keep
         return self.labels("face")
 
@@ -659,10 +697,14 @@ class Mesh:
         Raises:
             NotReadyError: no segmentation yet. InvalidArgumentError: no such segment, or as
             in :meth:`fiedler_segment`.
+
+        A ``k`` above what the segment allows is clamped with a :class:`GcfsegWarning`
+        ("refining segment <s>: k = ..."), as in :meth:`fiedler_segment`.
         """
         seg = _as_uint(segment, "segment", _UINT32_MAX)
         params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
-        self._long_call(lib.gcfseg_fiedler_refine, (seg, byref(params)), progress, "refine")
+        self._segmentation_call(lib.gcfseg_fiedler_refine, (seg, byref(params)), progress,
+                                "refine")
         del keep
         return self.labels("face")
 
@@ -790,8 +832,9 @@ class Mesh:
         stages, then the segmentation's and ``transfer labels``. Returns the per-face labels."""
         params, keep = self._params(k, window, weights, thresholds, split_connected, filter)
         rp = self._remesh_params(target_edge_length, iterations, feature_angle_deg)
-        self._long_call(lib.gcfseg_fiedler_segment_homogenised, (byref(params), byref(rp)),
-                        progress, "fiedler_segment_homogenised")
+        self._segmentation_call(lib.gcfseg_fiedler_segment_homogenised,
+                                (byref(params), byref(rp)), progress,
+                                "fiedler_segment_homogenised")
         del keep
         return self.labels("face")
 
@@ -828,9 +871,13 @@ class Mesh:
         Fiedler getters raise it too (a GCF result). ``progress``: the remesher's stages, the
         metric's, then ``transfer labels``. Returns the per-face labels.
 
+        Warns:
+            GcfsegWarning: ``k`` above what the remeshed mesh allows (segmented with the most
+                it allows; the text is also in :attr:`warnings`).
+
         Raises:
-            InvalidArgumentError: a bad GCF or remeshing value (checked before remeshing;
-            ``k`` against the remeshed mesh's vertices). TooLargeError, CancelledError,
+            InvalidArgumentError: a bad GCF or remeshing value (checked before remeshing).
+            TooLargeError, CancelledError,
             BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
@@ -839,8 +886,9 @@ class Mesh:
                              restarts=restarts, seed=seed, split_connected=split_connected,
                              threads=threads)
         rp = self._remesh_params(target_edge_length, remesh_iterations, feature_angle_deg)
-        self._long_call(lib.gcfseg_gcf_segment_homogenised, (byref(params), byref(rp)),
-                        progress, "gcf_segment_homogenised")
+        self._segmentation_call(lib.gcfseg_gcf_segment_homogenised,
+                                (byref(params), byref(rp)), progress,
+                                "gcf_segment_homogenised")
         return self.labels("face")
 
     # -- segment export ---------------------------------------------------------------------
@@ -1074,8 +1122,13 @@ class Mesh:
         Returns:
             The per-face labels, uint32 array of shape ``(n_faces,)`` (as :meth:`labels`).
 
+        Warns:
+            GcfsegWarning: k above what the mesh allows (the vertex count, the distinct
+                points of the embedding): segmented with the most it allows (the text is also
+                in :attr:`warnings`).
+
         Raises:
-            InvalidArgumentError: k too large, a bad name or value. TooLargeError,
+            InvalidArgumentError: a bad name or value. TooLargeError,
             CancelledError, BusyError, NumericalFailureError: see their docs.
         """
         params = _gcf_params(k=k, initial_metric=initial_metric, mode=mode, landmarks=landmarks,
@@ -1084,7 +1137,8 @@ class Mesh:
                              feature_weight=feature_weight, sigma=sigma, dims=dims,
                              restarts=restarts, seed=seed, split_connected=split_connected,
                              threads=threads)
-        self._long_call(lib.gcfseg_gcf_segment, (byref(params),), progress, "gcf_segment")
+        self._segmentation_call(lib.gcfseg_gcf_segment, (byref(params),), progress,
+                                "gcf_segment")
         return self.labels("face")
 
     def gcf_distance(

@@ -584,7 +584,9 @@ fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
     for method in ["fiedler", "gcf"] {
         let out_dir = dir.join(method);
         let o = out_dir.to_str().unwrap();
-        let mut args = vec!["segment", m, "-k", "500", "--method", method, "-q", "--out", o];
+        let mut args = vec![
+            "segment", m, "-k", "500", "--method", method, "-q", "--out", o,
+        ];
         if method == "gcf" {
             args.extend(["--mode", "exact", "--iterations", "2"]);
         }
@@ -610,7 +612,16 @@ fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
     let o = out_dir.to_str().unwrap();
     let run = gcfseg(
         &[
-            "segment", m, "-k", "2", "--refine", "0", "--refine-k", "500", "--out", o,
+            "segment",
+            m,
+            "-k",
+            "2",
+            "--refine",
+            "0",
+            "--refine-k",
+            "500",
+            "--out",
+            o,
         ],
         &dir,
     );
@@ -624,7 +635,10 @@ fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
     assert_eq!(summary_warnings(&out_dir), warnings);
     // A run that does as asked: no warning, an empty list.
     let out_dir = dir.join("normal");
-    let run = gcfseg(&["segment", m, "-k", "2", "--out", out_dir.to_str().unwrap()], &dir);
+    let run = gcfseg(
+        &["segment", m, "-k", "2", "--out", out_dir.to_str().unwrap()],
+        &dir,
+    );
     ok(&run);
     assert!(warning_lines(&run).is_empty(), "{run:?}");
     assert!(summary_warnings(&out_dir).is_empty());

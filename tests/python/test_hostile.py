@@ -63,13 +63,15 @@ def test_huge_coordinates():
 
 def test_denormal_and_coincident_coordinates():
     v, f = capsule()
-    for scaled in (v * 1e-310, np.ones_like(v)):
+    # Degeneracy is judged on each face's own scale (gcfseg_mesh_stats): the subnormal capsule
+    # has the unit capsule's none, the coincident one has every face degenerate.
+    for scaled, degenerate in ((v * 1e-310, 0), (np.ones_like(v), len(f))):
         m = gcfseg.Mesh(scaled, f)
         m.fiedler_segment(k=3, weights="unit")
         check_result(m, f, 3)
-        m.fiedler_segment(k=3, weights="cotangent")  # every face degenerate: unit scales
+        m.fiedler_segment(k=3, weights="cotangent")
         check_result(m, f, m.segment_count)
-        assert m.info().n_degenerate_faces == len(f)
+        assert m.info().n_degenerate_faces == degenerate
 
 
 def test_float32_extremes():

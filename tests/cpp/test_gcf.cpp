@@ -400,7 +400,6 @@ void bad_parameters() {
     };
     const gcfseg::GcfParams base = gcfseg::GcfParams().with_k(2).with_iterations(3);
     std::vector<Bad> bad = {
-        {"k > n", gcfseg::GcfParams(base).with_k(13), false},
         {"sigma < 0", gcfseg::GcfParams(base).with_sigma(-1), false},
         {"sigma NaN", gcfseg::GcfParams(base).with_sigma(nan), false},
         {"dims 2000", gcfseg::GcfParams(base).with_dims(2000), false},
@@ -458,6 +457,14 @@ void bad_parameters() {
     CHECK_EQ(mesh.try_compute_gcf_metric(base).status(), gcfseg::Status::NullPointer);
     CHECK_EQ(error_of([&] { (void)mesh.gcf_distance(0, base); }).first, gcfseg::Status::NullPointer);
     CHECK(moved.face_labels() == labels);
+
+    // A k above the 12 vertices is no bad parameter: best effort, the most the mesh allows,
+    // with the C API's warning.
+    gcfseg::Result<void> clamped = moved.try_gcf_segment(gcfseg::GcfParams(base).with_k(13));
+    CHECK(clamped.ok());
+    CHECK(moved.segment_count() <= box.n_vertices());
+    const std::vector<std::string> said = moved.warnings();
+    CHECK(!said.empty() && said[0].find("k = 13 is more than the mesh allows") != std::string::npos);
 }
 
 // GCF automatic k

@@ -424,14 +424,10 @@ void gcf_segment_and_distance() {
     auto bad = gcfseg::openmesh::try_gcf_segment(other, gcfseg::GcfParams(fast).with_time_step(0));
     CHECK(bad.status() == gcfseg::Status::InvalidArgument && !bad.message().empty());
     CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
-    bool thrown = false;
-    // (k = 0 is the automatic k: a k above the 12 vertices is refused.)
-    try {
-        gcfseg::openmesh::gcf_segment(other, gcfseg::GcfParams(fast).with_k(13));
-    } catch (const gcfseg::Error &e) {
-        thrown = e.status() == gcfseg::Status::InvalidArgument;
-    }
-    CHECK(thrown);
+    // A k above the 12 vertices: best effort (the most the mesh allows, with a warning).
+    std::vector<std::string> said;
+    CHECK(gcfseg::openmesh::gcf_segment(other, gcfseg::GcfParams(fast).with_k(13), {}, &said) <= 12u);
+    CHECK(!said.empty() && said[0].find("k = 13 is more than the mesh allows") != std::string::npos);
     auto no_vertex = gcfseg::openmesh::try_gcf_distance(other, OpenMesh::VertexHandle(), fast);
     CHECK(no_vertex.status() == gcfseg::Status::InvalidArgument);
     CHECK(gcfseg::openmesh::try_gcf_distance(other, OpenMesh::VertexHandle(12), fast).status() ==

@@ -7,8 +7,9 @@
 # 1. bunny.off: Filters > Color Creation and Processing (screenshot: the gcfseg entries there),
 #    "Fiedler Segmentation (gcfseg)" (screenshot: its dialog), k = 4, Apply, Close (screenshot:
 #    the coloured bunny). MeshLab's log must say the filter ran with 4 segments.
-# 2. decimated-knight.off, the same filter with k = 100000: MeshLab must show its "Filter
-#    Failure" dialog with gcfseg's message (screenshot) and keep running.
+# 2. decimated-knight.off, the same filter with k = -1: MeshLab must show its "Filter
+#    Failure" dialog with gcfseg's message (screenshot) and keep running. (A k too large is no
+#    failure: the most the mesh allows, with "gcfseg: warning: ..." in the log.)
 #
 # The clicks are at fixed positions: a 1280x1024 Xvfb screen without window manager, the
 # MeshLab window resized to 1280x1000 at (0, 0), and the Filters menu of Debian's MeshLab
@@ -89,9 +90,9 @@ start_meshlab "$ROOT/tests/data/decimated-knight.off" "$LOG2"
 open_fiedler_dialog
 click 483 362 2
 click 300 253 0.3
-xdotool key ctrl+a type 100000
+xdotool key ctrl+a minus 1
 click 351 595 3          # Apply
-wait_log "$LOG2" "gcfseg: Fiedler segmentation: invalid argument: k = 100000" 30 || die "no gcfseg error in the log: $(tail -5 "$LOG2")"
+wait_log "$LOG2" "gcfseg: k must be at least 0, got -1" 30 || die "no gcfseg error in the log: $(tail -5 "$LOG2")"
 xdotool search --name "Filter Failure" >/dev/null 2>&1 || die "MeshLab shows no Filter Failure dialog"
 shot error.png
 kill -0 "$MESHLAB" 2>/dev/null || die "MeshLab is gone after the failed filter"

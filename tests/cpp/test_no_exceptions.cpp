@@ -25,7 +25,7 @@ int main() {
     CHECK(mesh.try_face_labels().status() == gcfseg::Status::NotReady);
 
     gcfseg::FiedlerParams params;
-    params.window = 2.0; // outside (0, 1); a k above what the mesh allows is best effort (#28)
+    params.window = 2.0; // outside (0, 1); a k above what the mesh allows is best effort
     gcfseg::Result<void> r = mesh.try_fiedler_segment(params);
     CHECK(r.status() == gcfseg::Status::InvalidArgument && !r.message().empty());
     params = gcfseg::FiedlerParams();

@@ -273,7 +273,7 @@ def test_heat_method_distance_against_pymeshlab(name):
 def test_gcf_errors():
     v, f = knight()
     mesh = gcfseg.Mesh(v, f)
-    # (A k above what the mesh allows is best effort since issue 28, not an error.)
+    # (A k above what the mesh allows is best effort, not an error.)
     with pytest.raises(gcfseg.InvalidArgumentError, match="sigma must be") as info:
         mesh.gcf_segment(sigma=-1.0, **FAST)
     assert info.value.status == 3

@@ -63,13 +63,15 @@ def test_huge_coordinates():
 
 def test_denormal_and_coincident_coordinates():
     v, f = capsule()
-    for scaled in (v * 1e-310, np.ones_like(v)):
+    # Degeneracy is judged on each face's own scale (gcfseg_mesh_stats): the subnormal capsule
+    # has the unit capsule's none, the coincident one has every face degenerate.
+    for scaled, degenerate in ((v * 1e-310, 0), (np.ones_like(v), len(f))):
         m = gcfseg.Mesh(scaled, f)
         m.fiedler_segment(k=3, weights="unit")
         check_result(m, f, 3)
-        m.fiedler_segment(k=3, weights="cotangent")  # every face degenerate: unit scales
+        m.fiedler_segment(k=3, weights="cotangent")
         check_result(m, f, m.segment_count)
-        assert m.info().n_degenerate_faces == len(f)
+        assert m.info().n_degenerate_faces == degenerate
 
 
 def test_float32_extremes():
@@ -119,7 +121,7 @@ def test_many_components_and_k_per_component():
     tf = np.array([q for t in tets for q in t[1]], np.uint32)
     m = gcfseg.Mesh(tv, tf)
     assert m.info().n_components == 500
-    m.fiedler_segment(k=2)  # more than any component allows: best effort (issue 28)
+    m.fiedler_segment(k=2)  # more than any component allows: best effort
     check_result(m, tf, 500)
     m.fiedler_segment(k=1)
     check_result(m, tf, 500)
@@ -136,7 +138,7 @@ def test_many_components_and_k_per_component():
 def test_single_triangle():
     m = gcfseg.Mesh(np.eye(3), [[0, 1, 2]])
     assert list(m.fiedler_segment(k=1)) == [0]
-    # More than the mesh allows: best effort, one segment (issue 28).
+    # More than the mesh allows: best effort, one segment.
     assert list(m.fiedler_segment(k=2)) == [0]
     assert list(m.fiedler_segment(k=4)) == [0]
 
@@ -159,7 +161,7 @@ def test_parameters_at_the_edges(kwargs, needle):
         m.fiedler_segment(k=3, **kwargs)
         check_result(m, f, 3)
         return
-    if needle == "best effort":  # more than the mesh allows (issue 28): the most it allows
+    if needle == "best effort":  # more than the mesh allows: the most it allows
         m.fiedler_segment(k=kwargs.pop("k", 2), **kwargs)
         check_result(m, f, m.segment_count)
         return

@@ -24,6 +24,9 @@
 //! triangles (the extrusion direction 5× coarser) and a geometrically graded grid.
 //!
 //! Not part of the C API: the Rust quality report, the tests and the CLI use it.
+//!
+//! Why one long file: the shapes share the signed-distance primitives, the surface extraction
+//! and the samplings; each shape is a short function at the end.
 
 use crate::error::{Error, Result};
 use crate::geometry::isotropic_remeshing::{RemeshParams, isotropic_remesh};

@@ -25,6 +25,10 @@
 //! member's vectors and values alone: about 1.5 kB per vertex and thread besides its factor
 //! and the factor's f32 copy (17 MB at 11k vertices), against R's 8 n² bytes; like the
 //! single-source workspace it is not counted against the memory limit.
+//!
+//! Why one long file: the group's workspace, its mean preconditioner, the block PCG and the
+//! interleaved products and assembly share the interleaved vector layout; about a seventh is
+//! tests.
 
 use crate::error::{Error, Result};
 use crate::gcf::curvature_flow::{Flow, GRADIENT_FLOOR, REFACTOR_AFTER};

@@ -33,6 +33,10 @@
 //! tolerance, so it differs from `gcf_distance`'s by the solver tolerance only); the groups
 //! depend on the mesh alone. Progress is reported, and a cancel noticed, on the calling
 //! thread; workers stop within one flow step.
+//!
+//! Why one long file: exact and landmark mode share the component setup, the worker pool, the
+//! proxy path with its numerical fallback and the carrying back of rows; about a tenth is
+//! tests.
 
 use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::gcf::curvature_flow::{Flow, FlowParams, FlowWorkspace};

@@ -16,6 +16,9 @@
 //! GCF metric (each part flattens into a plateau, so landmarks on one part have nearly equal
 //! rows): its eigenvalues below `NYSTROM_RCOND` × the largest are dropped from the
 //! pseudo-inverse.
+//!
+//! Why one long file: the exact and the Nyström embeddings share the kernel, the degrees, the
+//! σ defaults and the eigen solve of N; about a fifth is tests.
 
 use crate::error::{Error, Result, try_vec};
 use crate::numerics::eigen::{pseudo_random_vector, symmetric_eigen};

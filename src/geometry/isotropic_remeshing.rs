@@ -18,6 +18,9 @@
 //!
 //! Also here: [`SurfaceLocator`], the closest point on a triangle mesh through a uniform grid,
 //! used for the projection and to carry labels from a remeshed mesh back to the input.
+//!
+//! Why one long file: the five operations of a round (split, collapse, flip, relax, project)
+//! share one edge and feature bookkeeping, and the projection needs the locator.
 
 use crate::error::{Error, Result};
 use crate::geometry::mesh::Mesh;

@@ -11,6 +11,10 @@
 //!
 //! Everything runs with `Par::Seq` and a fixed start vector, so results are bit-for-bit the
 //! same whatever the thread count.
+//!
+//! Why one long file: the dense path (small components), the grounded factorisation and the
+//! thick-restart Lanczos iteration produce the same eigenpairs and are checked against each
+//! other.
 
 use crate::error::{Error, Result};
 use crate::geometry::laplacian::LocalLaplacian;

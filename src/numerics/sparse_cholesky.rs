@@ -4,6 +4,11 @@
 //! one grounded Laplacian; the GCF flow (eq. 3.9) factors a new matrix on the same pattern at
 //! every time step of every source, so the pattern, its ordering and the symbolic analysis are
 //! built once and shared (read-only) by the worker threads.
+//!
+//! Why one long file: the pattern, its ordering, the symbolic analysis, the numeric factors, the
+//! single-vector solve and the 8-wide f32 block solve (AVX2 and portable code, bit-identical)
+//! all read one private supernode layout; split, that layout would have to be public. About a
+//! sixth is tests.
 
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};

@@ -32,8 +32,12 @@
 // Patch version of the library.
 #define GCFSEG_VERSION_PATCH 0
 
-// Version of the binary interface: bumped only when an existing function or struct layout
-// changes incompatibly. Compare `gcfseg_abi_version()` with this macro at start-up.
+// Version of the binary interface. The rules: adding a function, an enum value or a field at
+// the end of a struct that starts with `struct_size` keeps it (old callers pass their smaller
+// `struct_size` and get the defaults for the rest); removing or renaming a function, changing
+// a parameter, a return type, an existing field or an enum value's number bumps it. Compare
+// `gcfseg_abi_version()` with this macro at start-up: a library of another ABI version must
+// not be used.
 #define GCFSEG_ABI_VERSION 1
 
 // Label of vertices that belong to no segment (unreferenced vertices).
@@ -649,6 +653,12 @@ enum gcfseg_status gcfseg_compare_segmentations(const struct gcfseg_mesh *mesh,
                                                 size_t n_faces,
                                                 struct gcfseg_quality *out);
 
+// Fills `*params` with this version's defaults, `struct_size` included: it writes
+// sizeof(gcfseg_remesh_params) of the library. As for the other parameter structs, the
+// header's macro of the same name calls `gcfseg_remesh_params_default_sized` with the
+// caller's sizeof instead, so that a caller built against an older header is never overrun.
+enum gcfseg_status gcfseg_remesh_params_default(struct gcfseg_remesh_params *params);
+
 // Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
 // `struct_size` to the number of bytes filled.
 enum gcfseg_status gcfseg_remesh_params_default_sized(struct gcfseg_remesh_params *params,
@@ -708,8 +718,8 @@ size_t gcfseg_get_warning(const struct gcfseg_mesh *mesh, size_t index, char *bu
  * C and C++ callers fill only the struct they were compiled with (never overrun by a newer
  * library): gcfseg_fiedler_params_default(&p), gcfseg_gcf_params_default(&p) and
  * gcfseg_remesh_params_default(&p) pass sizeof p to the sized functions. Write
- * (gcfseg_fiedler_params_default)(&p) to call the unsized one; the remesh parameters have
- * only the sized function (a newer library can never overrun an older caller's struct).
+ * (gcfseg_fiedler_params_default)(&p) to call the unsized one (it writes the library's
+ * sizeof: only for callers built against this very header).
  */
 #ifndef GCFSEG_PARAMS_DEFAULT_SIZED
 #define GCFSEG_PARAMS_DEFAULT_SIZED

@@ -31,8 +31,12 @@ pub const GCFSEG_VERSION_MAJOR: u32 = 0;
 pub const GCFSEG_VERSION_MINOR: u32 = 1;
 /// Patch version of the library.
 pub const GCFSEG_VERSION_PATCH: u32 = 0;
-/// Version of the binary interface: bumped only when an existing function or struct layout
-/// changes incompatibly. Compare `gcfseg_abi_version()` with this macro at start-up.
+/// Version of the binary interface. The rules: adding a function, an enum value or a field at
+/// the end of a struct that starts with `struct_size` keeps it (old callers pass their smaller
+/// `struct_size` and get the defaults for the rest); removing or renaming a function, changing
+/// a parameter, a return type, an existing field or an enum value's number bumps it. Compare
+/// `gcfseg_abi_version()` with this macro at start-up: a library of another ABI version must
+/// not be used.
 pub const GCFSEG_ABI_VERSION: u32 = 1;
 /// Label of vertices that belong to no segment (unreferenced vertices).
 pub const GCFSEG_NO_LABEL: u32 = u32::MAX;

@@ -35,6 +35,23 @@ pub(crate) fn default_remesh_params() -> gcfseg_remesh_params {
     }
 }
 
+/// Fills `*params` with this version's defaults, `struct_size` included: it writes
+/// sizeof(gcfseg_remesh_params) of the library. As for the other parameter structs, the
+/// header's macro of the same name calls `gcfseg_remesh_params_default_sized` with the
+/// caller's sizeof instead, so that a caller built against an older header is never overrun.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gcfseg_remesh_params_default(
+    params: *mut gcfseg_remesh_params,
+) -> gcfseg_status {
+    boundary(|| {
+        if params.is_null() {
+            return Err(null("params"));
+        }
+        unsafe { params.write(default_remesh_params()) };
+        Ok(())
+    })
+}
+
 /// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
 /// `struct_size` to the number of bytes filled.
 #[unsafe(no_mangle)]

@@ -2437,6 +2437,15 @@ static void test_remeshing(void) {
     CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_remesh_params_default_sized(NULL, sizeof rp));
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_remesh_params_default_sized(&rp, 1));
     CHECK_STATUS(GCFSEG_OK, gcfseg_remesh_params_default_sized(&rp, sizeof rp));
+    {   /* The unsized symbol writes the library's sizeof: the same defaults. */
+        gcfseg_remesh_params unsized;
+        memset(&unsized, 0xff, sizeof unsized);
+        CHECK_STATUS(GCFSEG_OK, (gcfseg_remesh_params_default)(&unsized));
+        CHECK(unsized.struct_size == sizeof unsized);
+        CHECK(unsized.iterations == rp.iterations && unsized.target_edge_length == rp.target_edge_length
+              && unsized.feature_angle_deg == rp.feature_angle_deg);
+        CHECK_STATUS(GCFSEG_NULL_POINTER, (gcfseg_remesh_params_default)(NULL));
+    }
     rp.target_edge_length = 0.25;
 
     CHECK_STATUS(GCFSEG_OK, gcfseg_isotropic_remesh(h, &rp, &r));

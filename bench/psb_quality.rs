@@ -1,0 +1,795 @@
+//! The quality benchmark over the Princeton Segmentation Benchmark's development set (issue
+//! #26): segments each mesh with each method and setting and scores it against every human
+//! segmentation of that mesh with `gcfseg::eval::quality::compare`: Rand Index error, GCE, LCE,
+//! cut discrepancy and Hamming distance (each averaged over the mesh's humans), the segment
+//! count chosen against the humans' counts, and the seconds taken. Means per category and
+//! overall go to stdout as markdown and, with `--out DIR`, to DIR/psb_quality.md and
+//! DIR/psb_quality.json (aggregates only; `--per-mesh` adds per-mesh rows to the JSON, for
+//! local use only: the data set is for academic use, and nothing derived per mesh from it is
+//! committed).
+//!
+//!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--methods gcf,fiedler]
+//!         [--k auto,human] [--out DIR] [--per-mesh]
+//!
+//! DIR (default ~/.cache/gcfseg/psb-dev) holds off/ID.off, seg/ID/ID_N.seg (one face label per
+//! line, one file per human), ids.txt and categories.tsv (id, category). `--sample N` takes the
+//! first N ids of each category (in ids.txt's order; deterministic). `--methods` may be
+//! `none` (only the humans row).
+//!
+//! Settings: each method with k = 0 (automatic, "auto") and with k = the most common count of
+//! the mesh's humans ("human", ties to the smaller); plus the "humans" row, each human scored
+//! against the mesh's other humans (leave-one-out), the check against the benchmark's
+//! published human-vs-human Rand Index error (0.103 over its 380 meshes). The humans row also
+//! gives the RI error weighted by face area ("RI err (area)"), the variant the check compares
+//! with; the method rows give it too. "k ±2" is the fraction of meshes whose count is within 2
+//! of the median of the humans' counts (for the humans row, each human against the median of
+//! the others). A GCF run's seconds include its metric, computed once per mesh and shared by
+//! the auto and human runs. A failure on one mesh (an error or a panic) is recorded and the
+//! run goes on. Cut discrepancy is +∞ when a side has no cut (one segment): the means are over
+//! the finite values, and the count of infinite ones is given beside them.
+#[path = "../tests/support/mod.rs"]
+#[allow(dead_code)]
+mod support;
+
+use gcfseg::eval::quality::{Quality, compare};
+use gcfseg::{FiedlerParams, GcfParams, Mesh, Progress, Session};
+use glam::DVec3;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Copy, PartialEq)]
+enum Method {
+    Gcf,
+    Fiedler,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum KSetting {
+    Auto,
+    Human,
+}
+
+struct Args {
+    dir: PathBuf,
+    sample: Option<usize>,
+    methods: Vec<Method>,
+    ks: Vec<KSetting>,
+    out: Option<PathBuf>,
+    per_mesh: bool,
+}
+
+fn usage(msg: &str) -> ! {
+    eprintln!(
+        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human] [--out DIR] [--per-mesh]"
+    );
+    std::process::exit(2)
+}
+
+fn parse_args() -> Args {
+    let home = std::env::var("HOME").unwrap_or_else(|_| "/root".into());
+    let mut a = Args {
+        dir: PathBuf::from(home).join(".cache/gcfseg/psb-dev"),
+        sample: None,
+        methods: vec![Method::Gcf, Method::Fiedler],
+        ks: vec![KSetting::Auto, KSetting::Human],
+        out: None,
+        per_mesh: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(arg) = it.next() {
+        let mut value = || {
+            it.next()
+                .unwrap_or_else(|| usage(&format!("{arg} needs a value")))
+        };
+        match arg.as_str() {
+            "--sample" => {
+                a.sample = Some(
+                    value()
+                        .parse()
+                        .unwrap_or_else(|_| usage("--sample takes a count")),
+                )
+            }
+            "--methods" => {
+                let v = value();
+                a.methods = v
+                    .split(',')
+                    .filter(|s| !s.is_empty() && *s != "none")
+                    .map(|s| match s {
+                        "gcf" => Method::Gcf,
+                        "fiedler" => Method::Fiedler,
+                        _ => usage(&format!("unknown method {s}")),
+                    })
+                    .collect();
+            }
+            "--k" => {
+                a.ks = value()
+                    .split(',')
+                    .map(|s| match s {
+                        "auto" => KSetting::Auto,
+                        "human" => KSetting::Human,
+                        _ => usage(&format!("unknown k setting {s}")),
+                    })
+                    .collect();
+            }
+            "--out" => a.out = Some(PathBuf::from(value())),
+            "--per-mesh" => a.per_mesh = true,
+            "-h" | "--help" => usage(""),
+            s if s.starts_with("--") => usage(&format!("unknown option {s}")),
+            s => a.dir = PathBuf::from(s),
+        }
+    }
+    a
+}
+
+/// One mesh of the data set with its human segmentations.
+struct Item {
+    id: String,
+    category: String,
+    mesh: Mesh,
+    humans: Vec<Vec<u32>>,
+}
+
+impl Item {
+    fn human_counts(&self) -> Vec<usize> {
+        self.humans.iter().map(|h| distinct(h)).collect()
+    }
+}
+
+fn distinct(labels: &[u32]) -> usize {
+    let mut v = labels.to_vec();
+    v.sort_unstable();
+    v.dedup();
+    v.len()
+}
+
+/// The most common count, ties to the smaller.
+fn mode(counts: &[usize]) -> usize {
+    let mut freq: BTreeMap<usize, usize> = BTreeMap::new();
+    for &c in counts {
+        *freq.entry(c).or_default() += 1;
+    }
+    let best = freq.values().copied().max().unwrap_or(0);
+    freq.into_iter()
+        .find(|&(_, f)| f == best)
+        .map_or(0, |(c, _)| c)
+}
+
+fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    if s.len() % 2 == 1 {
+        s[m]
+    } else {
+        0.5 * (s[m - 1] + s[m])
+    }
+}
+
+fn load(dir: &Path, id: &str, category: &str) -> Result<Item, String> {
+    let off = dir.join("off").join(format!("{id}.off"));
+    let raw = catch_unwind(|| support::read_mesh(&off))
+        .map_err(|p| format!("{}: {}", off.display(), panic_text(&p)))?;
+    let mesh = Mesh::new(
+        raw.positions
+            .iter()
+            .map(|p| DVec3::from_array(*p))
+            .collect(),
+        raw.triangles.clone(),
+    )
+    .map_err(|e| format!("{}: {e}", off.display()))?;
+    let seg_dir = dir.join("seg").join(id);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&seg_dir)
+        .map_err(|e| format!("{}: {e}", seg_dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "seg"))
+        .collect();
+    files.sort();
+    let mut humans = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let labels: Vec<u32> = text
+            .split_whitespace()
+            .map(|t| t.parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("{}: {e}", f.display()))?;
+        if labels.len() != mesh.triangles.len() {
+            return Err(format!(
+                "{}: {} labels for {} faces",
+                f.display(),
+                labels.len(),
+                mesh.triangles.len()
+            ));
+        }
+        humans.push(labels);
+    }
+    if humans.is_empty() {
+        return Err(format!("{}: no .seg files", seg_dir.display()));
+    }
+    Ok(Item {
+        id: id.into(),
+        category: category.into(),
+        mesh,
+        humans,
+    })
+}
+
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "panic".into())
+}
+
+/// 1 − RI with each face weighted by its area (pairs of surface points instead of face pairs).
+fn area_rand_index_error(mesh: &Mesh, a: &[u32], b: &[u32]) -> f64 {
+    let mut cells: BTreeMap<(u32, u32), f64> = BTreeMap::new();
+    let mut ma: BTreeMap<u32, f64> = BTreeMap::new();
+    let mut mb: BTreeMap<u32, f64> = BTreeMap::new();
+    let mut total = 0.0;
+    for (t, (&la, &lb)) in a.iter().zip(b).enumerate() {
+        let p = mesh.corners(t);
+        let w = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        *cells.entry((la, lb)).or_default() += w;
+        *ma.entry(la).or_default() += w;
+        *mb.entry(lb).or_default() += w;
+        total += w;
+    }
+    if total <= 0.0 {
+        return 0.0;
+    }
+    let sq = |m: &BTreeMap<u32, f64>| m.values().map(|w| w * w).sum::<f64>();
+    let c: f64 = cells.values().map(|w| w * w).sum();
+    ((sq(&ma) + sq(&mb) - 2.0 * c) / (total * total)).max(0.0)
+}
+
+/// The measures of one labeling against a set of references, averaged over the references.
+#[derive(Clone, Copy, Default)]
+struct Scores {
+    ri: f64,
+    ri_area: f64,
+    gce: f64,
+    lce: f64,
+    /// Mean over the references with a finite cut discrepancy; NaN when none.
+    cd: f64,
+    /// Whether some reference gave an infinite cut discrepancy.
+    cd_infinite: bool,
+    hamming: f64,
+}
+
+fn score(mesh: &Mesh, labels: &[u32], refs: &[&[u32]]) -> Result<Scores, String> {
+    let mut s = Scores::default();
+    let (mut cd_sum, mut cd_n) = (0.0, 0usize);
+    let n = refs.len() as f64;
+    for r in refs {
+        let q: Quality = compare(mesh, labels, r).map_err(|e| e.to_string())?;
+        s.ri += q.rand_index_error / n;
+        s.ri_area += area_rand_index_error(mesh, labels, r) / n;
+        s.gce += q.gce / n;
+        s.lce += q.lce / n;
+        s.hamming += q.hamming_distance / n;
+        if q.cut_discrepancy.is_finite() {
+            cd_sum += q.cut_discrepancy;
+            cd_n += 1;
+        } else {
+            s.cd_infinite = true;
+        }
+    }
+    s.cd = if cd_n > 0 {
+        cd_sum / cd_n as f64
+    } else {
+        f64::NAN
+    };
+    Ok(s)
+}
+
+/// One setting's outcome on one mesh.
+struct MeshResult {
+    id: String,
+    category: String,
+    /// Segment count (for the humans row, the mean of the humans' counts).
+    count: f64,
+    /// The median of the humans' counts (for the humans row, the mean over the humans of the
+    /// others' median).
+    human_median: f64,
+    /// 1 or 0 (for the humans row, the fraction of humans within ±2 of the others' median).
+    within: f64,
+    secs: Option<f64>,
+    scores: Scores,
+}
+
+type Outcome = Result<MeshResult, (String, String, String)>; // (id, category, error)
+
+fn run_humans(item: &Item) -> Outcome {
+    let fail = |e: String| (item.id.clone(), item.category.clone(), e);
+    let h = &item.humans;
+    if h.len() < 2 {
+        return Err(fail("fewer than 2 human segmentations".into()));
+    }
+    let counts = item.human_counts();
+    let mut acc = Scores::default();
+    let (mut cd_sum, mut cd_n) = (0.0, 0usize);
+    let (mut within, mut med_sum) = (0.0, 0.0);
+    let n = h.len() as f64;
+    for (i, labels) in h.iter().enumerate() {
+        let others: Vec<&[u32]> = h
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, l)| l.as_slice())
+            .collect();
+        let s = score(&item.mesh, labels, &others).map_err(fail)?;
+        acc.ri += s.ri / n;
+        acc.ri_area += s.ri_area / n;
+        acc.gce += s.gce / n;
+        acc.lce += s.lce / n;
+        acc.hamming += s.hamming / n;
+        acc.cd_infinite |= s.cd_infinite;
+        if s.cd.is_finite() {
+            cd_sum += s.cd;
+            cd_n += 1;
+        }
+        let other_counts: Vec<f64> = counts
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &c)| c as f64)
+            .collect();
+        let med = median(&other_counts);
+        med_sum += med / n;
+        if (counts[i] as f64 - med).abs() <= 2.0 {
+            within += 1.0 / n;
+        }
+    }
+    acc.cd = if cd_n > 0 {
+        cd_sum / cd_n as f64
+    } else {
+        f64::NAN
+    };
+    Ok(MeshResult {
+        id: item.id.clone(),
+        category: item.category.clone(),
+        count: counts.iter().sum::<usize>() as f64 / n,
+        human_median: med_sum,
+        within,
+        secs: None,
+        scores: acc,
+    })
+}
+
+fn finish(item: &Item, labels: &[u32], secs: f64) -> Outcome {
+    let fail = |e: String| (item.id.clone(), item.category.clone(), e);
+    let refs: Vec<&[u32]> = item.humans.iter().map(|h| h.as_slice()).collect();
+    let scores = score(&item.mesh, labels, &refs).map_err(fail)?;
+    let count = distinct(labels) as f64;
+    let counts: Vec<f64> = item.human_counts().iter().map(|&c| c as f64).collect();
+    let med = median(&counts);
+    Ok(MeshResult {
+        id: item.id.clone(),
+        category: item.category.clone(),
+        count,
+        human_median: med,
+        within: ((count - med).abs() <= 2.0) as u8 as f64,
+        secs: Some(secs),
+        scores,
+    })
+}
+
+/// Runs one method with every k setting on one mesh; outcomes in the order of `ks`.
+fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
+    let fail = |e: String| Err((item.id.clone(), item.category.clone(), e));
+    let k_of = |k: KSetting| match k {
+        KSetting::Auto => 0,
+        KSetting::Human => mode(&item.human_counts()),
+    };
+    match method {
+        Method::Fiedler => ks
+            .iter()
+            .map(|&k| {
+                let t = Instant::now();
+                let r = catch_unwind(AssertUnwindSafe(|| {
+                    let mut s = Session::new(item.mesh.clone(), usize::MAX);
+                    let p = FiedlerParams {
+                        k: k_of(k),
+                        ..FiedlerParams::default()
+                    };
+                    s.fiedler_segment(&p, &mut Progress::none())
+                        .map(|seg| seg.face_labels.clone())
+                }));
+                let secs = t.elapsed().as_secs_f64();
+                match r {
+                    Ok(Ok(labels)) => finish(item, &labels, secs),
+                    Ok(Err(e)) => fail(e.to_string()),
+                    Err(p) => fail(format!("panic: {}", panic_text(&p))),
+                }
+            })
+            .collect(),
+        Method::Gcf => {
+            let mut session = Session::new(item.mesh.clone(), usize::MAX);
+            let t = Instant::now();
+            let metric = catch_unwind(AssertUnwindSafe(|| {
+                session
+                    .ensure_metric(&GcfParams::default().metric, &mut Progress::none())
+                    .map(|_| ())
+            }));
+            let metric_secs = t.elapsed().as_secs_f64();
+            match metric {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => return ks.iter().map(|_| fail(format!("metric: {e}"))).collect(),
+                Err(p) => {
+                    let e = format!("metric panic: {}", panic_text(&p));
+                    return ks.iter().map(|_| fail(e.clone())).collect();
+                }
+            }
+            ks.iter()
+                .map(|&k| {
+                    let t = Instant::now();
+                    let r = catch_unwind(AssertUnwindSafe(|| {
+                        let p = GcfParams {
+                            k: k_of(k),
+                            ..GcfParams::default()
+                        };
+                        session
+                            .gcf_segment(&p, &mut Progress::none())
+                            .map(|seg| seg.face_labels.clone())
+                    }));
+                    let secs = metric_secs + t.elapsed().as_secs_f64();
+                    match r {
+                        Ok(Ok(labels)) => finish(item, &labels, secs),
+                        Ok(Err(e)) => fail(e.to_string()),
+                        Err(p) => fail(format!("panic: {}", panic_text(&p))),
+                    }
+                })
+                .collect()
+        }
+    }
+}
+
+/// Means of one setting over a group of meshes.
+struct Aggregate {
+    meshes: usize,
+    failed: usize,
+    ri: f64,
+    ri_area: f64,
+    gce: f64,
+    lce: f64,
+    cd: f64,
+    cd_infinite: usize,
+    hamming: f64,
+    count: f64,
+    human_median: f64,
+    within: f64,
+    median_secs: Option<f64>,
+}
+
+fn aggregate(outcomes: &[&Outcome]) -> Aggregate {
+    let ok: Vec<&MeshResult> = outcomes.iter().filter_map(|o| o.as_ref().ok()).collect();
+    let n = ok.len() as f64;
+    let mean = |f: &dyn Fn(&MeshResult) -> f64| ok.iter().map(|r| f(r)).sum::<f64>() / n;
+    let cds: Vec<f64> = ok
+        .iter()
+        .map(|r| r.scores.cd)
+        .filter(|c| c.is_finite())
+        .collect();
+    let secs: Vec<f64> = ok.iter().filter_map(|r| r.secs).collect();
+    Aggregate {
+        meshes: ok.len(),
+        failed: outcomes.len() - ok.len(),
+        ri: mean(&|r| r.scores.ri),
+        ri_area: mean(&|r| r.scores.ri_area),
+        gce: mean(&|r| r.scores.gce),
+        lce: mean(&|r| r.scores.lce),
+        cd: cds.iter().sum::<f64>() / cds.len() as f64,
+        cd_infinite: ok.iter().filter(|r| r.scores.cd_infinite).count(),
+        hamming: mean(&|r| r.scores.hamming),
+        count: mean(&|r| r.count),
+        human_median: mean(&|r| r.human_median),
+        within: mean(&|r| r.within),
+        median_secs: (!secs.is_empty()).then(|| median(&secs)),
+    }
+}
+
+const HEADER: &str = "| RI err | RI err (area) | GCE | LCE | cut discr. | Hamming | k | humans' k (median) | k ±2 | s / mesh (median) | meshes |";
+const RULE: &str = "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+
+fn md_row(label: &str, a: &Aggregate) -> String {
+    let cd = if a.cd_infinite > 0 {
+        format!("{:.4} ({} ∞)", a.cd, a.cd_infinite)
+    } else {
+        format!("{:.4}", a.cd)
+    };
+    let secs = a.median_secs.map_or("–".into(), |s| format!("{s:.2}"));
+    let meshes = if a.failed > 0 {
+        format!("{} ({} failed)", a.meshes, a.failed)
+    } else {
+        a.meshes.to_string()
+    };
+    format!(
+        "| {label} | {:.4} | {:.4} | {:.4} | {:.4} | {cd} | {:.4} | {:.2} | {:.2} | {:.2} | {secs} | {meshes} |",
+        a.ri, a.ri_area, a.gce, a.lce, a.hamming, a.count, a.human_median, a.within
+    )
+}
+
+fn json_num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".into()
+    }
+}
+
+fn json_str(s: &str) -> String {
+    let mut o = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
+
+fn json_agg(a: &Aggregate) -> String {
+    format!(
+        "{{\"meshes\": {}, \"failed\": {}, \"rand_index_error\": {}, \"rand_index_error_area\": {}, \"gce\": {}, \"lce\": {}, \"cut_discrepancy\": {}, \"cut_discrepancy_infinite\": {}, \"hamming\": {}, \"segments\": {}, \"human_median_segments\": {}, \"within_2\": {}, \"median_seconds\": {}}}",
+        a.meshes,
+        a.failed,
+        json_num(a.ri),
+        json_num(a.ri_area),
+        json_num(a.gce),
+        json_num(a.lce),
+        json_num(a.cd),
+        a.cd_infinite,
+        json_num(a.hamming),
+        json_num(a.count),
+        json_num(a.human_median),
+        json_num(a.within),
+        a.median_secs.map_or("null".into(), json_num)
+    )
+}
+
+fn main() {
+    let args = parse_args();
+    let started = Instant::now();
+    let read = |name: &str| {
+        let p = args.dir.join(name);
+        std::fs::read_to_string(&p).unwrap_or_else(|e| usage(&format!("{}: {e}", p.display())))
+    };
+    let categories: BTreeMap<String, String> = read("categories.tsv")
+        .lines()
+        .filter_map(|l| {
+            let mut f = l.split('\t');
+            Some((f.next()?.trim().to_string(), f.next()?.trim().to_string()))
+        })
+        .collect();
+    let ids: Vec<String> = read("ids.txt")
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    // Categories in order of first appearance; the first N ids of each with --sample N.
+    let mut order: Vec<String> = Vec::new();
+    let mut taken: BTreeMap<String, usize> = BTreeMap::new();
+    let mut chosen: Vec<(String, String)> = Vec::new();
+    for id in &ids {
+        let cat = categories
+            .get(id)
+            .cloned()
+            .unwrap_or_else(|| "unknown".into());
+        if !order.contains(&cat) {
+            order.push(cat.clone());
+        }
+        let t = taken.entry(cat.clone()).or_default();
+        if args.sample.is_none_or(|n| *t < n) {
+            *t += 1;
+            chosen.push((id.clone(), cat));
+        }
+    }
+    let mut settings: Vec<String> = vec!["humans (leave-one-out)".into()];
+    for &m in &args.methods {
+        for &k in &args.ks {
+            let m = match m {
+                Method::Gcf => "GCF",
+                Method::Fiedler => "Fiedler",
+            };
+            let k = match k {
+                KSetting::Auto => "auto k",
+                KSetting::Human => "human k",
+            };
+            settings.push(format!("{m}, {k}"));
+        }
+    }
+    eprintln!(
+        "{} meshes ({}), settings: {}",
+        chosen.len(),
+        args.sample
+            .map_or("all".into(), |n| format!("first {n} per category")),
+        settings.join("; ")
+    );
+    // outcomes[setting][mesh]
+    let mut outcomes: Vec<Vec<Outcome>> = (0..settings.len()).map(|_| Vec::new()).collect();
+    for (i, (id, cat)) in chosen.iter().enumerate() {
+        let item = match load(&args.dir, id, cat) {
+            Ok(item) => item,
+            Err(e) => {
+                eprintln!(
+                    "[{}/{}] {id} ({cat}): load failed: {e}",
+                    i + 1,
+                    chosen.len()
+                );
+                for o in &mut outcomes {
+                    o.push(Err((id.clone(), cat.clone(), format!("load: {e}"))));
+                }
+                continue;
+            }
+        };
+        let mut row: Vec<Outcome> = vec![
+            catch_unwind(AssertUnwindSafe(|| run_humans(&item)))
+                .unwrap_or_else(|p| Err((id.clone(), cat.clone(), panic_text(&p)))),
+        ];
+        for &m in &args.methods {
+            row.extend(run_method(&item, m, &args.ks));
+        }
+        let mut line = format!(
+            "[{}/{}] {id} ({cat}, {} faces, {} humans, counts {:?}):",
+            i + 1,
+            chosen.len(),
+            item.mesh.triangles.len(),
+            item.humans.len(),
+            item.human_counts()
+        );
+        for (name, o) in settings.iter().zip(&row) {
+            match o {
+                Ok(r) => {
+                    let _ = write!(line, " {name}: k {:.1} RI {:.3}", r.count, r.scores.ri);
+                    if let Some(s) = r.secs {
+                        let _ = write!(line, " {s:.1}s;");
+                    } else {
+                        line.push(';');
+                    }
+                }
+                Err((_, _, e)) => {
+                    let _ = write!(line, " {name}: FAILED {e};");
+                }
+            }
+        }
+        eprintln!("{line}");
+        for (o, r) in outcomes.iter_mut().zip(row) {
+            o.push(r);
+        }
+    }
+
+    // Tables.
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Princeton Segmentation Benchmark, development set: {} meshes ({}) in {} categories; {:.0} s in all.\n",
+        chosen.len(),
+        args.sample
+            .map_or("all".into(), |n| format!("first {n} per category")),
+        order.len(),
+        started.elapsed().as_secs_f64()
+    );
+    let _ = writeln!(md, "## Overall\n");
+    let _ = writeln!(md, "| setting {HEADER}");
+    let _ = writeln!(md, "{RULE}");
+    let overall: Vec<Aggregate> = outcomes
+        .iter()
+        .map(|o| aggregate(&o.iter().collect::<Vec<_>>()))
+        .collect();
+    for (name, a) in settings.iter().zip(&overall) {
+        let _ = writeln!(md, "{}", md_row(name, a));
+    }
+    let per_cat = |s: usize, cat: &str| {
+        aggregate(
+            &outcomes[s]
+                .iter()
+                .filter(|o| match o {
+                    Ok(r) => r.category == cat,
+                    Err((_, c, _)) => c == cat,
+                })
+                .collect::<Vec<_>>(),
+        )
+    };
+    let _ = writeln!(md, "\n## RI error per category\n");
+    let _ = writeln!(md, "| category | {} |", settings.join(" | "));
+    let _ = writeln!(md, "|---|{}", "---:|".repeat(settings.len()));
+    for cat in &order {
+        let cells: Vec<String> = (0..settings.len())
+            .map(|s| format!("{:.3}", per_cat(s, cat).ri))
+            .collect();
+        let _ = writeln!(md, "| {cat} | {} |", cells.join(" | "));
+    }
+    for (s, name) in settings.iter().enumerate() {
+        let _ = writeln!(md, "\n## {name}, per category\n");
+        let _ = writeln!(md, "| category {HEADER}");
+        let _ = writeln!(md, "{RULE}");
+        for cat in &order {
+            let _ = writeln!(md, "{}", md_row(cat, &per_cat(s, cat)));
+        }
+        let _ = writeln!(md, "{}", md_row("**all**", &overall[s]));
+    }
+    let failures: Vec<String> = settings
+        .iter()
+        .zip(&outcomes)
+        .flat_map(|(name, o)| {
+            o.iter().filter_map(move |r| {
+                r.as_ref()
+                    .err()
+                    .map(|(id, cat, e)| format!("- {name}: mesh {id} ({cat}): {e}"))
+            })
+        })
+        .collect();
+    if !failures.is_empty() {
+        let _ = writeln!(md, "\n## Failures\n\n{}", failures.join("\n"));
+    }
+    print!("{md}");
+
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out).expect("create the --out directory");
+        std::fs::write(out.join("psb_quality.md"), &md).expect("write psb_quality.md");
+        let mut js = String::from("{\n");
+        let _ = writeln!(
+            js,
+            "  \"meshes\": {},\n  \"sample_per_category\": {},\n  \"seconds\": {},\n  \"settings\": [",
+            chosen.len(),
+            args.sample.map_or("null".into(), |n| n.to_string()),
+            json_num(started.elapsed().as_secs_f64())
+        );
+        for (s, name) in settings.iter().enumerate() {
+            let _ = writeln!(js, "    {{\"setting\": {},", json_str(name));
+            let _ = writeln!(js, "     \"overall\": {},", json_agg(&overall[s]));
+            let cats: Vec<String> = order
+                .iter()
+                .map(|c| format!("{}: {}", json_str(c), json_agg(&per_cat(s, c))))
+                .collect();
+            let _ = write!(js, "     \"categories\": {{{}}}", cats.join(", "));
+            let errors: Vec<String> = outcomes[s]
+                .iter()
+                .filter_map(|o| o.as_ref().err())
+                .map(|(id, _, e)| {
+                    format!("{{\"id\": {}, \"error\": {}}}", json_str(id), json_str(e))
+                })
+                .collect();
+            let _ = write!(js, ",\n     \"failures\": [{}]", errors.join(", "));
+            if args.per_mesh {
+                let rows: Vec<String> = outcomes[s]
+                    .iter()
+                    .filter_map(|o| o.as_ref().ok())
+                    .map(|r| {
+                        format!(
+                            "{{\"id\": {}, \"category\": {}, \"segments\": {}, \"human_median_segments\": {}, \"seconds\": {}, \"rand_index_error\": {}, \"rand_index_error_area\": {}, \"gce\": {}, \"lce\": {}, \"cut_discrepancy\": {}, \"hamming\": {}}}",
+                            json_str(&r.id),
+                            json_str(&r.category),
+                            json_num(r.count),
+                            json_num(r.human_median),
+                            r.secs.map_or("null".into(), json_num),
+                            json_num(r.scores.ri),
+                            json_num(r.scores.ri_area),
+                            json_num(r.scores.gce),
+                            json_num(r.scores.lce),
+                            json_num(r.scores.cd),
+                            json_num(r.scores.hamming)
+                        )
+                    })
+                    .collect();
+                let _ = write!(
+                    js,
+                    ",\n     \"per_mesh\": [\n       {}\n     ]",
+                    rows.join(",\n       ")
+                );
+            }
+            let _ = writeln!(js, "}}{}", if s + 1 < settings.len() { "," } else { "" });
+        }
+        js.push_str("  ]\n}\n");
+        std::fs::write(out.join("psb_quality.json"), js).expect("write psb_quality.json");
+        eprintln!("wrote {}/psb_quality.{{md,json}}", out.display());
+    }
+}

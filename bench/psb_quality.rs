@@ -19,9 +19,10 @@
 //! Settings: each method with k = 0 (automatic, "auto") and with k = the most common count of
 //! the mesh's humans ("human", ties to the smaller); plus the "humans" row, each human scored
 //! against the mesh's other humans (leave-one-out), the check against the benchmark's
-//! published human-vs-human Rand Index error (0.103 over its 380 meshes). The humans row also
-//! gives the RI error weighted by face area ("RI err (area)"), the variant the check compares
-//! with; the method rows give it too. "k ±2" is the fraction of meshes whose count is within 2
+//! published human-vs-human Rand Index error (0.103 over its 380 meshes): over the 323 meshes
+//! of the development set it gives 0.1036 by face count (`compare`'s RI, the benchmark's) and
+//! 0.1088 with each face weighted by its area ("RI err (area)", given for every row as the
+//! comparison). "k ±2" is the fraction of meshes whose count is within 2
 //! of the median of the humans' counts (for the humans row, each human against the median of
 //! the others). A GCF run's seconds include its metric, computed once per mesh and shared by
 //! the auto and human runs. A failure on one mesh (an error or a panic) is recorded and the
@@ -312,26 +313,46 @@ fn run_humans(item: &Item) -> Outcome {
         return Err(fail("fewer than 2 human segmentations".into()));
     }
     let counts = item.human_counts();
+    // Every measure is symmetric in its two labelings, so each pair is compared once.
+    let m = h.len();
+    let mut pair: Vec<Vec<Scores>> = vec![vec![Scores::default(); m]; m];
+    for i in 0..m {
+        for j in i + 1..m {
+            let s = score(&item.mesh, &h[i], &[h[j].as_slice()]).map_err(fail)?;
+            pair[i][j] = s;
+            pair[j][i] = s;
+        }
+    }
     let mut acc = Scores::default();
     let (mut cd_sum, mut cd_n) = (0.0, 0usize);
     let (mut within, mut med_sum) = (0.0, 0.0);
-    let n = h.len() as f64;
-    for (i, labels) in h.iter().enumerate() {
-        let others: Vec<&[u32]> = h
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != i)
-            .map(|(_, l)| l.as_slice())
-            .collect();
-        let s = score(&item.mesh, labels, &others).map_err(fail)?;
-        acc.ri += s.ri / n;
-        acc.ri_area += s.ri_area / n;
-        acc.gce += s.gce / n;
-        acc.lce += s.lce / n;
-        acc.hamming += s.hamming / n;
-        acc.cd_infinite |= s.cd_infinite;
-        if s.cd.is_finite() {
-            cd_sum += s.cd;
+    let n = m as f64;
+    for i in 0..m {
+        // Human i against the others: the means over j != i.
+        let others = (m - 1) as f64;
+        let row = (0..m).filter(|&j| j != i).map(|j| &pair[i][j]);
+        let (mut ri, mut ri_area, mut gce, mut lce, mut hd) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut cd, mut cdn) = (0.0, 0usize);
+        for s in row {
+            ri += s.ri / others;
+            ri_area += s.ri_area / others;
+            gce += s.gce / others;
+            lce += s.lce / others;
+            hd += s.hamming / others;
+            if s.cd.is_finite() {
+                cd += s.cd;
+                cdn += 1;
+            } else {
+                acc.cd_infinite = true;
+            }
+        }
+        acc.ri += ri / n;
+        acc.ri_area += ri_area / n;
+        acc.gce += gce / n;
+        acc.lce += lce / n;
+        acc.hamming += hd / n;
+        if cdn > 0 {
+            cd_sum += cd / cdn as f64;
             cd_n += 1;
         }
         let other_counts: Vec<f64> = counts
@@ -498,7 +519,9 @@ const HEADER: &str = "| RI err | RI err (area) | GCE | LCE | cut discr. | Hammin
 const RULE: &str = "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 fn md_row(label: &str, a: &Aggregate) -> String {
-    let cd = if a.cd_infinite > 0 {
+    let cd = if a.cd_infinite > 0 && !a.cd.is_finite() {
+        format!("– ({} ∞)", a.cd_infinite)
+    } else if a.cd_infinite > 0 {
         format!("{:.4} ({} ∞)", a.cd, a.cd_infinite)
     } else {
         format!("{:.4}", a.cd)
@@ -648,7 +671,11 @@ fn main() {
         for (name, o) in settings.iter().zip(&row) {
             match o {
                 Ok(r) => {
-                    let _ = write!(line, " {name}: k {:.1} RI {:.3}", r.count, r.scores.ri);
+                    let _ = write!(
+                        line,
+                        " {name}: k {:.1} RI {:.3} (area {:.3})",
+                        r.count, r.scores.ri, r.scores.ri_area
+                    );
                     if let Some(s) = r.secs {
                         let _ = write!(line, " {s:.1}s;");
                     } else {

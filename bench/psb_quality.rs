@@ -9,7 +9,7 @@
 //! committed).
 //!
 //!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--methods gcf,fiedler]
-//!         [--k auto,human] [--out DIR] [--per-mesh]
+//!         [--k auto,human,2-12] [--out DIR] [--per-mesh]
 //!
 //! DIR (default ~/.cache/gcfseg/psb-dev) holds off/ID.off, seg/ID/ID_N.seg (one face label per
 //! line, one file per human), ids.txt and categories.tsv (id, category). `--sample N` takes the
@@ -51,6 +51,38 @@ enum Method {
 enum KSetting {
     Auto,
     Human,
+    /// The same k on every mesh (`--k 2-12` gives the k curve a rule for k is judged on).
+    Fixed(usize),
+}
+
+impl KSetting {
+    fn name(self) -> String {
+        match self {
+            KSetting::Auto => "auto k".into(),
+            KSetting::Human => "human k".into(),
+            KSetting::Fixed(k) => format!("k = {k}"),
+        }
+    }
+}
+
+/// `auto`, `human`, a k, or a range of k (`2-12`).
+fn parse_k_settings(list: &str) -> Vec<KSetting> {
+    let k = |s: &str| -> usize {
+        s.parse()
+            .ok()
+            .filter(|&k| k > 0)
+            .unwrap_or_else(|| usage(&format!("unknown k setting {s}")))
+    };
+    list.split(',')
+        .flat_map(|s| match s {
+            "auto" => vec![KSetting::Auto],
+            "human" => vec![KSetting::Human],
+            _ => match s.split_once('-') {
+                Some((a, b)) => (k(a)..=k(b)).map(KSetting::Fixed).collect(),
+                None => vec![KSetting::Fixed(k(s))],
+            },
+        })
+        .collect()
 }
 
 struct Args {
@@ -64,7 +96,7 @@ struct Args {
 
 fn usage(msg: &str) -> ! {
     eprintln!(
-        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human] [--out DIR] [--per-mesh]"
+        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human,2-12] [--out DIR] [--per-mesh]"
     );
     std::process::exit(2)
 }
@@ -106,14 +138,7 @@ fn parse_args() -> Args {
                     .collect();
             }
             "--k" => {
-                a.ks = value()
-                    .split(',')
-                    .map(|s| match s {
-                        "auto" => KSetting::Auto,
-                        "human" => KSetting::Human,
-                        _ => usage(&format!("unknown k setting {s}")),
-                    })
-                    .collect();
+                a.ks = parse_k_settings(&value());
             }
             "--out" => a.out = Some(PathBuf::from(value())),
             "--per-mesh" => a.per_mesh = true,
@@ -302,6 +327,8 @@ struct MeshResult {
     within: f64,
     secs: Option<f64>,
     scores: Scores,
+    /// GCF: the largest eigenvalues of each component's N, the automatic k's evidence.
+    eigenvalues: Vec<Vec<f64>>,
 }
 
 type Outcome = Result<MeshResult, (String, String, String)>; // (id, category, error)
@@ -380,10 +407,11 @@ fn run_humans(item: &Item) -> Outcome {
         within,
         secs: None,
         scores: acc,
+        eigenvalues: vec![],
     })
 }
 
-fn finish(item: &Item, labels: &[u32], secs: f64) -> Outcome {
+fn finish(item: &Item, labels: &[u32], eigenvalues: Vec<Vec<f64>>, secs: f64) -> Outcome {
     let fail = |e: String| (item.id.clone(), item.category.clone(), e);
     let refs: Vec<&[u32]> = item.humans.iter().map(|h| h.as_slice()).collect();
     let scores = score(&item.mesh, labels, &refs).map_err(fail)?;
@@ -398,6 +426,7 @@ fn finish(item: &Item, labels: &[u32], secs: f64) -> Outcome {
         within: ((count - med).abs() <= 2.0) as u8 as f64,
         secs: Some(secs),
         scores,
+        eigenvalues,
     })
 }
 
@@ -407,6 +436,7 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
     let k_of = |k: KSetting| match k {
         KSetting::Auto => 0,
         KSetting::Human => mode(&item.human_counts()),
+        KSetting::Fixed(k) => k,
     };
     match method {
         Method::Fiedler => ks
@@ -424,7 +454,7 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                 }));
                 let secs = t.elapsed().as_secs_f64();
                 match r {
-                    Ok(Ok(labels)) => finish(item, &labels, secs),
+                    Ok(Ok(labels)) => finish(item, &labels, vec![], secs),
                     Ok(Err(e)) => fail(e.to_string()),
                     Err(p) => fail(format!("panic: {}", panic_text(&p))),
                 }
@@ -455,13 +485,15 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                             k: k_of(k),
                             ..GcfParams::default()
                         };
-                        session
-                            .gcf_segment(&p, &mut Progress::none())
-                            .map(|seg| seg.face_labels.clone())
+                        session.gcf_segment(&p, &mut Progress::none()).map(|seg| {
+                            let spectra = seg.gcf_components.iter();
+                            let eigenvalues = spectra.map(|c| c.eigenvalues.clone()).collect();
+                            (seg.face_labels.clone(), eigenvalues)
+                        })
                     }));
                     let secs = metric_secs + t.elapsed().as_secs_f64();
                     match r {
-                        Ok(Ok(labels)) => finish(item, &labels, secs),
+                        Ok(Ok((labels, eigenvalues))) => finish(item, &labels, eigenvalues, secs),
                         Ok(Err(e)) => fail(e.to_string()),
                         Err(p) => fail(format!("panic: {}", panic_text(&p))),
                     }
@@ -622,11 +654,7 @@ fn main() {
                 Method::Gcf => "GCF",
                 Method::Fiedler => "Fiedler",
             };
-            let k = match k {
-                KSetting::Auto => "auto k",
-                KSetting::Human => "human k",
-            };
-            settings.push(format!("{m}, {k}"));
+            settings.push(format!("{m}, {}", k.name()));
         }
     }
     eprintln!(
@@ -792,7 +820,7 @@ fn main() {
                     .filter_map(|o| o.as_ref().ok())
                     .map(|r| {
                         format!(
-                            "{{\"id\": {}, \"category\": {}, \"segments\": {}, \"human_median_segments\": {}, \"seconds\": {}, \"rand_index_error\": {}, \"rand_index_error_area\": {}, \"gce\": {}, \"lce\": {}, \"cut_discrepancy\": {}, \"hamming\": {}}}",
+                            "{{\"id\": {}, \"category\": {}, \"segments\": {}, \"human_median_segments\": {}, \"seconds\": {}, \"rand_index_error\": {}, \"rand_index_error_area\": {}, \"gce\": {}, \"lce\": {}, \"cut_discrepancy\": {}, \"hamming\": {}, \"eigenvalues\": [{}]}}",
                             json_str(&r.id),
                             json_str(&r.category),
                             json_num(r.count),
@@ -803,7 +831,15 @@ fn main() {
                             json_num(r.scores.gce),
                             json_num(r.scores.lce),
                             json_num(r.scores.cd),
-                            json_num(r.scores.hamming)
+                            json_num(r.scores.hamming),
+                            r.eigenvalues
+                                .iter()
+                                .map(|e| format!(
+                                    "[{}]",
+                                    e.iter().map(|&x| json_num(x)).collect::<Vec<_>>().join(", ")
+                                ))
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         )
                     })
                     .collect();

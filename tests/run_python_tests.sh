@@ -7,7 +7,7 @@
 # binding with `pip install ./bindings/python` (which builds libgcfseg with cargo and bundles
 # it), then runs pytest on tests/python. Works on a fresh Debian machine as root: a missing
 # C compiler, python3-venv, or a system library that pymeshlab's wheel needs is installed with
-# apt-get. Then runs examples/python/*.py and the README's Python snippet. Exits non-zero when
+# apt-get. Then runs examples/python/*.py and the Python blocks of README.md and docs/*.md. Exits non-zero when
 # any test or example fails or when no test ran (pytest's exit code 5).
 set -euo pipefail
 
@@ -121,7 +121,7 @@ fi
 case " $* " in
 *" --collect-only "*) ;;
 *)
-    section "examples/python and the README's Python snippet"
+    section "examples/python, the Python blocks of README.md and docs/"
     OUT="$ROOT/build/python"
     mkdir -p "$OUT"
     "$PY" examples/python/segment_numpy.py tests/data/decimated-knight.off "$OUT/segment_numpy.labels" \
@@ -132,6 +132,14 @@ case " $* " in
     awk '/^```python$/{f=1;next} /^```$/{f=0} f' README.md >"$OUT/readme_snippet.py"
     [ -s "$OUT/readme_snippet.py" ] || die "no \`\`\`python block in README.md"
     "$PY" "$OUT/readme_snippet.py" || die "the README's Python snippet"
+    # Every Python block of docs/, in a folder of its own (they write files) that sees tests/.
+    mkdir -p "$OUT/docs" && ln -sfn "$ROOT/tests" "$OUT/docs/tests"
+    for doc in docs/*.md; do
+        awk '/^```python$/{f=1;next} /^```$/{f=0} f' "$doc" >"$OUT/docs/snippet.py"
+        [ -s "$OUT/docs/snippet.py" ] || continue
+        echo "$doc: its Python blocks"
+        (cd "$OUT/docs" && MPLBACKEND=Agg "$PY" snippet.py) || die "the Python blocks of $doc"
+    done
     ;;
 esac
 echo "run_python_tests.sh: all Python tests passed in $((SECONDS - START)) s"

@@ -1,5 +1,5 @@
-//! The quality benchmark over the Princeton Segmentation Benchmark's development set (issue
-//! #26): segments each mesh with each method and setting and scores it against every human
+//! The quality benchmark over the Princeton Segmentation Benchmark's development set:
+//! segments each mesh with each method and setting and scores it against every human
 //! segmentation of that mesh with `gcfseg::eval::quality::compare`: Rand Index error, GCE, LCE,
 //! cut discrepancy and Hamming distance (each averaged over the mesh's humans), the segment
 //! count chosen against the humans' counts, and the seconds taken. Means per category and
@@ -9,7 +9,7 @@
 //! committed).
 //!
 //!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--methods gcf,fiedler]
-//!         [--k auto,human,2-12] [--out DIR] [--per-mesh]
+//!         [--k auto,human,2-12,m12@0.3] [--out DIR] [--per-mesh]
 //!
 //! DIR (default ~/.cache/gcfseg/psb-dev) holds off/ID.off, seg/ID/ID_N.seg (one face label per
 //! line, one file per human), ids.txt and categories.tsv (id, category). `--sample N` takes the
@@ -17,7 +17,10 @@
 //! `none` (only the humans row).
 //!
 //! Settings: each method with k = 0 (automatic, "auto") and with k = the most common count of
-//! the mesh's humans ("human", ties to the smaller); plus the "humans" row, each human scored
+//! the mesh's humans ("human", ties to the smaller), or as `--k` lists them: a fixed k on
+//! every mesh (`5`, or a range `2-12`: the k curve a rule for k is judged against) or a k whose
+//! segments are then merged across boundaries of mean concavity below a bound in radians
+//! (`m12@0.3`: `segmentation::concave_merge`); plus the "humans" row, each human scored
 //! against the mesh's other humans (leave-one-out), the check against the benchmark's
 //! published human-vs-human Rand Index error (0.103 over its 380 meshes): over the 323 meshes
 //! of the development set it gives 0.1036 by face count (`compare`'s RI, the benchmark's) and
@@ -33,6 +36,7 @@
 mod support;
 
 use gcfseg::eval::quality::{Quality, compare};
+use gcfseg::segmentation::concave_merge::{MergeParams, merge_weak_boundaries};
 use gcfseg::{FiedlerParams, GcfParams, Mesh, Progress, Session};
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -53,6 +57,12 @@ enum KSetting {
     Human,
     /// The same k on every mesh (`--k 2-12` gives the k curve a rule for k is judged on).
     Fixed(usize),
+    /// k = `from`, then segments merged across boundaries weaker than `mrad` milliradians of
+    /// mean concavity (`segmentation::concave_merge`; `--k m12@0.3`).
+    Merged {
+        from: usize,
+        mrad: u32,
+    },
 }
 
 impl KSetting {
@@ -61,6 +71,9 @@ impl KSetting {
             KSetting::Auto => "auto k".into(),
             KSetting::Human => "human k".into(),
             KSetting::Fixed(k) => format!("k = {k}"),
+            KSetting::Merged { from, mrad } => {
+                format!("k = {from} merged below {:.2} rad", mrad as f64 / 1000.0)
+            }
         }
     }
 }
@@ -77,6 +90,18 @@ fn parse_k_settings(list: &str) -> Vec<KSetting> {
         .flat_map(|s| match s {
             "auto" => vec![KSetting::Auto],
             "human" => vec![KSetting::Human],
+            _ if s.starts_with('m') => {
+                let (from, rad) = s[1..]
+                    .split_once('@')
+                    .unwrap_or_else(|| usage(&format!("{s}: mK@RADIANS")));
+                let rad: f64 = rad
+                    .parse()
+                    .unwrap_or_else(|_| usage(&format!("{s}: mK@RADIANS")));
+                vec![KSetting::Merged {
+                    from: k(from),
+                    mrad: (rad * 1000.0).round() as u32,
+                }]
+            }
             _ => match s.split_once('-') {
                 Some((a, b)) => (k(a)..=k(b)).map(KSetting::Fixed).collect(),
                 None => vec![KSetting::Fixed(k(s))],
@@ -436,7 +461,23 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
     let k_of = |k: KSetting| match k {
         KSetting::Auto => 0,
         KSetting::Human => mode(&item.human_counts()),
-        KSetting::Fixed(k) => k,
+        KSetting::Fixed(k) | KSetting::Merged { from: k, .. } => k,
+    };
+    // A merged setting's labels: the run's labels merged across weak boundaries.
+    let merged = |k: KSetting, labels: Vec<u32>| -> gcfseg::Result<Vec<u32>> {
+        let KSetting::Merged { mrad, .. } = k else {
+            return Ok(labels);
+        };
+        let count = labels
+            .iter()
+            .filter(|&&l| l != gcfseg::NO_LABEL)
+            .max()
+            .map_or(0, |&m| m as usize + 1);
+        let params = MergeParams {
+            min_strength: mrad as f64 / 1000.0,
+            min_segments: 2,
+        };
+        merge_weak_boundaries(&item.mesh, &labels, count, &params).map(|(l, _)| l)
     };
     match method {
         Method::Fiedler => ks
@@ -450,7 +491,7 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                         ..FiedlerParams::default()
                     };
                     s.fiedler_segment(&p, &mut Progress::none())
-                        .map(|seg| seg.face_labels.clone())
+                        .and_then(|seg| merged(k, seg.face_labels.clone()))
                 }));
                 let secs = t.elapsed().as_secs_f64();
                 match r {
@@ -485,11 +526,13 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                             k: k_of(k),
                             ..GcfParams::default()
                         };
-                        session.gcf_segment(&p, &mut Progress::none()).map(|seg| {
-                            let spectra = seg.gcf_components.iter();
-                            let eigenvalues = spectra.map(|c| c.eigenvalues.clone()).collect();
-                            (seg.face_labels.clone(), eigenvalues)
-                        })
+                        session
+                            .gcf_segment(&p, &mut Progress::none())
+                            .and_then(|seg| {
+                                let spectra = seg.gcf_components.iter();
+                                let eigenvalues = spectra.map(|c| c.eigenvalues.clone()).collect();
+                                Ok((merged(k, seg.face_labels.clone())?, eigenvalues))
+                            })
                     }));
                     let secs = metric_secs + t.elapsed().as_secs_f64();
                     match r {

@@ -3,6 +3,7 @@
 //! and the segmentation of a homogenised (remeshed) mesh carried back to the input
 //! ([`homogenised`]).
 
+pub mod concave_merge;
 pub mod export;
 pub mod homogenised;
 pub mod kmeans;

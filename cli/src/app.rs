@@ -1,5 +1,5 @@
 //! The commands: `gcfseg segment [INPUT]`, `gcfseg info INPUT`, `gcfseg distance INPUT` and
-//! `gcfseg quality INPUT LABELS --ground-truth FILE`.
+//! `gcfseg quality INPUT LABELS --ground-truth FILE` (and `gcfseg batch`, in [`crate::batch`]).
 
 use crate::io::{self, LoadedMesh};
 use crate::{demo, palette, plot, render};
@@ -56,6 +56,10 @@ pub enum Command {
     /// Compare a face labeling with a reference (ground truth): the Princeton Segmentation
     /// Benchmark's Rand Index error, Hamming distance, consistency errors and cut discrepancy
     Quality(QualityArgs),
+    /// Segment every mesh of a folder (segment's options), several at once within --threads;
+    /// a second run skips the meshes already finished; writes batch.csv and batch.json. Exit
+    /// status 1 when any mesh failed (the others are still finished), 2 for bad parameters
+    Batch(crate::batch::BatchArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -179,6 +183,21 @@ pub struct SegmentArgs {
     /// Folder for the results (created when missing)
     #[arg(short, long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub options: SegmentOptions,
+}
+
+/// `segment`'s options read through the arguments (`a.method` rather than `a.options.method`).
+impl std::ops::Deref for SegmentArgs {
+    type Target = SegmentOptions;
+    fn deref(&self) -> &SegmentOptions {
+        &self.options
+    }
+}
+
+/// How to segment a mesh: the options `segment` and `batch` share.
+#[derive(Args, Debug, Clone)]
+pub struct SegmentOptions {
     /// Segmentation method
     #[arg(long, value_enum, default_value_t = Method::Fiedler)]
     pub method: Method,
@@ -375,13 +394,13 @@ pub struct Failure {
 }
 
 impl Failure {
-    fn usage(message: impl Into<String>) -> Self {
+    pub(crate) fn usage(message: impl Into<String>) -> Self {
         Failure {
             message: message.into(),
             code: EXIT_USAGE,
         }
     }
-    fn runtime(message: impl Into<String>) -> Self {
+    pub(crate) fn runtime(message: impl Into<String>) -> Self {
         Failure {
             message: message.into(),
             code: EXIT_FAILURE,
@@ -454,6 +473,7 @@ where
         Command::Info(a) => info(a),
         Command::Distance(a) => distance(a),
         Command::Quality(a) => quality(a),
+        Command::Batch(a) => crate::batch::batch(a),
     };
     match result {
         Ok(()) => 0,
@@ -1157,6 +1177,16 @@ fn export_segments(
     Ok(())
 }
 
+/// Writes `name` through a temporary file renamed into place: a reader (or a later run) sees the
+/// whole file or none of it, even when this run is killed halfway.
+fn write_file_atomically(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> {
+    let partial = write_file(dir, &format!(".{name}.partial"), bytes)?;
+    let path = dir.join(name);
+    std::fs::rename(&partial, &path)
+        .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
+    Ok(path)
+}
+
 fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> {
     let path = dir.join(name);
     std::fs::write(&path, bytes)
@@ -1165,6 +1195,23 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, Failure> 
 }
 
 fn segment(a: &SegmentArgs) -> Result<(), Failure> {
+    segment_mesh(a, true).map(|_| ())
+}
+
+/// What `segment` made of one mesh, for `batch`'s table.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub vertices: usize,
+    pub faces: usize,
+    pub segments: usize,
+    /// What was done instead of what was asked (as in summary.json's `warnings`).
+    pub warnings: Vec<String>,
+}
+
+/// `segment` on one mesh: writes the outputs, summary.json last (complete or absent, so that a
+/// folder with a summary.json holds a finished run). `warn`: print the segmentation's warnings
+/// on stderr (`batch` prints them itself, named by mesh).
+pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
     let total = Instant::now();
     let gcf_method = a.method == Method::Gcf;
     if gcf_method && a.thresholds.is_some() {
@@ -1308,7 +1355,9 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         core_failure(e, &input.name)
     })?;
     // Best effort: a k the mesh cannot reach was clamped; say so, even with --quiet.
-    bar.warn(&seg.warnings);
+    if warn {
+        bar.warn(&seg.warnings);
+    }
     let metric = session.metric();
     let mesh = session.mesh();
     timings.append(&mut clock.totals);
@@ -1350,7 +1399,9 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
                 f
             })?;
             timings.push(("refine".into(), t.elapsed().as_secs_f64()));
-            bar.warn(&r.warnings);
+            if warn {
+                bar.warn(&r.warnings);
+            }
             Some(r)
         }
     };
@@ -1575,6 +1626,12 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         }
         p
     };
+    let warnings: Vec<String> = first
+        .warnings
+        .iter()
+        .chain(refined.iter().flat_map(|r| r.warnings.iter()))
+        .cloned()
+        .collect();
     let summary = json!({
         "gcfseg_version": env!("CARGO_PKG_VERSION"),
         "input": info,
@@ -1592,11 +1649,7 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         "refined_components": refined.as_ref().map(components_json),
         // The segmentation's warnings, then the refinement's: what was done instead of what
         // was asked (a k clamped to what the mesh allows); empty when it did as asked.
-        "warnings": first
-            .warnings
-            .iter()
-            .chain(refined.iter().flat_map(|r| r.warnings.iter()))
-            .collect::<Vec<_>>(),
+        "warnings": warnings,
         "timings_seconds": timings.iter().map(|(n, t)| (n.clone(), json!(t))).collect::<serde_json::Map<String, Value>>(),
         "outputs": {
             "folder": dir.display().to_string(),
@@ -1605,7 +1658,13 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         },
     });
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
-    write_file(dir, outputs::SUMMARY, text.as_bytes())?;
+    write_file_atomically(dir, outputs::SUMMARY, text.as_bytes())?;
+    let outcome = Outcome {
+        vertices: mesh.topology.info.n_vertices,
+        faces: mesh.topology.info.n_faces,
+        segments: seg.count,
+        warnings,
+    };
 
     if !a.quiet {
         let mut out = std::io::stdout().lock();
@@ -1633,5 +1692,5 @@ fn segment(a: &SegmentArgs) -> Result<(), Failure> {
         let _ = writeln!(out, "time (s): {}", seconds.join(", "));
         let _ = writeln!(out, "wrote into {}: {}", dir.display(), files.join(", "));
     }
-    Ok(())
+    Ok(outcome)
 }

@@ -4,9 +4,11 @@
 //! a picture of the segments, the Fiedler profile plot and a JSON summary.
 //!
 //! Modules: [`io`] (mesh formats), [`demo`] (the default mesh), [`render`] (the picture),
-//! [`plot`] (the profile), [`palette`], [`app`] (the commands).
+//! [`plot`] (the profile), [`palette`], [`app`] (the commands), [`batch`] (`gcfseg batch`: a
+//! folder of meshes).
 
 pub mod app;
+pub mod batch;
 pub mod demo;
 pub mod io;
 pub mod palette;

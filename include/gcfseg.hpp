@@ -42,9 +42,15 @@
  *   mesh.gcf_segment(gcf);
  *   std::vector<double> r = mesh.gcf_distance(0, gcf);   // +inf outside vertex 0's component
  *
- * Homogenising: gcfseg::RemeshParams (the C defaults), isotropic_remesh(remesh) (a new Mesh),
- * fiedler_segment_homogenised(params, remesh) and gcf_segment_homogenised(gcf, remesh) (the
- * remeshed mesh segmented, labels for this one), each with its try_ form.
+ * Homogenising: gcfseg::RemeshParams (the C defaults), isotropic_remesh(remesh) (a new Mesh,
+ * its vertices and triangles from geometry()), fiedler_segment_homogenised(params, remesh) and
+ * gcf_segment_homogenised(gcf, remesh) (the remeshed mesh segmented, labels for this one),
+ * each with its try_ form.
+ *
+ * After a segmentation: fiedler_peaks(component) (the automatic k's evidence),
+ * segment_mesh(segment) (a segment as a mesh of its own, to export), boundaries() (the cut
+ * curves); compare_segmentations(a, b) gives the Princeton benchmark's measures between two
+ * face labelings.
  */
 #ifndef GCFSEG_HPP
 #define GCFSEG_HPP
@@ -55,6 +61,7 @@
 
 #include "gcfseg.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -387,6 +394,43 @@ struct GcfSpectrum {
     std::size_t max_k = 0;
     double epsilon = 0;
     std::vector<double> eigenvalues, gaps;
+};
+
+/// The candidate cuts of one component's Fiedler profile, ranked: the evidence of the
+/// automatic k (gcfseg_fiedler_peaks; the first k - 1 are the cuts for k segments).
+struct FiedlerPeaks {
+    double level = 0, floor_ratio = 0, gap_ratio = 0;
+    std::size_t automatic_k = 0;
+    std::vector<std::uint32_t> positions; ///< into the sorted profile arrays
+    std::vector<double> prominences;      ///< non-increasing
+};
+
+/// One segment as a mesh of its own (gcfseg_segment_mesh): the caller's vertex and face ids
+/// of its local vertices and faces, and 3 local vertex indices per face.
+struct SegmentMesh {
+    std::vector<std::uint32_t> vertices, faces, triangles;
+};
+
+/// One cut curve between segments labels[0] < labels[1] (gcfseg_boundaries): vertex ids in
+/// order; a closed curve's last vertex joins its first (not repeated).
+struct Boundary {
+    std::array<std::uint32_t, 2> labels{};
+    bool closed = false;
+    std::vector<std::uint32_t> points;
+};
+
+/// The Princeton benchmark's measures between two face labelings (gcfseg_quality).
+struct Quality {
+    double rand_index_error = 0, hamming_distance = 0, missing_rate = 0, false_alarm_rate = 0;
+    double gce = 0, lce = 0, cut_discrepancy = 0, average_radius = 0;
+    std::size_t n_segments_a = 0, n_segments_b = 0, n_cut_vertices_a = 0, n_cut_vertices_b = 0;
+};
+
+/// A handle's mesh (gcfseg_mesh_get_geometry): 3 doubles per vertex, 3 indices per face; what
+/// isotropic_remesh made, for instance.
+struct Geometry {
+    std::vector<double> positions;
+    std::vector<std::uint32_t> triangles;
 };
 
 /// A progress callable: bool(float fraction, const char *stage); false cancels.
@@ -803,6 +847,107 @@ public:
         return out;
     }
 
+    /// The ranked candidate cuts of `component` of the last Fiedler segmentation, whatever its
+    /// k (compare a given k with the automatic one).
+    Result<FiedlerPeaks> try_fiedler_peaks(std::size_t component) const {
+        gcfseg_fiedler_peaks c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_get_fiedler_peaks(handle_, component, &c); // sizes first
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        FiedlerPeaks p;
+        p.positions.resize(c.n_peaks);
+        p.prominences.resize(c.n_peaks);
+        c.capacity = c.n_peaks;
+        c.positions = p.positions.data();
+        c.prominences = p.prominences.data();
+        status = gcfseg_get_fiedler_peaks(handle_, component, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        p.level = c.level;
+        p.floor_ratio = c.floor_ratio;
+        p.gap_ratio = c.gap_ratio;
+        p.automatic_k = c.automatic_k;
+        return p;
+    }
+
+    /// Segment `segment` of the last segmentation (Fiedler or GCF) as a mesh of its own: to
+    /// export it, take positions of `vertices` from the caller's mesh (or geometry()).
+    Result<SegmentMesh> try_segment_mesh(std::uint32_t segment) const {
+        gcfseg_segment_mesh c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_get_segment_mesh(handle_, segment, &c); // sizes first
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        SegmentMesh m;
+        m.vertices.resize(c.n_vertices);
+        m.faces.resize(c.n_faces);
+        m.triangles.resize(3 * c.n_faces);
+        c.vertex_capacity = c.n_vertices;
+        c.face_capacity = c.n_faces;
+        c.vertices = m.vertices.data();
+        c.faces = m.faces.data();
+        c.triangles = m.triangles.data();
+        status = gcfseg_get_segment_mesh(handle_, segment, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return m;
+    }
+
+    /// Every cut curve of the last segmentation (none for one segment).
+    Result<std::vector<Boundary>> try_boundaries() const {
+        gcfseg_boundaries c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_get_boundaries(handle_, &c); // sizes first
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        std::vector<std::uint32_t> labels(2 * c.n_curves), closed(c.n_curves), points(c.n_points);
+        std::vector<std::size_t> counts(c.n_curves);
+        c.curve_capacity = c.n_curves;
+        c.point_capacity = c.n_points;
+        c.labels = labels.data();
+        c.closed = closed.data();
+        c.point_counts = counts.data();
+        c.points = points.data();
+        status = gcfseg_get_boundaries(handle_, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        std::vector<Boundary> out(c.n_curves);
+        std::size_t first = 0;
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            out[i].labels = {labels[2 * i], labels[2 * i + 1]};
+            out[i].closed = closed[i] != 0;
+            out[i].points.assign(points.begin() + static_cast<std::ptrdiff_t>(first),
+                                 points.begin() + static_cast<std::ptrdiff_t>(first + counts[i]));
+            first += counts[i];
+        }
+        return out;
+    }
+
+    /// The Princeton benchmark's measures between two labelings of this mesh's faces: `a`
+    /// under test, `b` the reference (ground truth). Needs no segmentation.
+    Result<Quality> try_compare_segmentations(const std::vector<std::uint32_t> &a,
+                                              const std::vector<std::uint32_t> &b) const {
+        if (a.size() != n_faces_ || b.size() != n_faces_)
+            return detail::Failure{Status::InvalidArgument,
+                                   std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                                       " labels for a mesh of " + std::to_string(n_faces_) +
+                                       " faces"};
+        gcfseg_quality c{};
+        c.struct_size = sizeof c;
+        gcfseg_status status = gcfseg_compare_segmentations(handle_, a.data(), b.data(), n_faces_, &c);
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return Quality{c.rand_index_error, c.hamming_distance, c.missing_rate, c.false_alarm_rate,
+                       c.gce,              c.lce,              c.cut_discrepancy, c.average_radius,
+                       c.n_segments_a,     c.n_segments_b,     c.n_cut_vertices_a,
+                       c.n_cut_vertices_b};
+    }
+
+    /// The handle's vertices and triangles (a remeshed Mesh's are new).
+    Result<Geometry> try_geometry() const {
+        Geometry g;
+        g.positions.resize(3 * n_vertices_);
+        g.triangles.resize(3 * n_faces_);
+        gcfseg_status status = gcfseg_mesh_get_geometry(handle_, g.positions.data(), g.positions.size(),
+                                                        g.triangles.data(), g.triangles.size());
+        if (status != GCFSEG_OK) return detail::failure_of(status);
+        return g;
+    }
+
     /// Components of the last GCF segmentation (the valid `component` arguments of
     /// gcf_spectrum); NotReady unless the last segmentation is a gcf_segment.
     Result<std::size_t> try_gcf_component_count() const {
@@ -871,6 +1016,16 @@ public:
     }
     std::vector<std::string> warnings() const { return try_warnings().value(); }
     std::size_t gcf_component_count() const { return try_gcf_component_count().value(); }
+    FiedlerPeaks fiedler_peaks(std::size_t component) const {
+        return try_fiedler_peaks(component).value();
+    }
+    SegmentMesh segment_mesh(std::uint32_t segment) const { return try_segment_mesh(segment).value(); }
+    std::vector<Boundary> boundaries() const { return try_boundaries().value(); }
+    Quality compare_segmentations(const std::vector<std::uint32_t> &a,
+                                  const std::vector<std::uint32_t> &b) const {
+        return try_compare_segmentations(a, b).value();
+    }
+    Geometry geometry() const { return try_geometry().value(); }
     GcfSpectrum gcf_spectrum(std::size_t component) const {
         return try_gcf_spectrum(component).value();
     }

@@ -16,6 +16,9 @@
  *   gcfseg::openmesh::fiedler_segment_homogenised(om, params, remesh);   // remeshed first,
  *   gcfseg::openmesh::gcf_segment_homogenised(om, gcf_params, remesh);   // labels for om
  *   // om now has a double vertex property "gcf_distance" (+inf where it does not reach).
+ *   auto part = gcfseg::openmesh::segment_mesh(om, converted.mesh, 0);   // export a segment:
+ *   OpenMesh::IO::write_mesh(part, "segment_0.off");                    // a mesh of om's type
+ *   auto curves = gcfseg::openmesh::cut_curves(om, converted.mesh);      // vertex handles
  *
  * What gcfseg is given:
  *  - vertices: every vertex handle of the mesh, by idx() (deleted ones too, until
@@ -318,6 +321,71 @@ Result<std::size_t> try_gcf_segment_homogenised(OMesh &mesh, const GcfParams &pa
         warnings);
 }
 
+/// One cut curve between segments labels[0] < labels[1] (gcfseg::Boundary), by vertex handle
+/// of the OpenMesh mesh; a closed curve's last vertex joins its first (not repeated).
+struct CutCurve {
+    std::array<std::uint32_t, 2> labels{};
+    bool closed = false;
+    std::vector<OpenMesh::VertexHandle> vertices;
+};
+
+namespace detail {
+template <class OMesh>
+Result<void> check_same_mesh(const OMesh &mesh, const gcfseg::Mesh &segmented) {
+    if (segmented.n_vertices() == mesh.n_vertices()) return {};
+    return gcfseg::detail::Failure{
+        Status::InvalidArgument, "the OpenMesh mesh has " + std::to_string(mesh.n_vertices()) +
+                                     " vertices, the segmented one " +
+                                     std::to_string(segmented.n_vertices()) +
+                                     ": not the mesh it was made from"};
+}
+} // namespace detail
+
+/// Segment `segment` of the last segmentation of `segmented` (made from `mesh` by to_gcfseg)
+/// as a new mesh of `mesh`'s type, to export with OpenMesh::IO::write_mesh: the segment's
+/// triangles (gcfseg labels triangles: a polygon of `mesh` gives its fan triangles) over the
+/// vertices they use, in increasing idx order, with `mesh`'s points.
+template <class OMesh>
+Result<OMesh> try_segment_mesh(const OMesh &mesh, const gcfseg::Mesh &segmented, std::uint32_t segment) {
+    detail::check_mesh_type<OMesh>();
+    auto same = detail::check_same_mesh(mesh, segmented);
+    if (!same) return gcfseg::detail::Failure{same.status(), same.message()};
+    auto part = segmented.try_segment_mesh(segment);
+    if (!part) return gcfseg::detail::Failure{part.status(), part.message()};
+    OMesh out;
+    std::vector<typename OMesh::VertexHandle> handles;
+    handles.reserve(part->vertices.size());
+    for (std::uint32_t v : part->vertices) handles.push_back(out.add_vertex(mesh.point(mesh.vertex_handle(v))));
+    for (std::size_t t = 0; t < part->faces.size(); ++t) {
+        const std::uint32_t *c = &part->triangles[3 * t];
+        if (!out.add_face(handles[c[0]], handles[c[1]], handles[c[2]]).is_valid())
+            return gcfseg::detail::Failure{
+                Status::InvalidMesh, "OpenMesh refused triangle " + std::to_string(part->faces[t]) +
+                                         " of segment " + std::to_string(segment) +
+                                         " (a non-manifold configuration)"};
+    }
+    return out;
+}
+
+/// The cut curves of the last segmentation of `segmented` (made from `mesh` by to_gcfseg),
+/// by vertex handle of `mesh`; none for one segment.
+template <class OMesh>
+Result<std::vector<CutCurve>> try_cut_curves(const OMesh &mesh, const gcfseg::Mesh &segmented) {
+    detail::check_mesh_type<OMesh>();
+    auto same = detail::check_same_mesh(mesh, segmented);
+    if (!same) return gcfseg::detail::Failure{same.status(), same.message()};
+    auto curves = segmented.try_boundaries();
+    if (!curves) return gcfseg::detail::Failure{curves.status(), curves.message()};
+    std::vector<CutCurve> out(curves->size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const gcfseg::Boundary &b = (*curves)[i];
+        out[i].labels = b.labels;
+        out[i].closed = b.closed;
+        for (std::uint32_t v : b.points) out[i].vertices.push_back(mesh.vertex_handle(v));
+    }
+    return out;
+}
+
 /// Writes one value per vertex (a gcf_distance result, by vertex idx) into `mesh` as the
 /// double vertex property `name` (persistent), made when missing.
 template <class OMesh>
@@ -395,6 +463,14 @@ std::size_t gcf_segment_homogenised(OMesh &mesh, const GcfParams &params = {},
                                     const RemeshParams &remesh = {}, const WriteOptions &options = {},
                                     std::vector<std::string> *warnings = nullptr) {
     return try_gcf_segment_homogenised(mesh, params, remesh, options, warnings).value();
+}
+template <class OMesh>
+OMesh segment_mesh(const OMesh &mesh, const gcfseg::Mesh &segmented, std::uint32_t segment) {
+    return try_segment_mesh(mesh, segmented, segment).value();
+}
+template <class OMesh>
+std::vector<CutCurve> cut_curves(const OMesh &mesh, const gcfseg::Mesh &segmented) {
+    return try_cut_curves(mesh, segmented).value();
 }
 template <class OMesh>
 void write_vertex_values(OMesh &mesh, const std::vector<double> &values,

@@ -494,6 +494,92 @@ void homogenised_all_in_one() {
     CHECK(!OpenMesh::hasProperty<OpenMesh::FaceHandle, int>(other, "segment"));
 }
 
+void export_and_cut_curves() {
+    check::section("segment_mesh and cut_curves through the adapter: the C calls' segments and curves");
+    TriMesh om;
+    CHECK(OpenMesh::IO::read_mesh(om, GCFSEG_TEST_DATA "/decimated-knight.off"));
+    auto converted = gcfseg::openmesh::to_gcfseg(om);
+    converted.mesh.fiedler_segment(params_k(3));
+    const auto a = gcfseg::openmesh::triangle_arrays(om);
+    gcfseg_mesh *h = nullptr;
+    CHECK_EQ(gcfseg_mesh_new(a.positions.data(), a.positions.size() / 3, a.triangles.data(),
+                             a.triangles.size() / 3, &h),
+             GCFSEG_OK);
+    gcfseg_fiedler_params c;
+    gcfseg_fiedler_params_default(&c);
+    c.k = 3;
+    CHECK_EQ(gcfseg_fiedler_segment(h, &c), GCFSEG_OK);
+    std::size_t count = 0;
+    gcfseg_segment_count(h, &count);
+    CHECK_EQ(converted.mesh.segment_count(), count);
+    std::size_t faces = 0;
+    for (std::uint32_t s = 0; s < count; ++s) {
+        gcfseg_segment_mesh cs{};
+        cs.struct_size = sizeof cs;
+        CHECK_EQ(gcfseg_get_segment_mesh(h, s, &cs), GCFSEG_OK);
+        std::vector<std::uint32_t> vertices(cs.n_vertices), ids(cs.n_faces), triangles(3 * cs.n_faces);
+        cs.vertex_capacity = cs.n_vertices;
+        cs.face_capacity = cs.n_faces;
+        cs.vertices = vertices.data();
+        cs.faces = ids.data();
+        cs.triangles = triangles.data();
+        CHECK_EQ(gcfseg_get_segment_mesh(h, s, &cs), GCFSEG_OK);
+        TriMesh part = gcfseg::openmesh::segment_mesh(om, converted.mesh, s);
+        CHECK_EQ(part.n_vertices(), vertices.size());
+        CHECK_EQ(part.n_faces(), ids.size());
+        bool same = true;
+        for (std::size_t v = 0; v < vertices.size(); ++v)
+            same = same && part.point(part.vertex_handle(int(v))) == om.point(om.vertex_handle(int(vertices[v])));
+        for (std::size_t t = 0; t < ids.size(); ++t) {
+            std::vector<std::uint32_t> corners;
+            for (auto v : part.fv_range(part.face_handle(int(t)))) corners.push_back(std::uint32_t(v.idx()));
+            same = same && corners.size() == 3 && corners[0] == triangles[3 * t] &&
+                   corners[1] == triangles[3 * t + 1] && corners[2] == triangles[3 * t + 2];
+        }
+        CHECK(same);
+        faces += part.n_faces();
+        // What a user does with it: write it, read it back.
+        const std::string path = "openmesh_segment_" + std::to_string(s) + "_" + std::to_string(getpid()) + ".off";
+        CHECK(OpenMesh::IO::write_mesh(part, path));
+        TriMesh back;
+        CHECK(OpenMesh::IO::read_mesh(back, path));
+        CHECK_EQ(back.n_faces(), part.n_faces());
+        std::remove(path.c_str());
+    }
+    CHECK_EQ(faces, om.n_faces());
+
+    const auto curves = gcfseg::openmesh::cut_curves(om, converted.mesh);
+    gcfseg_boundaries cb{};
+    cb.struct_size = sizeof cb;
+    CHECK_EQ(gcfseg_get_boundaries(h, &cb), GCFSEG_OK);
+    std::vector<std::uint32_t> points(cb.n_points), labels(2 * cb.n_curves), closed(cb.n_curves);
+    std::vector<std::size_t> counts(cb.n_curves);
+    cb.curve_capacity = cb.n_curves;
+    cb.point_capacity = cb.n_points;
+    cb.points = points.data();
+    cb.labels = labels.data();
+    cb.closed = closed.data();
+    cb.point_counts = counts.data();
+    CHECK_EQ(gcfseg_get_boundaries(h, &cb), GCFSEG_OK);
+    gcfseg_mesh_free(h);
+    CHECK_EQ(curves.size(), cb.n_curves);
+    CHECK(!curves.empty());
+    std::vector<std::uint32_t> all;
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+        CHECK_EQ(curves[i].labels[0], labels[2 * i]);
+        CHECK_EQ(curves[i].labels[1], labels[2 * i + 1]);
+        CHECK_EQ(curves[i].closed, closed[i] != 0);
+        for (auto v : curves[i].vertices) all.push_back(std::uint32_t(v.idx()));
+    }
+    CHECK(all == points);
+
+    // Another mesh than the one segmented, and a segment that does not exist, are refused.
+    TriMesh other = from_arrays<TriMesh>(meshes::box());
+    CHECK(gcfseg::openmesh::try_segment_mesh(other, converted.mesh, 0).status() == gcfseg::Status::InvalidArgument);
+    CHECK(gcfseg::openmesh::try_cut_curves(other, converted.mesh).status() == gcfseg::Status::InvalidArgument);
+    CHECK(gcfseg::openmesh::try_segment_mesh(om, converted.mesh, 99).status() == gcfseg::Status::InvalidArgument);
+}
+
 } // namespace
 
 int main() {
@@ -505,5 +591,6 @@ int main() {
     write_and_read_back();
     gcf_segment_and_distance();
     homogenised_all_in_one();
+    export_and_cut_curves();
     return check::finish();
 }

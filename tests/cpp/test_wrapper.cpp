@@ -207,6 +207,105 @@ void info_and_profile() {
     CHECK_EQ(mesh.segment_count(), static_cast<std::size_t>(4));
 }
 
+void peaks_parts_curves_quality_geometry() {
+    check::section("fiedler_peaks, segment_mesh, boundaries, compare_segmentations, geometry: the C calls' results");
+    const Arrays m = meshes::dumbbell();
+    gcfseg::Mesh mesh(m.positions, m.triangles);
+    mesh.fiedler_segment(params_k(3));
+    gcfseg_mesh *h = nullptr;
+    gcfseg_mesh_new(m.positions.data(), m.n_vertices(), m.triangles.data(), m.n_triangles(), &h);
+    gcfseg_fiedler_params cp = c_params(3);
+    CHECK_EQ(gcfseg_fiedler_segment(h, &cp), GCFSEG_OK);
+
+    // The automatic k's evidence.
+    const gcfseg::FiedlerPeaks peaks = mesh.fiedler_peaks(0);
+    gcfseg_fiedler_peaks cpk{};
+    cpk.struct_size = sizeof cpk;
+    CHECK_EQ(gcfseg_get_fiedler_peaks(h, 0, &cpk), GCFSEG_OK);
+    std::vector<std::uint32_t> positions(cpk.n_peaks);
+    std::vector<double> prominences(cpk.n_peaks);
+    cpk.capacity = cpk.n_peaks;
+    cpk.positions = positions.data();
+    cpk.prominences = prominences.data();
+    CHECK_EQ(gcfseg_get_fiedler_peaks(h, 0, &cpk), GCFSEG_OK);
+    CHECK(peaks.positions == positions);
+    CHECK(same_bits(peaks.prominences, prominences));
+    CHECK_EQ(peaks.automatic_k, cpk.automatic_k);
+    CHECK_EQ(peaks.level, cpk.level);
+    CHECK(!peaks.positions.empty());
+
+    // Each segment as a mesh: its faces are those labelled with it.
+    const auto labels = mesh.face_labels();
+    std::size_t faces = 0;
+    for (std::uint32_t s = 0; s < mesh.segment_count(); ++s) {
+        const gcfseg::SegmentMesh part = mesh.segment_mesh(s);
+        gcfseg_segment_mesh c{};
+        c.struct_size = sizeof c;
+        CHECK_EQ(gcfseg_get_segment_mesh(h, s, &c), GCFSEG_OK);
+        CHECK_EQ(part.vertices.size(), c.n_vertices);
+        CHECK_EQ(part.faces.size(), c.n_faces);
+        CHECK_EQ(part.triangles.size(), 3 * c.n_faces);
+        for (std::uint32_t f : part.faces) CHECK_EQ(labels[f], s);
+        for (std::size_t t = 0; t < part.faces.size(); ++t)
+            for (int i = 0; i < 3; ++i)
+                CHECK_EQ(part.vertices[part.triangles[3 * t + i]], m.triangles[3 * part.faces[t] + i]);
+        faces += part.faces.size();
+    }
+    CHECK_EQ(faces, m.n_triangles());
+    CHECK_EQ(mesh.try_segment_mesh(99).status(), gcfseg::Status::InvalidArgument);
+
+    // The cut curves: two necks cut, two closed loops, as the C call gives them.
+    const std::vector<gcfseg::Boundary> curves = mesh.boundaries();
+    gcfseg_boundaries cb{};
+    cb.struct_size = sizeof cb;
+    CHECK_EQ(gcfseg_get_boundaries(h, &cb), GCFSEG_OK);
+    CHECK_EQ(curves.size(), cb.n_curves);
+    CHECK_EQ(curves.size(), static_cast<std::size_t>(2));
+    std::vector<std::uint32_t> points(cb.n_points), curve_labels(2 * cb.n_curves), closed(cb.n_curves);
+    std::vector<std::size_t> counts(cb.n_curves);
+    cb.curve_capacity = cb.n_curves;
+    cb.point_capacity = cb.n_points;
+    cb.points = points.data();
+    cb.labels = curve_labels.data();
+    cb.closed = closed.data();
+    cb.point_counts = counts.data();
+    CHECK_EQ(gcfseg_get_boundaries(h, &cb), GCFSEG_OK);
+    std::vector<std::uint32_t> all;
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+        CHECK(curves[i].closed);
+        CHECK_EQ(curves[i].labels[0], curve_labels[2 * i]);
+        CHECK_EQ(curves[i].labels[1], curve_labels[2 * i + 1]);
+        CHECK_EQ(curves[i].points.size(), counts[i]);
+        all.insert(all.end(), curves[i].points.begin(), curves[i].points.end());
+    }
+    CHECK(all == points);
+
+    // Quality: a labeling against itself is perfect; against one segment it is not.
+    const gcfseg::Quality same = mesh.compare_segmentations(labels, labels);
+    CHECK_EQ(same.rand_index_error, 0.0);
+    CHECK_EQ(same.n_segments_a, static_cast<std::size_t>(3));
+    const std::vector<std::uint32_t> one(m.n_triangles(), 0);
+    const gcfseg::Quality q = mesh.compare_segmentations(labels, one);
+    gcfseg_quality cq{};
+    cq.struct_size = sizeof cq;
+    CHECK_EQ(gcfseg_compare_segmentations(h, labels.data(), one.data(), one.size(), &cq), GCFSEG_OK);
+    CHECK_EQ(q.rand_index_error, cq.rand_index_error);
+    CHECK_EQ(q.hamming_distance, cq.hamming_distance);
+    CHECK_EQ(q.gce, cq.gce);
+    CHECK(q.rand_index_error > 0);
+    CHECK_EQ(mesh.try_compare_segmentations(labels, {}).status(), gcfseg::Status::InvalidArgument);
+    gcfseg_mesh_free(h);
+
+    // Geometry: the caller's arrays back; a remesh's are new.
+    const gcfseg::Geometry g = mesh.geometry();
+    CHECK(same_bits(g.positions, m.positions));
+    CHECK(g.triangles == m.triangles);
+    const gcfseg::Mesh remeshed = mesh.isotropic_remesh(gcfseg::RemeshParams().with_iterations(3));
+    const gcfseg::Geometry r = remeshed.geometry();
+    CHECK_EQ(r.positions.size(), 3 * remeshed.n_vertices());
+    CHECK_EQ(r.triangles.size(), 3 * remeshed.n_faces());
+}
+
 void move_semantics() {
     check::section("move semantics");
     static_assert(!std::is_copy_constructible<gcfseg::Mesh>::value, "move-only");
@@ -591,6 +690,7 @@ int main() {
     versions_and_defaults();
     results_equal_the_c_api();
     info_and_profile();
+    peaks_parts_curves_quality_geometry();
     move_semantics();
     errors_as_exceptions();
     errors_as_results();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README's test command: installs what the tests need, then runs every suite.
 #   bash tests/run_all.sh
-# Suites: Rust (core and CLI: unit + integration, includes the header-in-sync test; the Rust
+# Suites: the parity table (docs/parity.md against the front ends' sources), Rust (core and CLI: unit + integration, includes the header-in-sync test; the Rust
 # example), C (API test under valgrind, header stands alone, exported symbols, the README's
 # example, examples/c), Python (bindings/python, tests/python: pytest in .venv; examples/python
 # and the README's snippet), C++ (include/gcfseg.hpp and the OpenMesh adapter: CTest,
@@ -37,6 +37,9 @@ if cargo fmt --version >/dev/null 2>&1; then
 else
     echo "rustfmt not installed: skipped"
 fi
+
+section "docs/parity.md: every front end calls what the table says it has"
+python3 tests/check_parity.py
 
 section "Rust: unit and integration tests (core and CLI)"
 cargo test --release --all-targets --workspace

@@ -3,7 +3,8 @@
 #   bash tests/run_python_tests.sh [extra pytest arguments]
 #
 # Creates .venv at the repository root when missing (python3 -m venv .venv), installs the test
-# dependencies from PyPI (numpy, pytest, pymeshlab, tqdm, matplotlib, trimesh, scipy), installs the
+# dependencies from PyPI (numpy, pytest, pymeshlab, tqdm, matplotlib, trimesh, scipy,
+# dask[distributed]), installs the
 # binding with `pip install ./bindings/python` (which builds libgcfseg with cargo and bundles
 # it), then runs pytest on tests/python. Works on a fresh Debian machine as root: a missing
 # C compiler, python3-venv, or a system library that pymeshlab's wheel needs is installed with
@@ -56,7 +57,7 @@ if [ ! -x "$PY" ]; then
     fi
 fi
 "$PY" --version
-"$PY" -m pip install -q numpy pytest pymeshlab tqdm matplotlib trimesh scipy  # scipy: trimesh's graph engine
+"$PY" -m pip install -q numpy pytest pymeshlab tqdm matplotlib trimesh scipy "dask[distributed]"  # scipy: trimesh's graph engine; dask: examples/python/segment_dask.py
 
 # pymeshlab's wheel needs a few system libraries (OpenGL, X11, fontconfig...). When its import
 # fails for a missing .so, install the Debian package that holds it and try again.
@@ -99,7 +100,7 @@ for attempt in 1 2 3 4 5 6; do
     # shellcheck disable=SC2046
     apt_install $(debian_package_of "$missing")
 done
-"$PY" -c "from importlib.metadata import version as v; print(*(f'{p} {v(p)}' for p in ('numpy', 'pymeshlab', 'pytest', 'matplotlib', 'trimesh', 'tqdm')), sep=' | ')"
+"$PY" -c "from importlib.metadata import version as v; print(*(f'{p} {v(p)}' for p in ('numpy', 'pymeshlab', 'pytest', 'matplotlib', 'trimesh', 'tqdm', 'distributed')), sep=' | ')"
 
 section "pip install ./bindings/python (builds libgcfseg with cargo)"
 "$PY" -m pip install -q --no-deps --force-reinstall ./bindings/python
@@ -129,6 +130,11 @@ case " $* " in
     [ "$(wc -l <"$OUT/segment_numpy.labels")" -eq 1000 ] || die "segment_numpy.py: no 1000 labels"
     "$PY" examples/python/segment_pymeshlab.py tests/data/decimated-knight.off "$OUT/segment_pymeshlab.ply" \
         || die "examples/python/segment_pymeshlab.py"
+    # A local Dask cluster of two worker processes; --verify: the labels of a single-process run.
+    "$PY" examples/python/segment_dask.py tests/data/decimated-knight.off tests/data/camelhead.off \
+        tests/data/hourglass_ico.obj --workers 2 --out "$OUT/dask" --verify \
+        || die "examples/python/segment_dask.py"
+    [ "$(wc -l <"$OUT/dask/decimated-knight.labels")" -eq 1000 ] || die "segment_dask.py: no 1000 labels"
     awk '/^```python$/{f=1;next} /^```$/{f=0} f' README.md >"$OUT/readme_snippet.py"
     [ -s "$OUT/readme_snippet.py" ] || die "no \`\`\`python block in README.md"
     "$PY" "$OUT/readme_snippet.py" || die "the README's Python snippet"

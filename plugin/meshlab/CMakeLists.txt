@@ -1,4 +1,5 @@
-# gcfseg's MeshLab filter plugin, built out of tree against MeshLab 2020.09 as Debian ships it.
+# gcfseg's MeshLab filter plugin, built out of tree against MeshLab 2020.09 as Debian ships it
+# (for MeshLab 2025.07 and pymeshlab, see build-2025.sh).
 #
 #   cmake -S plugin/meshlab -B build/meshlab-plugin \
 #         -DMESHLAB_SOURCE_DIR=<the unpacked `apt-get source meshlab`> [-DGCFSEG_LIBRARY=...]
@@ -39,8 +40,11 @@ find_package(OpenGL REQUIRED)
 find_package(GLEW REQUIRED)
 find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATH_SUFFIXES eigen3 REQUIRED)
 
+# The MeshLab 2020.09 plugin class (meshlab2020/) and the filters it shares with the MeshLab
+# 2025.07 build (build-2025.sh).
 add_library(filter_gcfseg MODULE
-    filter_gcfseg.cpp
+    meshlab2020/filter_gcfseg.cpp
+    gcfseg_filters.cpp
     fiedler_filters.cpp
     gcf_filters.cpp
     gcfseg_handle.cpp
@@ -54,7 +58,7 @@ target_include_directories(filter_gcfseg PRIVATE
     "${MESHLAB_SOURCE_DIR}/vcglib"
     "${EIGEN3_INCLUDE_DIR}")
 # Must match how the installed MeshLab was built, or CMeshO's layout differs.
-target_compile_definitions(filter_gcfseg PRIVATE MESHLAB_SCALAR=float QT_NO_DEBUG_OUTPUT)
+target_compile_definitions(filter_gcfseg PRIVATE MESHLAB_SCALAR=float GCFSEG_MESHLAB_API=2020 QT_NO_DEBUG_OUTPUT)
 target_compile_options(filter_gcfseg PRIVATE -Wall -Wno-deprecated-declarations -Wno-unknown-pragmas)
 target_link_libraries(filter_gcfseg PRIVATE
     "${MESHLAB_COMMON}" "${GCFSEG_LIBRARY}"

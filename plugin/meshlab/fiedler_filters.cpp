@@ -1,6 +1,6 @@
 #include "fiedler_filters.h"
 
-#include "filter_gcfseg.h"
+#include "gcfseg_filters.h"
 #include "segment_output.h"
 
 #include <QRegularExpression>
@@ -27,9 +27,9 @@ const char *const kTargetEdgeLength = "targetEdgeLength";
 // refuses GCF weights there, so the refine filter does not offer them.
 QStringList weightChoices(bool withGcf = true)
 {
-    QStringList choices{"Unit (topology only)", "Cotangent (geometry)"};
+    QStringList choices{"Unit", "Cotangent"};
     if (withGcf)
-        choices << "GCF affinity (slow: the GCF metric)";
+        choices << "GCF affinity";
     return choices;
 }
 
@@ -44,7 +44,7 @@ const char *kRefineWeightsHelp =
     "whole component.)";
 QStringList profileFilterChoices()
 {
-    return {"Average of |second differences| (the paper)", "|Second difference| of the average"};
+    return {"Average of |second differences|", "|Second difference| of the average"};
 }
 
 const char *kReference =
@@ -58,13 +58,14 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, boo
         "filtered second differences peak (where the mesh narrows); 0: automatic, per component "
         "from the prominences of those peaks (the log lists them, with the k chosen). Ignored "
         "when thresholds are given."));
-    parameters.addParam(RichFloat(kWindow, 0.05f, "Filter window",
+    parameters.addParam(RichFloat(kWindow, Scalarm(0.05), "Filter window",
         "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
         "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
     parameters.addParam(RichEnum(kWeights, 0, weightChoices(gcfWeights), "Laplacian weights",
                                  gcfWeights ? kWeightsHelp : kRefineWeightsHelp));
     parameters.addParam(RichEnum(kProfileFilter, 0, profileFilterChoices(), "Profile filter",
-        "How the second differences of the sorted Fiedler vector are low-passed. The paper's filter "
+        "How the second differences of the sorted Fiedler vector are low-passed. The first, the "
+        "paper's filter, "
         "cuts where the mesh is narrowest; the other cuts at the ends of a neck."));
     parameters.addParam(RichBool(kSplitConnected, false, "Split into connected pieces",
         "Split every segment into edge-connected pieces (a band of the Fiedler vector can hold "
@@ -212,7 +213,7 @@ void addHomogeniseParameters(RichParameterList &parameters)
         "surface, creases and borders kept) and carry the labels back to this mesh's own vertices "
         "and faces by closest point: for meshes with long thin or very uneven triangles (CAD "
         "tessellations, adaptive refinement), which the method needs even. Not with GCF weights."));
-    parameters.addParam(RichFloat(kTargetEdgeLength, 0.0f, "Target edge length",
+    parameters.addParam(RichFloat(kTargetEdgeLength, Scalarm(0), "Target edge length",
         "Edge length of the remeshed copy in the mesh's unit; 0: that of an equilateral mesh with "
         "this mesh's area and vertex count, at most 2 % of the bounding-box diagonal."));
 }
@@ -234,7 +235,7 @@ void addFiedlerVectorParameters(RichParameterList &parameters)
         "Also colour the vertices with MeshLab's quality ramp."));
 }
 
-bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
                                                   vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -278,7 +279,7 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
     return true;
 }
 
-bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
                                             vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -315,7 +316,7 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     return true;
 }
 
-bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
                                             vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -336,7 +337,7 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
         status = gcfseg_get_fiedler_vector(handle.get(), field.data(), field.size());
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure("Fiedler vector", status));
-    writeVertexField(model, arrays, field, 0.0f, parameters.getBool(kColourByQuality));
+    writeVertexField(model, arrays, field, Scalarm(0), parameters.getBool(kColourByQuality));
     size_t components = 0;
     gcfseg_fiedler_component_count(handle.get(), &components);
     for (size_t c = 0; c < components; ++c) {
@@ -348,14 +349,14 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
         profile.sorted = profile.second_diff = profile.filtered = profile.thresholds = nullptr;
         profile.cut_positions = nullptr;
         if (gcfseg_get_fiedler_profile(handle.get(), c, &profile) == GCFSEG_OK)
-            Log(qUtf8Printable(QString("gcfseg: component %1: %2 vertices, lambda2 = %3, multiplicity %4")
+            logInfo(QString("gcfseg: component %1: %2 vertices, lambda2 = %3, multiplicity %4")
                                    .arg(c).arg(profile.n_vertices).arg(profile.lambda2, 0, 'g', 10)
-                                   .arg(profile.multiplicity)));
+                                   .arg(profile.multiplicity));
     }
     return true;
 }
 
-void FilterGcfsegPlugin::logFiedlerPeaks(gcfseg_mesh *handle)
+void GcfsegFilters::logFiedlerPeaks(gcfseg_mesh *handle)
 {
     size_t components = 0;
     if (gcfseg_fiedler_component_count(handle, &components) != GCFSEG_OK)

@@ -3,7 +3,7 @@
 #ifndef GCFSEG_MESHLAB_FIEDLER_FILTERS_H
 #define GCFSEG_MESHLAB_FIEDLER_FILTERS_H
 
-#include <common/filter_parameter/rich_parameter_list.h>
+#include "meshlab_api.h"
 #include <gcfseg.h>
 
 #include <QString>

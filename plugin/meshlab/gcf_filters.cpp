@@ -1,7 +1,7 @@
 #include "gcf_filters.h"
 
 #include "fiedler_filters.h"
-#include "filter_gcfseg.h"
+#include "gcfseg_filters.h"
 #include "segment_output.h"
 
 #include <algorithm>
@@ -32,8 +32,7 @@ QStringList initialMetricChoices()
 }
 QStringList modeChoices()
 {
-    return {"Auto (exact up to 1500 vertices per component)", "Exact (every vertex a source)",
-            "Landmarks (Nystrom)"};
+    return {"Auto", "Exact", "Landmarks"};
 }
 
 const char *kReference =
@@ -60,8 +59,8 @@ void addFlowParameters(RichParameterList &parameters, const gcfseg_gcf_params &d
     parameters.addParam(RichEnum(kInitialMetric, int(defaults.initial_metric), initialMetricChoices(),
                                  "Initial metric", kInitialMetricHelp));
     parameters.addParam(RichInt(kIterations, int(defaults.iterations), "Iterations", kIterationsHelp));
-    parameters.addParam(RichFloat(kTimeStep, float(defaults.time_step), "Time step", kTimeStepHelp));
-    parameters.addParam(RichFloat(kFeatureWeight, float(defaults.feature_weight), "Feature weight",
+    parameters.addParam(RichFloat(kTimeStep, Scalarm(defaults.time_step), "Time step", kTimeStepHelp));
+    parameters.addParam(RichFloat(kFeatureWeight, Scalarm(defaults.feature_weight), "Feature weight",
                                   kFeatureWeightHelp));
 }
 
@@ -169,16 +168,17 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
         "drop most (the log lists them, with the k chosen)."));
     addFlowParameters(parameters, defaults);
     parameters.addParam(RichEnum(kMode, int(defaults.mode), modeChoices(), "Metric",
-        "Exact: every vertex is a source (n flows; memory 8 n^2 bytes per component, refused when "
+        "Auto: exact up to 1500 vertices per component, landmarks above. Exact: every vertex is a "
+        "source (n flows; memory 8 n^2 bytes per component, refused when "
         "over the limit). Landmarks: flows from farthest-point landmarks only, the embedding "
-        "extended by Nystrom (for large meshes). Auto picks by size."));
+        "extended by Nystrom (for large meshes)."));
     parameters.addParam(RichInt(kLandmarks, int(defaults.landmarks), "Landmarks",
         "Landmarks per connected component in landmark mode; 0: 64."));
     parameters.addParam(RichInt(kFlowVertices, int(defaults.flow_vertices), "Flow resolution (vertices)",
         "Landmark mode: a component with more vertices runs its flows on an isotropic remesh of "
         "about this many vertices and carries the rows back (a 100k-vertex mesh then costs about "
         "what a 4k one does). 0: 4000; -1: always on the mesh itself; otherwise at least 200."));
-    parameters.addParam(RichFloat(kSigma, float(defaults.sigma), "Sigma",
+    parameters.addParam(RichFloat(kSigma, Scalarm(defaults.sigma), "Sigma",
         "Width of the Gaussian affinity exp(-d^2 / 2 sigma^2) in the mesh's length unit; "
         "0: per component, half the median of the metric over pairs of vertices. Landmark mode's "
         "uncut kernel uses the width that gives its landmarks exact mode's spectrum (0.8-0.95 sigma)."));
@@ -202,7 +202,7 @@ void addGcfDistanceParameters(RichParameterList &parameters)
         "Also colour the vertices with MeshLab's quality ramp."));
 }
 
-bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyGcfSegmentation(MeshDocument &document, const RichParameterList &parameters,
                                               vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -253,7 +253,7 @@ bool FilterGcfsegPlugin::applyGcfSegmentation(MeshDocument &document, const Rich
 }
 
 // The evidence behind GCF's automatic k, in the log.
-void FilterGcfsegPlugin::logGcfSpectra(gcfseg_mesh *handle)
+void GcfsegFilters::logGcfSpectra(gcfseg_mesh *handle)
 {
     size_t components = 0;
     if (gcfseg_gcf_component_count(handle, &components) != GCFSEG_OK)
@@ -285,7 +285,7 @@ void FilterGcfsegPlugin::logGcfSpectra(gcfseg_mesh *handle)
     });
 }
 
-bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,
                                           vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -306,7 +306,7 @@ bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichPara
     gcfseg_status status = gcfseg_gcf_distance(handle.get(), source, &params, field.data(), field.size());
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure(QString("GCF distance from vertex %1").arg(source), status));
-    writeVertexField(model, arrays, field, -1.0f, parameters.getBool(kColourByQuality));
+    writeVertexField(model, arrays, field, Scalarm(-1), parameters.getBool(kColourByQuality));
     double low = INFINITY, high = -INFINITY;
     size_t reached = 0;
     for (double value : field)
@@ -315,7 +315,7 @@ bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichPara
             high = std::max(high, value);
             ++reached;
         }
-    Log(qUtf8Printable(QString("gcfseg: GCF distance from vertex %1 (%2), %3 iterations: %4 of %5 "
+    logInfo(QString("gcfseg: GCF distance from vertex %1 (%2), %3 iterations: %4 of %5 "
                                "vertices reached, range [%6, %7]")
                            .arg(source)
                            .arg(fromSelection ? "the first selected vertex" : "the vertex index")
@@ -323,6 +323,6 @@ bool FilterGcfsegPlugin::applyGcfDistance(MeshDocument &document, const RichPara
                            .arg(reached)
                            .arg(arrays.vertexCount())
                            .arg(low, 0, 'g', 6)
-                           .arg(high, 0, 'g', 6)));
+                           .arg(high, 0, 'g', 6));
     return true;
 }

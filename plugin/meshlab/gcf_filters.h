@@ -4,7 +4,7 @@
 #ifndef GCFSEG_MESHLAB_GCF_FILTERS_H
 #define GCFSEG_MESHLAB_GCF_FILTERS_H
 
-#include <common/filter_parameter/rich_parameter_list.h>
+#include "meshlab_api.h"
 
 #include <QString>
 

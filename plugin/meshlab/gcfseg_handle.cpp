@@ -18,6 +18,21 @@ bool forwardProgress(void *userData, float fraction, const char *stage)
     }
 }
 
+// MeshLab's coordinates as they are stored (float in MeshLab 2020.09's Debian build, double in
+// pymeshlab's 2025.07), so the library sees exactly the positions MeshLab holds. One of the two
+// is unused in each build.
+[[gnu::unused]] gcfseg_status newGcfsegMesh(const float *positions, size_t n, const uint32_t *triangles, size_t m,
+                            gcfseg_mesh **out)
+{
+    return gcfseg_mesh_new_float(positions, n, triangles, m, out);
+}
+
+[[gnu::unused]] gcfseg_status newGcfsegMesh(const double *positions, size_t n, const uint32_t *triangles, size_t m,
+                            gcfseg_mesh **out)
+{
+    return gcfseg_mesh_new(positions, n, triangles, m, out);
+}
+
 }  // namespace
 
 QString gcfsegFailure(const QString &what, gcfseg_status status)
@@ -47,9 +62,8 @@ bool gcfsegAbiMatches(QString &error)
 GcfsegHandle newGcfsegHandle(const MeshArrays &arrays, vcg::CallBackPos *cb, QString &error)
 {
     gcfseg_mesh *raw = nullptr;
-    gcfseg_status status =
-        gcfseg_mesh_new_float(arrays.positions.data(), arrays.vertexCount(), arrays.triangles.data(),
-                              arrays.faceCount(), &raw);
+    gcfseg_status status = newGcfsegMesh(arrays.positions.data(), arrays.vertexCount(),
+                                         arrays.triangles.data(), arrays.faceCount(), &raw);
     GcfsegHandle handle(raw);
     if (status != GCFSEG_OK) {
         error = gcfsegFailure("the mesh was rejected", status);

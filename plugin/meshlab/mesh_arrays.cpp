@@ -17,7 +17,7 @@ std::vector<uint32_t> denseVertexIndices(CMeshO &mesh, MeshArrays &arrays)
         dense[i] = uint32_t(arrays.vertices.size());
         arrays.vertices.push_back(&v);
         for (int axis = 0; axis < 3; ++axis)
-            arrays.positions.push_back(float(v.P()[axis]));
+            arrays.positions.push_back(v.P()[axis]);
     }
     return dense;
 }
@@ -49,5 +49,5 @@ bool sameGeometry(const MeshArrays &a, const MeshArrays &b)
 {
     // memcmp rather than ==: a NaN coordinate must compare equal to itself.
     return a.positions.size() == b.positions.size() && a.triangles == b.triangles &&
-           std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(float)) == 0;
+           std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Scalarm)) == 0;
 }

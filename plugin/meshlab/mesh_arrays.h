@@ -2,7 +2,7 @@
 #ifndef GCFSEG_MESHLAB_MESH_ARRAYS_H
 #define GCFSEG_MESHLAB_MESH_ARRAYS_H
 
-#include <common/ml_mesh_type.h>
+#include "meshlab_api.h"
 
 #include <cstdint>
 #include <vector>
@@ -11,7 +11,7 @@
 // arrays hold the live elements only, densely numbered, and `vertices` / `faces` lead from a
 // dense index back to MeshLab's element.
 struct MeshArrays {
-    std::vector<float> positions;     // x, y, z per live vertex, as MeshLab stores them
+    std::vector<Scalarm> positions;   // x, y, z per live vertex, as MeshLab stores them
     std::vector<uint32_t> triangles;  // three dense vertex indices per live face
     std::vector<CVertexO *> vertices;
     std::vector<CFaceO *> faces;

@@ -17,7 +17,7 @@ vcg::Color4b segmentColour(uint32_t label, size_t count)
     return vcg::Color4b::Scatter(int(count), int(label));
 }
 
-float segmentQuality(uint32_t label) { return label == GCFSEG_NO_LABEL ? -1.0f : float(label); }
+Scalarm segmentQuality(uint32_t label) { return label == GCFSEG_NO_LABEL ? Scalarm(-1) : Scalarm(label); }
 
 }  // namespace
 
@@ -79,27 +79,27 @@ bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays
         }
         cm.Tr = model.cm.Tr;
         vcg::tri::UpdateSelection<CMeshO>::Clear(cm);
-        layer->UpdateBoxAndNormals();
+        updateBoxAndNormalsOf(*layer);
         added.push_back(SegmentLayer{label, layer->label(), size_t(cm.vn), size_t(cm.fn)});
     }
     return true;
 }
 
 void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vector<double> &field,
-                      float fill, bool colour)
+                      Scalarm fill, bool colour)
 {
     model.updateDataMask(MeshModel::MM_VERTQUALITY | (colour ? MeshModel::MM_VERTCOLOR : 0));
     for (size_t v = 0; v < arrays.vertexCount(); ++v)
-        arrays.vertices[v]->Q() = std::isfinite(field[v]) ? float(field[v]) : fill;
+        arrays.vertices[v]->Q() = std::isfinite(field[v]) ? Scalarm(field[v]) : fill;
     if (!colour)
         return;
     // The ramp spans the field's own values, so that `fill` (a vertex the field does not
     // reach) does not squeeze the colours of the others.
-    float low = INFINITY, high = -INFINITY;
+    Scalarm low = INFINITY, high = -INFINITY;
     for (double value : field)
         if (std::isfinite(value)) {
-            low = std::min(low, float(value));
-            high = std::max(high, float(value));
+            low = std::min(low, Scalarm(value));
+            high = std::max(high, Scalarm(value));
         }
     if (low <= high)
         vcg::tri::UpdateColor<CMeshO>::PerVertexQualityRamp(model.cm, low, high);

@@ -5,7 +5,7 @@
 #include "gcfseg_handle.h"
 #include "mesh_arrays.h"
 
-#include <common/meshmodel.h>
+#include "meshlab_api.h"
 
 // MeshLab's mask of what writeSegmentation changes (the filters' postCondition).
 int segmentationOutputMask();
@@ -34,6 +34,6 @@ bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays
 // vertex the field does not cover) becomes `fill`. With `colour`, vertices are also coloured by
 // MeshLab's quality ramp over the field's finite values.
 void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vector<double> &field,
-                      float fill, bool colour);
+                      Scalarm fill, bool colour);
 
 #endif

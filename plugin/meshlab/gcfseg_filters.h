@@ -1,27 +1,23 @@
-// gcfseg's MeshLab filter plugin: spectral segmentation in MeshLab's Filters menu and in
-// meshlabserver scripts. The plugin converts MeshLab's mesh to the C API's arrays, calls
-// libgcfseg, and writes the results back; it holds no mathematics of its own.
-#ifndef GCFSEG_MESHLAB_FILTER_GCFSEG_H
-#define GCFSEG_MESHLAB_FILTER_GCFSEG_H
+// gcfseg's MeshLab filters, independent of MeshLab's plugin interface: their names,
+// descriptions, parameters, and the apply functions that convert MeshLab's mesh to the C API's
+// arrays, call libgcfseg and write the results back (no mathematics of their own). The plugin
+// classes of each MeshLab version (meshlab2020/, meshlab2025/) forward to one GcfsegFilters.
+#ifndef GCFSEG_MESHLAB_GCFSEG_FILTERS_H
+#define GCFSEG_MESHLAB_GCFSEG_FILTERS_H
 
 #include "gcfseg_handle.h"
 #include "mesh_arrays.h"
-
-#include <common/interfaces.h>
+#include "meshlab_api.h"
 
 #include <functional>
 #include <map>
+#include <vector>
 
-class FilterGcfsegPlugin : public QObject, public MeshFilterInterface
+class GcfsegFilters
 {
-    Q_OBJECT
-    MESHLAB_PLUGIN_IID_EXPORTER(MESH_FILTER_INTERFACE_IID)
-    Q_INTERFACES(MeshFilterInterface)
-
 public:
-    // One id per menu entry: a new filter needs an id, a row in each switch of
-    // filter_gcfseg.cpp, and its parameters and apply function (fiedler_filters.cpp,
-    // gcf_filters.cpp).
+    // One id per filter: a new filter needs an id, a row in each switch of gcfseg_filters.cpp,
+    // and its parameters and apply function (fiedler_filters.cpp, gcf_filters.cpp).
     enum FilterId {
         FP_FIEDLER_SEGMENTATION,
         FP_FIEDLER_REFINE,
@@ -29,24 +25,34 @@ public:
         FP_GCF_SEGMENTATION,
         FP_GCF_DISTANCE,
     };
+    static std::vector<FilterId> all();
 
-    FilterGcfsegPlugin();
+    // The menu entry (also what .mlx scripts name); pymeshlab's name for apply_filter.
+    static QString name(FilterId id);
+    static QString pythonName(FilterId id);
+    static QString info(FilterId id);
+    // True for the segmentations (colour and quality), false for the quality fields.
+    static bool colours(FilterId id);
+    // MeshModel::MM_* masks: what the filter needs, which data it enables, what it changes.
+    static int preconditions(FilterId id);
+    static int requirements(FilterId id);
+    static int postcondition(FilterId id);
+    static void addParameters(FilterId id, RichParameterList &parameters);
 
-    QString pluginName() const override;
-    QString filterName(FilterIDType filter) const override;
-    QString filterInfo(FilterIDType filter) const override;
-    FilterClass getClass(QAction *action) override;
-    FILTER_ARITY filterArity(QAction *action) const override;
-    int getPreConditions(QAction *action) const override;
-    int getRequirements(QAction *action) override;
-    int postCondition(QAction *action) const override;
-    void initParameterSet(QAction *action, MeshModel &model, RichParameterList &parameters) override;
-    bool applyFilter(QAction *action, MeshDocument &document, const RichParameterList &parameters,
-                     vcg::CallBackPos *cb) override;
+    // Receives every log line; `warning` for MeshLab's warning level.
+    using LogSink = std::function<void(bool warning, const QString &text)>;
+    explicit GcfsegFilters(LogSink sink) : sink_(std::move(sink)) {}
 
-    // The last segmentation of a mesh (Fiedler or GCF), kept for "Refine Selected Segment": the C API refines
-    // the segmentation a handle holds and has no way to be handed labels from outside, so the
-    // handle that made them is kept with the geometry it was made from.
+    // Runs the filter on the current mesh. Never throws: false with lastError() set (and
+    // logged as a warning) when the library, the mesh or a parameter refuses, or on an
+    // exception (out of memory copying the mesh); the plugin class reports it MeshLab's way.
+    bool apply(FilterId id, MeshDocument &document, const RichParameterList &parameters,
+               vcg::CallBackPos *cb);
+    const QString &lastError() const { return lastError_; }
+
+    // The last segmentation of a mesh (Fiedler or GCF), kept for "Refine Selected Segment": the
+    // C API refines the segmentation a handle holds and has no way to be handed labels from
+    // outside, so the handle that made them is kept with the geometry it was made from.
     struct CachedSegmentation {
         MeshArrays arrays;
         GcfsegHandle handle;
@@ -63,11 +69,13 @@ private:
                               vcg::CallBackPos *cb);
     bool applyGcfDistance(MeshDocument &document, const RichParameterList &parameters,
                           vcg::CallBackPos *cb);
-    bool dispatch(FilterIDType id, MeshDocument &document, const RichParameterList &parameters,
+    bool dispatch(FilterId id, MeshDocument &document, const RichParameterList &parameters,
                   vcg::CallBackPos *cb);
 
-    // Sets MeshLab's error message (shown in the GUI's dialog) and logs it as a warning
-    // (meshlabserver prints the log, not the message). Returns false, for `return fail(...)`.
+    void logInfo(const QString &text) const { sink_(false, text); }
+    void logWarning(const QString &text) const { sink_(true, text); }
+    // Keeps the message for lastError() and logs it as a warning (meshlabserver and pymeshlab
+    // print the log, not only the message). Returns false, for `return fail(...)`.
     bool fail(const QString &message);
     // The handle of this mesh's last segmentation when the mesh is unchanged since, its progress
     // routed to `cb`; else null. It keeps the GCF metric, so GCF calls with other k, sigma,
@@ -92,6 +100,8 @@ private:
     // (gcfseg_get_fiedler_peaks): the automatic k and the ranked peak prominences.
     void logFiedlerPeaks(gcfseg_mesh *handle);
 
+    LogSink sink_;
+    QString lastError_;
     std::map<int, CachedSegmentation> cache_;  // by MeshModel::id()
 };
 

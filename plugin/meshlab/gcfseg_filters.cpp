@@ -1,4 +1,4 @@
-#include "filter_gcfseg.h"
+#include "gcfseg_filters.h"
 
 #include "fiedler_filters.h"
 #include "gcf_filters.h"
@@ -8,21 +8,16 @@
 #include <exception>
 #include <new>
 
-FilterGcfsegPlugin::FilterGcfsegPlugin()
+std::vector<GcfsegFilters::FilterId> GcfsegFilters::all()
 {
-    typeList << FP_FIEDLER_SEGMENTATION << FP_FIEDLER_REFINE << FP_FIEDLER_VECTOR << FP_GCF_SEGMENTATION
-             << FP_GCF_DISTANCE;
-    for (FilterIDType id : types())
-        actionList << new QAction(filterName(id), this);
+    return {FP_FIEDLER_SEGMENTATION, FP_FIEDLER_REFINE, FP_FIEDLER_VECTOR, FP_GCF_SEGMENTATION, FP_GCF_DISTANCE};
 }
-
-QString FilterGcfsegPlugin::pluginName() const { return "FilterGcfseg"; }
 
 // The menu entries. "(gcfseg)" tells the user which plugin a filter comes from, and the names
 // are what .mlx scripts refer to: do not rename them lightly.
-QString FilterGcfsegPlugin::filterName(FilterIDType filter) const
+QString GcfsegFilters::name(FilterId id)
 {
-    switch (filter) {
+    switch (id) {
     case FP_FIEDLER_SEGMENTATION: return "Fiedler Segmentation (gcfseg)";
     case FP_FIEDLER_REFINE: return "Refine Selected Segment (gcfseg Fiedler)";
     case FP_FIEDLER_VECTOR: return "Fiedler Vector to Vertex Quality (gcfseg)";
@@ -32,9 +27,23 @@ QString FilterGcfsegPlugin::filterName(FilterIDType filter) const
     return "Unknown gcfseg filter";
 }
 
-QString FilterGcfsegPlugin::filterInfo(FilterIDType filter) const
+// pymeshlab's names (MeshLab 2025.07's pythonFilterName): its verbs and word order, as in
+// compute_segmentation_*, compute_scalar_by_*_per_vertex. Python scripts call them: keep them.
+QString GcfsegFilters::pythonName(FilterId id)
 {
-    switch (filter) {
+    switch (id) {
+    case FP_FIEDLER_SEGMENTATION: return "compute_segmentation_fiedler";
+    case FP_FIEDLER_REFINE: return "compute_segmentation_fiedler_refine_selected";
+    case FP_FIEDLER_VECTOR: return "compute_scalar_by_fiedler_vector_per_vertex";
+    case FP_GCF_SEGMENTATION: return "compute_segmentation_gcf";
+    case FP_GCF_DISTANCE: return "compute_scalar_by_gcf_distance_per_vertex";
+    }
+    return "unknown_gcfseg_filter";
+}
+
+QString GcfsegFilters::info(FilterId id)
+{
+    switch (id) {
     case FP_FIEDLER_SEGMENTATION: return fiedlerSegmentationInfo();
     case FP_FIEDLER_REFINE: return fiedlerRefineInfo();
     case FP_FIEDLER_VECTOR: return fiedlerVectorInfo();
@@ -44,49 +53,36 @@ QString FilterGcfsegPlugin::filterInfo(FilterIDType filter) const
     return "Unknown gcfseg filter";
 }
 
-// Segmentations colour the mesh and write quality: they appear under "Color Creation and
-// Processing" and "Quality Measure and Computations"; the Fiedler vector and the GCF distance
-// are quality fields.
-MeshFilterInterface::FilterClass FilterGcfsegPlugin::getClass(QAction *action)
+// Segmentations colour the mesh and write quality: MeshLab lists them under "Color Creation
+// and Processing" and "Quality Measure and Computations"; the Fiedler vector and the GCF
+// distance are quality fields only.
+bool GcfsegFilters::colours(FilterId id)
 {
-    switch (ID(action)) {
-    case FP_FIEDLER_SEGMENTATION:
-    case FP_FIEDLER_REFINE:
-    case FP_GCF_SEGMENTATION: return FilterClass(FaceColoring | Quality);
-    case FP_FIEDLER_VECTOR:
-    case FP_GCF_DISTANCE: return Quality;
-    }
-    return Quality;
+    return id == FP_FIEDLER_SEGMENTATION || id == FP_FIEDLER_REFINE || id == FP_GCF_SEGMENTATION;
 }
 
-MeshFilterInterface::FILTER_ARITY FilterGcfsegPlugin::filterArity(QAction *) const { return SINGLE_MESH; }
-
-// Greys the entries out for point clouds; applyFilter still refuses a faceless mesh itself,
-// since meshlabserver does not check preconditions.
-int FilterGcfsegPlugin::getPreConditions(QAction *action) const
+// Greys the entries out for point clouds; apply still refuses a faceless mesh itself, since
+// meshlabserver and pymeshlab do not check preconditions.
+int GcfsegFilters::preconditions(FilterId id)
 {
-    if (ID(action) == FP_FIEDLER_REFINE)
+    if (id == FP_FIEDLER_REFINE)
         return MeshModel::MM_FACENUMBER | MeshModel::MM_FACEFLAGSELECT;
     return MeshModel::MM_FACENUMBER;
 }
 
-int FilterGcfsegPlugin::getRequirements(QAction *action)
+int GcfsegFilters::requirements(FilterId id)
 {
-    if (ID(action) == FP_FIEDLER_VECTOR || ID(action) == FP_GCF_DISTANCE)
-        return MeshModel::MM_VERTQUALITY;
-    return segmentationOutputMask();
+    return colours(id) ? segmentationOutputMask() : int(MeshModel::MM_VERTQUALITY);
 }
 
-int FilterGcfsegPlugin::postCondition(QAction *action) const
+int GcfsegFilters::postcondition(FilterId id)
 {
-    if (ID(action) == FP_FIEDLER_VECTOR || ID(action) == FP_GCF_DISTANCE)
-        return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
-    return segmentationOutputMask();
+    return colours(id) ? segmentationOutputMask() : MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
 }
 
-void FilterGcfsegPlugin::initParameterSet(QAction *action, MeshModel &, RichParameterList &parameters)
+void GcfsegFilters::addParameters(FilterId id, RichParameterList &parameters)
 {
-    switch (ID(action)) {
+    switch (id) {
     case FP_FIEDLER_SEGMENTATION: addFiedlerSegmentationParameters(parameters); break;
     case FP_FIEDLER_REFINE: addFiedlerRefineParameters(parameters); break;
     case FP_FIEDLER_VECTOR: addFiedlerVectorParameters(parameters); break;
@@ -95,10 +91,10 @@ void FilterGcfsegPlugin::initParameterSet(QAction *action, MeshModel &, RichPara
     }
 }
 
-bool FilterGcfsegPlugin::applyFilter(QAction *action, MeshDocument &document,
-                                     const RichParameterList &parameters, vcg::CallBackPos *cb)
+bool GcfsegFilters::apply(FilterId id, MeshDocument &document, const RichParameterList &parameters,
+                          vcg::CallBackPos *cb)
 {
-    errorMessage.clear();
+    lastError_.clear();
     QString error;
     if (!gcfsegAbiMatches(error))
         return fail(error);
@@ -107,7 +103,7 @@ bool FilterGcfsegPlugin::applyFilter(QAction *action, MeshDocument &document,
     // libgcfseg never throws, but copying a large mesh can run out of memory, and an
     // exception escaping a plugin would take MeshLab down with it.
     try {
-        return dispatch(ID(action), document, parameters, cb);
+        return dispatch(id, document, parameters, cb);
     } catch (const std::bad_alloc &) {
         return fail("out of memory while copying the mesh for gcfseg");
     } catch (const std::exception &e) {
@@ -117,8 +113,8 @@ bool FilterGcfsegPlugin::applyFilter(QAction *action, MeshDocument &document,
     }
 }
 
-bool FilterGcfsegPlugin::dispatch(FilterIDType id, MeshDocument &document,
-                                  const RichParameterList &parameters, vcg::CallBackPos *cb)
+bool GcfsegFilters::dispatch(FilterId id, MeshDocument &document, const RichParameterList &parameters,
+                             vcg::CallBackPos *cb)
 {
     switch (id) {
     case FP_FIEDLER_SEGMENTATION: return applyFiedlerSegmentation(document, parameters, cb);
@@ -130,14 +126,14 @@ bool FilterGcfsegPlugin::dispatch(FilterIDType id, MeshDocument &document,
     return fail("unknown gcfseg filter");
 }
 
-bool FilterGcfsegPlugin::fail(const QString &message)
+bool GcfsegFilters::fail(const QString &message)
 {
-    errorMessage = message;
-    Log(GLLogStream::WARNING, qUtf8Printable("gcfseg: " + message));
+    lastError_ = message;
+    logWarning("gcfseg: " + message);
     return false;
 }
 
-gcfseg_mesh *FilterGcfsegPlugin::cachedHandle(MeshModel &model, const MeshArrays &arrays,
+gcfseg_mesh *GcfsegFilters::cachedHandle(MeshModel &model, const MeshArrays &arrays,
                                              vcg::CallBackPos *cb, QString &error)
 {
     auto cached = cache_.find(model.id());
@@ -147,7 +143,7 @@ gcfseg_mesh *FilterGcfsegPlugin::cachedHandle(MeshModel &model, const MeshArrays
     return setGcfsegProgress(handle, cb, error) ? handle : nullptr;
 }
 
-void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation &segmentation)
+void GcfsegFilters::logSegmentSizes(const QString &what, const Segmentation &segmentation)
 {
     std::vector<size_t> sizes(segmentation.count, 0);
     for (uint32_t label : segmentation.faceLabels)
@@ -156,19 +152,19 @@ void FilterGcfsegPlugin::logSegmentSizes(const QString &what, const Segmentation
     QStringList parts;
     for (size_t size : sizes)
         parts << QString::number(size);
-    Log(qUtf8Printable(QString("gcfseg: %1: %2 segments, faces per segment: %3")
+    logInfo(QString("gcfseg: %1: %2 segments, faces per segment: %3")
                            .arg(what)
                            .arg(segmentation.count)
-                           .arg(parts.join(" "))));
+                           .arg(parts.join(" ")));
 }
 
-void FilterGcfsegPlugin::logWarnings(const gcfseg_mesh *handle)
+void GcfsegFilters::logWarnings(const gcfseg_mesh *handle)
 {
-    for (const QString &warning : gcfsegWarnings(handle))
-        Log(GLLogStream::WARNING, "%s", qUtf8Printable("gcfseg: warning: " + warning));
+    for (const QString &text : gcfsegWarnings(handle))
+        logWarning("gcfseg: warning: " + text);
 }
 
-bool FilterGcfsegPlugin::addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
+bool GcfsegFilters::addLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                                    const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
                                    QString &error)
 {
@@ -176,25 +172,23 @@ bool FilterGcfsegPlugin::addLayers(MeshDocument &document, MeshModel &model, con
     if (!addSegmentLayers(document, model, arrays, handle, labels, added, error))
         return false;
     for (const SegmentLayer &layer : added)
-        Log(qUtf8Printable(QString("gcfseg: layer \"%1\": segment %2, %3 vertices, %4 faces")
+        logInfo(QString("gcfseg: layer \"%1\": segment %2, %3 vertices, %4 faces")
                                .arg(layer.name)
                                .arg(layer.segment)
                                .arg(qulonglong(layer.vertices))
-                               .arg(qulonglong(layer.faces))));
+                               .arg(qulonglong(layer.faces)));
     return true;
 }
 
-MESHLAB_PLUGIN_NAME_EXPORTER(FilterGcfsegPlugin)
-
-void FilterGcfsegPlugin::logComponents(size_t components, const std::function<QString(size_t)> &line)
+void GcfsegFilters::logComponents(size_t components, const std::function<QString(size_t)> &line)
 {
     const size_t shown = std::min<size_t>(components, 10);
     for (size_t c = 0; c < shown; ++c) {
         const QString text = line(c);
         if (text.isEmpty())
             return;
-        Log(qUtf8Printable(text));
+        logInfo(text);
     }
     if (components > shown)
-        Log(qUtf8Printable(QString("gcfseg: (%1 more components not listed)").arg(components - shown)));
+        logInfo(QString("gcfseg: (%1 more components not listed)").arg(components - shown));
 }

@@ -14,17 +14,22 @@
 #    (default: the pymeshlab wheel's pymeshlab/lib). The binary must match that build: double
 #    scalars (MESHLAB_SCALAR), the MeshLab version string (MESHLAB_VERSION; MeshLab refuses a
 #    plugin of another version or precision), libstdc++'s new ABI (_GLIBCXX_USE_CXX11_ABI=1,
-#    the default of g++ >= 5). libgcfseg.so is copied beside the plugin, found through
-#    RUNPATH $ORIGIN (or $ORIGIN/.. when it lies one directory up, beside MeshLab's plugins
-#    directory).
+#    the default of g++ >= 5; the wheel's libmeshlab-common.so exports std::__cxx11 symbols,
+#    built by GCC 11.4 on Ubuntu 22.04). Qt: Debian's 5.15.x headers, the wheel's 5.15.2
+#    libraries; QPluginLoader requires the same major and minor version, not the same patch
+#    release. libgcfseg.so is copied beside the plugin, found through RUNPATH $ORIGIN (or
+#    $ORIGIN/.. when it lies one directory up, beside MeshLab's plugins directory).
 #
 # Environment:
 #   GCFSEG_PYTHON          Python with pymeshlab, to find the wheel; default <repo>/.venv/bin/python
 #   GCFSEG_MESHLAB_LIB     directory of libmeshlab-common.so and libQt5*.so.5 instead of the wheel's
-#                          (e.g. an unpacked MeshLab 2025.07 AppImage's usr/lib)
-#   GCFSEG_MESHLAB_SCALAR  double (pymeshlab; default) or float (MeshLab's default GUI build)
+#                          (one directory holding both, or symlinks to them)
+#   GCFSEG_MESHLAB_SCALAR  double (pymeshlab, a double-precision MeshLab; default) or float (a MeshLab
+#                          built with CMake's default, MESHLAB_BUILD_WITH_DOUBLE_SCALAR=OFF)
 #   GCFSEG_PLUGIN_BUILD    build directory; default <repo>/build/meshlab2025-plugin (git-ignored)
-# Needs: cargo, g++, curl, xz-utils, qtbase5-dev libglew-dev libeigen3-dev.
+#   GCFSEG_BUILD_JOBS      compilers run at once; default: the number of cores
+# Needs: cargo, g++, curl, xz-utils, qtbase5-dev libglew-dev libeigen3-dev
+# (tests/run_pymeshlab_plugin_tests.sh installs them as root).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 HERE="$ROOT/plugin/meshlab"
@@ -96,7 +101,7 @@ SOURCES=("$HERE/meshlab2025/filter_gcfseg.cpp" "$BUILD/moc_filter_gcfseg.cpp" "$
     "$HERE/fiedler_filters.cpp" "$HERE/gcf_filters.cpp" "$HERE/gcfseg_handle.cpp" "$HERE/mesh_arrays.cpp"
     "$HERE/segment_output.cpp")
 # One compiler per core; every build compiles all (a minute or two), no stale objects.
-printf '%s\n' "${SOURCES[@]}" | xargs -P "$(nproc)" -I{} sh -c \
+printf '%s\n' "${SOURCES[@]}" | xargs -P "${GCFSEG_BUILD_JOBS:-$(nproc)}" -I{} sh -c \
     'g++ "$@" -c "{}" -o "'"$BUILD"'/$(basename "{}" .cpp).o" || exit 255' _ "${CXXFLAGS[@]}" >&2
 
 OBJECTS=()

@@ -8,6 +8,7 @@
 #   GCFSEG_MESHLAB_SOURCE  unpacked MeshLab source; default: fetched into
 #                          ${XDG_CACHE_HOME:-~/.cache}/gcfseg-meshlab (outside the repository)
 #   GCFSEG_PLUGIN_BUILD    CMake build directory; default: <repo>/build/meshlab-plugin (git-ignored)
+#   GCFSEG_BUILD_JOBS      compilers run at once; default: the number of cores
 # Needs: cargo, cmake, a C++ compiler, qtbase5-dev libqt5opengl5-dev libglew-dev libeigen3-dev,
 # dpkg-dev and a deb-src entry for apt-get source, and MeshLab 2020.09 installed (its
 # libmeshlab-common.so is linked). tests/run_plugin_tests.sh installs all of it as root.
@@ -43,5 +44,5 @@ echo "MeshLab source: $SOURCE" >&2
 
 cmake -S "$ROOT/plugin/meshlab" -B "$BUILD" -DMESHLAB_SOURCE_DIR="$SOURCE" \
     -DGCFSEG_LIBRARY="$ROOT/target/release/libgcfseg.so" >&2
-cmake --build "$BUILD" -j "$(nproc)" >&2
+cmake --build "$BUILD" -j "${GCFSEG_BUILD_JOBS:-$(nproc)}" >&2
 echo "$BUILD/libfilter_gcfseg.so"

@@ -10,26 +10,27 @@
 
 namespace {
 
-// Parameter names: what .mlx scripts set (every one of them must be given there).
+// Parameter names: what .mlx scripts set (every one of them must be given there) and, in
+// MeshLab 2025.07, pymeshlab's keywords (meshlab_api.h).
 const char *const kK = "k";
 const char *const kWindow = "window";
 const char *const kWeights = "weights";
-const char *const kProfileFilter = "profileFilter";
-const char *const kSplitConnected = "splitConnected";
+const char *const kProfileFilter = GCFSEG_BY_API("profileFilter", "filter");
+const char *const kSplitConnected = GCFSEG_BY_API("splitConnected", "split_connected");
 const char *const kThresholds = "thresholds";
-const char *const kSegmentLayers = "segmentLayers";
-const char *const kColourByQuality = "colourByQuality";
+const char *const kSegmentLayers = GCFSEG_BY_API("segmentLayers", "segment_layers");
+const char *const kColourByQuality = GCFSEG_BY_API("colourByQuality", "colour_by_quality");
 const char *const kHomogenise = "homogenise";
-const char *const kTargetEdgeLength = "targetEdgeLength";
+const char *const kTargetEdgeLength = GCFSEG_BY_API("targetEdgeLength", "target_edge_length");
 
 // Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter). Refining works
 // on the Laplacian of one segment's faces, which the GCF affinity does not give: the library
 // refuses GCF weights there, so the refine filter does not offer them.
 QStringList weightChoices(bool withGcf = true)
 {
-    QStringList choices{"Unit", "Cotangent"};
+    QStringList choices{GCFSEG_BY_API("Unit", "unit"), GCFSEG_BY_API("Cotangent", "cotangent")};
     if (withGcf)
-        choices << "GCF affinity";
+        choices << GCFSEG_BY_API("GCF affinity", "gcf");
     return choices;
 }
 
@@ -44,7 +45,8 @@ const char *kRefineWeightsHelp =
     "whole component.)";
 QStringList profileFilterChoices()
 {
-    return {"Average of |second differences|", "|Second difference| of the average"};
+    return {GCFSEG_BY_API("Average of |second differences|", "absolute_then_average"),
+            GCFSEG_BY_API("|Second difference| of the average", "average_then_absolute")};
 }
 
 const char *kReference =
@@ -291,15 +293,23 @@ bool GcfsegFilters::applyFiedlerRefine(MeshDocument &document, const RichParamet
     if (cached == cache_.end())
         return fail("this mesh has no gcfseg segmentation to refine: apply \"Fiedler Segmentation "
                     "(gcfseg)\" or \"GCF Segmentation (gcfseg)\" first");
+    // The segmentation kept for this mesh must be of its current geometry and the one it shows:
+    // the mesh or its face quality may have changed since, and in pymeshlab the meshes of
+    // different MeshSets share ids.
     MeshArrays arrays = meshArraysOf(model.cm);
-    if (!sameGeometry(arrays, cached->second.arrays))
-        return fail("the mesh changed since its last gcfseg segmentation: apply \"Fiedler "
-                    "Segmentation (gcfseg)\" or \"GCF Segmentation (gcfseg)\" again");
     gcfseg_mesh *handle = cached->second.handle.get();
     Segmentation before;
     uint32_t segment = 0;
-    if (!readSegmentation(handle, arrays, before, error) || !selectedSegment(arrays, before, segment, error) ||
-        !setGcfsegProgress(handle, cb, error))
+    const QString notShown = "this mesh does not show its last gcfseg segmentation (the mesh or its face "
+                             "quality changed since): apply \"Fiedler Segmentation (gcfseg)\" or \"GCF "
+                             "Segmentation (gcfseg)\" again";
+    if (!sameGeometry(arrays, cached->second.arrays))
+        return fail(notShown);
+    if (!readSegmentation(handle, arrays, before, error))
+        return fail(error);
+    if (!showsSegmentation(model, arrays, before))
+        return fail(notShown);
+    if (!selectedSegment(arrays, before, segment, error) || !setGcfsegProgress(handle, cb, error))
         return fail(error);
     gcfseg_status status = gcfseg_fiedler_refine(handle, segment, &choice.params);
     if (status != GCFSEG_OK)

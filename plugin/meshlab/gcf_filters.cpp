@@ -10,29 +10,31 @@
 
 namespace {
 
-// Parameter names: what .mlx scripts set (every one of them must be given there).
+// Parameter names: what .mlx scripts set (every one of them must be given there) and, in
+// MeshLab 2025.07, pymeshlab's keywords (meshlab_api.h).
 const char *const kK = "k";
-const char *const kInitialMetric = "initialMetric";
+const char *const kInitialMetric = GCFSEG_BY_API("initialMetric", "initial_metric");
 const char *const kMode = "mode";
 const char *const kLandmarks = "landmarks";
-const char *const kFlowVertices = "flowVertices";
+const char *const kFlowVertices = GCFSEG_BY_API("flowVertices", "flow_vertices");
 const char *const kIterations = "iterations";
-const char *const kTimeStep = "timeStep";
+const char *const kTimeStep = GCFSEG_BY_API("timeStep", "time_step");
 const char *const kSigma = "sigma";
-const char *const kFeatureWeight = "featureWeight";
-const char *const kSplitConnected = "splitConnected";
-const char *const kSegmentLayers = "segmentLayers";
+const char *const kFeatureWeight = GCFSEG_BY_API("featureWeight", "feature_weight");
+const char *const kSplitConnected = GCFSEG_BY_API("splitConnected", "split_connected");
+const char *const kSegmentLayers = GCFSEG_BY_API("segmentLayers", "segment_layers");
 const char *const kVertex = "vertex";
-const char *const kColourByQuality = "colourByQuality";
+const char *const kColourByQuality = GCFSEG_BY_API("colourByQuality", "colour_by_quality");
 
 // Enum positions are the C API's values (gcfseg_initial_metric, gcfseg_metric_mode).
 QStringList initialMetricChoices()
 {
-    return {"Geodesic (heat method)", "Graph (Dijkstra)", "Euclidean", "GPS (Laplace eigenfunctions)"};
+    return {GCFSEG_BY_API("Geodesic (heat method)", "heat"), GCFSEG_BY_API("Graph (Dijkstra)", "dijkstra"),
+            GCFSEG_BY_API("Euclidean", "euclidean"), GCFSEG_BY_API("GPS (Laplace eigenfunctions)", "gps")};
 }
 QStringList modeChoices()
 {
-    return {"Auto", "Exact", "Landmarks"};
+    return {GCFSEG_BY_API("Auto", "auto"), GCFSEG_BY_API("Exact", "exact"), GCFSEG_BY_API("Landmarks", "landmark")};
 }
 
 const char *kReference =

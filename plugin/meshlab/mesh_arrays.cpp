@@ -30,8 +30,13 @@ void copyLiveFaces(CMeshO &mesh, const std::vector<uint32_t> &dense, MeshArrays 
         if (f.IsD())
             continue;
         arrays.faces.push_back(&f);
-        for (int corner = 0; corner < 3; ++corner)
-            arrays.triangles.push_back(dense[size_t(vcg::tri::Index(mesh, f.V(corner)))]);
+        // A corner on a deleted vertex, or on none of the mesh's vertices (a reader that let an
+        // out-of-range index through), becomes UINT32_MAX, which gcfseg_mesh_new rejects naming
+        // the face; it is never read out of `dense`.
+        for (int corner = 0; corner < 3; ++corner) {
+            const size_t index = size_t(vcg::tri::Index(mesh, f.V(corner)));
+            arrays.triangles.push_back(index < dense.size() ? dense[index] : UINT32_MAX);
+        }
     }
 }
 

@@ -19,6 +19,17 @@
 
 #include <wrap/callback.h>
 
+// Parameter names and enum choices, by MeshLab version. MeshLab 2020.09 keeps the .mlx names
+// its scripts use (camelCase) and descriptive enum choices. In MeshLab 2025.07 pymeshlab turns
+// a parameter name into a Python keyword by lowercasing it and matches an enum given as a
+// string against the choices exactly, so there the names and choices are those of gcfseg's
+// Python binding (split_connected=True, weights="cotangent", initial_metric="heat").
+#if GCFSEG_MESHLAB_API == 2025
+#define GCFSEG_BY_API(meshlab2020, meshlab2025) meshlab2025
+#else
+#define GCFSEG_BY_API(meshlab2020, meshlab2025) meshlab2020
+#endif
+
 // Bounding box and normals after the vertices of a new layer are set.
 inline void updateBoxAndNormalsOf(MeshModel &model)
 {

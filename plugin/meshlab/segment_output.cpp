@@ -40,6 +40,16 @@ void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segment
     }
 }
 
+bool showsSegmentation(const MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation)
+{
+    if (!model.hasDataMask(MeshModel::MM_FACEQUALITY))
+        return false;
+    for (size_t f = 0; f < arrays.faceCount(); ++f)
+        if (arrays.faces[f]->Q() != segmentQuality(segmentation.faceLabels[f]))
+            return false;
+    return true;
+}
+
 bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays &arrays,
                       const gcfseg_mesh *handle, const std::vector<uint32_t> &labels,
                       std::vector<SegmentLayer> &added, QString &error)

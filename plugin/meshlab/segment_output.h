@@ -15,6 +15,10 @@ int segmentationOutputMask();
 // face gets quality -1 and grey.
 void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation);
 
+// True when the face quality of `model` is `segmentation`'s face labels as writeSegmentation
+// writes them: the mesh still shows that segmentation.
+bool showsSegmentation(const MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation);
+
 // A new layer for each segment of `labels`, named "segment <id>" (MeshLab appends "(1)", ...
 // to a name already taken), holding the mesh gcfseg_get_segment_mesh gives for it on `handle`:
 // that segment's faces in increasing order and the vertices they use, re-indexed, each with

@@ -6,7 +6,8 @@
 # example, examples/c), Python (bindings/python, tests/python: pytest in .venv; examples/python
 # and the README's snippet), C++ (include/gcfseg.hpp and the OpenMesh adapter: CTest,
 # cross-checks against pymeshlab through .venv, so after Python; examples/cpp), MeshLab plugin
-# (plugin/meshlab, tests/plugin: meshlabserver under Xvfb against the C API).
+# (plugin/meshlab, tests/plugin: meshlabserver under Xvfb against the C API), the MeshLab 2025.07
+# plugin through pymeshlab (pymeshlab.load_plugin, against the C API; after Python: its .venv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -55,8 +56,11 @@ bash tests/run_python_tests.sh
 section "C++: wrapper, OpenMesh adapter, cross-checks against pymeshlab, CMake package"
 bash tests/run_cpp_tests.sh
 
-section "MeshLab plugin: meshlabserver scripts against the C API, bad meshes"
+section "MeshLab 2020.09 plugin: meshlabserver scripts against the C API, bad meshes"
 bash tests/run_plugin_tests.sh
+
+section "MeshLab 2025.07 plugin through pymeshlab: filters against the C API, errors, a clean venv"
+bash tests/run_pymeshlab_plugin_tests.sh
 
 section "summary"
 echo "all suites passed in $(( $(date +%s) - start ))s"

@@ -14,7 +14,8 @@
 # The clicks are at fixed positions: a 1280x1024 Xvfb screen without window manager, the
 # MeshLab window resized to 1280x1000 at (0, 0), and the Filters menu of Debian's MeshLab
 # 2020.09 with its own plugins (the entries are sorted, so gcfseg's place is fixed too). Each
-# step is checked through MeshLab's log or the window list, not through the pictures.
+# step is checked through MeshLab's log or the window list, not through the pictures. In the
+# filter's dialog, whose height follows its description, the clicks are relative to its bottom.
 set -euo pipefail
 PREFIX="$1"
 OUT="$2"
@@ -66,20 +67,30 @@ open_fiedler_dialog() {
     click 222 211 1.5        # Color Creation and Processing
 }
 
+# The filter's dialog grows with its description above the parameters; the k field and the
+# buttons keep their distance from its bottom edge.
+dialog_bottom() {
+    local id
+    id=$(xdotool search --name "Fiedler Segmentation \(gcfseg\)" | head -n 1)
+    [ -n "$id" ] || die "the filter's dialog did not open"
+    eval "$(xdotool getwindowgeometry --shell "$id")"
+    BOTTOM=$((Y + HEIGHT))
+}
+
 # ---- 1. segment the bunny through the dialog ----
 LOG1="$OUT/gui-bunny.log"
 start_meshlab "$ROOT/tests/data/bunny.off" "$LOG1"
 open_fiedler_dialog
 shot menu.png
 click 483 362 2          # Fiedler Segmentation (gcfseg): its dialog
-xdotool search --name "Fiedler Segmentation \(gcfseg\)" >/dev/null 2>&1 || die "the filter's dialog did not open"
+dialog_bottom
 shot dialog.png
-click 300 253 0.3        # the k field
+click 300 $((BOTTOM - 363)) 0.3   # the k field
 xdotool key ctrl+a type 4
-click 351 595 3          # Apply
+click 351 $((BOTTOM - 21)) 3      # Apply
 wait_log "$LOG1" "gcfseg: Fiedler segmentation: 4 segments" 30 || die "the filter did not run: $(tail -5 "$LOG1")"
 wait_log "$LOG1" "Applied filter Fiedler Segmentation (gcfseg)" 10 || die "MeshLab did not finish the filter"
-click 121 595 2          # Close
+click 121 $((BOTTOM - 21)) 2      # Close
 shot segmented.png
 grep -F "gcfseg:" "$LOG1" | sed 's/^/  bunny: /'
 kill "$MESHLAB"; wait "$MESHLAB" 2>/dev/null || true; MESHLAB=
@@ -89,9 +100,10 @@ LOG2="$OUT/gui-error.log"
 start_meshlab "$ROOT/tests/data/decimated-knight.off" "$LOG2"
 open_fiedler_dialog
 click 483 362 2
-click 300 253 0.3
+dialog_bottom
+click 300 $((BOTTOM - 363)) 0.3
 xdotool key ctrl+a minus 1
-click 351 595 3          # Apply
+click 351 $((BOTTOM - 21)) 3      # Apply
 wait_log "$LOG2" "gcfseg: k must be at least 0, got -1" 30 || die "no gcfseg error in the log: $(tail -5 "$LOG2")"
 xdotool search --name "Filter Failure" >/dev/null 2>&1 || die "MeshLab shows no Filter Failure dialog"
 shot error.png

@@ -1,6 +1,6 @@
 #include "fiedler_filters.h"
 
-#include "filter_gcfseg.h"
+#include "gcfseg_filters.h"
 #include "segment_output.h"
 
 #include <QRegularExpression>
@@ -10,26 +10,27 @@
 
 namespace {
 
-// Parameter names: what .mlx scripts set (every one of them must be given there).
+// Parameter names: what .mlx scripts set (every one of them must be given there) and, in
+// MeshLab 2025.07, pymeshlab's keywords (meshlab_api.h).
 const char *const kK = "k";
 const char *const kWindow = "window";
 const char *const kWeights = "weights";
-const char *const kProfileFilter = "profileFilter";
-const char *const kSplitConnected = "splitConnected";
+const char *const kProfileFilter = GCFSEG_BY_API("profileFilter", "filter");
+const char *const kSplitConnected = GCFSEG_BY_API("splitConnected", "split_connected");
 const char *const kThresholds = "thresholds";
-const char *const kSegmentLayers = "segmentLayers";
-const char *const kColourByQuality = "colourByQuality";
+const char *const kSegmentLayers = GCFSEG_BY_API("segmentLayers", "segment_layers");
+const char *const kColourByQuality = GCFSEG_BY_API("colourByQuality", "colour_by_quality");
 const char *const kHomogenise = "homogenise";
-const char *const kTargetEdgeLength = "targetEdgeLength";
+const char *const kTargetEdgeLength = GCFSEG_BY_API("targetEdgeLength", "target_edge_length");
 
 // Enum positions are the C API's values (gcfseg_weights, gcfseg_profile_filter). Refining works
 // on the Laplacian of one segment's faces, which the GCF affinity does not give: the library
 // refuses GCF weights there, so the refine filter does not offer them.
 QStringList weightChoices(bool withGcf = true)
 {
-    QStringList choices{"Unit (topology only)", "Cotangent (geometry)"};
+    QStringList choices{GCFSEG_BY_API("Unit", "unit"), GCFSEG_BY_API("Cotangent", "cotangent")};
     if (withGcf)
-        choices << "GCF affinity (slow: the GCF metric)";
+        choices << GCFSEG_BY_API("GCF affinity", "gcf");
     return choices;
 }
 
@@ -44,7 +45,8 @@ const char *kRefineWeightsHelp =
     "whole component.)";
 QStringList profileFilterChoices()
 {
-    return {"Average of |second differences| (the paper)", "|Second difference| of the average"};
+    return {GCFSEG_BY_API("Average of |second differences|", "absolute_then_average"),
+            GCFSEG_BY_API("|Second difference| of the average", "average_then_absolute")};
 }
 
 const char *kReference =
@@ -58,13 +60,14 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, boo
         "filtered second differences peak (where the mesh narrows); 0: automatic, per component "
         "from the prominences of those peaks (the log lists them, with the k chosen). Ignored "
         "when thresholds are given."));
-    parameters.addParam(RichFloat(kWindow, 0.05f, "Filter window",
+    parameters.addParam(RichFloat(kWindow, Scalarm(0.05), "Filter window",
         "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
         "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
     parameters.addParam(RichEnum(kWeights, 0, weightChoices(gcfWeights), "Laplacian weights",
                                  gcfWeights ? kWeightsHelp : kRefineWeightsHelp));
     parameters.addParam(RichEnum(kProfileFilter, 0, profileFilterChoices(), "Profile filter",
-        "How the second differences of the sorted Fiedler vector are low-passed. The paper's filter "
+        "How the second differences of the sorted Fiedler vector are low-passed. The first, the "
+        "paper's filter, "
         "cuts where the mesh is narrowest; the other cuts at the ends of a neck."));
     parameters.addParam(RichBool(kSplitConnected, false, "Split into connected pieces",
         "Split every segment into edge-connected pieces (a band of the Fiedler vector can hold "
@@ -212,7 +215,7 @@ void addHomogeniseParameters(RichParameterList &parameters)
         "surface, creases and borders kept) and carry the labels back to this mesh's own vertices "
         "and faces by closest point: for meshes with long thin or very uneven triangles (CAD "
         "tessellations, adaptive refinement), which the method needs even. Not with GCF weights."));
-    parameters.addParam(RichFloat(kTargetEdgeLength, 0.0f, "Target edge length",
+    parameters.addParam(RichFloat(kTargetEdgeLength, Scalarm(0), "Target edge length",
         "Edge length of the remeshed copy in the mesh's unit; 0: that of an equilateral mesh with "
         "this mesh's area and vertex count, at most 2 % of the bounding-box diagonal."));
 }
@@ -234,7 +237,7 @@ void addFiedlerVectorParameters(RichParameterList &parameters)
         "Also colour the vertices with MeshLab's quality ramp."));
 }
 
-bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerSegmentation(MeshDocument &document, const RichParameterList &parameters,
                                                   vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -278,7 +281,7 @@ bool FilterGcfsegPlugin::applyFiedlerSegmentation(MeshDocument &document, const 
     return true;
 }
 
-bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerRefine(MeshDocument &document, const RichParameterList &parameters,
                                             vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -290,15 +293,23 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     if (cached == cache_.end())
         return fail("this mesh has no gcfseg segmentation to refine: apply \"Fiedler Segmentation "
                     "(gcfseg)\" or \"GCF Segmentation (gcfseg)\" first");
+    // The segmentation kept for this mesh must be of its current geometry and the one it shows:
+    // the mesh or its face quality may have changed since, and in pymeshlab the meshes of
+    // different MeshSets share ids.
     MeshArrays arrays = meshArraysOf(model.cm);
-    if (!sameGeometry(arrays, cached->second.arrays))
-        return fail("the mesh changed since its last gcfseg segmentation: apply \"Fiedler "
-                    "Segmentation (gcfseg)\" or \"GCF Segmentation (gcfseg)\" again");
     gcfseg_mesh *handle = cached->second.handle.get();
     Segmentation before;
     uint32_t segment = 0;
-    if (!readSegmentation(handle, arrays, before, error) || !selectedSegment(arrays, before, segment, error) ||
-        !setGcfsegProgress(handle, cb, error))
+    const QString notShown = "this mesh does not show its last gcfseg segmentation (the mesh or its face "
+                             "quality changed since): apply \"Fiedler Segmentation (gcfseg)\" or \"GCF "
+                             "Segmentation (gcfseg)\" again";
+    if (!sameGeometry(arrays, cached->second.arrays))
+        return fail(notShown);
+    if (!readSegmentation(handle, arrays, before, error))
+        return fail(error);
+    if (!showsSegmentation(model, arrays, before))
+        return fail(notShown);
+    if (!selectedSegment(arrays, before, segment, error) || !setGcfsegProgress(handle, cb, error))
         return fail(error);
     gcfseg_status status = gcfseg_fiedler_refine(handle, segment, &choice.params);
     if (status != GCFSEG_OK)
@@ -315,7 +326,7 @@ bool FilterGcfsegPlugin::applyFiedlerRefine(MeshDocument &document, const RichPa
     return true;
 }
 
-bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
+bool GcfsegFilters::applyFiedlerVector(MeshDocument &document, const RichParameterList &parameters,
                                             vcg::CallBackPos *cb)
 {
     MeshModel &model = *document.mm();
@@ -336,7 +347,7 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
         status = gcfseg_get_fiedler_vector(handle.get(), field.data(), field.size());
     if (status != GCFSEG_OK)
         return fail(gcfsegFailure("Fiedler vector", status));
-    writeVertexField(model, arrays, field, 0.0f, parameters.getBool(kColourByQuality));
+    writeVertexField(model, arrays, field, Scalarm(0), parameters.getBool(kColourByQuality));
     size_t components = 0;
     gcfseg_fiedler_component_count(handle.get(), &components);
     for (size_t c = 0; c < components; ++c) {
@@ -348,14 +359,14 @@ bool FilterGcfsegPlugin::applyFiedlerVector(MeshDocument &document, const RichPa
         profile.sorted = profile.second_diff = profile.filtered = profile.thresholds = nullptr;
         profile.cut_positions = nullptr;
         if (gcfseg_get_fiedler_profile(handle.get(), c, &profile) == GCFSEG_OK)
-            Log(qUtf8Printable(QString("gcfseg: component %1: %2 vertices, lambda2 = %3, multiplicity %4")
+            logInfo(QString("gcfseg: component %1: %2 vertices, lambda2 = %3, multiplicity %4")
                                    .arg(c).arg(profile.n_vertices).arg(profile.lambda2, 0, 'g', 10)
-                                   .arg(profile.multiplicity)));
+                                   .arg(profile.multiplicity));
     }
     return true;
 }
 
-void FilterGcfsegPlugin::logFiedlerPeaks(gcfseg_mesh *handle)
+void GcfsegFilters::logFiedlerPeaks(gcfseg_mesh *handle)
 {
     size_t components = 0;
     if (gcfseg_fiedler_component_count(handle, &components) != GCFSEG_OK)

@@ -17,7 +17,7 @@ std::vector<uint32_t> denseVertexIndices(CMeshO &mesh, MeshArrays &arrays)
         dense[i] = uint32_t(arrays.vertices.size());
         arrays.vertices.push_back(&v);
         for (int axis = 0; axis < 3; ++axis)
-            arrays.positions.push_back(float(v.P()[axis]));
+            arrays.positions.push_back(v.P()[axis]);
     }
     return dense;
 }
@@ -30,8 +30,13 @@ void copyLiveFaces(CMeshO &mesh, const std::vector<uint32_t> &dense, MeshArrays 
         if (f.IsD())
             continue;
         arrays.faces.push_back(&f);
-        for (int corner = 0; corner < 3; ++corner)
-            arrays.triangles.push_back(dense[size_t(vcg::tri::Index(mesh, f.V(corner)))]);
+        // A corner on a deleted vertex, or on none of the mesh's vertices (a reader that let an
+        // out-of-range index through), becomes UINT32_MAX, which gcfseg_mesh_new rejects naming
+        // the face; it is never read out of `dense`.
+        for (int corner = 0; corner < 3; ++corner) {
+            const size_t index = size_t(vcg::tri::Index(mesh, f.V(corner)));
+            arrays.triangles.push_back(index < dense.size() ? dense[index] : UINT32_MAX);
+        }
     }
 }
 
@@ -49,5 +54,5 @@ bool sameGeometry(const MeshArrays &a, const MeshArrays &b)
 {
     // memcmp rather than ==: a NaN coordinate must compare equal to itself.
     return a.positions.size() == b.positions.size() && a.triangles == b.triangles &&
-           std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(float)) == 0;
+           std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Scalarm)) == 0;
 }

@@ -5,7 +5,7 @@
 #include "gcfseg_handle.h"
 #include "mesh_arrays.h"
 
-#include <common/meshmodel.h>
+#include "meshlab_api.h"
 
 // MeshLab's mask of what writeSegmentation changes (the filters' postCondition).
 int segmentationOutputMask();
@@ -14,6 +14,10 @@ int segmentationOutputMask();
 // (so that MeshLab's "Select by Face Quality" and "Split" filters work on it). A vertex of no
 // face gets quality -1 and grey.
 void writeSegmentation(MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation);
+
+// True when the face quality of `model` is `segmentation`'s face labels as writeSegmentation
+// writes them: the mesh still shows that segmentation.
+bool showsSegmentation(const MeshModel &model, const MeshArrays &arrays, const Segmentation &segmentation);
 
 // A new layer for each segment of `labels`, named "segment <id>" (MeshLab appends "(1)", ...
 // to a name already taken), holding the mesh gcfseg_get_segment_mesh gives for it on `handle`:
@@ -34,6 +38,6 @@ bool addSegmentLayers(MeshDocument &document, MeshModel &model, const MeshArrays
 // vertex the field does not cover) becomes `fill`. With `colour`, vertices are also coloured by
 // MeshLab's quality ramp over the field's finite values.
 void writeVertexField(MeshModel &model, const MeshArrays &arrays, const std::vector<double> &field,
-                      float fill, bool colour);
+                      Scalarm fill, bool colour);
 
 #endif

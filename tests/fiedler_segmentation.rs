@@ -201,7 +201,7 @@ fn invalid_parameters_are_rejected_with_their_reason() {
     }
 }
 
-/// Issue 28: a k more than the mesh allows is not refused: every component gets the most
+/// A k more than the mesh allows is not refused: every component gets the most
 /// bands it allows, and the segmentation says so in its warnings.
 #[test]
 fn k_more_than_the_mesh_allows_gives_the_most_it_allows_and_a_warning() {

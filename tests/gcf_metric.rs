@@ -478,7 +478,7 @@ fn a_cluster_without_faces_is_merged() {
     }
 }
 
-/// Issue 28: more segments than the mesh allows is not refused: the most it allows, and a
+/// More segments than the mesh allows is not refused: the most it allows, and a
 /// warning that says why (more than the vertices; fewer distinct embedding points than k).
 #[test]
 fn k_more_than_the_mesh_allows_gives_the_most_it_allows_and_a_warning() {
@@ -635,7 +635,7 @@ fn horse10k_landmark_labels_agree_with_stored_exact_ones() {
     }
 }
 
-/// Issue 27: a big bead (radius 1) and a small one (0.3) at the ends of a long thin tube
+/// A big bead (radius 1) and a small one (0.3) at the ends of a long thin tube
 /// (radius 0.08, length 3), with the defaults (landmark flows on a 4000-vertex proxy of the
 /// 6083 vertices) and the automatic k. The flow flattens the big bead into one plateau, so σ
 /// is tiny (about 1e-5 of the tube's length) while the tube and the small bead lie thousands

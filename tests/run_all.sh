@@ -47,8 +47,9 @@ cargo test --release --all-targets --workspace
 
 section "Rust: the example a user copies (examples/rust/segment.rs)"
 mkdir -p build/rust
-# Built by the workspace test above (--all-targets); `cargo run --example segment` would build
-# faer again, as a root-package-only build unifies its features differently from the workspace's.
+# Built with the workspace's features (a root-package-only `cargo run --example segment` would
+# build faer again: its features unify differently without the CLI's dependencies).
+cargo build --release --workspace --example segment
 "${CARGO_TARGET_DIR:-target}"/release/examples/segment tests/data/decimated-knight.off build/rust/segment.labels
 [ "$(wc -l <build/rust/segment.labels)" -eq 1000 ] || { echo "examples/rust/segment.rs: no 1000 labels"; exit 1; }
 

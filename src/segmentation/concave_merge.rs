@@ -34,35 +34,42 @@ pub fn vertex_concavity(mesh: &Mesh) -> Result<Vec<f64>> {
         let [a, b, c] = mesh.corners(t);
         (b - a).cross(c - a).normalize_or_zero()
     };
+    for (a, b, f, g) in interior_edges(mesh)? {
+        let (nf, ng) = (normal(f), normal(g));
+        if nf == DVec3::ZERO || ng == DVec3::ZERO {
+            continue;
+        }
+        let far = far_corner(mesh.triangles[g], a, b);
+        let p = mesh.positions[a as usize];
+        let valley = nf.dot(mesh.positions[far as usize] - p) > 0.0;
+        if valley {
+            let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
+            for v in [a, b] {
+                let k = &mut kappa[v as usize];
+                *k = k.max(angle);
+            }
+        }
+    }
+    Ok(kappa)
+}
+
+/// The manifold interior edges (a, b) with their two faces: at a border or a non-manifold
+/// edge "the other face" is not defined.
+fn interior_edges(mesh: &Mesh) -> Result<Vec<(u32, u32, usize, usize)>> {
     let inc = edge_incidences(&mesh.triangles)?;
+    let mut edges = Vec::new();
     let mut i = 0;
     while i < inc.len() {
         let mut j = i;
         while j < inc.len() && inc[j].0 == inc[i].0 && inc[j].1 == inc[i].1 {
             j += 1;
         }
-        // Manifold interior edges only: at a border or a non-manifold edge "the other face"
-        // is not defined.
         if j - i == 2 {
-            let (a, b) = (inc[i].0, inc[i].1);
-            let (f, g) = (inc[i].2 as usize, inc[i + 1].2 as usize);
-            let (nf, ng) = (normal(f), normal(g));
-            if nf != DVec3::ZERO && ng != DVec3::ZERO {
-                let far = far_corner(mesh.triangles[g], a, b);
-                let p = mesh.positions[a as usize];
-                let valley = nf.dot(mesh.positions[far as usize] - p) > 0.0;
-                if valley {
-                    let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
-                    for v in [a, b] {
-                        let k = &mut kappa[v as usize];
-                        *k = k.max(angle);
-                    }
-                }
-            }
+            edges.push((inc[i].0, inc[i].1, inc[i].2 as usize, inc[i + 1].2 as usize));
         }
         i = j;
     }
-    Ok(kappa)
+    Ok(edges)
 }
 
 fn far_corner(tri: [u32; 3], a: u32, b: u32) -> u32 {
@@ -84,26 +91,17 @@ impl Boundaries {
             length: try_vec(count * count, 0.0, "boundary lengths")?,
             weighted: try_vec(count * count, 0.0, "boundary concavities")?,
         };
-        let inc = edge_incidences(&mesh.triangles)?;
-        let mut i = 0;
-        while i < inc.len() {
-            let mut j = i;
-            while j < inc.len() && inc[j].0 == inc[i].0 && inc[j].1 == inc[i].1 {
-                j += 1;
-            }
-            if j - i == 2 {
-                let (u, v) = (inc[i].0 as usize, inc[i].1 as usize);
-                let (la, lb) = (labels[inc[i].2 as usize], labels[inc[i + 1].2 as usize]);
-                if la != lb && la != NO_LABEL && lb != NO_LABEL {
-                    let len = mesh.positions[u].distance(mesh.positions[v]);
-                    let w = len * 0.5 * (kappa[u] + kappa[v]);
-                    for (x, y) in [(la, lb), (lb, la)] {
-                        b.length[x as usize * count + y as usize] += len;
-                        b.weighted[x as usize * count + y as usize] += w;
-                    }
+        for (u, v, f, g) in interior_edges(mesh)? {
+            let (la, lb) = (labels[f], labels[g]);
+            if la != lb && la != NO_LABEL && lb != NO_LABEL {
+                let (u, v) = (u as usize, v as usize);
+                let len = mesh.positions[u].distance(mesh.positions[v]);
+                let w = len * 0.5 * (kappa[u] + kappa[v]);
+                for (x, y) in [(la, lb), (lb, la)] {
+                    b.length[x as usize * count + y as usize] += len;
+                    b.weighted[x as usize * count + y as usize] += w;
                 }
             }
-            i = j;
         }
         Ok(b)
     }

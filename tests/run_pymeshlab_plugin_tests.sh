@@ -93,6 +93,15 @@ set -e
 [ "$rc" -ne 5 ] || die "pytest collected no test"
 [ "$rc" -eq 0 ] || die "pytest exited with $rc (after $((SECONDS - START)) s)"
 
+section "the Python blocks of docs/meshlab.md, as written"
+DOCS="$ROOT/build/python/meshlab-docs"
+mkdir -p "$DOCS" && ln -sfn "$ROOT/tests" "$DOCS/tests" && ln -sfn "$ROOT/build" "$DOCS/build"
+awk '/^```python$/{f=1;next} /^```$/{f=0} f' docs/meshlab.md >"$DOCS/snippet.py"
+[ -s "$DOCS/snippet.py" ] || die "no \`\`\`python block in docs/meshlab.md"
+[ "$PLUGIN" -ef "$ROOT/build/meshlab2025-plugin/libfilter_gcfseg.so" ] \
+    || die "docs/meshlab.md loads build/meshlab2025-plugin/libfilter_gcfseg.so, the plugin is $PLUGIN"
+(cd "$DOCS" && "$PY" snippet.py) || die "the Python blocks of docs/meshlab.md"
+
 section "a clean venv with pymeshlab only: load_plugin and segment"
 [ -x "$CLEAN_VENV/bin/python" ] || python3 -m venv "$CLEAN_VENV"
 "$CLEAN_VENV/bin/python" -c "import pymeshlab" >/dev/null 2>&1 || "$CLEAN_VENV/bin/python" -m pip install -q pymeshlab

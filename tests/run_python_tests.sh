@@ -141,6 +141,8 @@ case " $* " in
     # Every Python block of docs/, in a folder of its own (they write files) that sees tests/.
     mkdir -p "$OUT/docs" && ln -sfn "$ROOT/tests" "$OUT/docs/tests"
     for doc in docs/*.md; do
+        # meshlab.md's blocks load the built pymeshlab plugin: run_pymeshlab_plugin_tests.sh.
+        [ "$doc" != docs/meshlab.md ] || continue
         awk '/^```python$/{f=1;next} /^```$/{f=0} f' "$doc" >"$OUT/docs/snippet.py"
         [ -s "$OUT/docs/snippet.py" ] || continue
         echo "$doc: its Python blocks"

@@ -285,11 +285,8 @@ typedef struct gcfseg_gcf_params {
 
 // The evidence behind the k of one component of the last GCF segmentation: the largest
 // eigenvalues of its N = Sigma^-1/2 W Sigma^-1/2 (the GCF paper's Sect. 3.3.3) and their gaps.
-// The automatic k (k = 0) is the largest k in 2 ..= `max_k` whose drop
-// `eigenvalues[k - 1] - eigenvalues[k]` (0 past the last) is at least a third of the largest
-// drop among those k (2 when no drop is positive), at most the component's vertex count; it
-// is never 1. A shape with parts at several scales has a drop per level; the finest level
-// comparable to the largest drop is the one people cut.
+// The automatic k (k = 0) is the k in 2 ..= `max_k` with the largest gap `gaps[k - 1]`
+// (the smallest such k on ties), at most the component's vertex count; it is never 1.
 // `gaps[i]` = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]) with logit x = ln(x / (1 - x)),
 // eigenvalues clamped to [`epsilon`, 1 - `epsilon`] and taken as 0 past the last one: the
 // relative gap of N's eigenvalues plus that of the Laplacian's (1 - eigenvalue). Scalars are

@@ -102,9 +102,7 @@ fn a_given_k_keeps_the_same_evidence() {
 
 // ---- the GCF method's automatic k: the eigengap of its spectral embedding -----------------
 
-use gcfseg::gcf::automatic_k::{
-    AUTO_K_GAP_FRACTION, AUTO_K_MAX, automatic_k, eigengaps, eigenvalue_drops,
-};
+use gcfseg::gcf::automatic_k::{AUTO_K_MAX, automatic_k, eigengaps};
 use gcfseg::gcf::metric::{MetricMode, compute_gcf_metric};
 use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 
@@ -122,43 +120,28 @@ fn gcf_eigengaps_and_automatic_k_by_hand() {
     for (a, b) in g.iter().zip(expected) {
         assert!((a - b).abs() < 1e-12, "{g:?}");
     }
-    // The drops of [0.9, 0.5, 0.1] are 0.4, 0.4, 0.1 (to 0 past the end): the largest is 0.4
-    // (k = 2), and 0.1 is below a third of it: 2.
-    assert!(
-        eigenvalue_drops(&[0.9, 0.5, 0.1])
-            .iter()
-            .zip([0.4, 0.4, 0.1])
-            .all(|(a, b)| (a - b).abs() < 1e-12)
-    );
-    assert_eq!(automatic_k(&[0.9, 0.5, 0.1], 100), 2);
-    // Eigenvalues at 1 (the cut exact affinity's parts), then a step: 3.
-    assert_eq!(automatic_k(&[1.0, 1.0, 1.0, 0.1], 100), 3);
-    // Two levels of parts: drops of 0.49 after λ2 and 0.4 after λ5 (above a third of 0.49):
-    // the finer level, 5. With the second drop 0.1 (below a third): 2.
-    let ev = [0.99, 0.99, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1];
-    assert_eq!(automatic_k(&ev, 100), 5);
-    let ev = [0.99, 0.99, 0.5, 0.5, 0.5, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4];
+    // The gap after λ3 (to 0) is the largest: 3.
+    assert_eq!(automatic_k(&[0.9, 0.5, 0.1], 100), 3);
+    // Eigenvalues at 1 (the cut exact affinity's parts) are clamped to 0.99: no gap between
+    // them, the step after them wins; ties go to the smaller k.
+    let g = eigengaps(&[1.0, 1.0, 1.0, 0.5]);
+    assert_eq!(&g[..2], &[0.0, 0.0]);
+    assert!((g[2] - logit(0.99)).abs() < 1e-12);
+    assert_eq!(automatic_k(&[1.0, 1.0, 1.0, 0.3], 100), 3);
+    // Equal gaps (the same pair of values twice, g2 = g4 = ln 9; the others 0 or negative):
+    // the smaller k.
+    let ev = [0.9, 0.9, 0.5, 0.9, 0.5, 0.9, 0.9, 0.9, 0.9, 0.9, 0.9];
     assert_eq!(automatic_k(&ev, 100), 2);
-    // A small eigenvalue's small drop is no level, however large its ratio (0.08 → 0.02:
-    // four times smaller, a drop of 0.06 against 0.58): the exact metric's chain of three
-    // beads.
-    let ev = [
-        1.0, 0.93, 0.665, 0.085, 0.022, 0.014, 0.013, 0.011, 0.008, 0.007, 0.004,
-    ];
-    assert_eq!(automatic_k(&ev, 100), 3);
-    // No drop at all within 2..=10: 2.
-    assert_eq!(automatic_k(&[0.5; 11], 100), 2);
     // Capped at the vertex count, and never 1 on a component of two or more vertices.
     assert_eq!(automatic_k(&[1.0, 1.0, 1.0, 0.01], 2), 2);
-    assert!(automatic_k(&[1.0, 0.02, 0.01], 100) >= 2);
+    assert_eq!(automatic_k(&[1.0, 0.02, 0.01], 100), 2);
     assert_eq!(automatic_k(&[1.0], 1), 1);
     assert_eq!(automatic_k(&[1.0], 5), 2);
-    // Only k ≤ AUTO_K_MAX is a candidate: a larger drop after λ11 does not count.
+    // Only k ≤ AUTO_K_MAX is a candidate: a larger gap after λ11 does not count.
     let mut ev = vec![0.99; 10];
-    ev.extend([0.98, 0.01, 0.01]);
+    ev.extend([0.98, 0.01]);
     assert_eq!(AUTO_K_MAX, 10);
     assert_eq!(automatic_k(&ev, 100), 10);
-    assert!((AUTO_K_GAP_FRACTION - 1.0 / 3.0).abs() < 1e-15);
 }
 
 fn gcf_run(raw: &support::RawMesh, k: usize, mode: MetricMode, threads: usize) -> Segmentation {
@@ -189,21 +172,15 @@ fn gcf_automatic_k_counts_the_beads() {
         assert_eq!(spectrum.automatic_k, radii.len());
         assert_eq!(spectrum.k, radii.len());
         assert_eq!(spectrum.n_vertices, raw.positions.len());
-        // The evidence: AUTO_K_MAX + 1 eigenvalues of N, non-increasing, the first about 1;
-        // the chosen drop at least a third of the largest, every later one below.
+        // The evidence: AUTO_K_MAX + 1 eigenvalues of N, non-increasing, the first about 1,
+        // and the chosen gap the largest among the candidates.
         let ev = &spectrum.eigenvalues;
         assert_eq!(ev.len(), AUTO_K_MAX + 1);
         assert!(ev.windows(2).all(|w| w[1] <= w[0] + 1e-12), "{ev:?}");
         assert!((ev[0] - 1.0).abs() < 0.05, "{ev:?}");
-        let d = eigenvalue_drops(ev);
-        let largest = d[1..AUTO_K_MAX].iter().copied().fold(0.0, f64::max);
-        assert!(d[radii.len() - 1] >= largest / 3.0, "{d:?}");
-        assert!(
-            d[radii.len()..AUTO_K_MAX]
-                .iter()
-                .all(|&x| x < largest / 3.0),
-            "{d:?}"
-        );
+        let g = eigengaps(ev);
+        let chosen = g[radii.len() - 1];
+        assert!(g[1..AUTO_K_MAX].iter().all(|&x| x <= chosen), "{g:?}");
         let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
         assert!(
             q.hamming_distance < 0.05 && q.rand_index_error < 0.05,

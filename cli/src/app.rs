@@ -924,7 +924,7 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
         "count": seg.gcf_components.len(),
         "listed": list.len(),
         "automatic_k_rule": format!(
-            "the largest k in 2..{} whose drop eigenvalues[k - 1] - eigenvalues[k] is at least a third of the largest drop among them (0 past the last); evidence: eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
+            "the k in 2..{} with the largest eigengap, eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
             gcfseg::gcf::automatic_k::AUTO_K_MAX,
             e = gcfseg::gcf::automatic_k::AUTO_K_EPSILON
         ),

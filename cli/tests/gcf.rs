@@ -174,12 +174,11 @@ fn gcf_automatic_k_and_its_evidence_in_the_summary() {
     }
     let gaps = c["eigengaps"].as_array().unwrap();
     assert_eq!(gaps.len(), ev.len());
-    // The chosen k is the largest in 2..=10 whose drop λ_k − λ_{k+1} is at least a third of
-    // the largest.
-    let drop = |k: usize| ev[k - 1] - ev.get(k).copied().unwrap_or(0.0);
-    let best = (2..=10).map(drop).fold(f64::NEG_INFINITY, f64::max);
-    assert!(drop(core.automatic_k) >= best / 3.0);
-    assert!((core.automatic_k + 1..=10).all(|k| drop(k) < best / 3.0));
+    // The chosen k has the largest gap among 2..=10.
+    let best = (2..=10)
+        .map(|k| gaps[k - 1].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(gaps[core.automatic_k - 1].as_f64().unwrap(), best);
     assert!(g["automatic_k_rule"].as_str().unwrap().contains("logit"));
     let _ = std::fs::remove_dir_all(&dir);
 }

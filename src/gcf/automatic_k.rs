@@ -44,47 +44,22 @@ pub fn eigengaps(eigenvalues: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// A drop at least this fraction of the largest one marks a level of parts (see
-/// [`automatic_k`]).
-pub const AUTO_K_GAP_FRACTION: f64 = 1.0 / 3.0;
-
-/// The drop after each eigenvalue, d_i = λ_i − λ_{i+1} (λ_{i+1} = 0 past the last one given):
-/// what [`automatic_k`] compares, on the eigenvalues' own scale.
-pub fn eigenvalue_drops(eigenvalues: &[f64]) -> Vec<f64> {
-    (0..eigenvalues.len())
-        .map(|i| eigenvalues[i] - eigenvalues.get(i + 1).copied().unwrap_or(0.0))
-        .collect()
-}
-
 /// The automatic k of a component of `n` vertices from the largest eigenvalues of its N,
-/// largest first: the largest k in 2 ..= `AUTO_K_MAX` whose drop d_k = λ_k − λ_{k+1}
-/// ([`eigenvalue_drops`]) is at least `AUTO_K_GAP_FRACTION` of the largest drop among those
-/// k; 2 when no drop is positive; at most n. The eigengap heuristic (von Luxburg 2007, Sect.
-/// 8.3; Ng, Jordan and Weiss 2001): k clusters that the affinity separates give k eigenvalues
-/// near 1 and a drop after them. A shape with parts at several scales (a body, its limbs, their
-/// ends) gives a drop per level, and the largest is often the coarsest (two or three parts);
-/// people cut at the finest level that still separates clearly, so the rule takes the last drop
-/// comparable to the largest rather than the largest. The drops are taken on the eigenvalues'
-/// own scale: the log-odds gaps ([`eigengaps`], reported as evidence) magnify the differences
-/// among small eigenvalues, which on a clean chain of three parts made a fourth level of
-/// λ4 = 0.08 → 0.02. On the PSB development sample: RI error 0.251 against 0.306 for the
-/// largest log-odds gap (`docs/quality.md`). Never 1: a gap after λ1 = 1 measures only how far
-/// λ2 is from 1, which the flow leaves anywhere between 0.4 and 0.99 on shapes of two or more
-/// parts (measured on the generated ground truth), so "one part" cannot be told from it; a
-/// caller who wants one segment asks for k = 1.
+/// largest first: the k in 2 ..= `AUTO_K_MAX` with the largest log-odds gap g_k
+/// ([`eigengaps`]; the smallest such k on ties), at most n. The eigengap heuristic (von
+/// Luxburg 2007, Sect. 8.3; Ng, Jordan and Weiss 2001) on the relative scale: k clusters that
+/// the affinity separates give k eigenvalues near 1 and a drop after them. Never 1: a gap after
+/// λ1 = 1 measures only how far λ2 is from 1, which the flow leaves anywhere between 0.4 and
+/// 0.99 on shapes of two or more parts (measured on the generated ground truth), so "one
+/// part" cannot be told from it; a caller who wants one segment asks for k = 1.
 pub fn automatic_k(eigenvalues: &[f64], n: usize) -> usize {
-    let drops = eigenvalue_drops(eigenvalues);
-    let last = AUTO_K_MAX.min(drops.len());
-    let largest = (2..=last)
-        .map(|k| drops[k - 1])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let k = if largest > 0.0 {
-        (2..=last)
-            .rev()
-            .find(|&k| drops[k - 1] >= AUTO_K_GAP_FRACTION * largest)
-            .unwrap_or(2)
-    } else {
-        2
-    };
-    k.min(n.max(1))
+    let gaps = eigengaps(eigenvalues);
+    let last = AUTO_K_MAX.min(gaps.len());
+    let mut best = (2usize, f64::NEG_INFINITY);
+    for k in 2..=last {
+        if gaps[k - 1] > best.1 {
+            best = (k, gaps[k - 1]);
+        }
+    }
+    best.0.min(n.max(1))
 }

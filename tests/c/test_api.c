@@ -2842,23 +2842,17 @@ static void test_gcf_automatic_k(void) {
     sp.gaps = gaps;
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &sp));
     /* The rule, recomputed from the eigenvalues: non-increasing, the first about 1, each gap
-     * the difference of clamped logits, automatic_k the largest k in 2..max_k whose drop
-     * eigenvalues[k - 1] - eigenvalues[k] is at least a third of the largest drop among them. */
-    double largest = -HUGE_VAL;
+     * the difference of clamped logits, automatic_k the first largest gap among 2..max_k. */
+    size_t best = 2;
     for (size_t i = 0; i < sp.n_eigenvalues; i++) {
         if (i > 0) CHECK(ev[i] <= ev[i - 1] + 1e-12);
         double next = i + 1 < sp.n_eigenvalues ? ev[i + 1] : 0.0;
         double g = clamped_logit(ev[i], sp.epsilon) - clamped_logit(next, sp.epsilon);
         CHECK(fabs(gaps[i] - g) < 1e-12);
-        if (i + 1 >= 2 && i + 1 <= sp.max_k && ev[i] - next > largest) largest = ev[i] - next;
-    }
-    size_t chosen = 2;
-    for (size_t k = 2; k <= sp.max_k; k++) {
-        double next = k < sp.n_eigenvalues ? ev[k] : 0.0;
-        if (largest > 0.0 && ev[k - 1] - next >= largest / 3.0) chosen = k;
+        if (i + 1 >= 2 && i + 1 <= sp.max_k && gaps[i] > gaps[best - 1]) best = i + 1;
     }
     CHECK(fabs(ev[0] - 1.0) < 0.05);
-    CHECK(chosen == sp.automatic_k);
+    CHECK(best == sp.automatic_k);
 
     /* A given k keeps the same evidence; the spectrum reports the k used. */
     p.k = 3;
@@ -2868,7 +2862,7 @@ static void test_gcf_automatic_k(void) {
     again.eigenvalues = ev3;
     again.gaps = NULL;
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &again));
-    CHECK(again.automatic_k == sp.automatic_k && again.k == 3 && segment_count(h) == 3);
+    CHECK(again.automatic_k == 2 && again.k == 3 && segment_count(h) == 3);
     CHECK(memcmp(ev, ev3, sp.n_eigenvalues * sizeof(double)) == 0);
     free(ev3);
 

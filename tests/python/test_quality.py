@@ -88,16 +88,13 @@ def test_gcf_automatic_k_and_its_evidence(bunny):
     assert sp.max_k == 10 and sp.epsilon == 0.01 and sp.n_vertices == mesh.n_vertices
     assert len(sp.eigenvalues) == len(sp.gaps) == sp.max_k + 1
     assert np.all(np.diff(sp.eigenvalues) <= 1e-12) and abs(sp.eigenvalues[0] - 1) < 0.05
-    # The documented rule, recomputed: the gaps are clamped logits with 0 past the last
-    # eigenvalue; k is the largest in 2 .. max_k whose drop λ_k − λ_{k+1} is at least a third
-    # of the largest drop among them.
+    # The documented rule, recomputed: clamped logits, 0 past the last eigenvalue, the first
+    # largest gap among k = 2 .. max_k.
     logit = lambda x: np.log(np.clip(x, sp.epsilon, 1 - sp.epsilon)
                              / (1 - np.clip(x, sp.epsilon, 1 - sp.epsilon)))
     ev = np.append(sp.eigenvalues, 0.0)
     np.testing.assert_allclose(sp.gaps, logit(ev[:-1]) - logit(ev[1:]), rtol=0, atol=1e-12)
-    drops = ev[:-1] - ev[1:]
-    largest = drops[1:sp.max_k].max()
-    assert sp.automatic_k == max(k for k in range(2, sp.max_k + 1) if drops[k - 1] >= largest / 3)
+    assert sp.automatic_k == 2 + int(np.argmax(sp.gaps[1:sp.max_k]))
     assert sp.k == sp.automatic_k == mesh.segment_count == len(np.unique(labels))
     # A given k keeps the evidence and reports its own k.
     mesh.gcf_segment(k=sp.automatic_k + 1, **fast)

@@ -128,6 +128,7 @@ fn main() {
         let raw = support::read_mesh(&shared("camelhead.off"));
         let mut p = GcfParams {
             k: 6,
+            refine_boundaries: false, // the clustering's labels, as stored exact ones are
             ..GcfParams::default()
         };
         p.metric.mode = MetricMode::Exact;
@@ -164,6 +165,7 @@ fn main() {
         let mesh = raw.to_mesh();
         let mut p = GcfParams {
             k,
+            refine_boundaries: false, // the clustering's labels, as stored exact ones are
             ..GcfParams::default()
         };
         p.metric.mode = MetricMode::Exact;
@@ -209,6 +211,7 @@ fn main() {
         let mesh = raw.to_mesh();
         let mut p = GcfParams {
             k: 6,
+            refine_boundaries: false, // the clustering's labels, as stored exact ones are
             ..GcfParams::default()
         };
         p.metric.mode = MetricMode::Landmark;
@@ -297,6 +300,7 @@ fn landmarks_against_exact_10k(
 fn timed_landmark_labels(mesh: &Mesh, k: usize, m: usize) -> (Vec<u32>, f64) {
     let mut p = GcfParams {
         k,
+        refine_boundaries: false, // the clustering's labels, as stored exact ones are
         ..GcfParams::default()
     };
     p.metric.mode = MetricMode::Landmark;

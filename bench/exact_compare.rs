@@ -57,6 +57,7 @@ fn main() {
     assert_eq!(rows.len(), n * n, "{prefix}.rows is not n × n");
     let mut p = GcfParams {
         k,
+        refine_boundaries: false, // the clustering's labels, as stored exact ones are
         ..GcfParams::default()
     };
     p.metric.mode = MetricMode::Exact;

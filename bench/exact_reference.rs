@@ -25,6 +25,7 @@ fn main() {
     let mesh = raw.to_mesh();
     let mut p = GcfParams {
         k,
+        refine_boundaries: false, // the clustering's labels, as stored exact ones are
         ..GcfParams::default()
     };
     let labels_path = format!("{prefix}.labels");

@@ -55,6 +55,7 @@ fn main() {
     let all: Vec<u32> = (0..n as u32).collect();
     let mut p = GcfParams {
         k,
+        refine_boundaries: false, // the clustering's labels, as stored exact ones are
         ..GcfParams::default()
     };
     p.metric.mode = MetricMode::Exact;

@@ -10,6 +10,7 @@
 //!
 //!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--methods gcf,fiedler]
 //!         [--k auto,human,2-12,m12@0.3] [--out DIR] [--per-mesh]
+//!         [--gcf landmarks=64,flow_vertices=4000,iterations=100,time_step=0.01] [--raw-boundaries]
 //!
 //! DIR (default ~/.cache/gcfseg/psb-dev) holds off/ID.off, seg/ID/ID_N.seg (one face label per
 //! line, one file per human), ids.txt and categories.tsv (id, category). `--sample N` takes the
@@ -117,11 +118,15 @@ struct Args {
     ks: Vec<KSetting>,
     out: Option<PathBuf>,
     per_mesh: bool,
+    /// The GCF parameters every GCF run starts from (`--gcf landmarks=32,iterations=50`).
+    gcf: GcfParams,
+    /// The methods' cuts as drawn, not moved onto concave creases (`--raw-boundaries`).
+    raw_boundaries: bool,
 }
 
 fn usage(msg: &str) -> ! {
     eprintln!(
-        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human,2-12] [--out DIR] [--per-mesh]"
+        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human,2-12] [--out DIR] [--per-mesh] [--gcf key=value,…] [--raw-boundaries]"
     );
     std::process::exit(2)
 }
@@ -135,6 +140,8 @@ fn parse_args() -> Args {
         ks: vec![KSetting::Auto, KSetting::Human],
         out: None,
         per_mesh: false,
+        gcf: GcfParams::default(),
+        raw_boundaries: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -167,12 +174,37 @@ fn parse_args() -> Args {
             }
             "--out" => a.out = Some(PathBuf::from(value())),
             "--per-mesh" => a.per_mesh = true,
+            "--raw-boundaries" => a.raw_boundaries = true,
+            "--gcf" => parse_gcf_params(&value(), &mut a.gcf),
             "-h" | "--help" => usage(""),
             s if s.starts_with("--") => usage(&format!("unknown option {s}")),
             s => a.dir = PathBuf::from(s),
         }
     }
     a
+}
+
+/// `key=value,…` over GCF's defaults: landmarks, flow_vertices, iterations, time_step,
+/// tolerance, restarts, sigma (the CLI's options of the same names).
+fn parse_gcf_params(list: &str, p: &mut GcfParams) {
+    for kv in list.split(',').filter(|s| !s.is_empty()) {
+        let (key, v) = kv
+            .split_once('=')
+            .unwrap_or_else(|| usage(&format!("--gcf {kv}: key=value")));
+        let bad = format!("--gcf {kv}: not a number");
+        let int = || v.parse::<usize>().unwrap_or_else(|_| usage(&bad));
+        let real = || v.parse::<f64>().unwrap_or_else(|_| usage(&bad));
+        match key {
+            "landmarks" => p.metric.landmarks = int(),
+            "flow_vertices" => p.metric.flow_vertices = int(),
+            "iterations" => p.metric.flow.iterations = int() as u32,
+            "time_step" => p.metric.flow.time_step = real(),
+            "tolerance" => p.metric.flow.tolerance = real(),
+            "restarts" => p.restarts = int(),
+            "sigma" => p.sigma = real(),
+            _ => usage(&format!("--gcf: unknown parameter {key}")),
+        }
+    }
 }
 
 /// One mesh of the data set with its human segmentations.
@@ -456,7 +488,13 @@ fn finish(item: &Item, labels: &[u32], eigenvalues: Vec<Vec<f64>>, secs: f64) ->
 }
 
 /// Runs one method with every k setting on one mesh; outcomes in the order of `ks`.
-fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
+fn run_method(
+    item: &Item,
+    method: Method,
+    ks: &[KSetting],
+    gcf: &GcfParams,
+    raw_boundaries: bool,
+) -> Vec<Outcome> {
     let fail = |e: String| Err((item.id.clone(), item.category.clone(), e));
     let k_of = |k: KSetting| match k {
         KSetting::Auto => 0,
@@ -465,14 +503,14 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
     };
     // A merged setting's labels: the run's labels merged across weak boundaries.
     let merged = |k: KSetting, labels: Vec<u32>| -> gcfseg::Result<Vec<u32>> {
-        let KSetting::Merged { mrad, .. } = k else {
-            return Ok(labels);
-        };
         let count = labels
             .iter()
             .filter(|&&l| l != gcfseg::NO_LABEL)
             .max()
             .map_or(0, |&m| m as usize + 1);
+        let KSetting::Merged { mrad, .. } = k else {
+            return Ok(labels);
+        };
         let params = MergeParams {
             min_strength: mrad as f64 / 1000.0,
             min_segments: 2,
@@ -488,6 +526,7 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                     let mut s = Session::new(item.mesh.clone(), usize::MAX);
                     let p = FiedlerParams {
                         k: k_of(k),
+                        refine_boundaries: !raw_boundaries,
                         ..FiedlerParams::default()
                     };
                     s.fiedler_segment(&p, &mut Progress::none())
@@ -506,7 +545,7 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
             let t = Instant::now();
             let metric = catch_unwind(AssertUnwindSafe(|| {
                 session
-                    .ensure_metric(&GcfParams::default().metric, &mut Progress::none())
+                    .ensure_metric(&gcf.metric, &mut Progress::none())
                     .map(|_| ())
             }));
             let metric_secs = t.elapsed().as_secs_f64();
@@ -524,7 +563,8 @@ fn run_method(item: &Item, method: Method, ks: &[KSetting]) -> Vec<Outcome> {
                     let r = catch_unwind(AssertUnwindSafe(|| {
                         let p = GcfParams {
                             k: k_of(k),
-                            ..GcfParams::default()
+                            refine_boundaries: !raw_boundaries,
+                            ..*gcf
                         };
                         session
                             .gcf_segment(&p, &mut Progress::none())
@@ -729,7 +769,13 @@ fn main() {
                 .unwrap_or_else(|p| Err((id.clone(), cat.clone(), panic_text(&p)))),
         ];
         for &m in &args.methods {
-            row.extend(run_method(&item, m, &args.ks));
+            row.extend(run_method(
+                &item,
+                m,
+                &args.ks,
+                &args.gcf,
+                args.raw_boundaries,
+            ));
         }
         let mut line = format!(
             "[{}/{}] {id} ({cat}, {} faces, {} humans, counts {:?}):",

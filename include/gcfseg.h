@@ -151,6 +151,11 @@ typedef struct gcfseg_fiedler_params {
   uint32_t split_connected;
   // A `gcfseg_profile_filter` value. Default `GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE` (the paper).
   uint32_t filter;
+  // Non-zero: keep the bands' cuts as drawn (labels then follow the thresholds exactly),
+  // instead of moving each onto the nearby path of least cost along concave creases, given
+  // thresholds' cuts too. Default 0 (moved). A caller built against an older header (a
+  // smaller struct_size) gets the default.
+  uint32_t raw_boundaries;
 } gcfseg_fiedler_params;
 
 // The Fiedler profile of one component of the last segmentation (the paper's Fig. 8).
@@ -281,6 +286,10 @@ typedef struct gcfseg_gcf_params {
   // UINT32_MAX: never. At least 200 otherwise. A caller built against an older header (a
   // smaller struct_size) gets the default.
   uint32_t flow_vertices;
+  // Non-zero: keep the clustering's cuts as drawn, instead of moving each onto the nearby
+  // path of least cost along concave creases. Default 0 (moved). A caller built against an
+  // older header (a smaller struct_size) gets the default.
+  uint32_t raw_boundaries;
 } gcfseg_gcf_params;
 
 // The evidence behind the k of one component of the last GCF segmentation: the largest

@@ -107,8 +107,13 @@ fn dumbbell_is_cut_at_the_neck() {
 
 #[test]
 fn labels_follow_the_thresholds_on_vertices_and_face_centroids() {
+    // The paper's bands as they are: the cuts not moved onto creases.
     let mesh = support::data_mesh("bunny.off").to_mesh();
-    let seg = segment(&mesh, &params(4)).unwrap();
+    let bands = FiedlerParams {
+        refine_boundaries: false,
+        ..params(4)
+    };
+    let seg = segment(&mesh, &bands).unwrap();
     assert_eq!(seg.count, 4);
     let c = &seg.components[0];
     assert_eq!(c.cuts.thresholds.len(), 3);
@@ -139,13 +144,18 @@ fn labels_follow_the_thresholds_on_vertices_and_face_centroids() {
 #[test]
 fn given_thresholds_reproduce_the_automatic_cut_and_are_validated() {
     let mesh = support::data_mesh("bunny.off").to_mesh();
-    let auto = segment(&mesh, &params(3)).unwrap();
+    // The bands themselves, both runs with their cuts as drawn.
+    let bands = FiedlerParams {
+        refine_boundaries: false,
+        ..params(3)
+    };
+    let auto = segment(&mesh, &bands).unwrap();
     let t = auto.components[0].cuts.thresholds.clone();
     let given = segment(
         &mesh,
         &FiedlerParams {
             thresholds: Some(t.clone()),
-            ..params(3)
+            ..bands.clone()
         },
     )
     .unwrap();

@@ -227,8 +227,10 @@ fn beads_segment_into_beads_exact_and_landmark_agree() {
 #[test]
 fn knight_landmark_labels_agree_with_exact_ones() {
     let mesh = support::data_mesh("decimated-knight.off").to_mesh();
+    // The metrics compared through their clusterings: the cuts as the clustering draws them.
     let mut p = GcfParams {
         k: 6,
+        refine_boundaries: false,
         ..GcfParams::default()
     };
     p.metric.mode = MetricMode::Exact;
@@ -622,8 +624,10 @@ fn horse10k_landmark_labels_agree_with_stored_exact_ones() {
     .map(|l| l.parse().unwrap())
     .collect();
     assert_eq!(exact.len(), mesh.n_vertices());
+    // The stored labels are the clustering's, before any boundary refinement.
     let mut p = GcfParams {
         k: 6,
+        refine_boundaries: false,
         ..GcfParams::default()
     };
     p.metric.mode = MetricMode::Landmark;

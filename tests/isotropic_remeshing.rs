@@ -60,11 +60,15 @@ fn uneven_dumbbell(fine: f64, coarse: f64, segments: usize) -> Mesh {
     uneven_beads(&[-2.0, 2.0], 0.0, fine, coarse, segments)
 }
 
+/// The Fiedler bands with their cuts as drawn: what these tests compare is the remeshing and
+/// the carrying back, which the boundary refinement would blur (on a symmetric shape it may
+/// move a cut to either of two equal creases).
 fn segment(m: &Mesh, k: usize) -> gcfseg::Segmentation {
     fiedler_segment(
         m,
         &FiedlerParams {
             k,
+            refine_boundaries: false,
             ..FiedlerParams::default()
         },
         &mut SpectrumCache::default(),
@@ -266,6 +270,7 @@ fn homogenised(m: &Mesh, k: usize, l: f64) -> gcfseg::Segmentation {
         m,
         &FiedlerParams {
             k,
+            refine_boundaries: false,
             ..FiedlerParams::default()
         },
         &RemeshParams {
@@ -604,9 +609,12 @@ fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
     use gcfseg::gcf::metric::{MetricMode, MetricParams, compute_gcf_metric};
     use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
     use gcfseg::segmentation::homogenised::gcf_segment_homogenised;
-    // Landmarks and a short flow keep it quick; the same parameters on both meshes.
+    // Landmarks and a short flow keep it quick; the same parameters on both meshes. The cut
+    // as the clustering draws it: refined, this dumbbell's cut may go to either end of its
+    // neck, two equal creases.
     let mut params = GcfParams {
         k: 2,
+        refine_boundaries: false,
         ..GcfParams::default()
     };
     params.metric = MetricParams {

@@ -65,6 +65,11 @@ pub struct gcfseg_fiedler_params {
     pub split_connected: u32,
     /// A `gcfseg_profile_filter` value. Default `GCFSEG_FILTER_ABSOLUTE_THEN_AVERAGE` (the paper).
     pub filter: u32,
+    /// Non-zero: keep the bands' cuts as drawn (labels then follow the thresholds exactly),
+    /// instead of moving each onto the nearby path of least cost along concave creases, given
+    /// thresholds' cuts too. Default 0 (moved). A caller built against an older header (a
+    /// smaller struct_size) gets the default.
+    pub raw_boundaries: u32,
 }
 
 /// The Fiedler profile of one component of the last segmentation (the paper's Fig. 8).
@@ -143,6 +148,7 @@ pub(crate) fn default_fiedler_params() -> gcfseg_fiedler_params {
                 gcfseg_profile_filter::GCFSEG_FILTER_AVERAGE_THEN_ABSOLUTE as u32
             }
         },
+        raw_boundaries: (!d.refine_boundaries) as u32,
     }
 }
 
@@ -237,6 +243,7 @@ pub(crate) unsafe fn fiedler_params(
         weights,
         thresholds,
         split_connected: p.split_connected != 0,
+        refine_boundaries: p.raw_boundaries == 0,
     })
 }
 

@@ -88,6 +88,10 @@ pub struct gcfseg_gcf_params {
     /// UINT32_MAX: never. At least 200 otherwise. A caller built against an older header (a
     /// smaller struct_size) gets the default.
     pub flow_vertices: u32,
+    /// Non-zero: keep the clustering's cuts as drawn, instead of moving each onto the nearby
+    /// path of least cost along concave creases. Default 0 (moved). A caller built against an
+    /// older header (a smaller struct_size) gets the default.
+    pub raw_boundaries: u32,
 }
 
 pub(crate) fn default_gcf_params() -> gcfseg_gcf_params {
@@ -109,6 +113,7 @@ pub(crate) fn default_gcf_params() -> gcfseg_gcf_params {
         sigma: d.sigma,
         seed: d.seed,
         flow_vertices: 0,
+        raw_boundaries: (!d.refine_boundaries) as u32,
     }
 }
 
@@ -190,6 +195,7 @@ pub(crate) unsafe fn gcf_params(params: *const gcfseg_gcf_params) -> Result<GcfP
         split_connected: p.split_connected != 0,
         restarts: p.restarts as usize,
         seed: p.seed,
+        refine_boundaries: p.raw_boundaries == 0,
     })
 }
 

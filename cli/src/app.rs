@@ -218,7 +218,8 @@ pub struct SegmentOptions {
     #[arg(long, value_enum, default_value_t = FilterArg::AbsoluteThenAverage)]
     pub filter: FilterArg,
     /// Cut at these strictly increasing Fiedler values instead of choosing k - 1 cuts (the
-    /// interactive mode; read them off profile.png), e.g. --thresholds=-0.01,0.02
+    /// interactive mode; read them off profile.png), e.g. --thresholds=-0.01,0.02; the cuts are
+    /// then moved onto creases as any run's are, unless --raw-boundaries
     #[arg(
         long,
         value_name = "A,B,…",
@@ -230,6 +231,10 @@ pub struct SegmentOptions {
     /// Split every segment into edge-connected pieces
     #[arg(long)]
     pub split_connected: bool,
+    /// Keep the cuts as the method draws them (the clustering's, the bands'), instead of moving
+    /// each onto the nearby path of least cost along concave creases
+    #[arg(long)]
+    pub raw_boundaries: bool,
     /// Cut segment SEGMENT of the result again (divide and conquer); its first piece keeps the
     /// id, the others get new ids
     #[arg(long, value_name = "SEGMENT")]
@@ -1251,6 +1256,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
         thresholds: a.thresholds.clone(),
         split_connected: a.split_connected,
         filter: filter_of(a.filter),
+        refine_boundaries: !a.raw_boundaries,
     };
     let gcf_params = GcfParams {
         metric: MetricParams {
@@ -1268,6 +1274,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
         k,
         sigma: a.sigma,
         split_connected: a.split_connected,
+        refine_boundaries: !a.raw_boundaries,
         ..GcfParams::default()
     };
     let remesh = a.homogenise.map(|l| RemeshParams {
@@ -1602,6 +1609,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
         },
         "thresholds": a.thresholds,
         "split_connected": a.split_connected,
+        "refine_boundaries": !a.raw_boundaries,
         "refine": a.refine,
         "refine_k": a.refine.map(|_| a.refine_k),
         "memory_limit": a.memory_limit,
@@ -1611,6 +1619,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
         json!({
             "k": k,
             "split_connected": a.split_connected,
+            "refine_boundaries": !a.raw_boundaries,
             "refine": a.refine,
             "refine_k": a.refine.map(|_| a.refine_k),
             "refine_window": a.refine.map(|_| a.window),

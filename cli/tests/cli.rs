@@ -243,6 +243,7 @@ fn options_reach_the_core() {
         filter: gcfseg::fiedler::profile::ProfileFilter::AverageThenAbsolute,
         split_connected: true,
         thresholds: None,
+        refine_boundaries: true,
     };
     let seg = segment_with_core(&loaded, &params);
     let written = read_labels(&dir.join("out").join(outputs::FACE_LABELS));

@@ -18,7 +18,8 @@ use crate::geometry::laplacian::{Laplacian, LocalLaplacian, Weights, laplacian};
 use crate::geometry::mesh::{Mesh, NO_LABEL, sub_mesh};
 use crate::numerics::eigen::{Eigenpairs, smallest_nonzero_eigenpairs};
 use crate::progress::Progress;
-use crate::segmentation::labels::{face_values, split_connected};
+use crate::segmentation::boundary_refinement::{RefineParams, refine_boundaries};
+use crate::segmentation::labels::{face_values, follow_face_labels, split_connected};
 use glam::{DMat3, DVec3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -47,6 +48,10 @@ pub struct FiedlerParams {
     pub split_connected: bool,
     /// How the second differences are low-passed (step 6).
     pub filter: ProfileFilter,
+    /// Move the bands' cuts onto the nearby concave creases
+    /// (`segmentation::boundary_refinement`), given thresholds' cuts too, so that a run's
+    /// thresholds given back reproduce it. Default on.
+    pub refine_boundaries: bool,
 }
 
 impl Default for FiedlerParams {
@@ -58,6 +63,7 @@ impl Default for FiedlerParams {
             thresholds: None,
             split_connected: false,
             filter: ProfileFilter::AbsoluteThenAverage,
+            refine_boundaries: true,
         }
     }
 }
@@ -262,7 +268,7 @@ pub fn fiedler_segment(
         spectra(mesh, params.weights, cache, memory_limit, p)
     })?;
     progress.report(0.95, "profile")?;
-    let seg = label_components(mesh, params, &spectra)?;
+    let seg = label_components(mesh, params, &spectra, progress)?;
     progress.report(1.0, "labels")?;
     Ok(seg)
 }
@@ -271,6 +277,7 @@ fn label_components(
     mesh: &Mesh,
     params: &FiedlerParams,
     spectra: &[Arc<ComponentSpectrum>],
+    progress: &mut Progress,
 ) -> Result<Segmentation> {
     let n = mesh.n_vertices();
     let mut fiedler = vec![f64::NAN; n];
@@ -340,7 +347,7 @@ fn label_components(
         }
     }
     let values = face_values(mesh, &fiedler);
-    let face_labels: Vec<u32> = mesh
+    let mut face_labels: Vec<u32> = mesh
         .triangles
         .iter()
         .zip(&values)
@@ -349,6 +356,12 @@ fn label_components(
             c.first_label + band(&c.cuts.thresholds, u)
         })
         .collect();
+    if params.refine_boundaries {
+        progress.report(0.97, "boundaries")?;
+        let count = next as usize;
+        refine_boundaries(mesh, &mut face_labels, count, &RefineParams::default())?;
+        follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+    }
     let mut seg = Segmentation {
         vertex_labels,
         face_labels,

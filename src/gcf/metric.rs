@@ -145,7 +145,8 @@ impl MetricParams {
         }
     }
 
-    fn thread_count(&self) -> usize {
+    /// Threads the metric and the clustering use: `threads`, or every core when it is 0.
+    pub fn thread_count(&self) -> usize {
         if self.threads > 0 {
             self.threads
         } else {

@@ -21,7 +21,9 @@ use crate::geometry::laplacian::{Laplacian, Weights};
 use crate::geometry::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
 use crate::segmentation::Segmentation;
-use crate::segmentation::kmeans::{Clustering, kmeans};
+use crate::segmentation::boundary_refinement::{RefineParams, refine_boundaries};
+use crate::segmentation::kmeans::{Clustering, kmeans_on_threads};
+use crate::segmentation::labels::follow_face_labels;
 use crate::segmentation::labels::split_connected;
 
 /// Least GCF edge weight: keeps the graph connected (λ2 > 0) and the solver well conditioned.
@@ -44,6 +46,9 @@ pub struct GcfParams {
     /// K, the embedding's dimension; 0: k.
     pub dims: usize,
     pub split_connected: bool,
+    /// Move the clustering's cuts onto the nearby concave creases
+    /// (`segmentation::boundary_refinement`). Default on.
+    pub refine_boundaries: bool,
     /// k-means runs (the lowest inertia wins); 0: `DEFAULT_RESTARTS`.
     pub restarts: usize,
     pub seed: u64,
@@ -57,6 +62,7 @@ impl Default for GcfParams {
             sigma: 0.0,
             dims: 0,
             split_connected: false,
+            refine_boundaries: true,
             restarts: DEFAULT_RESTARTS,
             seed: DEFAULT_SEED,
         }
@@ -124,9 +130,10 @@ pub fn gcf_segment(
     let mut next_label = 0u32;
     for (ci, c) in metric.components.iter().enumerate() {
         let size = c.vertices.len();
+        // The components' share of the progress; the rest is the boundaries' stage.
         let (a, b) = (
-            done as f32 / total as f32,
-            (done + size) as f32 / total as f32,
+            0.98 * done as f32 / total as f32,
+            0.98 * (done + size) as f32 / total as f32,
         );
         done += size;
         let (emb, clustering, spectrum) =
@@ -141,6 +148,12 @@ pub fn gcf_segment(
         clusterings.push((emb, clustering, first));
     }
     let mut face_labels = face_labels(mesh, &vertex_labels, &embedding_of, &clusterings);
+    if params.refine_boundaries {
+        progress.report(0.98, "boundaries")?;
+        let count = next_label as usize;
+        refine_boundaries(mesh, &mut face_labels, count, &RefineParams::default())?;
+        follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+    }
     let count = drop_faceless_clusters(
         mesh,
         &mut vertex_labels,
@@ -223,7 +236,17 @@ fn cluster_component(
         DEFAULT_RESTARTS
     };
     let clustering = progress.within(0.7, 1.0, |p| {
-        kmeans(&emb.coords, n, emb.dims, k, restarts, params.seed, p)
+        let threads = params.metric.thread_count();
+        kmeans_on_threads(
+            &emb.coords,
+            n,
+            emb.dims,
+            k,
+            restarts,
+            params.seed,
+            threads,
+            p,
+        )
     })?;
     let spectrum = GcfComponentSpectrum {
         n_vertices: n,

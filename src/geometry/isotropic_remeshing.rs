@@ -26,7 +26,12 @@ use crate::error::{Error, Result};
 use crate::geometry::mesh::Mesh;
 use crate::progress::Progress;
 use glam::DVec3;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
+
+/// Edge sets and maps hashed with foldhash's fixed-seed hasher: the remesher looks an edge up
+/// at every split, collapse and flip, and the standard library's SipHash was a tenth of the
+/// proxy's time; nothing iterates them in an order that reaches the output.
+pub type EdgeSet = HashSet<(u32, u32), foldhash::fast::FixedState>;
 
 /// Edges or vertices a remeshing step handles between two progress reports: a few
 /// milliseconds of work (a closest-point projection is the slowest, microseconds each), so
@@ -89,7 +94,7 @@ struct Work {
     pos: Vec<DVec3>,
     tris: Vec<[u32; 3]>,
     vf: Vec<Vec<u32>>,
-    feature: HashSet<(u32, u32)>,
+    feature: EdgeSet,
     on_feature: Vec<bool>,
     /// Splitting fails with `TooLarge` beyond this many faces (the memory limit's share).
     max_faces: usize,
@@ -502,9 +507,10 @@ impl Work {
 }
 
 /// Feature edges of a mesh: dihedral angle above `angle_deg`, border or non-manifold.
-pub fn feature_edges(mesh: &Mesh, angle_deg: f64) -> HashSet<(u32, u32)> {
+pub fn feature_edges(mesh: &Mesh, angle_deg: f64) -> EdgeSet {
     let cos_limit = angle_deg.to_radians().cos();
-    let mut by_edge: std::collections::HashMap<(u32, u32), Vec<usize>> = Default::default();
+    let mut by_edge: HashMap<(u32, u32), Vec<usize>, foldhash::fast::FixedState> =
+        HashMap::default();
     for (f, t) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
@@ -513,7 +519,7 @@ pub fn feature_edges(mesh: &Mesh, angle_deg: f64) -> HashSet<(u32, u32)> {
             }
         }
     }
-    let mut out = HashSet::new();
+    let mut out = EdgeSet::default();
     for (e, faces) in by_edge {
         let feature = match faces.as_slice() {
             [f, g] => {
@@ -867,8 +873,9 @@ impl SurfaceLocator {
             .map(|k| (-c[k]).max(c[k] - self.dims[k] as f64).max(0.0))
             .fold(0.0, f64::max);
         let max_shell = *self.dims.iter().max().unwrap() as i64;
+        // A triangle in several cells is measured once per cell: the same distance again
+        // never replaces the best, and remembering which were seen cost more than measuring.
         let mut best: Option<Hit> = None;
-        let mut seen = HashSet::new();
         for shell in 0..=max_shell {
             for z in home[2] - shell..=home[2] + shell {
                 for y in home[1] - shell..=home[1] + shell {
@@ -890,9 +897,6 @@ impl SurfaceLocator {
                             ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
                         let (s, e) = (self.start[cell] as usize, self.start[cell + 1] as usize);
                         for &f in &self.items[s..e] {
-                            if !seen.insert(f) {
-                                continue;
-                            }
                             let t = self.triangles[f as usize].map(|v| self.positions[v as usize]);
                             let (q, bary) = closest_point_on_triangle(p, t);
                             let d = q.distance(p);

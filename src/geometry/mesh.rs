@@ -143,7 +143,7 @@ pub fn has_repeated_index(tri: [u32; 3]) -> bool {
 
 /// The largest power of two at most `x` (x >= 0 finite), `f64::MIN_POSITIVE` for subnormal
 /// x (dividing by it is still exact), 0 for 0: dividing by it scales without rounding.
-fn power_of_two_below(x: f64) -> f64 {
+pub(crate) fn power_of_two_below(x: f64) -> f64 {
     if x == 0.0 {
         0.0
     } else if x < f64::MIN_POSITIVE {

@@ -55,7 +55,7 @@ pub fn vertex_concavity(mesh: &Mesh) -> Result<Vec<f64>> {
 
 /// The manifold interior edges (a, b) with their two faces: at a border or a non-manifold
 /// edge "the other face" is not defined.
-fn interior_edges(mesh: &Mesh) -> Result<Vec<(u32, u32, usize, usize)>> {
+pub(crate) fn interior_edges(mesh: &Mesh) -> Result<Vec<(u32, u32, usize, usize)>> {
     let inc = edge_incidences(&mesh.triangles)?;
     let mut edges = Vec::new();
     let mut i = 0;

@@ -1,12 +1,14 @@
 //! k-means clustering of the spectral embedding (paper Sec. 3.3.3: the clustering "in the
 //! spectral embedding is easier and more robust than that in the original embedding").
 //!
-//! Lloyd's iterations from k-means++ seeds, several restarts, the lowest inertia kept. Everything
-//! is sequential with a fixed summation order (point index order) and an in-house splitmix64
-//! generator, so the result is bit-for-bit a function of (points, k, restarts, seed).
+//! Lloyd's iterations from k-means++ seeds, several restarts, the lowest inertia kept. Each
+//! restart is sequential with a fixed summation order (point index order) and an in-house
+//! splitmix64 generator on its own seed, and restarts may run on several threads, so the result
+//! is bit-for-bit a function of (points, k, restarts, seed), whatever the thread count.
 
 use crate::error::{Error, Result, try_vec};
 use crate::progress::Progress;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// A partition of the points: `labels[i]` in 0..count, where count = `centroids.len() / dim`.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +38,24 @@ pub fn kmeans(
     seed: u64,
     progress: &mut Progress,
 ) -> Result<Clustering> {
+    kmeans_on_threads(points, n, dim, k, restarts, seed, 1, progress)
+}
+
+/// [`kmeans`] with its restarts shared among `threads` threads. The result is the same on any
+/// thread count: each restart is sequential code on its own seed, and the lowest inertia wins
+/// with the earliest restart among equals, as in the sequential loop. With several threads a
+/// cancel is noticed between restarts; on one thread also between Lloyd iterations.
+#[allow(clippy::too_many_arguments)]
+pub fn kmeans_on_threads(
+    points: &[f64],
+    n: usize,
+    dim: usize,
+    k: usize,
+    restarts: usize,
+    seed: u64,
+    threads: usize,
+    progress: &mut Progress,
+) -> Result<Clustering> {
     validate_points(points, n, dim)?;
     if n == 0 {
         return Ok(Clustering {
@@ -50,19 +70,105 @@ pub fn kmeans(
     let data = Points { x: points, n, dim };
     let k = k.min(n).min(u32::MAX as usize);
     let restarts = restarts.max(1);
+    let best = if threads <= 1 {
+        sequential_restarts(&data, k, restarts, seed, progress)?
+    } else {
+        parallel_restarts(&data, k, restarts, seed, threads.min(restarts), progress)?
+    };
+    Ok(renumber_by_first_point(&data, best))
+}
+
+fn sequential_restarts(
+    data: &Points,
+    k: usize,
+    restarts: usize,
+    seed: u64,
+    progress: &mut Progress,
+) -> Result<Run> {
     let share = |r: usize| r as f32 / restarts as f32;
     let mut best = progress.within(share(0), share(1), |p| {
-        single_run(&data, k, run_seed(seed, 0), p)
+        single_run(data, k, run_seed(seed, 0), p)
     })?;
     for r in 1..restarts {
         let run = progress.within(share(r), share(r + 1), |p| {
-            single_run(&data, k, run_seed(seed, r), p)
+            single_run(data, k, run_seed(seed, r), p)
         })?;
         if run.inertia < best.inertia {
             best = run;
         }
     }
-    Ok(renumber_by_first_point(&data, best))
+    Ok(best)
+}
+
+/// Restarts taken from a shared counter by `threads` threads (the caller's among them, which
+/// reports progress); each thread keeps its best (inertia, restart), the best of those wins.
+fn parallel_restarts(
+    data: &Points,
+    k: usize,
+    restarts: usize,
+    seed: u64,
+    threads: usize,
+    progress: &mut Progress,
+) -> Result<Run> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let take_restarts = |keep_going: &dyn Fn() -> bool| -> Result<Option<(usize, Run)>> {
+        let mut best: Option<(usize, Run)> = None;
+        loop {
+            if !keep_going() {
+                stop.store(true, Ordering::Relaxed);
+                return Err(Error::cancelled("k-means"));
+            }
+            let r = next.fetch_add(1, Ordering::Relaxed);
+            if r >= restarts {
+                return Ok(best);
+            }
+            let run = single_run(data, k, run_seed(seed, r), &mut Progress::none())
+                .inspect_err(|_| stop.store(true, Ordering::Relaxed))?;
+            done.fetch_add(1, Ordering::Relaxed);
+            if best.as_ref().is_none_or(|(_, b)| run.inertia < b.inertia) {
+                best = Some((r, run));
+            }
+        }
+    };
+    let progress = std::cell::RefCell::new(progress);
+    let report = || {
+        let f = done.load(Ordering::Relaxed) as f32 / restarts as f32;
+        !stop.load(Ordering::Relaxed) && progress.borrow_mut().report(f, "k-means").is_ok()
+    };
+    let worker_keep_going = || !stop.load(Ordering::Relaxed);
+    let (take_restarts, worker_keep_going) = (&take_restarts, &worker_keep_going);
+    let bests = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..threads)
+            .map(|_| scope.spawn(move || take_restarts(worker_keep_going)))
+            .collect();
+        let mut bests = vec![take_restarts(&report)];
+        bests.extend(handles.into_iter().map(|h| {
+            h.join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        }));
+        bests
+    });
+    // A worker's own error, not the cancel it caused on the other threads.
+    if let Some(e) = bests
+        .iter()
+        .filter_map(|b| b.as_ref().err())
+        .min_by_key(|e| e.kind == crate::ErrorKind::Cancelled)
+    {
+        return Err(e.clone());
+    }
+    let mut winner: Option<(usize, Run)> = None;
+    for (r, run) in bests.into_iter().flatten().flatten() {
+        let better = winner
+            .as_ref()
+            .is_none_or(|(wr, w)| run.inertia < w.inertia || (run.inertia == w.inertia && r < *wr));
+        if better {
+            winner = Some((r, run));
+        }
+    }
+    progress.borrow_mut().report(1.0, "k-means")?;
+    Ok(winner.expect("restarts >= 1").1)
 }
 
 /// The in-house generator (Steele, Lea, Flood 2014): tiny, fast and good enough for seeding.
@@ -474,5 +580,46 @@ mod tests {
         let (pts, truth) = blobs(&centres, 10_000, 1.0, 5);
         let c = kmeans(&pts, truth.len(), 10, 10, 10, 1, &mut Progress::none()).unwrap();
         assert!(same_partition(&c.labels, &truth));
+    }
+
+    /// Restarts on several threads give the sequential result bit for bit, on overlapping
+    /// blobs where restarts end in different local minima (so which one wins matters).
+    #[test]
+    fn thread_count_does_not_change_the_result() {
+        let (pts, truth) = blobs(&five_centres(), 60, 4.0, 13);
+        let run = |threads| {
+            let mut p = Progress::none();
+            kmeans_on_threads(&pts, truth.len(), 3, 7, 23, 9, threads, &mut p).unwrap()
+        };
+        let one = run(1);
+        let inertias: Vec<u64> = (0..23)
+            .map(|r| {
+                let data = Points {
+                    x: &pts,
+                    n: truth.len(),
+                    dim: 3,
+                };
+                let run = single_run(&data, 7, run_seed(9, r), &mut Progress::none()).unwrap();
+                run.inertia.to_bits()
+            })
+            .collect();
+        let mut distinct = inertias.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert!(distinct.len() > 1, "every restart found the same minimum");
+        for threads in [2, 3, 8, 64] {
+            let many = run(threads);
+            assert_eq!(many, one, "{threads} threads");
+            assert_eq!(many.inertia.to_bits(), one.inertia.to_bits());
+        }
+    }
+
+    #[test]
+    fn cancel_on_threads_returns_cancelled() {
+        let (pts, truth) = blobs(&five_centres(), 20, 1.0, 1);
+        let mut cb = |_: f32, _: &str| false;
+        let mut p = Progress::new(&mut cb);
+        let err = kmeans_on_threads(&pts, truth.len(), 3, 5, 8, 0, 2, &mut p).unwrap_err();
+        assert_eq!(err.kind, ErrorKind::Cancelled);
     }
 }

@@ -90,3 +90,22 @@ pub fn label_sizes(labels: &[u32], count: usize) -> Vec<usize> {
     }
     sizes
 }
+
+/// Vertex labels after the faces were relabelled: a vertex keeps its label while one of its
+/// faces has it, and takes the smallest of its faces' labels otherwise.
+pub fn follow_face_labels(mesh: &Mesh, vertex_labels: &mut [u32], face_labels: &[u32]) {
+    let mut kept = vec![false; vertex_labels.len()];
+    let mut smallest = vec![NO_LABEL; vertex_labels.len()];
+    for (t, &l) in mesh.triangles.iter().zip(face_labels) {
+        for &v in t {
+            let v = v as usize;
+            kept[v] |= vertex_labels[v] == l;
+            smallest[v] = smallest[v].min(l);
+        }
+    }
+    for (v, l) in vertex_labels.iter_mut().enumerate() {
+        if !kept[v] && smallest[v] != NO_LABEL {
+            *l = smallest[v];
+        }
+    }
+}

@@ -1,8 +1,10 @@
 //! What both methods produce, and the stages they share: the [`Segmentation`] type,
-//! [`kmeans`], vertex and face [`labels`], per-segment meshes and cut curves ([`export`]),
+//! [`kmeans`], vertex and face [`labels`], cuts moved onto concave creases
+//! ([`boundary_refinement`]), per-segment meshes and cut curves ([`export`]),
 //! and the segmentation of a homogenised (remeshed) mesh carried back to the input
 //! ([`homogenised`]).
 
+pub mod boundary_refinement;
 pub mod concave_merge;
 pub mod export;
 pub mod homogenised;

@@ -1424,15 +1424,26 @@ static void test_dumbbell(int big, gcfseg_mesh **keep, mesh_t *keep_mesh) {
         }
         CHECK(on_tube);
     }
-    /* Profile thresholds separate the labels: vertex label = number of thresholds <= u. */
+    /* With the cuts as drawn (raw_boundaries), the profile's thresholds separate the labels:
+     * vertex label = number of thresholds <= u; moved onto the creases, the cuts stay at the
+     * neck (check_dumbbell_parts above) and most vertices keep their band. */
     {
+        gcfseg_fiedler_params raw = params_k(3, GCFSEG_WEIGHTS_UNIT, 0);
+        CHECK(raw.raw_boundaries == 0); /* the default moves the cuts */
+        raw.raw_boundaries = 1;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &raw));
+        uint32_t *vr = get_labels(h, GCFSEG_VERTEX, m.nv);
         int bands_ok = 1;
+        size_t kept = 0;
         for (size_t v = 0; v < m.nv; v++) {
             uint32_t b = 0;
             for (size_t j = 0; j < pr.p.n_cuts; j++) b += pr.thresholds[j] <= fv[v];
-            if (vl[v] != b) bands_ok = 0;
+            if (vr[v] != b) bands_ok = 0;
+            kept += vl[v] == b;
         }
         CHECK(bands_ok);
+        CHECK(kept >= m.nv * 9 / 10);
+        free(vr);
     }
 
     /* Interactive mode: the automatic thresholds given back reproduce the labels. */

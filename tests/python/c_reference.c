@@ -59,6 +59,7 @@ static int layout(void) {
     FIELD(gcfseg_fiedler_params, n_thresholds);
     FIELD(gcfseg_fiedler_params, split_connected);
     FIELD(gcfseg_fiedler_params, filter);
+    FIELD(gcfseg_fiedler_params, raw_boundaries);
     printf("sizeof.gcfseg_fiedler_profile %zu\n", sizeof(gcfseg_fiedler_profile));
     FIELD(gcfseg_fiedler_profile, struct_size);
     FIELD(gcfseg_fiedler_profile, n_vertices);
@@ -116,6 +117,7 @@ static int layout(void) {
     FIELD(gcfseg_gcf_params, sigma);
     FIELD(gcfseg_gcf_params, seed);
     FIELD(gcfseg_gcf_params, flow_vertices);
+    FIELD(gcfseg_gcf_params, raw_boundaries);
     printf("sizeof.gcfseg_quality %zu\n", sizeof(gcfseg_quality));
     FIELD(gcfseg_quality, struct_size);
     FIELD(gcfseg_quality, rand_index_error);

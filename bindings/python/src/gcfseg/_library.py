@@ -114,6 +114,7 @@ class FiedlerParams(Structure):
         ("n_thresholds", c_size_t),
         ("split_connected", c_uint32),
         ("filter", c_uint32),
+        ("raw_boundaries", c_uint32),
     ]
 
 
@@ -201,6 +202,7 @@ class GcfParams(Structure):
         ("sigma", c_double),
         ("seed", c_uint64),
         ("flow_vertices", c_uint32),
+        ("raw_boundaries", c_uint32),
     ]
 
 

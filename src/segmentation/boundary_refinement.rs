@@ -8,12 +8,13 @@
 //! anchors in the faces' dual graph, where crossing the edge between faces f and g costs its
 //! length times Katz and Tal's 1 / (1 + d(f, g) / mean d) with the angular distance
 //! d = η (1 − cos α) on a convex edge and 1 − cos α on a concave one (α: the angle between the
-//! normals): a cut along a concave crease costs a fraction of one across a flat or bulging
-//! region of the same length. Only the band moves, so a boundary never travels farther than
-//! the band's half width, a fraction `band` of the radius of a disc with the smaller part's
-//! area: the scale of the part, not of the mesh's sampling. Pairs are refined in order of
-//! their label pair, each on the labels the previous ones left, so the result depends on the
-//! mesh and the labels alone.
+//! normals, each smoothed over the faces around its corners): a cut along a concave crease
+//! costs a fraction of one across a flat or bulging region of the same length. Only the band
+//! moves; its half width is a fraction `band` of the radius of a disc with the smaller part's
+//! area (the scale of the part, not of the mesh's sampling), and `PASSES` rounds, each centred
+//! on the cuts the last left, bound how far a boundary can travel. Pairs are refined in order
+//! of their label pair, each on the labels the previous ones left, so the result depends on
+//! the mesh and the labels alone.
 
 use crate::error::{Result, try_vec};
 use crate::geometry::mesh::{Mesh, NO_LABEL, edge_incidences, power_of_two_below};

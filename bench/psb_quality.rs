@@ -8,21 +8,24 @@
 //! local use only: the data set is for academic use, and nothing derived per mesh from it is
 //! committed).
 //!
-//!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--methods gcf,fiedler]
+//!     cargo run --release --example psb_quality -- [DIR] [--sample N] [--skip M]
+//!         [--methods gcf,fiedler]
 //!         [--k auto,human,2-12,m12@0.3] [--out DIR] [--per-mesh]
 //!         [--gcf landmarks=64,flow_vertices=4000,iterations=100,time_step=0.01] [--raw-boundaries]
 //!
 //! DIR (default ~/.cache/gcfseg/psb-dev) holds off/ID.off, seg/ID/ID_N.seg (one face label per
 //! line, one file per human), ids.txt and categories.tsv (id, category). `--sample N` takes the
-//! first N ids of each category (in ids.txt's order; deterministic). `--methods` may be
+//! first N ids of each category (in ids.txt's order; deterministic), after the first M with
+//! `--skip M` (a sample disjoint from the one a change was developed on). `--methods` may be
 //! `none` (only the humans row).
 //!
 //! Settings: each method with k = 0 (automatic, "auto") and with k = the most common count of
 //! the mesh's humans ("human", ties to the smaller), or as `--k` lists them: a fixed k on
 //! every mesh (`5`, or a range `2-12`: the k curve a rule for k is judged against) or a k whose
 //! segments are then merged across boundaries of mean concavity below a bound in radians
-//! (`m12@0.3`: `segmentation::concave_merge`); plus the "humans" row, each human scored
-//! against the mesh's other humans (leave-one-out), the check against the benchmark's
+//! (`m12@0.3`: `segmentation::concave_merge`; `s12@0.06` on smoothed normals, `c12@3` in
+//! multiples of the mesh's mean crease, a suffix `p0.05` adds a least protrusion); plus the
+//! "humans" row, each human scored against the mesh's other humans (leave-one-out), the check against the benchmark's
 //! published human-vs-human Rand Index error (0.103 over its 380 meshes): over the 323 meshes
 //! of the development set it gives 0.1036 by face count (`compare`'s RI, the benchmark's) and
 //! 0.1088 with each face weighted by its area ("RI err (area)", given for every row as the
@@ -37,7 +40,7 @@
 mod support;
 
 use gcfseg::eval::quality::{Quality, compare};
-use gcfseg::segmentation::concave_merge::{MergeParams, merge_weak_boundaries};
+use gcfseg::segmentation::concave_merge::{MergeParams, Strength, merge_weak_boundaries};
 use gcfseg::{FiedlerParams, GcfParams, Mesh, Progress, Session};
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -58,11 +61,16 @@ enum KSetting {
     Human,
     /// The same k on every mesh (`--k 2-12` gives the k curve a rule for k is judged on).
     Fixed(usize),
-    /// k = `from`, then segments merged across boundaries weaker than `mrad` milliradians of
-    /// mean concavity (`segmentation::concave_merge`; `--k m12@0.3`).
+    /// k = `from`, then segments merged across boundaries weaker than `mrad` thousandths of
+    /// the strength (`segmentation::concave_merge`): mean vertex concavity in radians
+    /// (`--k m12@0.3`) or, `relative`, the mean crease over the mesh's mean (`--k c12@3`).
     Merged {
         from: usize,
         mrad: u32,
+        relative: bool,
+        smoothed: bool,
+        /// Thousandths of the least protrusion (`MergeParams::min_protrusion`; `s12@0.06p0.05`).
+        protrusion: u32,
     },
 }
 
@@ -72,8 +80,29 @@ impl KSetting {
             KSetting::Auto => "auto k".into(),
             KSetting::Human => "human k".into(),
             KSetting::Fixed(k) => format!("k = {k}"),
-            KSetting::Merged { from, mrad } => {
-                format!("k = {from} merged below {:.2} rad", mrad as f64 / 1000.0)
+            KSetting::Merged {
+                from,
+                mrad,
+                relative,
+                smoothed,
+                protrusion,
+            } => {
+                let unit = if relative {
+                    "× mean crease"
+                } else if smoothed {
+                    "rad (smoothed normals)"
+                } else {
+                    "rad"
+                };
+                let p = if protrusion > 0 {
+                    format!(", protrusion {:.3}", protrusion as f64 / 1000.0)
+                } else {
+                    String::new()
+                };
+                format!(
+                    "k = {from} merged below {:.2} {unit}{p}",
+                    mrad as f64 / 1000.0
+                )
             }
         }
     }
@@ -91,16 +120,22 @@ fn parse_k_settings(list: &str) -> Vec<KSetting> {
         .flat_map(|s| match s {
             "auto" => vec![KSetting::Auto],
             "human" => vec![KSetting::Human],
-            _ if s.starts_with('m') => {
+            _ if s.starts_with('m') || s.starts_with('c') || s.starts_with('s') => {
                 let (from, rad) = s[1..]
                     .split_once('@')
                     .unwrap_or_else(|| usage(&format!("{s}: mK@RADIANS")));
-                let rad: f64 = rad
-                    .parse()
-                    .unwrap_or_else(|_| usage(&format!("{s}: mK@RADIANS")));
+                let (rad, protrusion) = rad.split_once('p').unwrap_or((rad, "0"));
+                let num = |x: &str| -> f64 {
+                    x.parse()
+                        .unwrap_or_else(|_| usage(&format!("{s}: mK@RADIANS[pPROTRUSION]")))
+                };
+                let (rad, protrusion) = (num(rad), num(protrusion));
                 vec![KSetting::Merged {
                     from: k(from),
                     mrad: (rad * 1000.0).round() as u32,
+                    relative: s.starts_with('c'),
+                    smoothed: s.starts_with('s'),
+                    protrusion: (protrusion * 1000.0).round() as u32,
                 }]
             }
             _ => match s.split_once('-') {
@@ -114,6 +149,7 @@ fn parse_k_settings(list: &str) -> Vec<KSetting> {
 struct Args {
     dir: PathBuf,
     sample: Option<usize>,
+    skip: usize,
     methods: Vec<Method>,
     ks: Vec<KSetting>,
     out: Option<PathBuf>,
@@ -126,7 +162,7 @@ struct Args {
 
 fn usage(msg: &str) -> ! {
     eprintln!(
-        "{msg}\nusage: psb_quality [DIR] [--sample N] [--methods gcf,fiedler|none] [--k auto,human,2-12] [--out DIR] [--per-mesh] [--gcf key=value,…] [--raw-boundaries]"
+        "{msg}\nusage: psb_quality [DIR] [--sample N] [--skip M] [--methods gcf,fiedler|none] [--k auto,human,2-12] [--out DIR] [--per-mesh] [--gcf key=value,…] [--raw-boundaries]"
     );
     std::process::exit(2)
 }
@@ -136,6 +172,7 @@ fn parse_args() -> Args {
     let mut a = Args {
         dir: PathBuf::from(home).join(".cache/gcfseg/psb-dev"),
         sample: None,
+        skip: 0,
         methods: vec![Method::Gcf, Method::Fiedler],
         ks: vec![KSetting::Auto, KSetting::Human],
         out: None,
@@ -150,6 +187,11 @@ fn parse_args() -> Args {
                 .unwrap_or_else(|| usage(&format!("{arg} needs a value")))
         };
         match arg.as_str() {
+            "--skip" => {
+                a.skip = value()
+                    .parse()
+                    .unwrap_or_else(|_| usage("--skip takes a count"))
+            }
             "--sample" => {
                 a.sample = Some(
                     value()
@@ -487,6 +529,16 @@ fn finish(item: &Item, labels: &[u32], eigenvalues: Vec<Vec<f64>>, secs: f64) ->
     })
 }
 
+/// "all", "first N per category", "ids M+1 to M+N of each category".
+fn sample_name(args: &Args) -> String {
+    match (args.sample, args.skip) {
+        (None, 0) => "all".into(),
+        (Some(n), 0) => format!("first {n} per category"),
+        (None, m) => format!("all but the first {m} per category"),
+        (Some(n), m) => format!("ids {} to {} of each category", m + 1, m + n),
+    }
+}
+
 /// Runs one method with every k setting on one mesh; outcomes in the order of `ks`.
 fn run_method(
     item: &Item,
@@ -508,12 +560,27 @@ fn run_method(
             .filter(|&&l| l != gcfseg::NO_LABEL)
             .max()
             .map_or(0, |&m| m as usize + 1);
-        let KSetting::Merged { mrad, .. } = k else {
+        let KSetting::Merged {
+            mrad,
+            relative,
+            smoothed,
+            protrusion,
+            ..
+        } = k
+        else {
             return Ok(labels);
         };
         let params = MergeParams {
             min_strength: mrad as f64 / 1000.0,
             min_segments: 2,
+            min_protrusion: protrusion as f64 / 1000.0,
+            measure: if relative {
+                Strength::RelativeCrease
+            } else if smoothed {
+                Strength::SmoothedVertexConcavity
+            } else {
+                Strength::VertexConcavity
+            },
         };
         merge_weak_boundaries(&item.mesh, &labels, count, &params).map(|(l, _)| l)
     };
@@ -712,7 +779,8 @@ fn main() {
         .split_whitespace()
         .map(String::from)
         .collect();
-    // Categories in order of first appearance; the first N ids of each with --sample N.
+    // Categories in order of first appearance; with --sample N the first N ids of each after
+    // the first --skip M.
     let mut order: Vec<String> = Vec::new();
     let mut taken: BTreeMap<String, usize> = BTreeMap::new();
     let mut chosen: Vec<(String, String)> = Vec::new();
@@ -725,10 +793,10 @@ fn main() {
             order.push(cat.clone());
         }
         let t = taken.entry(cat.clone()).or_default();
-        if args.sample.is_none_or(|n| *t < n) {
-            *t += 1;
+        if *t >= args.skip && args.sample.is_none_or(|n| *t < args.skip + n) {
             chosen.push((id.clone(), cat));
         }
+        *t += 1;
     }
     let mut settings: Vec<String> = vec!["humans (leave-one-out)".into()];
     for &m in &args.methods {
@@ -743,8 +811,7 @@ fn main() {
     eprintln!(
         "{} meshes ({}), settings: {}",
         chosen.len(),
-        args.sample
-            .map_or("all".into(), |n| format!("first {n} per category")),
+        sample_name(&args),
         settings.join("; ")
     );
     // outcomes[setting][mesh]
@@ -816,8 +883,7 @@ fn main() {
         md,
         "Princeton Segmentation Benchmark, development set: {} meshes ({}) in {} categories; {:.0} s in all.\n",
         chosen.len(),
-        args.sample
-            .map_or("all".into(), |n| format!("first {n} per category")),
+        sample_name(&args),
         order.len(),
         started.elapsed().as_secs_f64()
     );
@@ -882,9 +948,10 @@ fn main() {
         let mut js = String::from("{\n");
         let _ = writeln!(
             js,
-            "  \"meshes\": {},\n  \"sample_per_category\": {},\n  \"seconds\": {},\n  \"settings\": [",
+            "  \"meshes\": {},\n  \"sample_per_category\": {},\n  \"skip_per_category\": {},\n  \"seconds\": {},\n  \"settings\": [",
             chosen.len(),
             args.sample.map_or("null".into(), |n| n.to_string()),
+            args.skip,
             json_num(started.elapsed().as_secs_f64())
         );
         for (s, name) in settings.iter().enumerate() {

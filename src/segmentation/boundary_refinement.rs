@@ -130,7 +130,7 @@ pub fn refine_boundaries(
 /// The mesh divided by the power of two at most its largest coordinate (exact). Every cost and
 /// the band are ratios of lengths, areas and angles, so they are the same at any scale, and on
 /// this copy nothing overflows (coordinates of 1e300) or underflows (1e-300).
-fn on_own_scale(mesh: &Mesh) -> Result<Mesh> {
+pub(crate) fn on_own_scale(mesh: &Mesh) -> Result<Mesh> {
     let largest = mesh
         .positions
         .iter()
@@ -148,12 +148,52 @@ fn on_own_scale(mesh: &Mesh) -> Result<Mesh> {
     })
 }
 
-/// The dual graph's edges with Katz and Tal's costs (module doc). The angle across an edge is
-/// that between the two faces' normals smoothed over their corners' faces (`smoothed_normals`),
-/// so that the alternating creases of a faceted surface (a tube whose quads are not planar)
-/// do not read as valleys a cut could zigzag along; a crease between parts spans more than a
-/// triangle and survives the smoothing.
+/// The dual graph's edges with Katz and Tal's costs (module doc).
 fn dual_edges(mesh: &Mesh, convex_weight: f64) -> Result<Vec<DualEdge>> {
+    let crossings = crossings(mesh, convex_weight)?;
+    Ok(crossings
+        .edges
+        .iter()
+        .map(|c| DualEdge {
+            f: c.f,
+            g: c.g,
+            cost: c.length / (1.0 + c.angular / crossings.mean_angular),
+            hop: c.hop,
+        })
+        .collect())
+}
+
+/// One interior edge seen from the faces it separates.
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    /// The edge's end vertices.
+    pub u: u32,
+    pub v: u32,
+    /// The faces on either side.
+    pub f: u32,
+    pub g: u32,
+    /// The edge's length.
+    pub length: f64,
+    /// Katz and Tal's angular distance across it (module doc): 1 − cos α on a concave edge,
+    /// η (1 − cos α) on a convex one.
+    pub angular: f64,
+    /// Distance between the faces' centroids.
+    pub hop: f64,
+}
+
+/// The interior edges' crossings and their mean angular distance (at least `FLAT_ANGULAR`).
+pub struct Crossings {
+    pub edges: Vec<Crossing>,
+    pub mean_angular: f64,
+}
+
+/// Every interior edge's crossing (module doc). The angle across an edge is that between the
+/// two faces' normals smoothed over their corners' faces (`smoothed_normals`), so that the
+/// alternating creases of a faceted surface (a tube whose quads are not planar) do not read as
+/// valleys a cut could zigzag along; a crease between parts spans more than a triangle and
+/// survives the smoothing. Lengths are on the mesh's own scale (`on_own_scale`); only their
+/// ratios mean anything.
+pub fn crossings(mesh: &Mesh, convex_weight: f64) -> Result<Crossings> {
     let centroid = |t: usize| {
         let [a, b, c] = mesh.corners(t);
         (a + b + c) / 3.0
@@ -161,8 +201,17 @@ fn dual_edges(mesh: &Mesh, convex_weight: f64) -> Result<Vec<DualEdge>> {
     let interior = interior_edges(mesh)?;
     let outward = outward_signs(mesh)?;
     let normal = smoothed_normals(mesh)?;
-    let mut raw = try_vec(interior.len(), (0.0f64, 0.0f64), "dual edges")?;
-    for (r, &(u, v, f, g)) in raw.iter_mut().zip(&interior) {
+    let none = Crossing {
+        u: 0,
+        v: 0,
+        f: 0,
+        g: 0,
+        length: 0.0,
+        angular: 0.0,
+        hop: 0.0,
+    };
+    let mut edges = try_vec(interior.len(), none, "dual edges")?;
+    for (c, &(u, v, f, g)) in edges.iter_mut().zip(&interior) {
         let (nf, ng) = (normal[f], normal[g]);
         let length = mesh.positions[u as usize].distance(mesh.positions[v as usize]);
         let angular = if nf == DVec3::ZERO || ng == DVec3::ZERO {
@@ -178,19 +227,21 @@ fn dual_edges(mesh: &Mesh, convex_weight: f64) -> Result<Vec<DualEdge>> {
                 convex_weight * d
             }
         };
-        *r = (length, angular);
-    }
-    let mean = (raw.iter().map(|r| r.1).sum::<f64>() / raw.len().max(1) as f64).max(FLAT_ANGULAR);
-    Ok(interior
-        .iter()
-        .zip(&raw)
-        .map(|(&(_, _, f, g), &(length, angular))| DualEdge {
+        *c = Crossing {
+            u,
+            v,
             f: f as u32,
             g: g as u32,
-            cost: length / (1.0 + angular / mean),
+            length,
+            angular,
             hop: centroid(f).distance(centroid(g)),
-        })
-        .collect())
+        };
+    }
+    let mean = edges.iter().map(|c| c.angular).sum::<f64>() / edges.len().max(1) as f64;
+    Ok(Crossings {
+        edges,
+        mean_angular: mean.max(FLAT_ANGULAR),
+    })
 }
 
 /// Each face's normal averaged with those of the faces around its corners (area-weighted

@@ -34,8 +34,9 @@
  * compute_gcf_metric(params), gcf_segment(params) (then face_labels() / vertex_labels(), as
  * after fiedler_segment) and gcf_distance(source, params), each with its try_ form; a stored
  * metric makes Weights::Gcf usable in fiedler_segment (NotReady before one). k = 0 chooses k
- * per component from the eigengap of the spectral embedding; gcf_spectrum(component) gives
- * the eigenvalues, gaps and chosen k (gcf_component_count() components).
+ * per component (k-means into 15, merged across boundaries that are not concave creases);
+ * gcf_spectrum(component) gives the count, the eigenvalues, gaps and eigengap k
+ * (gcf_component_count() components).
  *
  *   gcfseg::GcfParams gcf;                     // the C defaults
  *   gcf.mode = gcfseg::MetricMode::Landmark;   // or: gcfseg::GcfParams().with_k(4).with_...
@@ -385,11 +386,13 @@ struct FiedlerProfile {
 
 /// The evidence behind the k of one component of the last GCF segmentation
 /// (gcfseg_gcf_spectrum; gcfseg.h documents the rule): the largest eigenvalues of N, largest
-/// first, and the gap after each; automatic_k is the k in 2 .. max_k with the largest
-/// gaps[k - 1], k the clusters asked for on this component.
+/// first, and the gap after each; eigengap_k is the k in 2 .. max_k with the largest
+/// gaps[k - 1], automatic_k the segments k = 0 left (0 after a given k), k the clusters asked
+/// for on this component.
 struct GcfSpectrum {
     std::size_t n_vertices = 0;
     std::size_t automatic_k = 0;
+    std::size_t eigengap_k = 0;
     std::size_t k = 0;
     std::size_t max_k = 0;
     double epsilon = 0;
@@ -956,8 +959,8 @@ public:
         if (status != GCFSEG_OK) return detail::failure_of(status);
         return count;
     }
-    /// The eigenvalues, gaps and k of one component of the last GCF segmentation, whatever
-    /// its k (GcfParams::k = 0 chooses automatic_k).
+    /// The eigenvalues, gaps and counts of one component of the last GCF segmentation,
+    /// whatever its k.
     Result<GcfSpectrum> try_gcf_spectrum(std::size_t component) const {
         gcfseg_gcf_spectrum c{};
         c.struct_size = sizeof c;
@@ -973,6 +976,7 @@ public:
         if (status != GCFSEG_OK) return detail::failure_of(status);
         s.n_vertices = c.n_vertices;
         s.automatic_k = c.automatic_k;
+        s.eigengap_k = c.eigengap_k;
         s.k = c.k;
         s.max_k = c.max_k;
         s.epsilon = c.epsilon;

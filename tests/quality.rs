@@ -102,9 +102,10 @@ fn a_given_k_keeps_the_same_evidence() {
 
 // ---- the GCF method's automatic k: the eigengap of its spectral embedding -----------------
 
-use gcfseg::gcf::automatic_k::{AUTO_K_MAX, automatic_k, eigengaps};
+use gcfseg::gcf::automatic_k::{AUTO_K_MAX, AUTO_OVERSEGMENT, automatic_k, eigengaps};
 use gcfseg::gcf::metric::{MetricMode, compute_gcf_metric};
 use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
+use gcfseg::segmentation::concave_merge::AUTOMATIC_MERGE;
 
 /// logit λ = ln(λ / (1 − λ)), by hand.
 fn logit(l: f64) -> f64 {
@@ -170,7 +171,19 @@ fn gcf_automatic_k_counts_the_beads() {
         let spectrum = &seg.gcf_components[0];
         assert_eq!(seg.count, radii.len(), "{radii:?} {mode:?}: {spectrum:?}");
         assert_eq!(spectrum.automatic_k, radii.len());
-        assert_eq!(spectrum.k, radii.len());
+        assert_eq!(spectrum.eigengap_k, radii.len());
+        assert_eq!(spectrum.k, AUTO_OVERSEGMENT);
+        // The evidence of the merge: every boundary of the over-segmentation, the merged ones
+        // first, each kept one at least the bound.
+        let b = &seg.merged_boundaries;
+        let merged = b.iter().filter(|x| x.merged).count();
+        assert_eq!(merged, AUTO_OVERSEGMENT - radii.len(), "{b:?}");
+        assert!(b[..merged].iter().all(|x| x.merged));
+        assert!(
+            b[merged..]
+                .iter()
+                .all(|x| !x.merged && x.strength >= AUTOMATIC_MERGE.min_strength)
+        );
         assert_eq!(spectrum.n_vertices, raw.positions.len());
         // The evidence: AUTO_K_MAX + 1 eigenvalues of N, non-increasing, the first about 1,
         // and the chosen gap the largest among the candidates.
@@ -190,20 +203,23 @@ fn gcf_automatic_k_counts_the_beads() {
 }
 
 #[test]
-fn gcf_given_k_keeps_the_evidence_and_automatic_k_is_thread_independent() {
+fn gcf_given_k_keeps_the_spectrum_and_automatic_k_is_thread_independent() {
     let raw = support::beads(&[1.0, 0.8, 1.0], 0.6, 0.2, 0.3, 0);
     let auto = gcf_run(&raw, 0, MetricMode::Landmark, 1);
     let two_threads = gcf_run(&raw, 0, MetricMode::Landmark, 2);
     assert_eq!(auto.face_labels, two_threads.face_labels);
     assert_eq!(auto.gcf_components, two_threads.gcf_components);
-    // k = the automatic k, given: the same labels; another k: the same eigenvalues and
-    // automatic k, its own k.
-    let three = gcf_run(&raw, 3, MetricMode::Landmark, 0);
-    assert_eq!(three.face_labels, auto.face_labels);
+    // A given k: the same eigenvalues and eigengap k, its own k, no automatic count (the merge
+    // of the over-segmentation does not run) and no merge evidence.
     let five = gcf_run(&raw, 5, MetricMode::Landmark, 0);
     let (a, b) = (&auto.gcf_components[0], &five.gcf_components[0]);
     assert_eq!(a.eigenvalues, b.eigenvalues);
-    assert_eq!((a.automatic_k, a.k, b.automatic_k, b.k), (3, 3, 3, 5));
+    assert_eq!(a.eigengap_k, b.eigengap_k);
+    assert_eq!(
+        (a.automatic_k, a.k, b.automatic_k, b.k),
+        (3, AUTO_OVERSEGMENT, 0, 5)
+    );
+    assert!(five.merged_boundaries.is_empty() && !auto.merged_boundaries.is_empty());
     // A Fiedler segmentation carries no GCF evidence.
     assert!(automatic(&raw, Weights::Unit).gcf_components.is_empty());
 }

@@ -310,9 +310,13 @@ pub unsafe extern "C" fn gcfseg_gcf_segment_homogenised(
 }
 
 /// The evidence behind the k of one component of the last GCF segmentation: the largest
-/// eigenvalues of its N = Sigma^-1/2 W Sigma^-1/2 (the GCF paper's Sect. 3.3.3) and their gaps.
-/// The automatic k (k = 0) is the k in 2 ..= `max_k` with the largest gap `gaps[k - 1]`
-/// (the smallest such k on ties), at most the component's vertex count; it is never 1.
+/// eigenvalues of its N = Sigma^-1/2 W Sigma^-1/2 (the GCF paper's Sect. 3.3.3), their gaps
+/// and the k the largest gap gives, and, when k was 0, the segments the automatic count left.
+/// The automatic count (k = 0) clusters the component into 15 (at most its vertex count), then
+/// merges segments across boundaries that are not concave creases and segments that do not
+/// protrude (docs/methods.md); it leaves at least 2 on a component of 2 vertices or more.
+/// `eigengap_k` is the k in 2 ..= `max_k` with the largest gap `gaps[k - 1]` (the smallest
+/// such k on ties), at most the component's vertex count: the spectrum's own suggestion.
 /// `gaps[i]` = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]) with logit x = ln(x / (1 - x)),
 /// eigenvalues clamped to [`epsilon`, 1 - `epsilon`] and taken as 0 past the last one: the
 /// relative gap of N's eigenvalues plus that of the Laplacian's (1 - eigenvalue). Scalars are
@@ -327,14 +331,16 @@ pub struct gcfseg_gcf_spectrum {
     /// Out: eigenvalues reported: `max_k` + 1 (fewer on a component of fewer vertices or
     /// landmarks; more when `dims` or k asked for more).
     pub n_eigenvalues: usize,
-    /// Out: the k the rule gives this component, whatever k the segmentation was given.
+    /// Out: with k = 0, the segments the automatic count left this component; 0 when the
+    /// segmentation was given a k (the count comes from merging an over-segmentation, which a
+    /// given k does not run).
     pub automatic_k: usize,
-    /// Out: the clusters k-means was asked for on this component (the given k, or the
-    /// automatic one, at most the vertex count); clusters that label no face are merged after.
+    /// Out: the clusters k-means was asked for on this component (the given k, or 15 when k is
+    /// automatic, at most the vertex count); clusters that label no face are merged after.
     pub k: usize,
-    /// Out: the rule's largest k (10).
+    /// Out: the eigengap rule's largest k (10).
     pub max_k: usize,
-    /// Out: the rule's clamp of the eigenvalues (0.01).
+    /// Out: the eigengap rule's clamp of the eigenvalues (0.01).
     pub epsilon: f64,
     /// In: capacity of the two arrays.
     pub capacity: usize,
@@ -342,6 +348,8 @@ pub struct gcfseg_gcf_spectrum {
     pub eigenvalues: *mut f64,
     /// Out: the gap after each eigenvalue (see above).
     pub gaps: *mut f64,
+    /// Out: the k in 2 ..= `max_k` with the largest gap (see above), whatever k was given.
+    pub eigengap_k: usize,
 }
 
 /// Number of connected components of the last GCF segmentation (each has its own k and
@@ -361,8 +369,10 @@ pub unsafe extern "C" fn gcfseg_gcf_component_count(
     })
 }
 
-/// Fills `*spectrum` with the eigenvalues, gaps and k of `component` of the last GCF
-/// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+/// Fills `*spectrum` with the eigenvalues, gaps and counts of `component` of the last GCF
+/// segmentation (so a person can compare a given k with the spectrum's and the automatic
+/// count's). A caller compiled against a header without `eigengap_k` (a smaller
+/// struct_size) gets the fields it knows.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
     mesh: *const gcfseg_mesh,
@@ -389,12 +399,14 @@ pub unsafe extern "C" fn gcfseg_get_gcf_spectrum(
             capacity: 0,
             eigenvalues: std::ptr::null_mut(),
             gaps: std::ptr::null_mut(),
+            eigengap_k: 0,
         };
         let mut p = unsafe { read_versioned(spectrum, empty, "gcfseg_gcf_spectrum", true) }?;
         let n = c.eigenvalues.len();
         p.n_vertices = c.n_vertices;
         p.n_eigenvalues = n;
         p.automatic_k = c.automatic_k;
+        p.eigengap_k = c.eigengap_k;
         p.k = c.k;
         p.max_k = gcfseg_core::gcf::automatic_k::AUTO_K_MAX;
         p.epsilon = gcfseg_core::gcf::automatic_k::AUTO_K_EPSILON;

@@ -202,8 +202,9 @@ pub struct SegmentOptions {
     #[arg(long, value_enum, default_value_t = Method::Fiedler)]
     pub method: Method,
     /// Segments per connected component (the paper's k); 0 chooses it per component, fiedler:
-    /// from the prominences of the profile's peaks, gcf: from the eigengap of the spectral
-    /// embedding (summary.json lists the evidence) [default: 3 for fiedler, 4 for gcf]
+    /// from the prominences of the profile's peaks, gcf: k-means into 15, then merged across
+    /// boundaries that are not concave creases (summary.json lists the evidence) [default: 3
+    /// for fiedler, 4 for gcf]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the
@@ -913,27 +914,49 @@ fn components_json(seg: &Segmentation) -> Value {
 }
 
 /// Per component of a GCF segmentation, the evidence of its k: the largest eigenvalues of N,
-/// the log-odds gaps after them, the automatic k and the k used.
+/// the log-odds gaps after them, the eigengap's k, the automatic count and the k used; and,
+/// with k = 0, the over-segmentation's boundaries and what the merge did with each.
 fn gcf_components_json(seg: &Segmentation) -> Value {
+    use gcfseg::gcf::automatic_k::{AUTO_K_EPSILON, AUTO_K_MAX, AUTO_OVERSEGMENT, eigengaps};
+    use gcfseg::segmentation::concave_merge::AUTOMATIC_MERGE;
     let list = first_listed(&seg.gcf_components, |i, c| {
         json!({
             "component": i,
             "vertices": c.n_vertices,
             "k": c.k,
             "automatic_k": c.automatic_k,
+            "eigengap_k": c.eigengap_k,
             "eigenvalues": c.eigenvalues,
-            "eigengaps": gcfseg::gcf::automatic_k::eigengaps(&c.eigenvalues),
+            "eigengaps": eigengaps(&c.eigenvalues),
+        })
+    });
+    let boundaries = first_listed(&seg.merged_boundaries, |_, b| {
+        json!({
+            "segments": [b.a, b.b],
+            "strength": b.strength,
+            "merged": b.merged,
         })
     });
     json!({
         "count": seg.gcf_components.len(),
         "listed": list.len(),
         "automatic_k_rule": format!(
-            "the k in 2..{} with the largest eigengap, eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
-            gcfseg::gcf::automatic_k::AUTO_K_MAX,
-            e = gcfseg::gcf::automatic_k::AUTO_K_EPSILON
+            "k = 0: k-means into {AUTO_OVERSEGMENT} clusters per component, cuts moved onto concave creases, then merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then segments whose area over their boundary length squared is below {}, at least {} per component; automatic_k: the segments left (0 when k was given)",
+            AUTOMATIC_MERGE.min_strength,
+            AUTOMATIC_MERGE.min_protrusion,
+            AUTOMATIC_MERGE.min_segments
+        ),
+        "eigengap_k_rule": format!(
+            "the k in 2..{AUTO_K_MAX} with the largest eigengap, eigengaps[i] = logit(eigenvalues[i]) - logit(eigenvalues[i + 1]), eigenvalues clamped to [{e}, 1 - {e}], 0 past the last",
+            e = AUTO_K_EPSILON
         ),
         "list": list,
+        "boundaries": {
+            "count": seg.merged_boundaries.len(),
+            "listed": boundaries.len(),
+            "note": "k = 0 only: the over-segmentation's labels on either side (merged ones renamed to the smaller), the strength in radians when merged or at the end, merged first in the order made",
+            "list": boundaries,
+        },
     })
 }
 

@@ -155,8 +155,25 @@ fn gcf_automatic_k_and_its_evidence_in_the_summary() {
     let core = &seg.gcf_components[0];
     assert_eq!(c["vertices"], 502);
     assert_eq!(c["automatic_k"], core.automatic_k);
-    assert_eq!(c["k"], core.automatic_k);
+    assert_eq!(c["automatic_k"], seg.count);
+    assert_eq!(c["eigengap_k"], core.eigengap_k);
+    assert_eq!(c["k"], core.k);
     assert_eq!(s["segments"]["count"], seg.count);
+    // The merge's evidence: every boundary of the over-segmentation, merged or kept.
+    let b = &g["boundaries"];
+    assert_eq!(b["count"], seg.merged_boundaries.len());
+    let merged = seg.merged_boundaries.iter().filter(|x| x.merged).count();
+    // (A cluster that labels no face is dropped after the merge.)
+    assert!(
+        merged > 0 && merged + seg.count <= core.k,
+        "{merged} {}",
+        core.k
+    );
+    for (j, x) in seg.merged_boundaries.iter().take(50).enumerate() {
+        assert_eq!(b["list"][j]["merged"], x.merged);
+        assert_eq!(b["list"][j]["segments"][0], x.a);
+        assert_eq!(b["list"][j]["segments"][1], x.b);
+    }
     let ev: Vec<f64> = c["eigenvalues"]
         .as_array()
         .unwrap()
@@ -178,8 +195,9 @@ fn gcf_automatic_k_and_its_evidence_in_the_summary() {
     let best = (2..=10)
         .map(|k| gaps[k - 1].as_f64().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
-    assert_eq!(gaps[core.automatic_k - 1].as_f64().unwrap(), best);
-    assert!(g["automatic_k_rule"].as_str().unwrap().contains("logit"));
+    assert_eq!(gaps[core.eigengap_k - 1].as_f64().unwrap(), best);
+    assert!(g["eigengap_k_rule"].as_str().unwrap().contains("logit"));
+    assert!(g["automatic_k_rule"].as_str().unwrap().contains("concav"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -166,8 +166,8 @@ void addGcfSegmentationParameters(RichParameterList &parameters)
     gcfseg_gcf_params_default(&defaults);
     parameters.addParam(RichInt(kK, int(defaults.k), "Segments (k)",
         "Number of segments per connected component (k-means clusters of the spectral embedding); "
-        "0: automatic, per component the k in 2..10 after which the eigenvalues of the embedding "
-        "drop most (the log lists them, with the k chosen)."));
+        "0: automatic, per component: k-means into 15, then segments merged across boundaries "
+        "that are not concave creases (the log gives the count and the embedding's eigenvalues)."));
     addFlowParameters(parameters, defaults);
     parameters.addParam(RichEnum(kMode, int(defaults.mode), modeChoices(), "Metric",
         "Auto: exact up to 1500 vertices per component, landmarks above. Exact: every vertex is a "
@@ -254,7 +254,8 @@ bool GcfsegFilters::applyGcfSegmentation(MeshDocument &document, const RichParam
     return true;
 }
 
-// The evidence behind GCF's automatic k, in the log.
+// The evidence behind GCF's k, in the log: the clusters asked for, the automatic count (k = 0;
+// 0 otherwise) and the spectrum's eigengap k.
 void GcfsegFilters::logGcfSpectra(gcfseg_mesh *handle)
 {
     size_t components = 0;
@@ -276,12 +277,13 @@ void GcfsegFilters::logGcfSpectra(gcfseg_mesh *handle)
             values << QString::number(eigenvalues[i], 'g', 4);
             steps << QString::number(gaps[i], 'g', 3);
         }
-        return QString("gcfseg: GCF component %1 (%2 vertices): k = %3, automatic k = %4; "
-                       "eigenvalues of N: %5; gaps: %6")
+        return QString("gcfseg: GCF component %1 (%2 vertices): k = %3, automatic k = %4, "
+                       "eigengap k = %5; eigenvalues of N: %6; gaps: %7")
             .arg(c)
             .arg(spectrum.n_vertices)
             .arg(spectrum.k)
             .arg(spectrum.automatic_k)
+            .arg(spectrum.eigengap_k)
             .arg(values.join(" "))
             .arg(steps.join(" "));
     });

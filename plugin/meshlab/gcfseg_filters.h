@@ -94,7 +94,8 @@ private:
     // failed), then how many were not listed.
     void logComponents(size_t components, const std::function<QString(size_t)> &line);
     // Logs the evidence of the last GCF segmentation's k per component (gcfseg_get_gcf_spectrum):
-    // the k used, the automatic k, the eigenvalues of N and their gaps.
+    // the clusters asked for, the automatic count, the eigengap k, the eigenvalues of N and their
+    // gaps.
     void logGcfSpectra(gcfseg_mesh *handle);
     // Logs the evidence of the last Fiedler segmentation's automatic k per component
     // (gcfseg_get_fiedler_peaks): the automatic k and the ranked peak prominences.

@@ -369,6 +369,7 @@ fn label_components(
         components,
         fiedler,
         gcf_components: vec![],
+        merged_boundaries: vec![],
         warnings,
     };
     if params.split_connected {

@@ -1,5 +1,14 @@
-//! The automatic segment count of a GCF segmentation: the eigengap of the spectral
-//! embedding's N (eq. 3.12 ff.), per component, and the record of that evidence.
+//! The evidence of a GCF segmentation's segment count: the spectrum of the embedding's N
+//! (eq. 3.12 ff.) and its largest eigengap, per component. The automatic count itself (k = 0)
+//! over-segments into [`AUTO_OVERSEGMENT`] clusters and merges them across the boundaries that
+//! are not concave creases (`segmentation::concave_merge::AUTOMATIC_MERGE`): on PSB's
+//! development meshes the eigengap stops at the coarsest split (a body and its limbs as two or
+//! three parts; docs/quality.md), the minima rule at the parts people cut.
+
+/// The clusters an automatic segmentation starts from, per component (at most its vertex
+/// count): more than the parts people cut on most shapes (PSB's humans: 7.3 on average, 2–13
+/// per category), so that the merge, which only joins, can reach their count.
+pub const AUTO_OVERSEGMENT: usize = 15;
 
 /// The automatic k's largest answer: k is chosen among 2 … `AUTO_K_MAX`, so the embedding's
 /// `AUTO_K_MAX + 1` largest eigenvalues are computed (whatever k).
@@ -17,10 +26,13 @@ pub struct GcfComponentSpectrum {
     /// The `AUTO_K_MAX + 1` largest eigenvalues of N = Σ^−½ W Σ^−½ (eq. 3.12 ff.), largest
     /// first (fewer on a component of fewer vertices, or landmarks, or with `dims` larger).
     pub eigenvalues: Vec<f64>,
-    /// What the automatic k gives this component, whatever k was used.
+    /// The k in 2 ..= `AUTO_K_MAX` with the largest eigengap ([`automatic_k`]), as evidence.
+    pub eigengap_k: usize,
+    /// With k = 0, the segments the automatic count left this component; 0 when k was given
+    /// (the count comes from merging an over-segmentation, which a given k does not run).
     pub automatic_k: usize,
-    /// The clusters k-means was asked for here: the given k (or the automatic one) capped at
-    /// the vertex count. Clusters that label no face are merged afterwards.
+    /// The clusters k-means was asked for here: the given k (or, k = 0, `AUTO_OVERSEGMENT`)
+    /// capped at the vertex count. Clusters that label no face are merged afterwards.
     pub k: usize,
 }
 

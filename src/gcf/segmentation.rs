@@ -12,7 +12,7 @@
 //! to the mean of its corners' embedding coordinates (the embedding at the face's centre).
 
 use crate::error::{Error, Result, try_vec};
-use crate::gcf::automatic_k::{AUTO_K_MAX, GcfComponentSpectrum, automatic_k};
+use crate::gcf::automatic_k::{AUTO_K_MAX, AUTO_OVERSEGMENT, GcfComponentSpectrum, automatic_k};
 use crate::gcf::metric::{ComponentMetric, GcfMetric, MetricParams, check_metric};
 use crate::gcf::spectral_embedding::{
     Embedding, default_sigma, embed_exact, embed_landmarks, landmark_kernel_width,
@@ -22,6 +22,7 @@ use crate::geometry::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
 use crate::segmentation::Segmentation;
 use crate::segmentation::boundary_refinement::{RefineParams, refine_boundaries};
+use crate::segmentation::concave_merge::{AUTOMATIC_MERGE, MergePlan, merge_plan};
 use crate::segmentation::kmeans::{Clustering, kmeans_on_threads};
 use crate::segmentation::labels::follow_face_labels;
 use crate::segmentation::labels::split_connected;
@@ -148,18 +149,31 @@ pub fn gcf_segment(
         clusterings.push((emb, clustering, first));
     }
     let mut face_labels = face_labels(mesh, &vertex_labels, &embedding_of, &clusterings);
-    if params.refine_boundaries {
+    let mut count = next_label as usize;
+    let mut merge = None;
+    if params.k == 0 || params.refine_boundaries {
         progress.report(0.98, "boundaries")?;
-        let count = next_label as usize;
-        refine_boundaries(mesh, &mut face_labels, count, &RefineParams::default())?;
-        follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+        let mut refined = face_labels.clone();
+        refine_boundaries(mesh, &mut refined, count, &RefineParams::default())?;
+        if params.k == 0 {
+            // The automatic count: the over-segmentation merged across boundaries that are not
+            // concave creases, judged on the refined cuts (which run along the creases the
+            // clustering's cuts only touch) whether or not those are returned.
+            let group = label_components(&clusterings, &metric.components, count);
+            let plan = merge_plan(mesh, &refined, count, &group, &AUTOMATIC_MERGE)?;
+            plan.apply(&mut vertex_labels);
+            plan.apply(&mut refined);
+            plan.apply(&mut face_labels);
+            count_segments(&mut spectra, &plan, &group);
+            count = plan.count;
+            merge = Some(plan);
+        }
+        if params.refine_boundaries {
+            face_labels = refined;
+            follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+        }
     }
-    let count = drop_faceless_clusters(
-        mesh,
-        &mut vertex_labels,
-        &mut face_labels,
-        next_label as usize,
-    );
+    let count = drop_faceless_clusters(mesh, &mut vertex_labels, &mut face_labels, count);
     let mut warnings = metric.warnings.clone();
     warnings.extend(k_clamped_warning(
         mesh,
@@ -175,6 +189,7 @@ pub fn gcf_segment(
         components: vec![],
         fiedler: try_vec(n, f64::NAN, "fiedler vector")?,
         gcf_components: spectra,
+        merged_boundaries: merge.map_or_else(Vec::new, |m| m.boundaries),
         warnings,
     };
     if params.split_connected {
@@ -187,6 +202,34 @@ pub fn gcf_segment(
     }
     progress.report(1.0, "labels")?;
     Ok(seg)
+}
+
+/// The component (index into `metric.components`) of each label `0..count`.
+fn label_components(
+    clusterings: &[(Embedding, Clustering, u32)],
+    components: &[ComponentMetric],
+    count: usize,
+) -> Vec<u32> {
+    let mut group = vec![0u32; count];
+    for (ci, (_, _, first)) in clusterings.iter().enumerate() {
+        let end = clusterings.get(ci + 1).map_or(count, |c| c.2 as usize);
+        group[*first as usize..end].fill(ci as u32);
+    }
+    debug_assert_eq!(clusterings.len(), components.len());
+    group
+}
+
+/// Each component's automatic k: its segments after the merge.
+fn count_segments(spectra: &mut [GcfComponentSpectrum], plan: &MergePlan, group: &[u32]) {
+    for (ci, s) in spectra.iter_mut().enumerate() {
+        let mut targets: Vec<u32> = (0..group.len())
+            .filter(|&l| group[l] == ci as u32)
+            .map(|l| plan.target[l])
+            .collect();
+        targets.sort_unstable();
+        targets.dedup();
+        s.automatic_k = targets.len();
+    }
 }
 
 /// The affinity stage's check of its width: finite and ≥ 0 (0 only for a metric that is 0).
@@ -208,8 +251,14 @@ fn cluster_component(
     progress: &mut Progress,
 ) -> Result<(Embedding, Clustering, GcfComponentSpectrum)> {
     let n = c.vertices.len();
-    // The eigenpairs the automatic k looks at, and at least those the embedding needs.
-    let wanted = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
+    // The eigenpairs the evidence reports and the embedding needs (an over-segmentation's
+    // clusters when k is automatic).
+    let evidence = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
+    let wanted = if params.k == 0 {
+        evidence.max(AUTO_OVERSEGMENT)
+    } else {
+        evidence
+    };
     // Each stage's output is checked finite before the next (metric, affinity, embedding: the
     // embedding's own checks), so that a numerical failure names its stage.
     check_metric(c)?;
@@ -225,8 +274,14 @@ fn cluster_component(
             embed_landmarks(&c.rows, &c.sources, n, width, wanted, p)
         }
     })?;
-    let automatic = automatic_k(&full.eigenvalues, n);
-    let k = if params.k > 0 { params.k } else { automatic }.min(n);
+    let eigengap_k = automatic_k(&full.eigenvalues, n);
+    // k = 0: over-segment; `gcf_segment` merges the segments across weak boundaries.
+    let k = if params.k > 0 {
+        params.k
+    } else {
+        AUTO_OVERSEGMENT
+    }
+    .min(n);
     let dims = if params.dims > 0 { params.dims } else { k };
     let mut emb = full.leading(dims);
     normalize_rows(&mut emb);
@@ -250,8 +305,11 @@ fn cluster_component(
     })?;
     let spectrum = GcfComponentSpectrum {
         n_vertices: n,
-        eigenvalues: full.eigenvalues,
-        automatic_k: automatic,
+        // The evidence: the AUTO_K_MAX + 1 largest (more were computed for an over-segmentation).
+        eigenvalues: full.eigenvalues.into_iter().take(evidence).collect(),
+        eigengap_k,
+        // Filled by `gcf_segment` after the merge when k = 0.
+        automatic_k: 0,
         k,
     };
     Ok((emb, clustering, spectrum))

@@ -18,6 +18,7 @@ use crate::error::{Result, try_vec};
 use crate::geometry::mesh::{Mesh, NO_LABEL, edge_incidences};
 use crate::segmentation::boundary_refinement::{crossings, on_own_scale};
 use glam::DVec3;
+use std::collections::BTreeMap;
 
 /// Parameters of [`merge_weak_boundaries`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,81 +114,82 @@ fn far_corner(tri: [u32; 3], a: u32, b: u32) -> u32 {
     tri.into_iter().find(|&v| v != a && v != b).unwrap_or(a)
 }
 
-/// Length and concavity-weighted length of the cut edges between each pair of labels
-/// (`count` × `count`, symmetric).
+/// Length and concavity-weighted length of the cut edges between each pair of labels that
+/// touch, keyed (smaller, larger): sparse, since a mesh of many components has many labels and
+/// few of them touch.
 struct Boundaries {
-    count: usize,
-    length: Vec<f64>,
-    weighted: Vec<f64>,
+    pairs: BTreeMap<(u32, u32), (f64, f64)>,
 }
 
 impl Boundaries {
-    fn measure(mesh: &Mesh, labels: &[u32], count: usize, kappa: &[f64]) -> Result<Self> {
+    fn add(&mut self, la: u32, lb: u32, len: f64, weighted: f64) {
+        if la != lb && la != NO_LABEL && lb != NO_LABEL {
+            let e = self.pairs.entry((la.min(lb), la.max(lb))).or_default();
+            e.0 += len;
+            e.1 += weighted;
+        }
+    }
+
+    fn measure(mesh: &Mesh, labels: &[u32], kappa: &[f64]) -> Result<Self> {
         let mut b = Boundaries {
-            count,
-            length: try_vec(count * count, 0.0, "boundary lengths")?,
-            weighted: try_vec(count * count, 0.0, "boundary concavities")?,
+            pairs: BTreeMap::new(),
         };
         for (u, v, f, g) in interior_edges(mesh)? {
-            let (la, lb) = (labels[f], labels[g]);
-            if la != lb && la != NO_LABEL && lb != NO_LABEL {
-                let (u, v) = (u as usize, v as usize);
-                let len = mesh.positions[u].distance(mesh.positions[v]);
-                let w = len * 0.5 * (kappa[u] + kappa[v]);
-                for (x, y) in [(la, lb), (lb, la)] {
-                    b.length[x as usize * count + y as usize] += len;
-                    b.weighted[x as usize * count + y as usize] += w;
-                }
-            }
+            let (u, v) = (u as usize, v as usize);
+            let len = mesh.positions[u].distance(mesh.positions[v]);
+            b.add(labels[f], labels[g], len, len * 0.5 * (kappa[u] + kappa[v]));
         }
         Ok(b)
     }
 
-    fn of_creases(mesh: &Mesh, labels: &[u32], count: usize) -> Result<Self> {
+    fn of_creases(mesh: &Mesh, labels: &[u32]) -> Result<Self> {
         let mut b = Boundaries {
-            count,
-            length: try_vec(count * count, 0.0, "boundary lengths")?,
-            weighted: try_vec(count * count, 0.0, "boundary concavities")?,
+            pairs: BTreeMap::new(),
         };
         let crossings = crossings(mesh, 0.0)?;
         for c in &crossings.edges {
-            let (la, lb) = (labels[c.f as usize], labels[c.g as usize]);
-            if la != lb && la != NO_LABEL && lb != NO_LABEL {
-                let w = c.length * c.angular / crossings.mean_angular;
-                for (x, y) in [(la, lb), (lb, la)] {
-                    b.length[x as usize * count + y as usize] += c.length;
-                    b.weighted[x as usize * count + y as usize] += w;
-                }
-            }
+            let w = c.length * c.angular / crossings.mean_angular;
+            b.add(labels[c.f as usize], labels[c.g as usize], c.length, w);
         }
         Ok(b)
     }
 
-    fn strength(&self, a: usize, b: usize) -> Option<f64> {
-        let l = self.length[a * self.count + b];
-        (l > 0.0).then(|| self.weighted[a * self.count + b] / l)
+    /// The boundaries in increasing order of their label pair, with their strengths.
+    fn strengths(&self) -> impl Iterator<Item = ((u32, u32), f64)> + '_ {
+        self.pairs
+            .iter()
+            .filter(|(_, (l, _))| *l > 0.0)
+            .map(|(&k, &(l, w))| (k, w / l))
     }
 
     /// Folds label `from`'s boundaries into `into`'s.
-    fn merge(&mut self, into: usize, from: usize) {
-        let n = self.count;
-        for c in 0..n {
-            if c == into || c == from {
-                continue;
-            }
-            for m in [&mut self.length, &mut self.weighted] {
-                m[into * n + c] += m[from * n + c];
-                m[c * n + into] = m[into * n + c];
-                m[from * n + c] = 0.0;
-                m[c * n + from] = 0.0;
-            }
-        }
-        for m in [&mut self.length, &mut self.weighted] {
-            m[into * n + from] = 0.0;
-            m[from * n + into] = 0.0;
+    fn merge(&mut self, into: u32, from: u32) {
+        let moved: Vec<((u32, u32), (f64, f64))> = self
+            .pairs
+            .iter()
+            .filter(|(k, _)| k.0 == from || k.1 == from)
+            .map(|(&k, &v)| (k, v))
+            .collect();
+        for ((a, b), (l, w)) in moved {
+            self.pairs.remove(&(a, b));
+            let other = if a == from { b } else { a };
+            self.add(into, other, l, w);
         }
     }
 }
+
+/// The automatic count's merge (k = 0): boundaries of mean vertex concavity on smoothed
+/// normals below 0.06 rad (3.4°) go, then segments that protrude less than 0.07 (a slice of a
+/// neck, its width over 8π times its radius; a square patch walled in by cuts, 1/16; a disc is
+/// 1/4π, a cap 1/2π, a limb more); at least two segments stay per component. Chosen on PSB's development meshes from an
+/// over-segmentation into 15 (docs/quality.md, the merge's sweep); the protrusion bound is the
+/// least that keeps the generated bead chains' neck slices from staying parts.
+pub const AUTOMATIC_MERGE: MergeParams = MergeParams {
+    min_strength: 0.06,
+    min_segments: 2,
+    min_protrusion: 0.07,
+    measure: Strength::SmoothedVertexConcavity,
+};
 
 /// One boundary between two segments of the input labels and what the merge did with it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -209,7 +211,8 @@ pub struct MergePlan {
     pub target: Vec<u32>,
     /// Segments after the merge.
     pub count: usize,
-    /// The merges in the order made (weakest first), then the boundaries kept.
+    /// Per connected component (group) in increasing order: its merges in the order made,
+    /// then its boundaries kept.
     pub boundaries: Vec<BoundaryStrength>,
 }
 
@@ -252,16 +255,16 @@ pub fn merge_plan(
     // any scale; on the mesh's own scale normals and squares neither overflow nor underflow.
     let scaled = on_own_scale(mesh)?;
     let mesh = &scaled;
-    let mut bounds = match params.measure {
+    let bounds = match params.measure {
         Strength::VertexConcavity => {
             let kappa = vertex_concavity(mesh)?;
-            Boundaries::measure(mesh, face_labels, count, &kappa)?
+            Boundaries::measure(mesh, face_labels, &kappa)?
         }
         Strength::SmoothedVertexConcavity => {
             let kappa = smoothed_vertex_concavity(mesh)?;
-            Boundaries::measure(mesh, face_labels, count, &kappa)?
+            Boundaries::measure(mesh, face_labels, &kappa)?
         }
-        Strength::RelativeCrease => Boundaries::of_creases(mesh, face_labels, count)?,
+        Strength::RelativeCrease => Boundaries::of_creases(mesh, face_labels)?,
     };
     let groups = group.iter().map(|&g| g as usize + 1).max().unwrap_or(0);
     // Segments per group: the labels that label a face.
@@ -274,131 +277,144 @@ pub fn merge_plan(
         alive[g as usize] += 1;
     }
     let least = params.min_segments.max(1);
-    let mut root: Vec<usize> = (0..count).collect();
-    let mut boundaries = Vec::new();
-    loop {
-        let mut weakest: Option<(f64, usize, usize)> = None;
-        for a in 0..count {
-            if alive[group[a] as usize] <= least {
-                continue;
-            }
-            for b in a + 1..count {
-                if let Some(s) = bounds.strength(a, b)
-                    && weakest.is_none_or(|w| s < w.0)
-                {
-                    weakest = Some((s, a, b));
-                }
-            }
-        }
-        match weakest {
-            Some((s, a, b)) if s < params.min_strength => {
-                bounds.merge(a, b);
-                for t in root.iter_mut().filter(|t| **t == b) {
-                    *t = a;
-                }
-                alive[group[a] as usize] -= 1;
-                boundaries.push(BoundaryStrength {
-                    a: a as u32,
-                    b: b as u32,
-                    strength: s,
-                    merged: true,
-                });
-            }
-            _ => break,
+    let mut area = try_vec(count, 0.0f64, "segment areas")?;
+    for (t, &l) in face_labels.iter().enumerate() {
+        if (l as usize) < count {
+            let [a, b, c] = mesh.corners(t);
+            area[l as usize] += 0.5 * (b - a).cross(c - a).length();
         }
     }
-    if params.min_protrusion > 0.0 {
-        let mut area = try_vec(count, 0.0f64, "segment areas")?;
-        for (t, &l) in face_labels.iter().enumerate() {
-            if (l as usize) < count {
-                let [a, b, c] = mesh.corners(t);
-                area[root[l as usize]] += 0.5 * (b - a).cross(c - a).length();
-            }
-        }
-        while let Some((s, into, from)) =
-            least_protruding(&bounds, &area, &alive, group, least, params.min_protrusion)
-        {
-            bounds.merge(into, from);
-            area[into] += area[from];
-            area[from] = 0.0;
-            for t in root.iter_mut().filter(|t| **t == from) {
-                *t = into;
-            }
-            alive[group[into] as usize] -= 1;
-            boundaries.push(BoundaryStrength {
-                a: into as u32,
-                b: from as u32,
-                strength: s,
-                merged: true,
+    // Each group on its own (boundaries never join two), so that a mesh of many components
+    // costs the sum of its components' merges, not their square.
+    let mut by_group: BTreeMap<u32, Boundaries> = BTreeMap::new();
+    for (&(a, b), &v) in &bounds.pairs {
+        let g = by_group
+            .entry(group[a as usize])
+            .or_insert_with(|| Boundaries {
+                pairs: BTreeMap::new(),
             });
-        }
+        g.pairs.insert((a, b), v);
     }
-    for a in 0..count {
-        for b in a + 1..count {
-            if let Some(s) = bounds.strength(a, b) {
-                boundaries.push(BoundaryStrength {
-                    a: a as u32,
-                    b: b as u32,
-                    strength: s,
-                    merged: false,
-                });
-            }
-        }
+    let mut state = State {
+        area,
+        alive,
+        parent: (0..count as u32).collect(),
+        boundaries: Vec::new(),
+    };
+    for (g, bounds) in by_group {
+        state.merge_group(g as usize, bounds, least, params);
+    }
+    let State {
+        parent, boundaries, ..
+    } = state;
+    // Each label's root: the smallest label of its merged group (b merges into a < b).
+    let mut root = parent;
+    for l in 0..count {
+        root[l] = root[root[l] as usize];
     }
     // Roots are the smallest label of their group (b merges into a < b), so numbering the
     // roots in increasing order keeps the input's order.
-    let mut new_id = vec![NO_LABEL; count];
+    let mut new_id = try_vec(count, NO_LABEL, "merged labels")?;
     let mut next = 0u32;
     for l in 0..count {
-        if root[l] == l {
+        if root[l] as usize == l {
             new_id[l] = next;
             next += 1;
         }
     }
     Ok(MergePlan {
-        target: root.iter().map(|&r| new_id[r]).collect(),
+        target: root.iter().map(|&r| new_id[r as usize]).collect(),
         count: next as usize,
         boundaries,
     })
 }
 
-/// The segment that protrudes least (area / boundary length², below `bound`; ties: the smaller
-/// label) in a group of more than `least` segments, and the neighbour across its weakest
-/// boundary: (that boundary's strength, the smaller label, the larger).
-fn least_protruding(
-    bounds: &Boundaries,
-    area: &[f64],
-    alive: &[usize],
-    group: &[u32],
-    least: usize,
-    bound: f64,
-) -> Option<(f64, usize, usize)> {
-    let n = bounds.count;
-    let mut best: Option<(f64, usize)> = None;
-    for a in 0..n {
-        if alive[group[a] as usize] <= least {
-            continue;
+/// The merge in progress: areas and live segments per group, each label's parent (the label
+/// it merged into, smaller than it; itself for a root), the evidence so far.
+struct State {
+    area: Vec<f64>,
+    alive: Vec<usize>,
+    parent: Vec<u32>,
+    boundaries: Vec<BoundaryStrength>,
+}
+
+impl State {
+    /// The merge of one group's boundaries: the weak boundaries, weakest first (ties: the
+    /// smaller label pair), then the segments that do not protrude, least first, each across
+    /// its weakest boundary; then the boundaries kept, as evidence.
+    fn merge_group(
+        &mut self,
+        g: usize,
+        mut bounds: Boundaries,
+        least: usize,
+        params: &MergeParams,
+    ) {
+        while self.alive[g] > least {
+            match weakest(bounds.strengths()) {
+                Some(((a, b), s)) if s < params.min_strength => self.merge(&mut bounds, g, a, b, s),
+                _ => break,
+            }
         }
-        let length: f64 = bounds.length[a * n..(a + 1) * n].iter().sum();
-        if length <= 0.0 {
-            continue;
+        while params.min_protrusion > 0.0 && self.alive[g] > least {
+            let mut perimeter: BTreeMap<u32, f64> = BTreeMap::new();
+            for (&(a, b), &(l, _)) in &bounds.pairs {
+                *perimeter.entry(a).or_default() += l;
+                *perimeter.entry(b).or_default() += l;
+            }
+            let flattest = perimeter
+                .iter()
+                .filter(|(_, p)| **p > 0.0)
+                .map(|(&a, &p)| (self.area[a as usize] / (p * p), a))
+                .filter(|&(p, _)| p < params.min_protrusion)
+                .fold(None, |f: Option<(f64, u32)>, x| {
+                    if f.is_none_or(|f| x.0 < f.0) {
+                        Some(x)
+                    } else {
+                        f
+                    }
+                });
+            let Some((_, a)) = flattest else { break };
+            let around = bounds.strengths().filter(|((x, y), _)| *x == a || *y == a);
+            let Some(((x, y), s)) = weakest(around) else {
+                break;
+            };
+            self.merge(&mut bounds, g, x, y, s);
         }
-        let protrusion = area[a] / (length * length);
-        if protrusion < bound && best.is_none_or(|b| protrusion < b.0) {
-            best = Some((protrusion, a));
+        for ((a, b), s) in bounds.strengths() {
+            self.boundaries.push(BoundaryStrength {
+                a,
+                b,
+                strength: s,
+                merged: false,
+            });
         }
     }
-    let (_, a) = best?;
-    let mut weakest: Option<(f64, usize)> = None;
-    for b in 0..n {
-        if let Some(s) = bounds.strength(a, b)
-            && weakest.is_none_or(|w| s < w.0)
-        {
-            weakest = Some((s, b));
-        }
+
+    /// Merges `from` into `into` (< `from`) across a boundary of `strength`.
+    fn merge(&mut self, bounds: &mut Boundaries, g: usize, into: u32, from: u32, strength: f64) {
+        bounds.merge(into, from);
+        self.area[into as usize] += self.area[from as usize];
+        self.area[from as usize] = 0.0;
+        self.parent[from as usize] = into;
+        self.alive[g] -= 1;
+        self.boundaries.push(BoundaryStrength {
+            a: into,
+            b: from,
+            strength,
+            merged: true,
+        });
     }
-    let (s, b) = weakest?;
-    Some((s, a.min(b), a.max(b)))
+}
+
+/// The weakest of some boundaries (the first on ties).
+fn weakest(strengths: impl Iterator<Item = ((u32, u32), f64)>) -> Option<((u32, u32), f64)> {
+    strengths.fold(None, |w, (k, s)| {
+        if w.is_none_or(|w: ((u32, u32), f64)| s < w.1) {
+            Some((k, s))
+        } else {
+            w
+        }
+    })
 }
 
 fn renumber(face_labels: &[u32], target: &[usize]) -> (Vec<u32>, usize) {
@@ -593,6 +609,51 @@ mod tests {
         big.positions.iter_mut().for_each(|q| *q *= 1e150);
         let far = merge_plan(&big, &labels, 3, &[0, 0, 0], &params).unwrap();
         assert_eq!(far.target, plan.target);
+    }
+
+    #[test]
+    fn many_components_cost_what_their_boundaries_cost() {
+        // 20 000 separate flat squares of two triangles, each triangle its own label, each
+        // square its own group: 40 000 labels (a dense table of pairs would be 25 GB).
+        let squares = 20_000u32;
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        for q in 0..squares {
+            let x = 3.0 * q as f64;
+            let v = p.len() as u32;
+            p.extend([
+                DVec3::new(x, 0.0, 0.0),
+                DVec3::new(x + 1.0, 0.0, 0.0),
+                DVec3::new(x + 1.0, 1.0, 0.0),
+                DVec3::new(x, 1.0, 0.0),
+            ]);
+            t.push([v, v + 1, v + 2]);
+            t.push([v, v + 2, v + 3]);
+        }
+        let mesh = Mesh::new(p, t).unwrap();
+        let labels: Vec<u32> = (0..2 * squares).collect();
+        let group: Vec<u32> = (0..2 * squares).map(|l| l / 2).collect();
+        let params = MergeParams {
+            min_strength: 0.1,
+            min_segments: 1,
+            min_protrusion: 0.0,
+            measure: Strength::VertexConcavity,
+        };
+        let plan = merge_plan(&mesh, &labels, labels.len(), &group, &params).unwrap();
+        assert_eq!(plan.count, squares as usize);
+        assert!(
+            plan.target
+                .iter()
+                .enumerate()
+                .all(|(l, &t)| t as usize == l / 2)
+        );
+        // Two per group kept: nothing merges.
+        let keep = MergeParams {
+            min_segments: 2,
+            ..params
+        };
+        let plan = merge_plan(&mesh, &labels, labels.len(), &group, &keep).unwrap();
+        assert_eq!(plan.count, 2 * squares as usize);
     }
 
     #[test]

@@ -177,6 +177,7 @@ fn segment_homogenised(
             components: rseg.components.clone(),
             fiedler,
             gcf_components: vec![],
+            merged_boundaries: vec![],
             warnings: rseg.warnings.clone(),
         },
         remeshed,

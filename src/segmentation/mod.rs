@@ -23,6 +23,10 @@ pub struct Segmentation {
     pub fiedler: Vec<f64>,
     /// A GCF segmentation's evidence for its k, per component (empty for a Fiedler one).
     pub gcf_components: Vec<crate::gcf::automatic_k::GcfComponentSpectrum>,
+    /// With k = 0, the boundaries of the over-segmentation and what the automatic count's merge
+    /// did with each (`concave_merge::merge_plan`), in the over-segmentation's labels; empty
+    /// when k was given.
+    pub merged_boundaries: Vec<concave_merge::BoundaryStrength>,
     /// What the method could not do as asked and did instead (a k clamped to what the mesh
     /// allows, a fallback path taken), in words a person can read. Empty when it did as asked.
     pub warnings: Vec<String>,

@@ -2832,8 +2832,8 @@ static void test_gcf_automatic_k(void) {
     CHECK(sp.n_vertices == m.nv);
     CHECK(sp.max_k == 10 && sp.epsilon == 0.01);
     CHECK(sp.n_eigenvalues == sp.max_k + 1);
-    /* The two spheres: 2 segments, and the parts are the spheres. */
-    CHECK(sp.automatic_k == 2 && sp.k == 2);
+    /* The two spheres: 2 segments of the 15 clusters, and the parts are the spheres. */
+    CHECK(sp.automatic_k == 2 && sp.k == 15 && sp.eigengap_k == 2);
     CHECK(segment_count(h) == 2);
     uint32_t *vl = get_labels(h, GCFSEG_VERTEX, m.nv);
     uint32_t *fl = get_labels(h, GCFSEG_FACE, m.nt);
@@ -2853,7 +2853,7 @@ static void test_gcf_automatic_k(void) {
     sp.gaps = gaps;
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &sp));
     /* The rule, recomputed from the eigenvalues: non-increasing, the first about 1, each gap
-     * the difference of clamped logits, automatic_k the first largest gap among 2..max_k. */
+     * the difference of clamped logits, eigengap_k the first largest gap among 2..max_k. */
     size_t best = 2;
     for (size_t i = 0; i < sp.n_eigenvalues; i++) {
         if (i > 0) CHECK(ev[i] <= ev[i - 1] + 1e-12);
@@ -2863,9 +2863,9 @@ static void test_gcf_automatic_k(void) {
         if (i + 1 >= 2 && i + 1 <= sp.max_k && gaps[i] > gaps[best - 1]) best = i + 1;
     }
     CHECK(fabs(ev[0] - 1.0) < 0.05);
-    CHECK(best == sp.automatic_k);
+    CHECK(best == sp.eigengap_k);
 
-    /* A given k keeps the same evidence; the spectrum reports the k used. */
+    /* A given k keeps the same spectrum; it reports the k used and no automatic count. */
     p.k = 3;
     CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment(h, &p));
     double *ev3 = xmalloc(sp.n_eigenvalues * sizeof(double));
@@ -2873,7 +2873,8 @@ static void test_gcf_automatic_k(void) {
     again.eigenvalues = ev3;
     again.gaps = NULL;
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &again));
-    CHECK(again.automatic_k == 2 && again.k == 3 && segment_count(h) == 3);
+    CHECK(again.automatic_k == 0 && again.k == 3 && segment_count(h) == 3);
+    CHECK(again.eigengap_k == sp.eigengap_k);
     CHECK(memcmp(ev, ev3, sp.n_eigenvalues * sizeof(double)) == 0);
     free(ev3);
 

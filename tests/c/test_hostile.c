@@ -2146,7 +2146,7 @@ static int gcf_automatic_k_odd_mesh(void) {
         T(GCFSEG_OK, NULL, gcfseg_get_gcf_spectrum(h, c, &sp));
         sizes[c] = sp.n_vertices;
         ks += sp.k;
-        if (ok && !(sp.k == sp.automatic_k && sp.k >= 2 && sp.k <= sp.n_vertices &&
+        if (ok && !(sp.automatic_k <= sp.k && sp.automatic_k >= 2 && sp.k <= sp.n_vertices &&
                     sp.n_eigenvalues >= 1 && sp.n_eigenvalues <= sp.max_k + 1)) {
             why("component %zu: k %zu, automatic %zu, %zu vertices, %zu eigenvalues", c, sp.k,
                 sp.automatic_k, sp.n_vertices, sp.n_eigenvalues);

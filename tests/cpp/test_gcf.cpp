@@ -501,11 +501,14 @@ void automatic_k_and_spectrum() {
     CHECK(same_bits(sp.gaps, c_gaps));
     CHECK_EQ(sp.n_vertices, m.n_vertices());
     CHECK_EQ(sp.automatic_k, cs.automatic_k);
-    CHECK_EQ(sp.k, cs.automatic_k);
+    CHECK_EQ(sp.eigengap_k, cs.eigengap_k);
+    CHECK_EQ(sp.k, cs.k);
     CHECK_EQ(mesh.segment_count(), cr.count);
+    CHECK_EQ(sp.automatic_k, cr.count);
     CHECK_EQ(sp.max_k, std::size_t{10});
     CHECK_EQ(sp.epsilon, 0.01);
-    CHECK(sp.automatic_k >= 2 && sp.automatic_k <= sp.max_k);
+    CHECK(sp.eigengap_k >= 2 && sp.eigengap_k <= sp.max_k);
+    CHECK(sp.automatic_k >= 2 && sp.automatic_k <= sp.k);
     // Errors as exceptions and as Result, with the C message.
     auto e = error_of([&] { (void)mesh.gcf_spectrum(1); });
     CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);

@@ -365,9 +365,9 @@ def gcf_automatic_k_case(mesh_path, **options):
         gcf.gcf_segment(ref, **gcf_fields(dict(k=0, **options)))
         sp = ref.gcf_spectrum(0)
         line = (f"GCF component 0 ({sp.n_vertices} vertices): k = {sp.k}, "
-                f"automatic k = {sp.automatic_k}; eigenvalues of N: ")
+                f"automatic k = {sp.automatic_k}, eigengap k = {sp.eigengap_k}; eigenvalues of N: ")
         assert line in proc.stdout, f"the log lacks {line!r}"
-        assert sp.k == sp.automatic_k == ref.segment_count
+        assert sp.automatic_k == ref.segment_count and sp.k >= sp.automatic_k
         return assert_labels_equal(vq, fq, ref) + f"; automatic k = {sp.automatic_k}"
 
 

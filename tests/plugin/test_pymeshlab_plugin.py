@@ -274,8 +274,10 @@ def test_gcf_automatic_k_is_logged():
     log = logged(GCF, k=0, mode="exact", iterations=20)
     ref.gcf_segment(0, mode="exact", iterations=20, time_step=TIME_STEP)
     spectrum = ref.gcf_spectrum(0)
-    assert spectrum.k == spectrum.automatic_k == ref.segment_count
-    assert re.search(rf"gcfseg: GCF component 0 \(\d+ vertices\): k = {spectrum.k}, automatic k = {spectrum.k};", log), log
+    assert spectrum.automatic_k == ref.segment_count and spectrum.k >= spectrum.automatic_k
+    assert re.search(rf"gcfseg: GCF component 0 \(\d+ vertices\): k = {spectrum.k}, "
+                     rf"automatic k = {spectrum.automatic_k}, eigengap k = {spectrum.eigengap_k};",
+                     log), log
     assert_labels_equal(ms, ref)
 
 

@@ -153,6 +153,7 @@ static int layout(void) {
     FIELD(gcfseg_gcf_spectrum, capacity);
     FIELD(gcfseg_gcf_spectrum, eigenvalues);
     FIELD(gcfseg_gcf_spectrum, gaps);
+    FIELD(gcfseg_gcf_spectrum, eigengap_k);
     gcfseg_gcf_params g;
     if (gcfseg_gcf_params_default(&g) != GCFSEG_OK) return 1;
     printf("gcf_default.struct_size %zu\n", g.struct_size);

@@ -94,13 +94,16 @@ def test_gcf_automatic_k_and_its_evidence(bunny):
                              / (1 - np.clip(x, sp.epsilon, 1 - sp.epsilon)))
     ev = np.append(sp.eigenvalues, 0.0)
     np.testing.assert_allclose(sp.gaps, logit(ev[:-1]) - logit(ev[1:]), rtol=0, atol=1e-12)
-    assert sp.automatic_k == 2 + int(np.argmax(sp.gaps[1:sp.max_k]))
-    assert sp.k == sp.automatic_k == mesh.segment_count == len(np.unique(labels))
-    # A given k keeps the evidence and reports its own k.
+    assert sp.eigengap_k == 2 + int(np.argmax(sp.gaps[1:sp.max_k]))
+    # The automatic count: the segments the merge of 15 clusters left.
+    assert sp.k == 15
+    assert 2 <= sp.automatic_k == mesh.segment_count == len(np.unique(labels)) <= sp.k
+    # A given k keeps the spectrum, reports its own k and no automatic count.
     mesh.gcf_segment(k=sp.automatic_k + 1, **fast)
     again = mesh.gcf_spectrum()
     np.testing.assert_array_equal(again.eigenvalues, sp.eigenvalues)
-    assert (again.automatic_k, again.k) == (sp.automatic_k, sp.automatic_k + 1)
+    assert (again.automatic_k, again.k, again.eigengap_k) == (0, sp.automatic_k + 1,
+                                                               sp.eigengap_k)
     with pytest.raises(gcfseg.InvalidArgumentError, match="component 1 does not exist"):
         mesh.gcf_spectrum(1)
     # A Fiedler segmentation replaces the GCF one: its evidence is gone.

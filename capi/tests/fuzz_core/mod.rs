@@ -1319,14 +1319,16 @@ fn gcf_spectrum_calls(ctx: &mut Ctx, rng: &mut Rng, handle: *mut gcfseg_mesh, nv
             && (sp.k == 0
                 || sp.k > sp.n_vertices
                 || sp.n_vertices > nv
-                || sp.automatic_k == 0
-                || sp.automatic_k > sp.max_k.max(1)
+                || sp.automatic_k > sp.k
+                || sp.eigengap_k == 0
+                || sp.eigengap_k > sp.max_k.max(1)
                 || ev[..sp.n_eigenvalues].iter().any(|x| !x.is_finite()))
         {
             ctx.finding(format!(
-                "get_gcf_spectrum({c}): k {} automatic {} of {} vertices, eigenvalues {:?}",
+                "get_gcf_spectrum({c}): k {} automatic {} eigengap {} of {} vertices, eigenvalues {:?}",
                 sp.k,
                 sp.automatic_k,
+                sp.eigengap_k,
                 sp.n_vertices,
                 &ev[..sp.n_eigenvalues.min(capacity)]
             ));

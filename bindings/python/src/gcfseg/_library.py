@@ -256,6 +256,7 @@ class GcfSpectrumStruct(Structure):
         ("capacity", c_size_t),
         ("eigenvalues", POINTER(c_double)),
         ("gaps", POINTER(c_double)),
+        ("eigengap_k", c_size_t),
     ]
 
 

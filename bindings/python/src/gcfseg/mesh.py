@@ -330,10 +330,12 @@ class GcfSpectrum:
     """The evidence behind the k of one component of the last GCF segmentation
     (``gcfseg_get_gcf_spectrum``): the largest ``eigenvalues`` of its N (largest first) and the
     ``gaps`` after each, ``logit(ev[i]) - logit(ev[i + 1])`` with ``logit x = ln(x / (1 - x))``,
-    eigenvalues clamped to ``[epsilon, 1 - epsilon]`` and 0 past the last one. ``automatic_k``
+    eigenvalues clamped to ``[epsilon, 1 - epsilon]`` and 0 past the last one. ``eigengap_k``
     is the k in ``2 .. max_k`` with the largest ``gaps[k - 1]`` (at most ``n_vertices``),
-    whatever k the segmentation used; ``k`` is the number of clusters k-means was asked for
-    on this component."""
+    whatever k the segmentation used. ``automatic_k`` is, after ``gcf_segment(k=0)``, the
+    segments the automatic count left this component (k-means into 15, then merged across
+    boundaries that are not concave creases; docs/methods.md), 0 after a given k; ``k`` is the
+    number of clusters k-means was asked for on this component."""
 
     component: int
     n_vertices: int
@@ -343,6 +345,7 @@ class GcfSpectrum:
     k: int
     max_k: int
     epsilon: float
+    eigengap_k: int
 
 
 def _as_uint(value: Any, name: str, maximum: int) -> int:
@@ -975,9 +978,8 @@ class Mesh:
         return int(out.value)
 
     def gcf_spectrum(self, component: int = 0) -> GcfSpectrum:
-        """The eigenvalues, gaps and k of one component of the last GCF segmentation (see
-        :class:`GcfSpectrum`), the evidence behind ``gcf_segment(k=0)``, whatever k that
-        segmentation was given. Raises :class:`NotReadyError` unless the last segmentation is
+        """The eigenvalues, gaps and counts of one component of the last GCF segmentation (see
+        :class:`GcfSpectrum`), whatever k that segmentation was given. Raises :class:`NotReadyError` unless the last segmentation is
         a :meth:`gcf_segment` (a Fiedler segmentation or a refinement replaces it),
         :class:`InvalidArgumentError` for a component that does not exist."""
         c = _as_uint(component, "component", 2**63 - 1)
@@ -991,7 +993,8 @@ class Mesh:
         gaps.flags.writeable = False
         return GcfSpectrum(component=c, n_vertices=int(p.n_vertices), eigenvalues=eigenvalues,
                            gaps=gaps, automatic_k=int(p.automatic_k), k=int(p.k),
-                           max_k=int(p.max_k), epsilon=float(p.epsilon))
+                           max_k=int(p.max_k), epsilon=float(p.epsilon),
+                           eigengap_k=int(p.eigengap_k))
 
     def compare(self, labels_a: Any, labels_b: Any) -> Quality:
         """The Princeton benchmark's measures between two per-face labelings of this mesh
@@ -1107,8 +1110,9 @@ class Mesh:
         defaults (:data:`GCF_DEFAULTS`).
 
         Args:
-            k: segments per connected component; 0 chooses it per component from the eigengap
-                of the spectral embedding (the evidence: :meth:`gcf_spectrum`).
+            k: segments per connected component; 0 chooses it per component: k-means into
+                15, then merged across boundaries that are not concave creases (the evidence:
+                :meth:`gcf_spectrum`).
             sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,
                 half the median of the metric over pairs of vertices); landmark mode's uncut
                 kernel uses the width that gives its landmarks exact mode's spectrum

@@ -24,7 +24,8 @@
 //! every mesh (`5`, or a range `2-12`: the k curve a rule for k is judged against) or a k whose
 //! segments are then merged across boundaries of mean concavity below a bound in radians
 //! (`m12@0.3`: `segmentation::concave_merge`; `s12@0.06` on smoothed normals, `c12@3` in
-//! multiples of the mesh's mean crease, a suffix `p0.05` adds a least protrusion); plus the
+//! multiples of the mesh's mean crease, a suffix `p0.05` adds a least protrusion; Fiedler's
+//! bands merge with their neighbours in Fiedler order only); plus the
 //! "humans" row, each human scored against the mesh's other humans (leave-one-out), the check against the benchmark's
 //! published human-vs-human Rand Index error (0.103 over its 380 meshes): over the 323 meshes
 //! of the development set it gives 0.1036 by face count (`compare`'s RI, the benchmark's) and
@@ -574,6 +575,9 @@ fn run_method(
             min_strength: mrad as f64 / 1000.0,
             min_segments: 2,
             min_protrusion: protrusion as f64 / 1000.0,
+            // Fiedler's bands merge with their neighbours in Fiedler order only, so that the
+            // cuts kept are still thresholds.
+            neighbours_only: method == Method::Fiedler,
             measure: if relative {
                 Strength::RelativeCrease
             } else if smoothed {

@@ -32,6 +32,10 @@ pub struct MergeParams {
     pub min_protrusion: f64,
     /// How a boundary's strength is measured.
     pub measure: Strength,
+    /// Only segments next to each other in label order merge (a group's labels being
+    /// `first..first + n`): the Fiedler bands, ordered by the Fiedler value, so that the cuts
+    /// kept are still thresholds.
+    pub neighbours_only: bool,
 }
 
 /// A boundary's strength: the length-weighted mean along its cut edges of
@@ -189,6 +193,7 @@ pub const AUTOMATIC_MERGE: MergeParams = MergeParams {
     min_segments: 2,
     min_protrusion: 0.07,
     measure: Strength::SmoothedVertexConcavity,
+    neighbours_only: false,
 };
 
 /// One boundary between two segments of the input labels and what the merge did with it.
@@ -349,8 +354,12 @@ impl State {
         least: usize,
         params: &MergeParams,
     ) {
+        let chain = params.neighbours_only;
         while self.alive[g] > least {
-            match weakest(bounds.strengths()) {
+            let allowed = bounds
+                .strengths()
+                .filter(|&((a, b), _)| !chain || self.next_to(a, b));
+            match weakest(allowed) {
                 Some(((a, b), s)) if s < params.min_strength => self.merge(&mut bounds, g, a, b, s),
                 _ => break,
             }
@@ -374,7 +383,9 @@ impl State {
                     }
                 });
             let Some((_, a)) = flattest else { break };
-            let around = bounds.strengths().filter(|((x, y), _)| *x == a || *y == a);
+            let around = bounds
+                .strengths()
+                .filter(|&((x, y), _)| (x == a || y == a) && (!chain || self.next_to(x, y)));
             let Some(((x, y), s)) = weakest(around) else {
                 break;
             };
@@ -388,6 +399,11 @@ impl State {
                 merged: false,
             });
         }
+    }
+
+    /// Whether roots a < b are next to each other: every label between them merged.
+    fn next_to(&self, a: u32, b: u32) -> bool {
+        (a + 1..b).all(|r| self.parent[r as usize] != r)
     }
 
     /// Merges `from` into `into` (< `from`) across a boundary of `strength`.
@@ -498,6 +514,7 @@ mod tests {
             min_segments: 1,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         for (fold, kept) in [(1.0, 2), (0.0, 1), (-1.0, 1)] {
             let mesh = folded_grid(6, fold);
@@ -523,6 +540,7 @@ mod tests {
             min_segments: 1,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         let plan = merge_plan(&mesh, &labels, 4, &[0, 0, 1, 1], &params).unwrap();
         // Flat everywhere: 0|1 merge, then group 0 is down to its least (one segment) and
@@ -596,6 +614,7 @@ mod tests {
             min_segments: 1,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         // Both folds are valleys (0.46 and 0.52 rad): the strip stays on its own.
         let plan = merge_plan(&mesh, &labels, 3, &[0, 0, 0], &params).unwrap();
@@ -638,6 +657,7 @@ mod tests {
             min_segments: 1,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         let plan = merge_plan(&mesh, &labels, labels.len(), &group, &params).unwrap();
         assert_eq!(plan.count, squares as usize);
@@ -657,6 +677,46 @@ mod tests {
     }
 
     #[test]
+    fn neighbours_only_merges_consecutive_labels() {
+        // Bands 0 | 1 | 2 across x on a flat grid, numbered 0, 2, 1: the flat boundaries are
+        // 0|2 and 2|1, whose labels are not next to each other but for 1|2.
+        let mesh = folded_grid(6, 0.0);
+        let labels: Vec<u32> = (0..mesh.triangles.len())
+            .map(|f| {
+                let c = mesh.corners(f);
+                let x = (c[0].x + c[1].x + c[2].x) / 3.0;
+                if x < -1.0 {
+                    0
+                } else if x < 1.0 {
+                    2
+                } else {
+                    1
+                }
+            })
+            .collect();
+        let mut params = MergeParams {
+            min_strength: 0.3,
+            min_segments: 1,
+            min_protrusion: 0.0,
+            measure: Strength::VertexConcavity,
+            neighbours_only: false,
+        };
+        let free = merge_plan(&mesh, &labels, 3, &[0, 0, 0], &params).unwrap();
+        assert_eq!(free.count, 1);
+        params.neighbours_only = true;
+        let chain = merge_plan(&mesh, &labels, 3, &[0, 0, 0], &params).unwrap();
+        // 1|2 merges; then 0 and the merged 1 are next to each other: all one.
+        assert_eq!(chain.count, 1);
+        let first: Vec<(u32, u32)> = chain.boundaries.iter().map(|b| (b.a, b.b)).collect();
+        assert_eq!(first[0], (1, 2));
+        // Labels 0 and 2 alone (1 elsewhere, touching nothing) are not neighbours: kept.
+        let two: Vec<u32> = labels.iter().map(|&l| if l == 1 { 2 } else { l }).collect();
+        let kept = merge_plan(&mesh, &two, 3, &[0, 0, 0], &params).unwrap();
+        assert_eq!(kept.count, 3);
+        assert!(kept.boundaries.iter().all(|b| !b.merged));
+    }
+
+    #[test]
     fn smoothed_concavity_sees_a_valley_and_no_ridge() {
         let valley = smoothed_vertex_concavity(&folded_grid(6, 1.0)).unwrap();
         assert!(valley[3] > 0.1, "{valley:?}");
@@ -672,6 +732,7 @@ mod tests {
             min_segments: 2,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         let (_, count) = merge_weak_boundaries(&mesh, &halves(&mesh), 2, &params).unwrap();
         assert_eq!(count, 2);
@@ -699,6 +760,7 @@ mod tests {
             min_segments: 1,
             min_protrusion: 0.0,
             measure: Strength::VertexConcavity,
+            neighbours_only: false,
         };
         let (merged, count) = merge_weak_boundaries(&mesh, &labels, 3, &params).unwrap();
         assert_eq!(count, 2);

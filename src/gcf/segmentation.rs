@@ -22,7 +22,7 @@ use crate::geometry::mesh::{Mesh, NO_LABEL};
 use crate::progress::Progress;
 use crate::segmentation::Segmentation;
 use crate::segmentation::boundary_refinement::{RefineParams, refine_boundaries};
-use crate::segmentation::concave_merge::{AUTOMATIC_MERGE, MergePlan, merge_plan};
+use crate::segmentation::concave_merge::{AUTOMATIC_MERGE, merge_plan};
 use crate::segmentation::kmeans::{Clustering, kmeans_on_threads};
 use crate::segmentation::labels::follow_face_labels;
 use crate::segmentation::labels::split_connected;
@@ -164,7 +164,6 @@ pub fn gcf_segment(
             plan.apply(&mut vertex_labels);
             plan.apply(&mut refined);
             plan.apply(&mut face_labels);
-            count_segments(&mut spectra, &plan, &group);
             count = plan.count;
             merge = Some(plan);
         }
@@ -174,6 +173,9 @@ pub fn gcf_segment(
         }
     }
     let count = drop_faceless_clusters(mesh, &mut vertex_labels, &mut face_labels, count);
+    if params.k == 0 {
+        count_segments(mesh, &mut spectra, &face_labels, count);
+    }
     let mut warnings = metric.warnings.clone();
     warnings.extend(k_clamped_warning(
         mesh,
@@ -219,16 +221,23 @@ fn label_components(
     group
 }
 
-/// Each component's automatic k: its segments after the merge.
-fn count_segments(spectra: &mut [GcfComponentSpectrum], plan: &MergePlan, group: &[u32]) {
-    for (ci, s) in spectra.iter_mut().enumerate() {
-        let mut targets: Vec<u32> = (0..group.len())
-            .filter(|&l| group[l] == ci as u32)
-            .map(|l| plan.target[l])
-            .collect();
-        targets.sort_unstable();
-        targets.dedup();
-        s.automatic_k = targets.len();
+/// Each component's automatic k: the segments its faces carry after the merge (and after
+/// clusters that label no face are dropped).
+fn count_segments(
+    mesh: &Mesh,
+    spectra: &mut [GcfComponentSpectrum],
+    face_labels: &[u32],
+    count: usize,
+) {
+    let mut seen = vec![false; count];
+    for (t, &l) in mesh.triangles.iter().zip(face_labels) {
+        if (l as usize) < count && !seen[l as usize] {
+            seen[l as usize] = true;
+            let c = mesh.topology.vertex_component[t[0] as usize];
+            if let Some(s) = spectra.get_mut(c as usize) {
+                s.automatic_k += 1;
+            }
+        }
     }
 }
 

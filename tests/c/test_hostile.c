@@ -2170,8 +2170,7 @@ static int gcf_automatic_k_odd_mesh(void) {
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* Cases: the functions of issues 9 and 10 (quality, peaks, segment export, remeshing,         */
-/* homogenised segmentations)                                                                 */
+/* Cases: quality, peaks, segment export, remeshing, homogenised segmentations                */
 /* ------------------------------------------------------------------------------------------ */
 
 /* Quick remeshing parameters for the capsule (about 500 faces, 3 rounds), so that the cases

@@ -661,9 +661,10 @@ pub fn run_one(seed: u64, iteration: u64, stats: &mut Stats) {
     if nv <= 300 && rng.chance(0.12) {
         gcf_calls(&mut ctx, &mut rng, handle, nv, nt, &refd);
     }
-    // The functions of issues 9 and 10 (drawn last, so the earlier draws of an iteration, and
-    // the iterations kept as regressions, are what they were).
-    issue_9_10_calls(&mut ctx, &mut rng, handle, nv, nt, &refd, tri, cancel_box);
+    // Quality, peaks, segment export, remeshing and homogenised segmentations (drawn last, so
+    // the earlier draws of an iteration, and the iterations kept as regressions, are what they
+    // were).
+    evaluation_and_export_calls(&mut ctx, &mut rng, handle, nv, nt, &refd, tri, cancel_box);
     unsafe {
         gcfseg_mesh_free(handle);
         drop(Box::from_raw(cancel_box));
@@ -807,7 +808,7 @@ fn struct_size(rng: &mut Rng, full: usize) -> usize {
 /// status and a message as always, nothing written past a capacity or a struct_size, results
 /// in range, `*out` NULL after a failed remeshing, a cancel only when the callback asked.
 #[allow(clippy::too_many_arguments)]
-fn issue_9_10_calls(
+fn evaluation_and_export_calls(
     ctx: &mut Ctx,
     rng: &mut Rng,
     handle: *mut gcfseg_mesh,

@@ -5,8 +5,10 @@
 //! Several components: each is embedded and clustered on its own into min(k, its vertex count)
 //! segments (components do not see each other through R; k-means gives fewer when the
 //! embedding has fewer distinct points); when no component reaches k the call still succeeds
-//! and `Segmentation::warnings` says so. k = 0 chooses k per component from
-//! the eigengap of its embedding ([`automatic_k`]). Labels are numbered by component
+//! and `Segmentation::warnings` says so. k = 0 chooses k per component: k-means
+//! into `AUTO_OVERSEGMENT` clusters, then merged across the boundaries that are not concave
+//! creases (`concave_merge::AUTOMATIC_MERGE`; `automatic_k`'s eigengap is kept as evidence).
+//! Labels are numbered by component
 //! (in order of their smallest vertex), then by the smallest vertex of each cluster. A face
 //! takes its corners' label when they agree, otherwise the cluster whose centroid is nearest
 //! to the mean of its corners' embedding coordinates (the embedding at the face's centre).
@@ -39,7 +41,7 @@ pub const DEFAULT_SEED: u64 = 0x6763_6673_6567; // "gcfseg"
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GcfParams {
     pub metric: MetricParams,
-    /// Segments per connected component; 0: chosen per component ([`automatic_k`]).
+    /// Segments per connected component; 0: chosen per component (the module doc).
     pub k: usize,
     /// σ of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
     /// `spectral_embedding::DEFAULT_SIGMA_FRACTION` × the median of R.

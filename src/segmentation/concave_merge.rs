@@ -12,7 +12,9 @@
 //! edges of the cut miss. Strength of a boundary between two segments: the length-weighted
 //! mean over its cut edges of their end vertices' concavities, in radians. Convex and flat
 //! edges count as 0, so a boundary across a smooth or bulging region is weak whatever its
-//! length.
+//! length. A segment walled in by cuts that are all concave (a slice of a neck, which is
+//! concave along its whole length) is no part either: after the weak boundaries, segments of
+//! small protrusion (area over boundary length squared) merge across their weakest boundary.
 
 use crate::error::{Result, try_vec};
 use crate::geometry::mesh::{Mesh, NO_LABEL, edge_incidences};

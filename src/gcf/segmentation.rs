@@ -262,14 +262,10 @@ fn cluster_component(
     progress: &mut Progress,
 ) -> Result<(Embedding, Clustering, GcfComponentSpectrum)> {
     let n = c.vertices.len();
-    // The eigenpairs the evidence reports and the embedding needs (an over-segmentation's
-    // clusters when k is automatic).
+    // The eigenpairs the evidence reports and the embedding needs, and always those of an
+    // over-segmentation, so that the spectrum reported is the same whatever k is given.
     let evidence = (AUTO_K_MAX + 1).max(params.dims).max(params.k);
-    let wanted = if params.k == 0 {
-        evidence.max(AUTO_OVERSEGMENT)
-    } else {
-        evidence
-    };
+    let wanted = evidence.max(AUTO_OVERSEGMENT);
     // Each stage's output is checked finite before the next (metric, affinity, embedding: the
     // embedding's own checks), so that a numerical failure names its stage.
     check_metric(c)?;

@@ -11,6 +11,7 @@
 #include "check.hpp"
 #include "meshes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -514,11 +515,17 @@ void automatic_k_and_spectrum() {
     CHECK_EQ(e.first, gcfseg::Status::InvalidArgument);
     CHECK_EQ(e.second, c_message);
     CHECK_EQ(mesh.try_gcf_spectrum(1).status(), gcfseg::Status::InvalidArgument);
-    // A given k: the same eigenvalues, its own k.
+    // A given k: the same eigenvalues (k more than max_k + 1 reports k of them: the first
+    // max_k + 1 are the same), its own k, no automatic count.
     mesh.gcf_segment(fast(static_cast<std::uint32_t>(sp.automatic_k + 1)));
     const gcfseg::GcfSpectrum again = mesh.gcf_spectrum(0);
-    CHECK(same_bits(again.eigenvalues, sp.eigenvalues));
+    CHECK_EQ(again.eigenvalues.size(), std::max(sp.eigenvalues.size(), sp.automatic_k + 1));
+    const std::vector<double> prefix(again.eigenvalues.begin(),
+                                     again.eigenvalues.begin() + sp.eigenvalues.size());
+    CHECK(same_bits(prefix, sp.eigenvalues));
     CHECK_EQ(again.k, sp.automatic_k + 1);
+    CHECK_EQ(again.automatic_k, std::size_t{0});
+    CHECK_EQ(again.eigengap_k, sp.eigengap_k);
     // After a Fiedler segmentation: NotReady.
     mesh.fiedler_segment();
     CHECK_EQ(mesh.try_gcf_spectrum(0).status(), gcfseg::Status::NotReady);

@@ -1,7 +1,8 @@
 //! k-means clustering of the spectral embedding (paper Sec. 3.3.3: the clustering "in the
 //! spectral embedding is easier and more robust than that in the original embedding").
 //!
-//! Lloyd's iterations from k-means++ seeds, several restarts, the lowest inertia kept. Each
+//! Lloyd's iterations from k-means++ seeds, several restarts, the lowest inertia kept; Hamerly's
+//! bounds skip the distances that cannot change a label (the labels are Lloyd's). Each
 //! restart is sequential with a fixed summation order (point index order) and an in-house
 //! splitmix64 generator on its own seed, and restarts may run on several threads, so the result
 //! is bit-for-bit a function of (points, k, restarts, seed), whatever the thread count.
@@ -250,15 +251,22 @@ fn single_run(data: &Points, k: usize, seed: u64, progress: &mut Progress) -> Re
     let (mut centroids, count) = seed_plus_plus(data, k, &mut rng)?;
     let mut labels = try_vec(data.n, 0u32, "k-means labels")?;
     let mut dist = try_vec(data.n, 0.0f64, "k-means distances")?;
-    assign_to_nearest(data, &centroids, count, &mut labels, &mut dist);
+    let mut bounds = Bounds::new(data.n, count)?;
+    bounds.assign_all(data, &centroids, count, &mut labels);
     let mut sizes = try_vec(count, 0usize, "k-means cluster sizes")?;
+    let mut previous = centroids.clone();
     for iteration in 0..MAX_ITERATIONS {
         progress.report(iteration as f32 / MAX_ITERATIONS as f32, "k-means")?;
+        previous.copy_from_slice(&centroids);
         update_centroids(data, &labels, count, &mut centroids, &mut sizes);
-        if sizes.contains(&0) {
+        let changed = if sizes.contains(&0) {
+            // Re-seeding moves points and centroids by hand: the bounds start over.
             reseed_empty_clusters(data, &mut centroids, &sizes, &mut labels, &mut dist);
-        }
-        if !assign_to_nearest(data, &centroids, count, &mut labels, &mut dist) {
+            bounds.assign_all(data, &centroids, count, &mut labels)
+        } else {
+            bounds.assign_moved(data, &previous, &centroids, count, &mut labels)
+        };
+        if !changed {
             break;
         }
     }
@@ -279,6 +287,142 @@ fn single_run(data: &Points, k: usize, seed: u64, progress: &mut Progress) -> Re
         count,
         inertia,
     })
+}
+
+/// Hamerly's bounds (Hamerly 2010, "Making k-means even faster"): per point an upper bound on
+/// the distance to its centroid and a lower bound on that to every other; a point whose upper
+/// bound is below both its lower bound and half the distance from its centroid to the nearest
+/// other cannot change cluster, so its k distances are not computed. The bounds only skip
+/// work: a point they do not prove settled is labelled by [`nearest_centroid`], exactly as
+/// Lloyd's assignment labels it, and a skip needs a relative margin ([`SETTLED_MARGIN`]) far
+/// above the rounding of the bounds, so the labels are Lloyd's bit for bit.
+struct Bounds {
+    upper: Vec<f64>,
+    lower: Vec<f64>,
+    /// Per centroid: half the distance to the nearest other centroid.
+    half_gap: Vec<f64>,
+    shift: Vec<f64>,
+}
+
+/// A point counts as settled when its upper bound is below its lower bounds by this relative
+/// margin (the bounds' rounding is ~1e-16 per update, over at most `MAX_ITERATIONS` updates).
+const SETTLED_MARGIN: f64 = 1e-9;
+
+impl Bounds {
+    fn new(n: usize, count: usize) -> Result<Self> {
+        Ok(Bounds {
+            upper: try_vec(n, 0.0f64, "k-means bounds")?,
+            lower: try_vec(n, 0.0f64, "k-means bounds")?,
+            half_gap: try_vec(count, 0.0f64, "k-means bounds")?,
+            shift: try_vec(count, 0.0f64, "k-means bounds")?,
+        })
+    }
+
+    /// Lloyd's assignment of every point, setting the bounds; whether any label changed.
+    fn assign_all(
+        &mut self,
+        data: &Points,
+        centroids: &[f64],
+        count: usize,
+        labels: &mut [u32],
+    ) -> bool {
+        let mut changed = false;
+        for i in 0..data.n {
+            changed |= self.reassign(data, centroids, count, i, labels);
+        }
+        changed
+    }
+
+    /// The assignment after the centroids moved from `previous` to `centroids`: the bounds
+    /// are loosened by the moves, and only points they do not prove settled are measured.
+    fn assign_moved(
+        &mut self,
+        data: &Points,
+        previous: &[f64],
+        centroids: &[f64],
+        count: usize,
+        labels: &mut [u32],
+    ) -> bool {
+        let dim = data.dim;
+        let (mut largest, mut second, mut largest_at) = (0.0f64, 0.0f64, usize::MAX);
+        for c in 0..count {
+            let s =
+                squared_distance(centroid(previous, dim, c), centroid(centroids, dim, c)).sqrt();
+            self.shift[c] = s;
+            if s > largest {
+                (second, largest, largest_at) = (largest, s, c);
+            } else if s > second {
+                second = s;
+            }
+        }
+        self.half_gaps(centroids, dim, count);
+        let mut changed = false;
+        for i in 0..data.n {
+            let a = labels[i] as usize;
+            self.upper[i] += self.shift[a];
+            self.lower[i] -= if a == largest_at { second } else { largest };
+            let bound = self.lower[i].max(self.half_gap[a]);
+            if self.upper[i] < bound * (1.0 - SETTLED_MARGIN) {
+                continue;
+            }
+            // Tighten the upper bound, then test again before measuring every centroid.
+            self.upper[i] = squared_distance(data.row(i), centroid(centroids, dim, a)).sqrt();
+            if self.upper[i] < bound * (1.0 - SETTLED_MARGIN) {
+                continue;
+            }
+            changed |= self.reassign(data, centroids, count, i, labels);
+        }
+        changed
+    }
+
+    fn half_gaps(&mut self, centroids: &[f64], dim: usize, count: usize) {
+        self.half_gap.fill(f64::INFINITY);
+        for a in 0..count {
+            for b in a + 1..count {
+                let d = 0.5
+                    * squared_distance(centroid(centroids, dim, a), centroid(centroids, dim, b))
+                        .sqrt();
+                self.half_gap[a] = self.half_gap[a].min(d);
+                self.half_gap[b] = self.half_gap[b].min(d);
+            }
+        }
+    }
+
+    /// Point `i` labelled by [`nearest_centroid`], its bounds exact; whether its label changed.
+    fn reassign(
+        &mut self,
+        data: &Points,
+        centroids: &[f64],
+        count: usize,
+        i: usize,
+        labels: &mut [u32],
+    ) -> bool {
+        let (best, best_d, second_d) = nearest_centroid(data.row(i), centroids, data.dim, count);
+        self.upper[i] = best_d.sqrt();
+        self.lower[i] = second_d.sqrt();
+        let changed = labels[i] != best as u32;
+        labels[i] = best as u32;
+        changed
+    }
+}
+
+/// The nearest centroid to `x` (the smallest index among equal squared distances, as Lloyd's
+/// assignment takes it), its squared distance and the second smallest (+inf for one centroid).
+fn nearest_centroid(x: &[f64], centroids: &[f64], dim: usize, count: usize) -> (usize, f64, f64) {
+    let mut best = 0usize;
+    let mut best_d = squared_distance(x, &centroids[..dim]);
+    let mut second_d = f64::INFINITY;
+    for c in 1..count {
+        let d = squared_distance(x, centroid(centroids, dim, c));
+        if d < best_d {
+            second_d = best_d;
+            best_d = d;
+            best = c;
+        } else if d < second_d {
+            second_d = d;
+        }
+    }
+    (best, best_d, second_d)
 }
 
 fn centroid(centroids: &[f64], dim: usize, c: usize) -> &[f64] {
@@ -330,37 +474,6 @@ fn draw_proportional(weights: &[f64], total: f64, rng: &mut SplitMix64) -> usize
     }
     // Rounding left the cumulative sum just short of the target.
     last_positive
-}
-
-/// Labels each point with its nearest centroid (the smallest index among equals); returns
-/// whether any label changed.
-fn assign_to_nearest(
-    data: &Points,
-    centroids: &[f64],
-    count: usize,
-    labels: &mut [u32],
-    dist: &mut [f64],
-) -> bool {
-    let dim = data.dim;
-    let mut changed = false;
-    for i in 0..data.n {
-        let x = data.row(i);
-        let mut best = 0usize;
-        let mut best_d = squared_distance(x, &centroids[..dim]);
-        for c in 1..count {
-            let d = squared_distance(x, centroid(centroids, dim, c));
-            if d < best_d {
-                best_d = d;
-                best = c;
-            }
-        }
-        if labels[i] != best as u32 {
-            labels[i] = best as u32;
-            changed = true;
-        }
-        dist[i] = best_d;
-    }
-    changed
 }
 
 /// Centroids become the means of their points, summed in point order; empty clusters keep
@@ -472,6 +585,114 @@ mod tests {
             }
         }
         (pts, truth)
+    }
+
+    /// Lloyd's plain iterations, every distance measured each time: the reference that
+    /// Hamerly's bounds must reproduce bit for bit.
+    fn assign_to_nearest(
+        data: &Points,
+        centroids: &[f64],
+        count: usize,
+        labels: &mut [u32],
+        dist: &mut [f64],
+    ) -> bool {
+        let dim = data.dim;
+        let mut changed = false;
+        for i in 0..data.n {
+            let x = data.row(i);
+            let mut best = 0usize;
+            let mut best_d = squared_distance(x, &centroids[..dim]);
+            for c in 1..count {
+                let d = squared_distance(x, centroid(centroids, dim, c));
+                if d < best_d {
+                    best_d = d;
+                    best = c;
+                }
+            }
+            if labels[i] != best as u32 {
+                labels[i] = best as u32;
+                changed = true;
+            }
+            dist[i] = best_d;
+        }
+        changed
+    }
+
+    fn lloyd_run(data: &Points, k: usize, seed: u64) -> Run {
+        let mut rng = SplitMix64::new(seed);
+        let (mut centroids, count) = seed_plus_plus(data, k, &mut rng).unwrap();
+        let mut labels = vec![0u32; data.n];
+        let mut dist = vec![0.0f64; data.n];
+        assign_to_nearest(data, &centroids, count, &mut labels, &mut dist);
+        let mut sizes = vec![0usize; count];
+        for _ in 0..MAX_ITERATIONS {
+            update_centroids(data, &labels, count, &mut centroids, &mut sizes);
+            if sizes.contains(&0) {
+                reseed_empty_clusters(data, &mut centroids, &sizes, &mut labels, &mut dist);
+            }
+            if !assign_to_nearest(data, &centroids, count, &mut labels, &mut dist) {
+                break;
+            }
+        }
+        update_centroids(data, &labels, count, &mut centroids, &mut sizes);
+        let inertia = (0..data.n)
+            .map(|i| {
+                squared_distance(
+                    data.row(i),
+                    centroid(&centroids, data.dim, labels[i] as usize),
+                )
+            })
+            .sum();
+        Run {
+            labels,
+            centroids,
+            count,
+            inertia,
+        }
+    }
+
+    #[test]
+    fn bounds_give_lloyds_runs_bit_for_bit() {
+        // Overlapping blobs (many points near cluster borders), a lattice (exact ties between
+        // centroids), duplicates, and more clusters than blobs, as the over-segmentation asks.
+        let (overlapping, _) = blobs(&five_centres(), 400, 8.0, 3);
+        let lattice: Vec<f64> = (0..900)
+            .flat_map(|i| [(i % 30) as f64, (i / 30) as f64])
+            .collect();
+        let duplicates: Vec<f64> = (0..600)
+            .flat_map(|i| [(i % 7) as f64, 0.5 * (i % 3) as f64, 1.0])
+            .collect();
+        for (points, dim) in [(&overlapping, 3), (&lattice, 2), (&duplicates, 3)] {
+            let data = Points {
+                x: points,
+                n: points.len() / dim,
+                dim,
+            };
+            for k in [1, 2, 5, 15, 40] {
+                for restart in 0..6 {
+                    let seed = run_seed(11, restart);
+                    let fast = single_run(&data, k, seed, &mut Progress::none()).unwrap();
+                    let reference = lloyd_run(&data, k, seed);
+                    assert_eq!(
+                        fast.labels, reference.labels,
+                        "dim {dim}, k {k}, restart {restart}"
+                    );
+                    assert_eq!(fast.count, reference.count);
+                    assert_eq!(
+                        fast.centroids
+                            .iter()
+                            .map(|x| x.to_bits())
+                            .collect::<Vec<_>>(),
+                        reference
+                            .centroids
+                            .iter()
+                            .map(|x| x.to_bits())
+                            .collect::<Vec<_>>()
+                    );
+                    assert_eq!(fast.inertia.to_bits(), reference.inertia.to_bits());
+                }
+            }
+        }
     }
 
     fn same_partition(a: &[u32], b: &[u32]) -> bool {

@@ -294,7 +294,7 @@ inline gcfseg_gcf_params gcf_defaults() noexcept {
 /// constructor); set fields directly or chain the with_ setters:
 ///     auto p = gcfseg::GcfParams().with_k(3).with_mode(gcfseg::MetricMode::Landmark);
 struct GcfParams {
-    std::uint32_t k;                 ///< segments per connected component (default 4); 0: automatic
+    std::uint32_t k;                 ///< segments per connected component; 0 (default): automatic
     InitialMetric initial_metric;    ///< default Heat
     MetricMode mode;                 ///< default Auto
     std::uint32_t landmarks;         ///< per component in landmark mode; 0: 64

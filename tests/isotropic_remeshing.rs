@@ -651,24 +651,31 @@ fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
         qh.hamming_distance, qp.hamming_distance, qh.rand_index_error, qp.rand_index_error
     );
     // Homogenised: the even dumbbell's segments (Hamming 0.012, RI error 0.021), and no worse
-    // than without. Landmark mode's reverse estimate (`gcf_metric`) made the plain result
-    // robust to the uneven sampling: its RI error was 0.215 with rows R(l, ·) alone (Hamming
-    // 0.026; the mislabelled faces are the many small ones below z = 0), 0.027 now — so
-    // homogenising no longer halves it, as it did then.
+    // than without (landmark mode's reverse estimate keeps the plain result near it too).
     assert!(
         qh.hamming_distance < 0.05 && qh.rand_index_error < 0.05,
         "{qh:?}"
     );
     assert!(qh.hamming_distance <= qp.hamming_distance, "{qh:?} {qp:?}");
     assert!(qp.rand_index_error < 0.1, "{qp:?}");
-    // k = 0 is refused before any remeshing; so is a bad flow parameter.
-    for bad in [
-        GcfParams { k: 0, ..params },
-        GcfParams {
-            sigma: f64::NAN,
-            ..params
-        },
-    ] {
+    // k = 0 counts the remeshed dumbbell's parts; its evidence is the remeshed mesh's.
+    let auto = gcf_segment_homogenised(
+        &uneven,
+        &GcfParams { k: 0, ..params },
+        &remesh,
+        usize::MAX,
+        &mut Progress::none(),
+    )
+    .unwrap();
+    let a = &auto.segmentation;
+    assert!((2..=15).contains(&a.count), "{}", a.count);
+    assert_eq!(a.gcf_components, auto.remeshed_segmentation.gcf_components);
+    assert!(a.gcf_components[0].automatic_k >= a.count);
+    // A bad flow parameter is refused before any remeshing.
+    for bad in [GcfParams {
+        sigma: f64::NAN,
+        ..params
+    }] {
         let e = gcf_segment_homogenised(&uneven, &bad, &remesh, usize::MAX, &mut Progress::none())
             .err()
             .unwrap();

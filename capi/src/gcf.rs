@@ -46,8 +46,10 @@ pub enum gcfseg_metric_mode {
 pub struct gcfseg_gcf_params {
     /// sizeof(gcfseg_gcf_params), set by `gcfseg_gcf_params_default`.
     pub struct_size: usize,
-    /// Segments per connected component. Default 4. 0: chosen per component from the eigengap
-    /// of its spectral embedding (see `gcfseg_get_gcf_spectrum`). More than the mesh allows:
+    /// Segments per connected component. Default 0: chosen per component (k-means into 15
+    /// clusters, then merged across boundaries that are not concave creases and where a part
+    /// does not protrude; `gcfseg_get_gcf_spectrum` reports the count and the eigengap rule's
+    /// alternative). More than the mesh allows:
     /// the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_initial_metric` value. Default `GCFSEG_METRIC_HEAT`.
@@ -278,8 +280,10 @@ pub unsafe extern "C" fn gcfseg_gcf_distance(
 /// (from `gcfseg_compute_gcf_metric` or `gcfseg_gcf_segment`) is neither used nor changed, so
 /// on a handle without one `GCFSEG_WEIGHTS_GCF` stays `GCFSEG_NOT_READY`. As after
 /// `gcfseg_gcf_segment` the Fiedler getters return `GCFSEG_NOT_READY`; labels, count, segment
-/// export and `gcfseg_fiedler_refine` work on the result. Parameters are checked before the
-/// remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
+/// export and `gcfseg_fiedler_refine` work on the result; `gcfseg_gcf_component_count` and
+/// `gcfseg_get_gcf_spectrum` describe the remeshed mesh's components (k = 0 counts its parts;
+/// a part that reaches no face of the handle's mesh is dropped from the labels).
+/// Parameters are checked before the remeshing (k is best effort: more than the remeshed mesh allows gives the most it allows,
 /// with a warning). Progress: the remesher's stages, the metric's, embedding and k-means,
 /// "transfer labels"; cancelled, the call returns `GCFSEG_CANCELLED` and the earlier results
 /// stay.

@@ -28,7 +28,7 @@ pub const EXIT_USAGE: i32 = 2;
 /// Exit code for everything else that fails: unreadable or unsupported files, rejected
 /// meshes, numerical failures, write errors.
 pub const EXIT_FAILURE: i32 = 1;
-/// Segments per component when neither -k nor --thresholds is given.
+/// Fiedler segments per component when neither -k nor --thresholds is given.
 pub const DEFAULT_K: usize = 3;
 
 #[derive(Parser, Debug)]
@@ -199,12 +199,12 @@ impl std::ops::Deref for SegmentArgs {
 #[derive(Args, Debug, Clone)]
 pub struct SegmentOptions {
     /// Segmentation method
-    #[arg(long, value_enum, default_value_t = Method::Fiedler)]
+    #[arg(long, value_enum, default_value_t = Method::Gcf)]
     pub method: Method,
     /// Segments per connected component (the paper's k); 0 chooses it per component, fiedler:
     /// from the prominences of the profile's peaks, gcf: k-means into 15, then merged across
-    /// boundaries that are not concave creases (summary.json lists the evidence) [default: 3
-    /// for fiedler, 4 for gcf]
+    /// boundaries that are not concave creases (summary.json lists the evidence) [default: 0
+    /// for gcf, 3 for fiedler]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the

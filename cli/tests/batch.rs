@@ -330,7 +330,12 @@ fn bad_batches_fail_with_one_line() {
     // A parameter every mesh rejects: each mesh's row says so, the exit status is 2.
     std::fs::create_dir_all(dir.join("one")).unwrap();
     std::fs::write(dir.join("one/a.off"), bulbs_off(10, 8, 0.0)).unwrap();
-    let o = gcfseg(&["batch", "one", "-o", "out", "--window", "2"], &dir);
+    let o = gcfseg(
+        &[
+            "batch", "one", "-o", "out", "--method", "fiedler", "--window", "2",
+        ],
+        &dir,
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let rows = statuses(&dir.join("out"));
     assert_eq!(rows[0].1, "failed");

@@ -5,6 +5,8 @@
 mod support;
 use support::{fails, gcfseg, ok, read_labels, scratch, summary};
 
+use gcfseg::gcf::metric::compute_gcf_metric;
+use gcfseg::gcf::segmentation::{GcfParams, gcf_segment};
 use gcfseg::{FiedlerParams, Progress, SpectrumCache, Weights, fiedler_segment, refine_segment};
 use gcfseg_cli::app::{core_mesh, outputs};
 use gcfseg_cli::io::{LoadedMesh, read_mesh};
@@ -81,7 +83,80 @@ fn pixels_per_segment(rgb: &[u8], segments: u32) -> Vec<usize> {
 #[test]
 fn default_mesh_run_writes_everything_and_matches_the_core() {
     let dir = scratch("default");
+    // The default command: the GCF method with the automatic count.
     let stdout = ok(&gcfseg(&["segment"], &dir));
+    assert!(stdout.contains("segments: 5"), "{stdout}");
+    let out = dir.join("out");
+    for f in [
+        outputs::PLY,
+        outputs::FACE_LABELS,
+        outputs::VERTEX_LABELS,
+        outputs::PICTURE,
+        outputs::SUMMARY,
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // A GCF segmentation has no Fiedler profile.
+    assert!(!out.join(outputs::PROFILE).exists());
+    // Golden: the labels the CLI wrote are those of the core API on the same mesh.
+    let loaded = default_loaded();
+    let mesh = core_mesh(&loaded).unwrap();
+    let params = GcfParams::default();
+    assert_eq!(params.k, 0);
+    let metric =
+        compute_gcf_metric(&mesh, &params.metric, usize::MAX, &mut Progress::none()).unwrap();
+    let seg = gcf_segment(&mesh, &metric, &params, usize::MAX, &mut Progress::none()).unwrap();
+    assert_eq!(
+        read_labels(&out.join(outputs::FACE_LABELS)),
+        seg.face_labels
+    );
+    assert_eq!(
+        read_labels(&out.join(outputs::VERTEX_LABELS)),
+        seg.vertex_labels
+    );
+    // Three spheres and the two necks between their concave creases (the minima rule).
+    assert_eq!(seg.count, 5);
+
+    let s = summary(&out);
+    assert_eq!(s["segments"]["count"], 5);
+    assert_eq!(s["method"], "gcf");
+    assert_eq!(s["input"]["name"], "built-in beads");
+    assert_eq!(s["parameters"]["k"], 0);
+    assert_eq!(s["gcf_components"]["list"][0]["automatic_k"], 5);
+    let faces: Vec<usize> = s["segments"]["faces_per_segment"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as usize)
+        .collect();
+    assert_eq!(faces.iter().sum::<usize>(), loaded.triangles.len());
+    // The necks are small, the beads large: each neck under 3 % of the faces, each bead over 15 %.
+    let mut sorted = faces.clone();
+    sorted.sort_unstable();
+    let total = loaded.triangles.len() as f64;
+    assert!(sorted[1] as f64 / total < 0.03, "{faces:?}");
+    assert!(sorted[2] as f64 / total > 0.15, "{faces:?}");
+    for stage in ["read", "mesh", "gcf-flow", "k-means", "render", "total"] {
+        assert!(
+            s["timings_seconds"][stage].as_f64().is_some(),
+            "timing {stage} missing: {}",
+            s["timings_seconds"]
+        );
+    }
+
+    // The picture: 2 × 2 views of 480 pixels, a title bar and a two-row legend; every segment
+    // shows up in its own colour.
+    let (w, h, rgb) = decode_png(&out.join(outputs::PICTURE));
+    assert_eq!((w, h), (960, 44 + 960 + 16 + 2 * 26));
+    let per_segment = pixels_per_segment(&rgb, 5);
+    assert!(per_segment.iter().all(|&c| c > 500), "{per_segment:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fiedler_default_mesh_run_writes_the_profile_and_matches_the_core() {
+    let dir = scratch("default-fiedler");
+    let stdout = ok(&gcfseg(&["segment", "--method", "fiedler"], &dir));
     assert!(stdout.contains("segments: 3"), "{stdout}");
     let out = dir.join("out");
     for f in [
@@ -94,7 +169,6 @@ fn default_mesh_run_writes_everything_and_matches_the_core() {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    // Golden: the labels the CLI wrote are those of the core API on the same mesh.
     let loaded = default_loaded();
     let seg = segment_with_core(&loaded, &FiedlerParams::default());
     assert_eq!(
@@ -109,16 +183,8 @@ fn default_mesh_run_writes_everything_and_matches_the_core() {
 
     let s = summary(&out);
     assert_eq!(s["segments"]["count"], 3);
-    assert_eq!(s["input"]["name"], "built-in beads");
     assert_eq!(s["parameters"]["k"], 3);
     assert_eq!(s["parameters"]["weights"], "unit");
-    let faces: usize = s["segments"]["faces_per_segment"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap() as usize)
-        .sum();
-    assert_eq!(faces, loaded.triangles.len());
     for stage in ["read", "mesh", "laplacian", "render", "plot", "total"] {
         assert!(
             s["timings_seconds"][stage].as_f64().is_some(),
@@ -145,6 +211,8 @@ fn ply_output_carries_colours_and_labels_meshlab_reads() {
     ok(&gcfseg(
         &[
             "segment",
+            "--method",
+            "fiedler",
             bunny().to_str().unwrap(),
             "-k",
             "4",
@@ -221,6 +289,8 @@ fn options_reach_the_core() {
     ok(&gcfseg(
         &[
             "segment",
+            "--method",
+            "fiedler",
             data("moebius.obj").to_str().unwrap(),
             "-k",
             "2",
@@ -255,7 +325,10 @@ fn options_reach_the_core() {
     assert_eq!(s["input"]["polygons_triangulated"], 224);
 
     // The interactive mode: the thresholds of a first run give the same labels again.
-    ok(&gcfseg(&["segment", "-q", "--out", "a"], &dir));
+    ok(&gcfseg(
+        &["segment", "--method", "fiedler", "-q", "--out", "a"],
+        &dir,
+    ));
     let s = summary(&dir.join("a"));
     let t: Vec<String> = s["components"]["list"][0]["thresholds"]
         .as_array()
@@ -264,7 +337,10 @@ fn options_reach_the_core() {
         .map(|v| format!("{:e}", v.as_f64().unwrap()))
         .collect();
     let arg = format!("--thresholds={}", t.join(","));
-    ok(&gcfseg(&["segment", "-q", "--out", "b", &arg], &dir));
+    ok(&gcfseg(
+        &["segment", "--method", "fiedler", "-q", "--out", "b", &arg],
+        &dir,
+    ));
     assert_eq!(
         read_labels(&dir.join("a").join(outputs::FACE_LABELS)),
         read_labels(&dir.join("b").join(outputs::FACE_LABELS))
@@ -278,6 +354,8 @@ fn options_reach_the_core() {
     ok(&gcfseg(
         &[
             "segment",
+            "--method",
+            "fiedler",
             "-q",
             "-k",
             "2",
@@ -324,6 +402,8 @@ fn every_format_segments_and_stl_corners_merge() {
         ok(&gcfseg(
             &[
                 "segment",
+                "--method",
+                "fiedler",
                 path.to_str().unwrap(),
                 "-k",
                 "1",
@@ -485,46 +565,64 @@ fn bad_input_fails_with_one_line() {
         fails(&[cmd, "index.obj"], &dir, 1, "index value out of range");
     }
     // (-k above what the mesh allows is best effort, not a failure.)
-    fails(&["segment", "-k", "many"], &dir, 2, "invalid value 'many'");
-    fails(&["segment", "--window", "1.5"], &dir, 2, "window");
     fails(
-        &["segment", "--weights", "gcf2"],
+        &["segment", "--method", "fiedler", "-k", "many"],
+        &dir,
+        2,
+        "invalid value 'many'",
+    );
+    fails(
+        &["segment", "--method", "fiedler", "--window", "1.5"],
+        &dir,
+        2,
+        "window",
+    );
+    fails(
+        &["segment", "--method", "fiedler", "--weights", "gcf2"],
         &dir,
         2,
         "possible values: unit, cotangent, gcf",
     );
     fails(
-        &["segment", "--thresholds=0.2,0.1"],
+        &["segment", "--method", "fiedler", "--thresholds=0.2,0.1"],
         &dir,
         2,
         "strictly increasing",
     );
     fails(
-        &["segment", "--thresholds", "100"],
+        &["segment", "--method", "fiedler", "--thresholds", "100"],
         &dir,
         2,
         "leaves a band empty",
     );
     fails(
-        &["segment", "-k", "2", "--thresholds", "0"],
+        &[
+            "segment",
+            "--method",
+            "fiedler",
+            "-k",
+            "2",
+            "--thresholds",
+            "0",
+        ],
         &dir,
         2,
         "cannot be used with",
     );
     fails(
-        &["segment", "--refine", "7"],
+        &["segment", "--method", "fiedler", "--refine", "7"],
         &dir,
         2,
         "segment 7 does not exist",
     );
     fails(
-        &["segment", "--memory-limit", "lots"],
+        &["segment", "--method", "fiedler", "--memory-limit", "lots"],
         &dir,
         2,
         "not a size",
     );
     fails(
-        &["segment", "--memory-limit", "64K"],
+        &["segment", "--method", "fiedler", "--memory-limit", "64K"],
         &dir,
         1,
         "memory limit",
@@ -536,7 +634,7 @@ fn bad_input_fails_with_one_line() {
         "needs --method fiedler",
     );
     fails(
-        &["segment", "--no-such-option"],
+        &["segment", "--method", "fiedler", "--no-such-option"],
         &dir,
         2,
         "--no-such-option",
@@ -550,7 +648,14 @@ fn bad_input_fails_with_one_line() {
     )
     .unwrap();
     fails(
-        &["segment", "o/segmented.ply", "--out", "o"],
+        &[
+            "segment",
+            "--method",
+            "fiedler",
+            "o/segmented.ply",
+            "--out",
+            "o",
+        ],
         &dir,
         2,
         "would be overwritten",
@@ -614,6 +719,8 @@ fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
     let run = gcfseg(
         &[
             "segment",
+            "--method",
+            "fiedler",
             m,
             "-k",
             "2",
@@ -637,7 +744,16 @@ fn a_k_above_what_the_mesh_allows_is_clamped_with_a_warning() {
     // A run that does as asked: no warning, an empty list.
     let out_dir = dir.join("normal");
     let run = gcfseg(
-        &["segment", m, "-k", "2", "--out", out_dir.to_str().unwrap()],
+        &[
+            "segment",
+            "--method",
+            "fiedler",
+            m,
+            "-k",
+            "2",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
         &dir,
     );
     ok(&run);
@@ -687,6 +803,8 @@ fn export_segments_writes_one_mesh_per_segment_and_the_cut_curves() {
     ok(&gcfseg(
         &[
             "segment",
+            "--method",
+            "fiedler",
             "--quiet",
             "--export-segments",
             "parts",
@@ -739,7 +857,14 @@ fn export_segments_writes_one_mesh_per_segment_and_the_cut_curves() {
     assert_eq!(n_v, lines.iter().map(|l| l.len() - 1).sum::<usize>());
     // PLY, the default format.
     ok(&gcfseg(
-        &["segment", "--quiet", "--export-segments", "ply"],
+        &[
+            "segment",
+            "--method",
+            "fiedler",
+            "--quiet",
+            "--export-segments",
+            "ply",
+        ],
         &dir,
     ));
     for s in 0..3 {
@@ -753,7 +878,12 @@ fn quality_compares_a_labeling_with_a_ground_truth() {
     let bunny = bunny();
     let b = bunny.to_str().unwrap();
     for (k, out) in [("0", "auto"), ("4", "four")] {
-        ok(&gcfseg(&["segment", b, "-k", k, "-q", "--out", out], &dir));
+        ok(&gcfseg(
+            &[
+                "segment", "--method", "fiedler", b, "-k", k, "-q", "--out", out,
+            ],
+            &dir,
+        ));
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("auto/summary.json")).unwrap())

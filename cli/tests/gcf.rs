@@ -333,6 +333,8 @@ fn gcf_then_refine_and_fiedler_on_gcf_weights_match_the_core() {
     let mut args = vec![
         "segment",
         k.to_str().unwrap(),
+        "--method",
+        "fiedler",
         "--weights",
         "gcf",
         "-k",
@@ -535,7 +537,16 @@ fn bad_gcf_options_fail_with_one_line() {
         "landmark mode",
     );
     fails(
-        &["segment", kn, "--weights", "gcf", "--time-step", "-1"],
+        &[
+            "segment",
+            kn,
+            "--method",
+            "fiedler",
+            "--weights",
+            "gcf",
+            "--time-step",
+            "-1",
+        ],
         &dir,
         2,
         "bad parameter",
@@ -588,6 +599,8 @@ fn homogenise_labels_the_input_as_the_core_does() {
     let args = [
         "segment",
         k.to_str().unwrap(),
+        "--method",
+        "fiedler",
         "-k",
         "3",
         "--homogenise",
@@ -691,7 +704,15 @@ fn homogenise_labels_the_input_as_the_core_does() {
     // Bad uses: one line, exit 2.
     let kk = k.to_str().unwrap();
     fails(
-        &["segment", kk, "--homogenise", "--weights", "gcf"],
+        &[
+            "segment",
+            kk,
+            "--method",
+            "fiedler",
+            "--homogenise",
+            "--weights",
+            "gcf",
+        ],
         &dir,
         2,
         "--homogenise segments a remeshed mesh",

@@ -41,7 +41,8 @@ pub const DEFAULT_SEED: u64 = 0x6763_6673_6567; // "gcfseg"
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GcfParams {
     pub metric: MetricParams,
-    /// Segments per connected component; 0: chosen per component (the module doc).
+    /// Segments per connected component; 0 (the default): chosen per component (the module
+    /// doc).
     pub k: usize,
     /// σ of the Gaussian affinity (eq. 3.12) in the mesh's length unit; 0: per component,
     /// `spectral_embedding::DEFAULT_SIGMA_FRACTION` × the median of R.
@@ -61,7 +62,7 @@ impl Default for GcfParams {
     fn default() -> Self {
         GcfParams {
             metric: MetricParams::default(),
-            k: 4,
+            k: 0,
             sigma: 0.0,
             dims: 0,
             split_connected: false,

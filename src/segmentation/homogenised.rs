@@ -18,7 +18,7 @@
 //! then "transfer labels", reported every few thousand closest-point queries; a cancel at any
 //! of them ends the call with `ErrorKind::Cancelled` and nothing computed is kept.
 
-use crate::error::{Error, Result, try_vec};
+use crate::error::{Result, try_vec};
 use crate::fiedler::segmentation::{FiedlerParams, Segmentation, SpectrumCache, fiedler_segment};
 use crate::gcf::metric::compute_gcf_metric;
 use crate::gcf::segmentation::{GcfParams, gcf_segment};
@@ -56,8 +56,10 @@ pub fn fiedler_segment_homogenised(
 
 /// Remeshes, computes the GCF metric of the remeshed mesh and segments it (the GCF paper's
 /// method), and carries the labels back (see the module doc). The metric belongs to the
-/// remeshed mesh and is dropped with it. Parameters are checked before the remeshing (k
-/// against the vertex count after it, by [`gcf_segment`]). Progress: remeshing 0–10 %, the
+/// remeshed mesh and is dropped with it. k = 0 counts the remeshed mesh's parts; the evidence
+/// (`gcf_components`, `merged_boundaries`) describes the remeshed mesh, so a component's
+/// `automatic_k` may exceed the segments carried back when one reaches no face. Parameters are checked before the remeshing (k against the vertex count after
+/// it, by [`gcf_segment`]). Progress: remeshing 0–10 %, the
 /// metric 10–85 % (the long part), embedding and k-means 85–95 %, transfer 95–100 %.
 pub fn gcf_segment_homogenised(
     mesh: &Mesh,
@@ -66,10 +68,7 @@ pub fn gcf_segment_homogenised(
     memory_limit: usize,
     progress: &mut Progress,
 ) -> Result<HomogenisedSegmentation> {
-    if params.k == 0 {
-        return Err(Error::invalid_argument("k must be at least 1"));
-    }
-    // Every other check now, so that bad parameters fail before the remeshing: the remeshed
+    // Every check now, so that bad parameters fail before the remeshing: the remeshed
     // mesh's vertex count, which bounds k, is not known yet.
     GcfParams { k: 1, ..*params }.validate(mesh)?;
     segment_homogenised(mesh, remesh, memory_limit, 0.1, progress, |r, p| {
@@ -176,8 +175,9 @@ fn segment_homogenised(
             count: count as usize,
             components: rseg.components.clone(),
             fiedler,
-            gcf_components: vec![],
-            merged_boundaries: vec![],
+            // The evidence describes the remeshed mesh (its components, its over-segmentation).
+            gcf_components: rseg.gcf_components.clone(),
+            merged_boundaries: rseg.merged_boundaries.clone(),
             warnings: rseg.warnings.clone(),
         },
         remeshed,

@@ -1002,7 +1002,7 @@ static void test_mesh_info(void) {
         CHECK(vl[7] == GCFSEG_NO_LABEL && vl[8] == GCFSEG_NO_LABEL);
         gcfseg_mesh_free(h);
     }
-    /* Issue 28: the same mesh at the ends of the double range has the same counts and a
+    /* The same mesh at the ends of the double range has the same counts and a
      * diagonal proportional to the scale (its faces are not degenerate at 1e300, its diagonal
      * is not 0 at 1e-300). */
     {
@@ -1033,7 +1033,7 @@ static void test_mesh_info(void) {
         }
         mesh_clear(&m);
     }
-    /* Issue 28: a repeated-index face on a boundary edge has no edges of its own: the edge
+    /* A repeated-index face on a boundary edge has no edges of its own: the edge
      * stays a boundary edge, nothing becomes non-manifold (header: "edges of repeated-index
      * faces excluded", non-manifold = "three or more incident faces"). */
     {
@@ -1160,7 +1160,7 @@ static void test_segment_arguments(void) {
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
     p.struct_size = 4;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_fiedler_segment(h, &p));
-    /* Issue 28: k larger than the mesh allows (more than its vertices, or more than its
+    /* K larger than the mesh allows (more than its vertices, or more than its
      * profile's separated maxima) is best effort: GCFSEG_OK, the most segments the mesh
      * allows, and one warning that says so. */
     {
@@ -2115,7 +2115,10 @@ static void test_gcf(void) {
     make_small_dumbbell(&m);
     gcfseg_mesh *h = new_handle(&m);
 
-    /* Defaults. */
+    /* Defaults: the automatic count (k = 0). */
+    gcfseg_gcf_params defaults;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_params_default(&defaults));
+    CHECK(defaults.k == 0 && defaults.mode == GCFSEG_MODE_AUTO && defaults.iterations == 100);
     gcfseg_gcf_params p = gcf_params_k(4, GCFSEG_MODE_AUTO, 100);
     CHECK(p.struct_size == sizeof p);
     CHECK(p.time_step == 0.01 && p.tolerance == 0.0 && p.sigma == 0.0 && p.feature_weight == 0.0);
@@ -2201,7 +2204,7 @@ static void test_gcf(void) {
     free(vl2);
     free(vl);
     free(fl);
-    /* Issue 28: k above the vertex count is best effort (the stored metric is reused). */
+    /* K above the vertex count is best effort (the stored metric is reused). */
     {
         gcfseg_gcf_params big = p;
         big.k = (uint32_t)m.nv + 1;
@@ -2533,7 +2536,7 @@ static void test_remeshing(void) {
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* Issue 10: the homogenised GCF segmentation, progress and cancel inside the remesher        */
+/* The homogenised GCF segmentation, progress and cancel inside the remesher                 */
 /* ------------------------------------------------------------------------------------------ */
 
 static void test_homogenised_gcf_and_remesh_progress(void) {
@@ -2587,10 +2590,26 @@ static void test_homogenised_gcf_and_remesh_progress(void) {
     /* NULL remesh: the default target length. */
     CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, NULL));
     CHECK(segment_count(h) == 2);
-    /* Refused before remeshing. */
+    /* k = 0: the automatic count of the remeshed mesh's parts. */
     p.k = 0;
-    CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, &rp));
+    CHECK(segment_count(h) >= 2 && segment_count(h) <= 15);
+    {
+        /* The evidence: the remeshed mesh's one component and its count, at least the
+         * segments carried back (a part that reaches no face of this mesh is dropped). */
+        gcfseg_gcf_spectrum sp;
+        memset(&sp, 0, sizeof sp);
+        sp.struct_size = sizeof sp;
+        size_t ncomp = 0;
+        CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_component_count(h, &ncomp));
+        CHECK(ncomp == 1);
+        CHECK_STATUS(GCFSEG_OK, gcfseg_get_gcf_spectrum(h, 0, &sp));
+        CHECK(sp.k == 15 && sp.automatic_k >= segment_count(h) && sp.n_vertices > 0);
+    }
     p.k = 2;
+    CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_segment_homogenised(h, &p, NULL));
+    CHECK(segment_count(h) == 2);
+    /* Refused before remeshing. */
     p.time_step = -1.0;
     CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_gcf_segment_homogenised(h, &p, &rp));
     p.time_step = 0.01;

@@ -766,7 +766,7 @@ static int single_triangle_k1(void) {
     return ok;
 }
 
-/* Issue 28: the last segmentation call left exactly one warning, and it contains `needle`. */
+/* The last segmentation call left exactly one warning, and it contains `needle`. */
 static int warned_impl(int line, const gcfseg_mesh *h, const char *needle) {
     size_t n = 0;
     char w[1024];
@@ -1012,7 +1012,7 @@ static int k_one(void) {
     return ok;
 }
 
-/* Issue 28: a k more than the mesh allows is best effort: OK, the most segments the capsule
+/* A k more than the mesh allows is best effort: OK, the most segments the capsule
  * allows, and a warning. */
 static int segment_expect_warning(const gcfseg_fiedler_params *p, const char *needle) {
     mesh_t m = {0};
@@ -1922,7 +1922,7 @@ static int gcf_params_default_null(void) {
     return 1;
 }
 
-/* Issue 28: GCF with k above the vertex count, or more than a 1-dimensional embedding
+/* GCF with k above the vertex count, or more than a 1-dimensional embedding
  * allows: best effort, with a warning. */
 static int gcf_k_more_than_the_mesh_allows(void) {
     WITH_FRESH(gcfseg_gcf_params p = gcf_k(UINT32_MAX);
@@ -2686,7 +2686,7 @@ static int fiedler_homogenised_bad_params(void) {
                T(GCFSEG_INVALID_ARGUMENT, "component 0 does not exist", gcfseg_get_fiedler_peaks(h, 0, &pk));)
 }
 
-/* The homogenised GCF segmentation: k = 0, bad enums, NaN or negative flow parameters, struct
+/* The homogenised GCF segmentation: bad enums, NaN or negative flow parameters, struct
  * sizes, NULL handle (each before any remeshing), k beyond the remeshed mesh's vertices, the
  * exact metric of the remeshed mesh over the memory limit; earlier results kept. */
 static int gcf_homogenised_bad_params(void) {
@@ -2694,9 +2694,7 @@ static int gcf_homogenised_bad_params(void) {
                p.mode = GCFSEG_MODE_LANDMARK; p.landmarks = 8;
                T(GCFSEG_OK, NULL, gcfseg_gcf_segment_homogenised(h, &p, &rp));
                g_gcf_result = 1; ok = ok && check_result(h, &m, 2); g_gcf_result = 0;
-               gcfseg_gcf_params q = p; q.k = 0;
-               T(GCFSEG_INVALID_ARGUMENT, "k must be at least 1", gcfseg_gcf_segment_homogenised(h, &q, &rp));
-               q = p; q.initial_metric = 4;
+               gcfseg_gcf_params q = p; q.initial_metric = 4;
                T(GCFSEG_INVALID_ARGUMENT, "initial_metric = 4", gcfseg_gcf_segment_homogenised(h, &q, &rp));
                q = p; q.mode = 3;
                T(GCFSEG_INVALID_ARGUMENT, "mode = 3", gcfseg_gcf_segment_homogenised(h, &q, &rp));

@@ -156,7 +156,7 @@ void params_and_defaults() {
     CHECK_EQ(lib.struct_size, sizeof(gcfseg_gcf_params));
     const gcfseg::GcfParams cpp;
     CHECK_EQ(cpp.k, lib.k);
-    CHECK_EQ(cpp.k, 4u);
+    CHECK_EQ(cpp.k, 0u); // the automatic count
     CHECK(cpp.initial_metric == gcfseg::InitialMetric::Heat);
     CHECK_EQ(static_cast<std::uint32_t>(cpp.initial_metric), lib.initial_metric);
     CHECK(cpp.mode == gcfseg::MetricMode::Auto);

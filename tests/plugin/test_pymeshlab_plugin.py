@@ -476,7 +476,7 @@ PARAMETERS = {
               "target_edge_length : float = 0"],
     REFINE: ["k : int = 2", "weights : str = 'unit'", "thresholds : str = ''"],
     VECTOR: ["weights : str = 'unit'", "colour_by_quality : bool = True"],
-    GCF: ["k : int = 4", "initial_metric : str = 'heat'", "iterations : int = 100",
+    GCF: ["k : int = 0", "initial_metric : str = 'heat'", "iterations : int = 100",
           "time_step : float = 0.01", "feature_weight : float = 0", "mode : str = 'auto'",
           "landmarks : int = 0", "flow_vertices : int = 0", "sigma : float = 0",
           "split_connected : bool = False", "segment_layers : bool = False",

@@ -105,8 +105,9 @@ def test_gcf_homogenised_segmentation_through_the_binding():
         # Export works on the labels of this mesh.
         parts = mesh.segment_meshes()
         assert sum(len(f) for _, f in parts) == mesh.n_faces
-        with pytest.raises(gcfseg.InvalidArgumentError, match="k must be at least 1"):
-            mesh.gcf_segment_homogenised(k=0, **GCF_FAST)
+        auto = mesh.gcf_segment_homogenised(k=0, **GCF_FAST)  # the remeshed mesh's parts
+        assert 2 <= mesh.segment_count <= 15 and auto.max() + 1 == mesh.segment_count
+        labels = mesh.gcf_segment_homogenised(k=3, **GCF_FAST)
         with pytest.raises(gcfseg.InvalidArgumentError, match="iterations"):
             mesh.gcf_segment_homogenised(k=3, **GCF_FAST, remesh_iterations=0)
         with pytest.raises(gcfseg.InvalidArgumentError, match="time_step"):

@@ -1110,7 +1110,7 @@ class Mesh:
         defaults (:data:`GCF_DEFAULTS`).
 
         Args:
-            k: segments per connected component; 0 chooses it per component: k-means into
+            k: segments per connected component; 0 (the default) chooses it per component: k-means into
                 15, then merged across boundaries that are not concave creases (the evidence:
                 :meth:`gcf_spectrum`).
             sigma: sigma of the Gaussian affinity in the mesh's length unit (0: per component,

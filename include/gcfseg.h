@@ -135,7 +135,8 @@ typedef struct gcfseg_fiedler_params {
   // sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
   size_t struct_size;
   // Segments per connected component (the paper's k). Default 3. 0: chosen per component
-  // from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+  // (15 bands merged across boundaries that are not concave creases; the count and the
+  // paper's peak rule: `gcfseg_get_fiedler_peaks`). More than
   // the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
   uint32_t k;
   // A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
@@ -209,12 +210,16 @@ typedef struct gcfseg_remesh_params {
   double feature_angle_deg;
 } gcfseg_remesh_params;
 
-// The candidate cuts of one component's Fiedler profile, the evidence behind the automatic k
-// (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
-// ranked as they take them (by decreasing topographic prominence, each at least a window
-// from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
-// at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the peaks
-// of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at none).
+// The evidence behind one component's count: the segments the automatic count (k = 0) left
+// it, and the candidate cuts of its Fiedler profile: every local maximum of the filtered
+// differences that the cuts may take, ranked as they take them (by decreasing topographic
+// prominence, each at least a window from those before it; the first k - 1 are the cuts for
+// k segments). The automatic count cuts the profile into 15 bands, moves the cuts onto
+// concave creases, then merges neighbouring bands across boundaries that are not creases
+// and bands that do not protrude (docs/methods.md). The paper's peak rule, `peak_rule_k`,
+// cuts at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the
+// peaks of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at
+// none).
 // Scalars are filled on every call; the arrays where non-NULL, and then need
 // `capacity >= n_peaks`.
 typedef struct gcfseg_fiedler_peaks {
@@ -229,8 +234,9 @@ typedef struct gcfseg_fiedler_peaks {
   double floor_ratio;
   // Out: the rule's least gap (2) between the last neck's prominence and the next one's.
   double gap_ratio;
-  // Out: the segments the automatic k gives this component: 1 + the number of necks
-  // (before bands without a face are merged, which only tiny components see).
+  // Out: with k = 0, the segments the automatic count left this component; 0 when the
+  // segmentation was given a k or thresholds (the count comes from merging an
+  // over-segmentation, which they do not run).
   size_t automatic_k;
   // In: capacity of the two arrays.
   size_t capacity;
@@ -238,6 +244,8 @@ typedef struct gcfseg_fiedler_peaks {
   uint32_t *positions;
   // Out: their prominences, in the unit of the filtered differences (non-increasing).
   double *prominences;
+  // Out: the peak rule's count, 1 + the necks it picks (above), whatever k was given.
+  size_t peak_rule_k;
 } gcfseg_fiedler_peaks;
 
 // Parameters of the GCF functions. Fill with `gcfseg_gcf_params_default`, then change fields.
@@ -531,8 +539,10 @@ enum gcfseg_status gcfseg_fiedler_segment_homogenised(struct gcfseg_mesh *mesh,
                                                       const struct gcfseg_fiedler_params *params,
                                                       const struct gcfseg_remesh_params *remesh);
 
-// Fills `*peaks` with the ranked candidate cuts of `component` of the last Fiedler
-// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+// Fills `*peaks` with the counts and ranked candidate cuts of `component` of the last
+// Fiedler segmentation, whatever its k (so a person can compare a given k with the automatic
+// one). A caller compiled against a header without `peak_rule_k` (a smaller struct_size)
+// gets the fields it knows.
 enum gcfseg_status gcfseg_get_fiedler_peaks(const struct gcfseg_mesh *mesh,
                                             size_t component,
                                             struct gcfseg_fiedler_peaks *peaks);

@@ -399,11 +399,13 @@ struct GcfSpectrum {
     std::vector<double> eigenvalues, gaps;
 };
 
-/// The candidate cuts of one component's Fiedler profile, ranked: the evidence of the
-/// automatic k (gcfseg_fiedler_peaks; the first k - 1 are the cuts for k segments).
+/// The counts and candidate cuts of one component's Fiedler profile, ranked
+/// (gcfseg_fiedler_peaks; the first k - 1 are the cuts for k segments): automatic_k the
+/// segments k = 0 left (0 after a given k), peak_rule_k the paper's peak rule's count.
 struct FiedlerPeaks {
     double level = 0, floor_ratio = 0, gap_ratio = 0;
     std::size_t automatic_k = 0;
+    std::size_t peak_rule_k = 0;
     std::vector<std::uint32_t> positions; ///< into the sorted profile arrays
     std::vector<double> prominences;      ///< non-increasing
 };
@@ -869,6 +871,7 @@ public:
         p.floor_ratio = c.floor_ratio;
         p.gap_ratio = c.gap_ratio;
         p.automatic_k = c.automatic_k;
+        p.peak_rule_k = c.peak_rule_k;
         return p;
     }
 

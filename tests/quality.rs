@@ -1,5 +1,5 @@
-//! The automatic k of the Fiedler method and the Princeton benchmark's measures on generated
-//! shapes whose parts are known.
+//! The automatic count of both methods (and the Fiedler paper's peak rule) and the Princeton
+//! benchmark's measures on generated shapes whose parts are known.
 mod support;
 
 use gcfseg::eval::quality::compare;
@@ -32,38 +32,66 @@ fn automatic_k_counts_the_beads() {
         (&[0.9, 1.1, 0.7, 1.0, 0.8][..], 0.15),
     ] {
         let raw = support::beads(radii, 0.6, 0.2, step, 0);
+        let mesh = raw.to_mesh();
         let truth = support::beads_ground_truth(&raw, radii, 0.6);
+        let total = mesh.triangles.len() as f64;
         for weights in [Weights::Unit, Weights::Cotangent] {
             let seg = automatic(&raw, weights);
-            assert_eq!(seg.count, radii.len(), "{radii:?} step {step} {weights:?}");
-            // The evidence: the last neck stands above the floor, and far above the next
-            // peak (a gap well beyond the rule's).
+            let case = format!("{radii:?} step {step} {weights:?}");
+            // The minima rule: every bead a part, and a neck between two concave creases may
+            // be one too (a tube of length 3 radii protrudes); nothing else.
+            let n = radii.len();
+            assert!(
+                (n..2 * n).contains(&seg.count),
+                "{case}: {} segments",
+                seg.count
+            );
             let c = &seg.components[0];
-            let (last, next) = (&c.peaks[radii.len() - 2], &c.peaks[radii.len() - 1]);
-            assert!(last.prominence >= gcfseg::fiedler::profile::PEAK_FLOOR * c.peak_level);
-            assert!(last.prominence > 1.5 * gcfseg::fiedler::profile::NECK_GAP * next.prominence);
-            // And the cuts are in the necks: the parts are the beads.
-            let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
+            assert_eq!(c.automatic_k, seg.count, "{case}");
+            let mut faces = vec![0usize; seg.count];
+            for &l in &seg.face_labels {
+                faces[l as usize] += 1;
+            }
+            let small = faces.iter().filter(|&&f| (f as f64) < 0.03 * total).count();
+            assert_eq!(faces.len() - small, n, "{case}: {faces:?}");
+            // The cuts are at the necks' ends: against the beads (necks split between their
+            // beads), only the neck faces differ.
+            let q = compare(&mesh, &seg.face_labels, &truth).unwrap();
             assert!(
                 q.hamming_distance < 0.05 && q.rand_index_error < 0.05,
-                "{radii:?} {weights:?}: {q:?}"
+                "{case}: {q:?}"
             );
+            // The paper's peak rule counts the beads, its evidence as it states: the last neck
+            // stands above the floor, and far above the next peak.
+            assert_eq!(c.peak_rule_k(), n, "{case}");
+            let (last, next) = (&c.peaks[n - 2], &c.peaks[n - 1]);
+            assert!(last.prominence >= gcfseg::fiedler::profile::PEAK_FLOOR * c.peak_level);
+            assert!(last.prominence > 1.5 * gcfseg::fiedler::profile::NECK_GAP * next.prominence);
+            // The evidence of the merge: every boundary of the bands, those kept at least the
+            // rule's strength or bounding a part that protrudes.
+            assert!(!seg.merged_boundaries.is_empty(), "{case}");
+            let kept = seg.merged_boundaries.iter().filter(|b| !b.merged).count();
+            assert_eq!(kept, seg.count - 1, "{case}");
         }
     }
 }
 
-/// The dumbbell's neck is one long steep stretch of the sorted Fiedler vector, so the paper's
-/// filter gives it one peak: k = 2 (the average-then-absolute filter would see its two ends).
+/// The dumbbell: its two spheres, and perhaps the neck between their creases; the peak rule
+/// sees the neck as one long steep stretch of the sorted Fiedler vector, one peak: k = 2. A
+/// sphere has no part: the peak rule gives 1, the automatic count the least it leaves, 2.
 #[test]
 fn automatic_k_of_a_dumbbell_is_two_and_of_a_sphere_one() {
     let raw = support::dumbbell(0.15, 0.08, 32);
     for weights in [Weights::Unit, Weights::Cotangent] {
-        assert_eq!(automatic(&raw, weights).count, 2, "{weights:?}");
+        let seg = automatic(&raw, weights);
+        assert!((2..=3).contains(&seg.count), "{weights:?}: {}", seg.count);
+        assert_eq!(seg.components[0].peak_rule_k(), 2, "{weights:?}");
     }
     let sphere = support::uv_sphere(30, 60);
     for weights in [Weights::Unit, Weights::Cotangent] {
         let seg = automatic(&sphere, weights);
-        assert_eq!(seg.count, 1, "{weights:?}");
+        assert_eq!(seg.count, 2, "{weights:?}");
+        assert_eq!(seg.components[0].peak_rule_k(), 1, "{weights:?}");
         assert!(!seg.components[0].peaks.is_empty());
     }
 }

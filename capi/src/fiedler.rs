@@ -49,7 +49,8 @@ pub struct gcfseg_fiedler_params {
     /// sizeof(gcfseg_fiedler_params), set by `gcfseg_fiedler_params_default`.
     pub struct_size: usize,
     /// Segments per connected component (the paper's k). Default 3. 0: chosen per component
-    /// from the prominences of its profile's peaks (see `gcfseg_get_fiedler_peaks`). More than
+    /// (15 bands merged across boundaries that are not concave creases; the count and the
+    /// paper's peak rule: `gcfseg_get_fiedler_peaks`). More than
     /// the mesh allows: the most it allows, with a warning (see `gcfseg_warning_count`).
     pub k: u32,
     /// A `gcfseg_weights` value. Default `GCFSEG_WEIGHTS_UNIT`.
@@ -429,12 +430,16 @@ pub unsafe extern "C" fn gcfseg_fiedler_segment_homogenised(
     })
 }
 
-/// The candidate cuts of one component's Fiedler profile, the evidence behind the automatic k
-/// (k = 0): every local maximum of the filtered differences that the automatic cuts may take,
-/// ranked as they take them (by decreasing topographic prominence, each at least a window
-/// from those before it; the first k - 1 are the cuts for k segments). The automatic k cuts
-/// at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the peaks
-/// of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at none).
+/// The evidence behind one component's count: the segments the automatic count (k = 0) left
+/// it, and the candidate cuts of its Fiedler profile: every local maximum of the filtered
+/// differences that the cuts may take, ranked as they take them (by decreasing topographic
+/// prominence, each at least a window from those before it; the first k - 1 are the cuts for
+/// k segments). The automatic count cuts the profile into 15 bands, moves the cuts onto
+/// concave creases, then merges neighbouring bands across boundaries that are not creases
+/// and bands that do not protrude (docs/methods.md). The paper's peak rule, `peak_rule_k`,
+/// cuts at the peaks before the largest ratio prominences[i] / prominences[i + 1] among the
+/// peaks of prominence >= `floor_ratio * level`, when that ratio is >= `gap_ratio` (else at
+/// none).
 /// Scalars are filled on every call; the arrays where non-NULL, and then need
 /// `capacity >= n_peaks`.
 #[repr(C)]
@@ -451,8 +456,9 @@ pub struct gcfseg_fiedler_peaks {
     pub floor_ratio: f64,
     /// Out: the rule's least gap (2) between the last neck's prominence and the next one's.
     pub gap_ratio: f64,
-    /// Out: the segments the automatic k gives this component: 1 + the number of necks
-    /// (before bands without a face are merged, which only tiny components see).
+    /// Out: with k = 0, the segments the automatic count left this component; 0 when the
+    /// segmentation was given a k or thresholds (the count comes from merging an
+    /// over-segmentation, which they do not run).
     pub automatic_k: usize,
     /// In: capacity of the two arrays.
     pub capacity: usize,
@@ -460,10 +466,14 @@ pub struct gcfseg_fiedler_peaks {
     pub positions: *mut u32,
     /// Out: their prominences, in the unit of the filtered differences (non-increasing).
     pub prominences: *mut f64,
+    /// Out: the peak rule's count, 1 + the necks it picks (above), whatever k was given.
+    pub peak_rule_k: usize,
 }
 
-/// Fills `*peaks` with the ranked candidate cuts of `component` of the last Fiedler
-/// segmentation, whatever its k (so a person can compare a given k with the automatic one).
+/// Fills `*peaks` with the counts and ranked candidate cuts of `component` of the last
+/// Fiedler segmentation, whatever its k (so a person can compare a given k with the automatic
+/// one). A caller compiled against a header without `peak_rule_k` (a smaller struct_size)
+/// gets the fields it knows.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
     mesh: *const gcfseg_mesh,
@@ -489,6 +499,7 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
             capacity: 0,
             positions: std::ptr::null_mut(),
             prominences: std::ptr::null_mut(),
+            peak_rule_k: 0,
         };
         let mut p = unsafe { read_versioned(peaks, empty, "gcfseg_fiedler_peaks", true) }?;
         let n = c.peaks.len();
@@ -496,8 +507,8 @@ pub unsafe extern "C" fn gcfseg_get_fiedler_peaks(
         p.level = c.peak_level;
         p.floor_ratio = gcfseg_core::fiedler::profile::PEAK_FLOOR;
         p.gap_ratio = gcfseg_core::fiedler::profile::NECK_GAP;
-        p.automatic_k =
-            1 + gcfseg_core::fiedler::profile::automatic_cut_count(&c.peaks, c.peak_level);
+        p.automatic_k = c.automatic_k;
+        p.peak_rule_k = c.peak_rule_k();
         unsafe { write_versioned(peaks, p, "gcfseg_fiedler_peaks") }?;
         if !(p.positions.is_null() && p.prominences.is_null()) {
             check_capacity(n, p.capacity, "peaks.capacity")?;

@@ -899,17 +899,47 @@ fn components_json(seg: &Segmentation) -> Value {
             "cut_positions": c.cuts.positions,
             "thresholds": c.cuts.thresholds,
             "first_segment": c.first_label,
-            // The evidence of the automatic k (-k 0): the ranked candidate cuts.
-            "automatic_k": 1 + gcfseg::fiedler::profile::automatic_cut_count(&c.peaks, c.peak_level),
+            // The automatic count (-k 0) and the paper's peak rule with its evidence, the
+            // ranked candidate cuts.
+            "automatic_k": c.automatic_k,
+            "peak_rule_k": c.peak_rule_k(),
             "peak_level": c.peak_level,
             "peak_prominences": c.peaks.iter().take(10).map(|p| p.prominence).collect::<Vec<_>>(),
             "peak_positions": c.peaks.iter().take(10).map(|p| p.position).collect::<Vec<_>>(),
         })
     });
+    use gcfseg::fiedler::segmentation::{AUTO_BANDS, FIEDLER_AUTOMATIC_MERGE as M};
     json!({
         "count": seg.components.len(),
         "listed": list.len(),
+        "automatic_k_rule": format!(
+            "k = 0: the profile cut into {AUTO_BANDS} bands per component, cuts moved onto concave creases, then neighbouring bands merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then bands whose area over their boundary length squared is below {}, at least {} per component; automatic_k: the bands left (0 when k or thresholds were given)",
+            M.min_strength, M.min_protrusion, M.min_segments
+        ),
+        "peak_rule_k_rule": format!(
+            "1 + the ranked peaks of prominence >= {} x peak_level before the largest ratio of one prominence to the next, when that ratio is >= {} (else 1)",
+            gcfseg::fiedler::profile::PEAK_FLOOR,
+            gcfseg::fiedler::profile::NECK_GAP
+        ),
         "list": list,
+        "boundaries": boundaries_json(seg),
+    })
+}
+
+/// The over-segmentation's boundaries of an automatic count and what the merge did with each.
+fn boundaries_json(seg: &Segmentation) -> Value {
+    let boundaries = first_listed(&seg.merged_boundaries, |_, b| {
+        json!({
+            "segments": [b.a, b.b],
+            "strength": b.strength,
+            "merged": b.merged,
+        })
+    });
+    json!({
+        "count": seg.merged_boundaries.len(),
+        "listed": boundaries.len(),
+        "note": "k = 0 only: the over-segmentation's labels on either side (merged ones renamed to the smaller), the strength in radians when merged or at the end, merged first in the order made",
+        "list": boundaries,
     })
 }
 
@@ -930,13 +960,6 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
             "eigengaps": eigengaps(&c.eigenvalues),
         })
     });
-    let boundaries = first_listed(&seg.merged_boundaries, |_, b| {
-        json!({
-            "segments": [b.a, b.b],
-            "strength": b.strength,
-            "merged": b.merged,
-        })
-    });
     json!({
         "count": seg.gcf_components.len(),
         "listed": list.len(),
@@ -951,12 +974,7 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
             e = AUTO_K_EPSILON
         ),
         "list": list,
-        "boundaries": {
-            "count": seg.merged_boundaries.len(),
-            "listed": boundaries.len(),
-            "note": "k = 0 only: the over-segmentation's labels on either side (merged ones renamed to the smaller), the strength in radians when merged or at the end, merged first in the order made",
-            "list": boundaries,
-        },
+        "boundaries": boundaries_json(seg),
     })
 }
 

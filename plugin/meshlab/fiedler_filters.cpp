@@ -57,9 +57,9 @@ void addSharedFiedlerParameters(RichParameterList &parameters, int defaultK, boo
 {
     parameters.addParam(RichInt(kK, defaultK, "Segments (k)",
         "Number of segments per connected component: k - 1 cuts where the sorted Fiedler vector's "
-        "filtered second differences peak (where the mesh narrows); 0: automatic, per component "
-        "from the prominences of those peaks (the log lists them, with the k chosen). Ignored "
-        "when thresholds are given."));
+        "filtered second differences peak (where the mesh narrows); 0: automatic, per component: "
+        "15 bands, merged across boundaries that are not concave creases (the log gives the count, "
+        "the paper's peak rule's and the peaks' prominences). Ignored when thresholds are given."));
     parameters.addParam(RichFloat(kWindow, Scalarm(0.05), "Filter window",
         "Moving-average window as a fraction of the component's vertex count, in (0, 1); also the "
         "least fraction of vertices per segment. The paper used 0.01 to 0.1."));
@@ -386,10 +386,11 @@ void GcfsegFilters::logFiedlerPeaks(gcfseg_mesh *handle)
         QStringList ranked;
         for (size_t i = 0; i < std::min<size_t>(prominences.size(), 10); ++i)
             ranked << QString::number(peaks.level > 0 ? prominences[i] / peaks.level : 0.0, 'g', 3);
-        return QString("gcfseg: Fiedler component %1: automatic k = %2; peak prominences / level "
-                       "(ranked, counted from %3, a neck needs a gap of %4): %5")
+        return QString("gcfseg: Fiedler component %1: automatic k = %2, peak rule k = %3; peak "
+                       "prominences / level (ranked, counted from %4, a neck needs a gap of %5): %6")
             .arg(c)
             .arg(peaks.automatic_k)
+            .arg(peaks.peak_rule_k)
             .arg(peaks.floor_ratio)
             .arg(peaks.gap_ratio)
             .arg(ranked.join(" "));

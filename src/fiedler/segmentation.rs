@@ -19,6 +19,7 @@ use crate::geometry::mesh::{Mesh, NO_LABEL, sub_mesh};
 use crate::numerics::eigen::{Eigenpairs, smallest_nonzero_eigenpairs};
 use crate::progress::Progress;
 use crate::segmentation::boundary_refinement::{RefineParams, refine_boundaries};
+use crate::segmentation::concave_merge::{AUTOMATIC_MERGE, MergeParams, MergePlan, merge_plan};
 use crate::segmentation::labels::{face_values, follow_face_labels, split_connected};
 use glam::{DMat3, DVec3};
 use std::collections::HashMap;
@@ -29,6 +30,15 @@ pub use crate::segmentation::Segmentation;
 
 /// Eigenpairs computed per component: λ2 and the next two, enough to see a repeated λ2.
 pub const EIGENPAIRS: usize = 3;
+/// Bands per component of the automatic count's over-segmentation (k = 0), as many as GCF's
+/// clusters (`gcf::automatic_k::AUTO_OVERSEGMENT`); a profile with fewer maxima gives fewer.
+pub const AUTO_BANDS: usize = 15;
+/// The automatic count's merge: GCF's (`AUTOMATIC_MERGE`) between neighbouring bands only, so
+/// that every cut kept is still a threshold on the Fiedler value.
+pub const FIEDLER_AUTOMATIC_MERGE: MergeParams = MergeParams {
+    neighbours_only: true,
+    ..AUTOMATIC_MERGE
+};
 /// Relative gap (λ3 − λ2)/λ2 under which λ2 counts as repeated: the eigenvector is then not
 /// determined by the matrix to the solver's accuracy, so one is chosen by a fixed rule.
 pub const REPEATED_GAP: f64 = 1e-6;
@@ -36,8 +46,12 @@ pub const REPEATED_GAP: f64 = 1e-6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct FiedlerParams {
     /// Bands per component (the paper's k); ignored when `thresholds` is given. 0: chosen per
-    /// component from the gap in the prominences of the filtered profile's peaks
-    /// (`profile::automatic_cut_count`); `ComponentRun::peaks` holds the evidence.
+    /// component by the minima rule: the profile cut into `AUTO_BANDS` bands, the cuts moved
+    /// onto concave creases, then neighbouring bands merged across boundaries that are not
+    /// creases and bands that do not protrude (`AUTOMATIC_MERGE`, neighbours only);
+    /// `ComponentRun::automatic_k` is the count left, `ComponentRun::peak_rule_k` the count
+    /// the prominences of the profile's peaks suggest, and `Segmentation::merged_boundaries`
+    /// the evidence.
     pub k: usize,
     /// Moving-average window as a fraction of the component's vertex count (paper: 1–10 %).
     pub window: f64,
@@ -292,12 +306,7 @@ fn label_components(
         let peak_level = profile::peak_level(&profile.filtered, profile.window);
         let cuts = match &params.thresholds {
             Some(t) => profile::given_cuts(&profile, t, c)?,
-            None if params.k == 0 => {
-                let count = profile::automatic_cut_count(&peaks, peak_level);
-                let mut at: Vec<usize> = peaks[..count].iter().map(|p| p.position).collect();
-                at.sort_unstable();
-                profile::cuts_at_peaks(&profile, &at)
-            }
+            None if params.k == 0 => profile::automatic_cuts(&profile, AUTO_BANDS - 1),
             None => profile::automatic_cuts(&profile, params.k - 1),
         };
         components.push(ComponentRun {
@@ -307,6 +316,7 @@ fn label_components(
             peaks,
             peak_level,
             first_label: 0,
+            automatic_k: 0,
         });
     }
     if params.thresholds.is_none() {
@@ -338,6 +348,7 @@ fn label_components(
         c.first_label = next;
         next += c.cuts.thresholds.len() as u32 + 1;
     }
+    let automatic = params.thresholds.is_none() && params.k == 0;
     // `components[c]` is the mesh's component c (spectra follow `component_vertex_lists`).
     let mut vertex_labels = vec![NO_LABEL; n];
     for c in &components {
@@ -356,20 +367,37 @@ fn label_components(
             c.first_label + band(&c.cuts.thresholds, u)
         })
         .collect();
-    if params.refine_boundaries {
+    let mut count = next as usize;
+    let mut merge = None;
+    if automatic || params.refine_boundaries {
         progress.report(0.97, "boundaries")?;
-        let count = next as usize;
-        refine_boundaries(mesh, &mut face_labels, count, &RefineParams::default())?;
-        follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+        let mut refined = face_labels.clone();
+        refine_boundaries(mesh, &mut refined, count, &RefineParams::default())?;
+        if automatic {
+            // The automatic count: the bands merged across boundaries that are not concave
+            // creases, judged on the refined cuts whether or not those are returned.
+            let plan = merge_bands(mesh, &refined, count, &mut components)?;
+            plan.apply(&mut vertex_labels);
+            plan.apply(&mut refined);
+            plan.apply(&mut face_labels);
+            count = plan.count;
+            merge = Some(plan);
+        }
+        if params.refine_boundaries {
+            face_labels = refined;
+            follow_face_labels(mesh, &mut vertex_labels, &face_labels);
+            count =
+                drop_emptied_bands(&mut components, &mut vertex_labels, &mut face_labels, count);
+        }
     }
     let mut seg = Segmentation {
         vertex_labels,
         face_labels,
-        count: next as usize,
+        count,
         components,
         fiedler,
         gcf_components: vec![],
-        merged_boundaries: vec![],
+        merged_boundaries: merge.map_or_else(Vec::new, |m| m.boundaries),
         warnings,
     };
     if params.split_connected {
@@ -381,6 +409,94 @@ fn label_components(
         )?;
     }
     Ok(seg)
+}
+
+/// The automatic count's merge of the bands (`FIEDLER_AUTOMATIC_MERGE`, per component), with
+/// each component's cuts reduced to those between bands that stayed apart, its first label
+/// and `automatic_k` set.
+fn merge_bands(
+    mesh: &Mesh,
+    face_labels: &[u32],
+    count: usize,
+    components: &mut [ComponentRun],
+) -> Result<MergePlan> {
+    let mut group = Vec::with_capacity(count);
+    for (ci, c) in components.iter().enumerate() {
+        group.extend(std::iter::repeat_n(ci as u32, c.cuts.thresholds.len() + 1));
+    }
+    let plan = merge_plan(mesh, face_labels, count, &group, &FIEDLER_AUTOMATIC_MERGE)?;
+    for c in components.iter_mut() {
+        // Neighbours only: band i and i + 1 became one exactly when cut i went.
+        let first = c.first_label as usize;
+        let kept: Vec<bool> = (0..c.cuts.thresholds.len())
+            .map(|i| plan.target[first + i] != plan.target[first + i + 1])
+            .collect();
+        let mut keep = kept.iter();
+        c.cuts
+            .thresholds
+            .retain(|_| *keep.next().expect("one flag per cut"));
+        let mut keep = kept.iter();
+        c.cuts
+            .positions
+            .retain(|_| *keep.next().expect("one flag per cut"));
+        c.first_label = plan.target[first];
+        c.automatic_k = c.cuts.thresholds.len() + 1;
+    }
+    Ok(plan)
+}
+
+/// A band whose faces the refinement moved to its neighbours is dropped with one of its cuts
+/// (its upper one, the lower one for the last band, as `drop_faceless_bands`), and the labels
+/// after it renumbered; a component's only band stays. Returns the new count.
+fn drop_emptied_bands(
+    components: &mut [ComponentRun],
+    vertex_labels: &mut [u32],
+    face_labels: &mut [u32],
+    count: usize,
+) -> usize {
+    let mut has_face = vec![false; count];
+    for &l in face_labels.iter().filter(|&&l| (l as usize) < count) {
+        has_face[l as usize] = true;
+    }
+    for c in components.iter() {
+        if c.cuts.thresholds.is_empty() {
+            has_face[c.first_label as usize] = true;
+        }
+    }
+    if has_face.iter().all(|&h| h) {
+        return count;
+    }
+    let mut renumber = vec![NO_LABEL; count];
+    let mut next = 0u32;
+    for (l, _) in has_face.iter().enumerate().filter(|(_, h)| **h) {
+        renumber[l] = next;
+        next += 1;
+    }
+    for c in components.iter_mut() {
+        let first = c.first_label as usize;
+        // Backwards, so that dropping a cut leaves the indices of the bands before it.
+        for i in (0..=c.cuts.thresholds.len()).rev() {
+            if !has_face[first + i] && !c.cuts.thresholds.is_empty() {
+                let drop = i.min(c.cuts.thresholds.len() - 1);
+                c.cuts.thresholds.remove(drop);
+                c.cuts.positions.remove(drop);
+            }
+        }
+        c.first_label = renumber[first..]
+            .iter()
+            .copied()
+            .find(|&r| r != NO_LABEL)
+            .unwrap_or(next);
+        if c.automatic_k > 0 {
+            c.automatic_k = c.cuts.thresholds.len() + 1;
+        }
+    }
+    for l in vertex_labels.iter_mut().chain(face_labels.iter_mut()) {
+        if (*l as usize) < count {
+            *l = renumber[*l as usize];
+        }
+    }
+    next as usize
 }
 
 /// The warning of a k that no component can take: each component got as many bands as its

@@ -30,4 +30,15 @@ pub struct ComponentRun {
     pub peak_level: f64,
     /// Label of this component's first band.
     pub first_label: u32,
+    /// With k = 0, the bands the automatic count left this component; 0 when the segmentation
+    /// was given a k or thresholds (the count comes from merging an over-segmentation).
+    pub automatic_k: usize,
+}
+
+impl ComponentRun {
+    /// The paper's own suggestion, whatever k was given: 1 + the necks the peaks' prominence
+    /// gap picks (`profile::automatic_cut_count`).
+    pub fn peak_rule_k(&self) -> usize {
+        1 + crate::fiedler::profile::automatic_cut_count(&self.peaks, self.peak_level)
+    }
 }

@@ -2777,8 +2777,8 @@ static void test_automatic_k(void) {
     CHECK(count >= 2);
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_peaks(h, 0, &pk));
     CHECK(pk.struct_size == sizeof pk);
-    CHECK(pk.n_peaks >= count - 1);
     CHECK(pk.automatic_k == count);
+    CHECK(pk.peak_rule_k >= 1 && pk.n_peaks >= pk.peak_rule_k - 1);
     CHECK(pk.floor_ratio == 1.0 && pk.gap_ratio == 2.0 && pk.level > 0.0);
 
     uint32_t *pos = xmalloc(pk.n_peaks * sizeof(uint32_t));
@@ -2792,17 +2792,18 @@ static void test_automatic_k(void) {
     for (size_t i = 0; i < pk.n_peaks; i++) {
         CHECK(pos[i] < m.nv);
         if (i > 0) CHECK(prom[i] <= prom[i - 1]);
-        /* The rule: the necks stand above the floor, and a gap of at least gap_ratio
+        /* The peak rule: the necks stand above the floor, and a gap of at least gap_ratio
          * follows the last one. */
-        if (i + 1 < pk.automatic_k) CHECK(prom[i] >= pk.floor_ratio * pk.level);
-        if (i + 1 == pk.automatic_k && i > 0) CHECK(prom[i - 1] >= pk.gap_ratio * prom[i]);
+        if (i + 1 < pk.peak_rule_k) CHECK(prom[i] >= pk.floor_ratio * pk.level);
+        if (i + 1 == pk.peak_rule_k && i > 0) CHECK(prom[i - 1] >= pk.gap_ratio * prom[i]);
     }
-    /* The same evidence after a given k. */
+    /* The same peaks after a given k, and no automatic count. */
     p.k = 2;
     CHECK_STATUS(GCFSEG_OK, gcfseg_fiedler_segment(h, &p));
     gcfseg_fiedler_peaks again = pk;
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_peaks(h, 0, &again));
-    CHECK(again.automatic_k == pk.automatic_k && again.n_peaks == pk.n_peaks);
+    CHECK(again.automatic_k == 0 && again.peak_rule_k == pk.peak_rule_k);
+    CHECK(again.n_peaks == pk.n_peaks);
 
     CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_peaks(h, 0, NULL));
     CHECK_STATUS(GCFSEG_NULL_POINTER, gcfseg_get_fiedler_peaks(NULL, 0, &pk));

@@ -997,7 +997,7 @@ static int segment_expect(const gcfseg_fiedler_params *p, int expected, const ch
     return ok;
 }
 
-/* k = 0: the automatic k (one cut per prominent peak of the profile). */
+/* k = 0: the automatic count (15 bands merged across boundaries that are not creases). */
 static int k_zero(void) {
     gcfseg_fiedler_params p = params_k(0);
     return segment_expect(&p, GCFSEG_OK, NULL);
@@ -2340,7 +2340,7 @@ static int peaks_capacity_too_small(void) {
     WITH_FRESH(gcfseg_fiedler_peaks pk = peaks_struct();
                T(GCFSEG_OK, NULL, gcfseg_fiedler_segment(h, NULL));
                T(GCFSEG_OK, NULL, gcfseg_get_fiedler_peaks(h, 0, &pk));
-               size_t n = pk.n_peaks; ok = ok && n >= 2 && pk.automatic_k >= 1;
+               size_t n = pk.n_peaks; ok = ok && n >= 2 && pk.peak_rule_k >= 1 && pk.automatic_k == 0;
                uint32_t *pos = malloc((n + 1) * sizeof *pos); double *pr = malloc((n + 1) * sizeof *pr);
                for (size_t i = 0; i <= n; i++) { pos[i] = 0xDEADu; pr[i] = -7.0; }
                pk = peaks_struct(); pk.capacity = n - 1; pk.positions = pos; pk.prominences = pr;

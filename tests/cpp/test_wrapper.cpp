@@ -231,6 +231,9 @@ void peaks_parts_curves_quality_geometry() {
     CHECK(peaks.positions == positions);
     CHECK(same_bits(peaks.prominences, prominences));
     CHECK_EQ(peaks.automatic_k, cpk.automatic_k);
+    CHECK_EQ(peaks.automatic_k, 0u); // k = 3 given: no automatic count
+    CHECK_EQ(peaks.peak_rule_k, cpk.peak_rule_k);
+    CHECK(peaks.peak_rule_k >= 1);
     CHECK_EQ(peaks.level, cpk.level);
     CHECK(!peaks.positions.empty());
 

@@ -290,7 +290,8 @@ def fiedler_automatic_k_case(mesh_path, weights="unit"):
         ref = reference_mesh(v, f)
         ref.fiedler_segment(0, window=float(np.float32(0.05)), weights=weights)
         peaks = ref.fiedler_peaks(0)
-        line = f"gcfseg: Fiedler component 0: automatic k = {peaks.automatic_k}; peak prominences / level"
+        line = (f"gcfseg: Fiedler component 0: automatic k = {peaks.automatic_k}, "
+                f"peak rule k = {peaks.peak_rule_k}; peak prominences / level")
         assert line in proc.stdout, f"the log lacks {line!r}"
         first = f"{peaks.prominences[0] / peaks.level:.3g}"
         assert first in proc.stdout.split(line, 1)[1].splitlines()[0], f"the log lacks the first prominence {first}"

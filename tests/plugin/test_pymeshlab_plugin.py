@@ -158,7 +158,8 @@ def test_fiedler_automatic_k_is_logged():
     ref.fiedler_segment(0, window=WINDOW, weights="cotangent")
     peaks = ref.fiedler_peaks(0)
     assert peaks.automatic_k == ref.segment_count
-    assert f"gcfseg: Fiedler component 0: automatic k = {peaks.automatic_k}; peak prominences" in log, log
+    assert (f"gcfseg: Fiedler component 0: automatic k = {peaks.automatic_k}, "
+            f"peak rule k = {peaks.peak_rule_k}; peak prominences") in log, log
     assert f"Fiedler segmentation: {ref.segment_count} segments" in log, log
     assert_labels_equal(ms, ref)
 

@@ -142,6 +142,7 @@ static int layout(void) {
     FIELD(gcfseg_fiedler_peaks, capacity);
     FIELD(gcfseg_fiedler_peaks, positions);
     FIELD(gcfseg_fiedler_peaks, prominences);
+    FIELD(gcfseg_fiedler_peaks, peak_rule_k);
     printf("sizeof.gcfseg_gcf_spectrum %zu\n", sizeof(gcfseg_gcf_spectrum));
     FIELD(gcfseg_gcf_spectrum, struct_size);
     FIELD(gcfseg_gcf_spectrum, n_vertices);

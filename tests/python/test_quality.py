@@ -65,16 +65,18 @@ def test_automatic_k_and_its_evidence(bunny):
     assert mesh.segment_count == peaks.automatic_k == len(np.unique(labels))
     assert peaks.floor_ratio == 1.0 and peaks.gap_ratio == 2.0 and peaks.level > 0
     assert np.all(np.diff(peaks.prominences) <= 0)
-    cuts = peaks.automatic_k - 1
-    if cuts > 0:  # the necks stand above the floor, and a gap follows the last one
+    assert peaks.peak_rule_k >= 1
+    cuts = peaks.peak_rule_k - 1
+    if cuts > 0:  # the peak rule's necks stand above the floor, and a gap follows the last one
         assert peaks.prominences[cuts - 1] >= peaks.floor_ratio * peaks.level
         if cuts < len(peaks.prominences):
             gap = peaks.prominences[cuts - 1] / peaks.prominences[cuts]
             assert gap >= peaks.gap_ratio
-    # A given k keeps the same evidence.
+    # A given k keeps the same peaks and peak rule, and runs no automatic count.
     mesh.fiedler_segment(k=4)
     again = mesh.fiedler_peaks()
     np.testing.assert_array_equal(again.positions, peaks.positions)
+    assert again.peak_rule_k == peaks.peak_rule_k and again.automatic_k == 0
 
 
 def test_gcf_automatic_k_and_its_evidence(bunny):

@@ -239,6 +239,7 @@ class FiedlerPeaksStruct(Structure):
         ("capacity", c_size_t),
         ("positions", POINTER(c_uint32)),
         ("prominences", POINTER(c_double)),
+        ("peak_rule_k", c_size_t),
     ]
 
 

@@ -309,12 +309,14 @@ class Quality:
 
 @dataclass(frozen=True)
 class FiedlerPeaks:
-    """The ranked candidate cuts of one component's Fiedler profile
-    (``gcfseg_get_fiedler_peaks``), the evidence behind ``k=0``: ``positions`` index the
-    profile's sorted arrays, ``prominences`` are non-increasing; the automatic k cuts at every
-    peak before the largest ratio ``prominences[i] / prominences[i + 1]`` among the peaks of
+    """The counts and ranked candidate cuts of one component's Fiedler profile
+    (``gcfseg_get_fiedler_peaks``): ``automatic_k`` is, after ``fiedler_segment(k=0)``, the
+    segments the automatic count left (15 bands merged across boundaries that are not concave
+    creases; 0 after a given k or thresholds). ``positions`` index the profile's sorted
+    arrays, ``prominences`` are non-increasing; the paper's peak rule cuts at every peak
+    before the largest ratio ``prominences[i] / prominences[i + 1]`` among the peaks of
     prominence ``>= floor_ratio * level``, when that ratio is ``>= gap_ratio``, and gives
-    ``automatic_k`` segments."""
+    ``peak_rule_k`` segments, whatever k was given."""
 
     component: int
     positions: np.ndarray
@@ -323,6 +325,7 @@ class FiedlerPeaks:
     floor_ratio: float
     gap_ratio: float
     automatic_k: int
+    peak_rule_k: int
 
 
 @dataclass(frozen=True)
@@ -638,9 +641,9 @@ class Mesh:
         the C defaults (:data:`FIEDLER_DEFAULTS`).
 
         Args:
-            k: segments per connected component; 0 chooses it per component from the
-                prominences of the profile's peaks (:meth:`fiedler_peaks`); ignored when
-                ``thresholds`` is given.
+            k: segments per connected component; 0 chooses it per component: 15 bands,
+                merged across boundaries that are not concave creases (the evidence:
+                :meth:`fiedler_peaks`); ignored when ``thresholds`` is given.
             window: moving-average window as a fraction of the component's vertex count, in
                 (0, 1); also the least fraction of vertices per band.
             weights: ``"unit"`` (the paper's topology-only Laplacian), ``"cotangent"``
@@ -951,9 +954,9 @@ class Mesh:
         return out
 
     def fiedler_peaks(self, component: int = 0) -> FiedlerPeaks:
-        """The ranked candidate cuts of one component of the last Fiedler segmentation and
-        the automatic k they give (see :class:`FiedlerPeaks`), whatever k that segmentation
-        was given. Raises :class:`NotReadyError` before a segmentation."""
+        """The counts and ranked candidate cuts of one component of the last Fiedler
+        segmentation (see :class:`FiedlerPeaks`), whatever k that segmentation was given.
+        Raises :class:`NotReadyError` before a segmentation."""
         c = _as_uint(component, "component", 2**63 - 1)
         p, a = self._read_sized(
             lib.gcfseg_get_fiedler_peaks, (c,), FiedlerPeaksStruct,
@@ -966,7 +969,8 @@ class Mesh:
         return FiedlerPeaks(component=c, positions=positions, prominences=prominences,
                             level=float(p.level), floor_ratio=float(p.floor_ratio),
                             gap_ratio=float(p.gap_ratio),
-                            automatic_k=int(p.automatic_k))
+                            automatic_k=int(p.automatic_k),
+                            peak_rule_k=int(p.peak_rule_k))
 
     @property
     def gcf_component_count(self) -> int:

@@ -27,7 +27,8 @@ def test_cli_ply_labels_read_by_pymeshlab(tmp_path, k):
     pymeshlab = pytest.importorskip("pymeshlab")
     src = DATA_DIR / "bunny.off"
     subprocess.run(
-        [str(cli_binary()), "segment", str(src), "-k", str(k), "--out", str(tmp_path), "-q"],
+        [str(cli_binary()), "segment", str(src), "--method", "fiedler", "-k", str(k),
+         "--out", str(tmp_path), "-q"],
         check=True,
     )
     face_labels = np.loadtxt(tmp_path / "labels.seg", dtype=np.int64)

@@ -691,7 +691,9 @@ void homogenised_equals_the_c_api() {
     CHECK(e.second.find("iterations = 0") != std::string::npos);
     CHECK_EQ(mesh.try_fiedler_segment_homogenised(fp, bad).status(), gcfseg::Status::InvalidArgument);
     CHECK_EQ(mesh.try_isotropic_remesh(bad).status(), gcfseg::Status::InvalidArgument);
-    CHECK_EQ(mesh.try_gcf_segment_homogenised(fast(0), remesh).status(),
+    auto bad_step = fast(3);
+    bad_step.time_step = -1.0;
+    CHECK_EQ(mesh.try_gcf_segment_homogenised(bad_step, remesh).status(),
              gcfseg::Status::InvalidArgument);
     CHECK(mesh.face_labels() == labels);
 
@@ -709,6 +711,11 @@ void homogenised_equals_the_c_api() {
     CHECK(mesh.face_labels() == labels);
     mesh.clear_progress();
     CHECK(mesh.try_isotropic_remesh(remesh).ok());
+
+    // k = 0: the automatic count of the remeshed mesh's parts.
+    CHECK(mesh.try_gcf_segment_homogenised(fast(0), remesh).ok());
+    CHECK(mesh.segment_count() >= 2);
+    CHECK(mesh.gcf_component_count() == 1);
 }
 
 } // namespace

@@ -201,10 +201,9 @@ pub struct SegmentOptions {
     /// Segmentation method
     #[arg(long, value_enum, default_value_t = Method::Gcf)]
     pub method: Method,
-    /// Segments per connected component (the paper's k); 0 chooses it per component, fiedler:
-    /// from the prominences of the profile's peaks, gcf: k-means into 15, then merged across
-    /// boundaries that are not concave creases (summary.json lists the evidence) [default: 0
-    /// for gcf, 3 for fiedler]
+    /// Segments per connected component (the paper's k); 0 chooses it per component: k-means
+    /// into 15 (gcf) or 15 bands (fiedler), then merged across boundaries that are not concave
+    /// creases (summary.json lists the evidence) [default: 0 for gcf, 3 for fiedler]
     #[arg(short = 'k', value_name = "K", conflicts_with = "thresholds")]
     pub k: Option<usize>,
     /// Moving-average window, as a fraction of a component's vertex count, in (0, 1); also the

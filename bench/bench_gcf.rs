@@ -15,7 +15,6 @@
 //!   cargo run --release --example bench_gcf [-- --groups N] [--exact-10k] [--skip-100k]
 //!                                           [--full-100k]
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::eval::quality::matched_agreement;
 use gcfseg::gcf::metric::{DEFAULT_LANDMARKS, MetricMode, compute_gcf_metric, exact_flow_sample};
@@ -122,7 +121,7 @@ fn main() {
     println!(
         "   projected from (1): {projected:.0} s ({:.1} min); R needs {} MB",
         projected / 60.0,
-        8 * n_10k * n_10k >> 20
+        (8 * n_10k * n_10k) >> 20
     );
     if args.iter().any(|a| a == "--exact-10k") {
         let raw = support::read_mesh(&shared("camelhead.off"));

@@ -3,7 +3,6 @@
 //! 5 runs of 200).
 //! cargo run --release --example block_solve_timing -- FILE
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::geometry::surface_operators::SurfaceOperators;
 use gcfseg::numerics::sparse_cholesky::CholeskyPattern;

@@ -26,7 +26,6 @@
 //! to 1.25 σ and merge two hooves at 1.5 σ). With LABELS_ONLY it writes the default labels to
 //! OUT.labels and stops (the stored `*_exact_k4.labels` were written so).
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::eval::quality::matched_agreement;

@@ -9,7 +9,6 @@
 //! default landmark segmentation with them. With an existing OUT_PREFIX.labels it only
 //! compares the landmark labels.
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::eval::quality::matched_agreement;

@@ -1,6 +1,5 @@
 //! Exploration: exact (cut) vs uncut vs Nyström embeddings from one exact metric.
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::eval::quality::matched_agreement;

@@ -11,7 +11,6 @@
 //! groups, one thread: 1.4–7.3 ms per source and step, the dearest groups refactorising at
 //! every step and still needing 9–25 PCG iterations from the fresh mean factor early on).
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::gcf::curvature_flow::{Flow, FlowParams};

@@ -14,12 +14,13 @@
 //! * the library's estimate (landmark mode as it is),
 //! * the exact R(x, l) (the symmetrised exact rows: the best the Nyström step can do).
 //!
-//!     cargo run --release --example landmark_symmetry_check -- tests/data/decimated-knight.off 6
-//!     cargo run --release --example landmark_symmetry_check -- beads 3
+//! ```text
+//! cargo run --release --example landmark_symmetry_check -- tests/data/decimated-knight.off 6
+//! cargo run --release --example landmark_symmetry_check -- beads 3
+//! ```
 //!
 //! A third argument sets the threads (default 0: all cores; the results do not depend on it).
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::eval::quality::matched_agreement;

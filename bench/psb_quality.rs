@@ -37,7 +37,6 @@
 //! run goes on. Cut discrepancy is +∞ when a side has no cut (one segment): the means are over
 //! the finite values, and the count of infinite ones is given beside them.
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 
 use gcfseg::eval::quality::{Quality, compare};

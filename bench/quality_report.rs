@@ -20,7 +20,6 @@
 //! Lower is better everywhere; "k" is the number of segments found. Times include the GCF
 //! metric once per shape and flow length (the automatic-k run reuses it).
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 
 use gcfseg::eval::ground_truth_shapes::ground_truth_set;

@@ -24,8 +24,11 @@
 //! (mean R(l, x) 2.64 σ, mean R(x, l) 3.01 σ); most of the error is on vertices in their
 //! landmark's plateau. With 128 landmarks the estimate's error halves (0.112) and the labels
 //! still fall on the other near-tied partition (83.1 %).
+
+// Index loops walk several arrays (landmarks, vertices, their sources) in step.
+#![allow(clippy::needless_range_loop)]
+
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 use gcfseg::Progress;
 use gcfseg::eval::quality::matched_agreement;
@@ -135,7 +138,7 @@ fn main() {
         let (mut err, mut total) = (0.0, 0.0);
         let (mut werr, mut wtotal) = (0.0, 0.0);
         let inv = 1.0 / (2.0 * exact_sigma * exact_sigma);
-        let mut by_label = vec![(0.0f64, 0.0f64); 8];
+        let mut by_label = [(0.0f64, 0.0f64); 8];
         for a in 0..m {
             for x in 0..n {
                 let back = match landmark_of[x] {
@@ -230,7 +233,7 @@ fn main() {
     {
         let weights: Vec<Vec<(usize, f64)>> = (0..n).map(gaussian(1.0 / 3.0)).collect();
         // Error by how far x lies from its nearest landmark in R (same plateau or not).
-        let mut buckets = vec![(0.0f64, 0.0f64, 0.0f64, 0usize); 6];
+        let mut buckets = [(0.0f64, 0.0f64, 0.0f64, 0usize); 6];
         for x in 0..n {
             if landmark_of[x] != usize::MAX {
                 continue;
@@ -268,7 +271,7 @@ fn main() {
     {
         // Bias of the nearest landmark's value R(l(x), l) against R(x, l), by g_min(x)/radius,
         // over x on their landmark's plateau.
-        let mut b = vec![(0.0f64, 0.0f64, 0usize); 5];
+        let mut b = [(0.0f64, 0.0f64, 0usize); 5];
         for x in 0..n {
             if landmark_of[x] != usize::MAX {
                 continue;

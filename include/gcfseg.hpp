@@ -533,6 +533,25 @@ inline Failure wrapper_failure(Status status, std::string message) {
 } // namespace detail
 
 namespace detail {
+/// `v` resized to `n` elements, as the array a two-call C getter fills.
+template <class T> T *sized(std::vector<T> &v, std::size_t n) {
+    v.resize(n);
+    return v.data();
+}
+
+/// The C two-call pattern: `get(&c)` fills the scalars and sizes of a zeroed `c`, `attach(c)`
+/// sizes the caller's vectors and points `c`'s arrays and capacities at them, and `get(&c)`
+/// then fills the arrays.
+template <class C, class Get, class Attach>
+gcfseg_status get_sized(C &c, Get get, Attach attach) {
+    c = C{};
+    c.struct_size = sizeof c;
+    gcfseg_status status = get(&c);
+    if (status != GCFSEG_OK) return status;
+    attach(c);
+    return get(&c);
+}
+
 /// The library's remeshing defaults, by the sized function with this header's sizeof (the
 /// macro gcfseg_remesh_params_default).
 inline gcfseg_remesh_params remesh_defaults() noexcept {
@@ -797,27 +816,20 @@ public:
         return count;
     }
     Result<FiedlerProfile> try_fiedler_profile(std::size_t component) const {
-        // The C two-call pattern: scalars and sizes first, then the arrays.
-        gcfseg_fiedler_profile c{};
-        c.struct_size = sizeof c;
-        gcfseg_status status = gcfseg_get_fiedler_profile(handle_, component, &c);
-        if (status != GCFSEG_OK) return detail::failure_of(status);
+        gcfseg_fiedler_profile c;
         FiedlerProfile p;
-        p.vertices.resize(c.n_vertices);
-        p.sorted.resize(c.n_vertices);
-        p.second_diff.resize(c.n_vertices);
-        p.filtered.resize(c.n_vertices);
-        p.cut_positions.resize(c.n_cuts);
-        p.thresholds.resize(c.n_cuts);
-        c.capacity = c.n_vertices;
-        c.cut_capacity = c.n_cuts;
-        c.vertices = p.vertices.data();
-        c.sorted = p.sorted.data();
-        c.second_diff = p.second_diff.data();
-        c.filtered = p.filtered.data();
-        c.cut_positions = p.cut_positions.data();
-        c.thresholds = p.thresholds.data();
-        status = gcfseg_get_fiedler_profile(handle_, component, &c);
+        gcfseg_status status = detail::get_sized(
+            c, [&](gcfseg_fiedler_profile *q) { return gcfseg_get_fiedler_profile(handle_, component, q); },
+            [&](gcfseg_fiedler_profile &q) {
+                q.capacity = q.n_vertices;
+                q.cut_capacity = q.n_cuts;
+                q.vertices = detail::sized(p.vertices, q.n_vertices);
+                q.sorted = detail::sized(p.sorted, q.n_vertices);
+                q.second_diff = detail::sized(p.second_diff, q.n_vertices);
+                q.filtered = detail::sized(p.filtered, q.n_vertices);
+                q.cut_positions = detail::sized(p.cut_positions, q.n_cuts);
+                q.thresholds = detail::sized(p.thresholds, q.n_cuts);
+            });
         if (status != GCFSEG_OK) return detail::failure_of(status);
         p.window = c.window;
         p.lambda2 = c.lambda2;
@@ -855,17 +867,15 @@ public:
     /// The ranked candidate cuts of `component` of the last Fiedler segmentation, whatever its
     /// k (compare a given k with the automatic one).
     Result<FiedlerPeaks> try_fiedler_peaks(std::size_t component) const {
-        gcfseg_fiedler_peaks c{};
-        c.struct_size = sizeof c;
-        gcfseg_status status = gcfseg_get_fiedler_peaks(handle_, component, &c); // sizes first
-        if (status != GCFSEG_OK) return detail::failure_of(status);
+        gcfseg_fiedler_peaks c;
         FiedlerPeaks p;
-        p.positions.resize(c.n_peaks);
-        p.prominences.resize(c.n_peaks);
-        c.capacity = c.n_peaks;
-        c.positions = p.positions.data();
-        c.prominences = p.prominences.data();
-        status = gcfseg_get_fiedler_peaks(handle_, component, &c);
+        gcfseg_status status = detail::get_sized(
+            c, [&](gcfseg_fiedler_peaks *q) { return gcfseg_get_fiedler_peaks(handle_, component, q); },
+            [&](gcfseg_fiedler_peaks &q) {
+                q.capacity = q.n_peaks;
+                q.positions = detail::sized(p.positions, q.n_peaks);
+                q.prominences = detail::sized(p.prominences, q.n_peaks);
+            });
         if (status != GCFSEG_OK) return detail::failure_of(status);
         p.level = c.level;
         p.floor_ratio = c.floor_ratio;
@@ -878,39 +888,36 @@ public:
     /// Segment `segment` of the last segmentation (Fiedler or GCF) as a mesh of its own: to
     /// export it, take positions of `vertices` from the caller's mesh (or geometry()).
     Result<SegmentMesh> try_segment_mesh(std::uint32_t segment) const {
-        gcfseg_segment_mesh c{};
-        c.struct_size = sizeof c;
-        gcfseg_status status = gcfseg_get_segment_mesh(handle_, segment, &c); // sizes first
-        if (status != GCFSEG_OK) return detail::failure_of(status);
+        gcfseg_segment_mesh c;
         SegmentMesh m;
-        m.vertices.resize(c.n_vertices);
-        m.faces.resize(c.n_faces);
-        m.triangles.resize(3 * c.n_faces);
-        c.vertex_capacity = c.n_vertices;
-        c.face_capacity = c.n_faces;
-        c.vertices = m.vertices.data();
-        c.faces = m.faces.data();
-        c.triangles = m.triangles.data();
-        status = gcfseg_get_segment_mesh(handle_, segment, &c);
+        gcfseg_status status = detail::get_sized(
+            c, [&](gcfseg_segment_mesh *q) { return gcfseg_get_segment_mesh(handle_, segment, q); },
+            [&](gcfseg_segment_mesh &q) {
+                q.vertex_capacity = q.n_vertices;
+                q.face_capacity = q.n_faces;
+                q.vertices = detail::sized(m.vertices, q.n_vertices);
+                q.faces = detail::sized(m.faces, q.n_faces);
+                q.triangles = detail::sized(m.triangles, 3 * q.n_faces);
+            });
         if (status != GCFSEG_OK) return detail::failure_of(status);
         return m;
     }
 
     /// Every cut curve of the last segmentation (none for one segment).
     Result<std::vector<Boundary>> try_boundaries() const {
-        gcfseg_boundaries c{};
-        c.struct_size = sizeof c;
-        gcfseg_status status = gcfseg_get_boundaries(handle_, &c); // sizes first
-        if (status != GCFSEG_OK) return detail::failure_of(status);
-        std::vector<std::uint32_t> labels(2 * c.n_curves), closed(c.n_curves), points(c.n_points);
-        std::vector<std::size_t> counts(c.n_curves);
-        c.curve_capacity = c.n_curves;
-        c.point_capacity = c.n_points;
-        c.labels = labels.data();
-        c.closed = closed.data();
-        c.point_counts = counts.data();
-        c.points = points.data();
-        status = gcfseg_get_boundaries(handle_, &c);
+        gcfseg_boundaries c;
+        std::vector<std::uint32_t> labels, closed, points;
+        std::vector<std::size_t> counts;
+        gcfseg_status status = detail::get_sized(
+            c, [&](gcfseg_boundaries *q) { return gcfseg_get_boundaries(handle_, q); },
+            [&](gcfseg_boundaries &q) {
+                q.curve_capacity = q.n_curves;
+                q.point_capacity = q.n_points;
+                q.labels = detail::sized(labels, 2 * q.n_curves);
+                q.closed = detail::sized(closed, q.n_curves);
+                q.point_counts = detail::sized(counts, q.n_curves);
+                q.points = detail::sized(points, q.n_points);
+            });
         if (status != GCFSEG_OK) return detail::failure_of(status);
         std::vector<Boundary> out(c.n_curves);
         std::size_t first = 0;
@@ -965,17 +972,15 @@ public:
     /// The eigenvalues, gaps and counts of one component of the last GCF segmentation,
     /// whatever its k.
     Result<GcfSpectrum> try_gcf_spectrum(std::size_t component) const {
-        gcfseg_gcf_spectrum c{};
-        c.struct_size = sizeof c;
-        gcfseg_status status = gcfseg_get_gcf_spectrum(handle_, component, &c); // sizes first
-        if (status != GCFSEG_OK) return detail::failure_of(status);
+        gcfseg_gcf_spectrum c;
         GcfSpectrum s;
-        s.eigenvalues.resize(c.n_eigenvalues);
-        s.gaps.resize(c.n_eigenvalues);
-        c.capacity = c.n_eigenvalues;
-        c.eigenvalues = s.eigenvalues.data();
-        c.gaps = s.gaps.data();
-        status = gcfseg_get_gcf_spectrum(handle_, component, &c);
+        gcfseg_status status = detail::get_sized(
+            c, [&](gcfseg_gcf_spectrum *q) { return gcfseg_get_gcf_spectrum(handle_, component, q); },
+            [&](gcfseg_gcf_spectrum &q) {
+                q.capacity = q.n_eigenvalues;
+                q.eigenvalues = detail::sized(s.eigenvalues, q.n_eigenvalues);
+                q.gaps = detail::sized(s.gaps, q.n_eigenvalues);
+            });
         if (status != GCFSEG_OK) return detail::failure_of(status);
         s.n_vertices = c.n_vertices;
         s.automatic_k = c.automatic_k;

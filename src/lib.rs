@@ -15,6 +15,10 @@
 //!
 //! This crate is pure Rust; the C API is the `gcfseg-capi` crate (`capi/`).
 
+// Index loops walk several arrays in step (and `!(x > 0.0)` deliberately treats NaN as "not
+// positive"): both are house style, not mistakes.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod error;
 pub mod eval;
 pub mod fiedler;

@@ -5,9 +5,12 @@
 
 use crate::error::{Error, Result};
 
+/// The caller's callback: the fraction done and the stage's name; false cancels.
+type Callback<'a> = &'a mut dyn FnMut(f32, &str) -> bool;
+
 /// Maps the fraction of one stage of work onto the caller's [start, end] interval.
 pub struct Progress<'a> {
-    callback: Option<&'a mut dyn FnMut(f32, &str) -> bool>,
+    callback: Option<Callback<'a>>,
     start: f32,
     end: f32,
 }

@@ -672,15 +672,14 @@ fn gcf_homogenised_segments_the_uneven_dumbbell_as_the_even_one() {
     assert_eq!(a.gcf_components, auto.remeshed_segmentation.gcf_components);
     assert!(a.gcf_components[0].automatic_k >= a.count);
     // A bad flow parameter is refused before any remeshing.
-    for bad in [GcfParams {
+    let bad = GcfParams {
         sigma: f64::NAN,
         ..params
-    }] {
-        let e = gcf_segment_homogenised(&uneven, &bad, &remesh, usize::MAX, &mut Progress::none())
-            .err()
-            .unwrap();
-        assert_eq!(e.kind, gcfseg::ErrorKind::InvalidArgument, "{}", e.message);
-    }
+    };
+    let e = gcf_segment_homogenised(&uneven, &bad, &remesh, usize::MAX, &mut Progress::none())
+        .err()
+        .unwrap();
+    assert_eq!(e.kind, gcfseg::ErrorKind::InvalidArgument, "{}", e.message);
 }
 
 #[test]

@@ -15,7 +15,7 @@ fn whole(mesh: &Mesh, weights: Weights) -> LocalLaplacian {
 
 fn graph(n: usize, edges: impl Iterator<Item = (u32, u32)>) -> LocalLaplacian {
     let mut e: Vec<(u32, u32, f64)> = edges.map(|(a, b)| (a.min(b), a.max(b), 1.0)).collect();
-    e.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+    e.sort_by_key(|x| (x.0, x.1));
     LocalLaplacian {
         n,
         edges: e,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README's test command: installs what the tests need, then runs every suite.
 #   bash tests/run_all.sh
-# Suites: the parity table (docs/parity.md against the front ends' sources), Rust (core and CLI: unit + integration, includes the header-in-sync test; the Rust
+# Suites: rustfmt and clippy, the parity table (docs/parity.md against the front ends' sources), Rust (core and CLI: unit + integration, includes the header-in-sync test; the Rust
 # example), C (API test under valgrind, header stands alone, exported symbols, the README's
 # example, examples/c), Python (bindings/python, tests/python: pytest in .venv; examples/python
 # and the README's snippet), C++ (include/gcfseg.hpp and the OpenMesh adapter: CTest,
@@ -37,6 +37,13 @@ if cargo fmt --version >/dev/null 2>&1; then
     cargo fmt --all -- --check
 else
     echo "rustfmt not installed: skipped"
+fi
+
+section "Rust: clippy (every target, warnings are errors)"
+if cargo clippy --version >/dev/null 2>&1; then
+    cargo clippy --workspace --all-targets --quiet -- -D warnings
+else
+    echo "clippy not installed: skipped"
 fi
 
 section "docs/parity.md: every front end calls what the table says it has"

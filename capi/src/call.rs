@@ -7,6 +7,22 @@ pub(crate) fn null(name: &str) -> Error {
     Error::new(ErrorKind::NullPointer, format!("{name} is NULL"))
 }
 
+/// The caller's output location `name`, or NULL_POINTER. Bind it before computing the value
+/// (`*out_ref(..)? = value?` evaluates the value first), so that a NULL output is reported
+/// before a missing result.
+pub(crate) unsafe fn out_ref<'a, T>(p: *mut T, name: &str) -> Result<&'a mut T> {
+    unsafe { p.as_mut() }.ok_or_else(|| null(name))
+}
+
+/// The body of every `*_params_default`: writes this version's whole struct.
+pub(crate) unsafe fn write_defaults<T>(p: *mut T, defaults: T) -> Result<()> {
+    if p.is_null() {
+        return Err(null("params"));
+    }
+    unsafe { p.write(defaults) };
+    Ok(())
+}
+
 /// A slice from the caller: NULL is allowed only for a zero length.
 pub(crate) unsafe fn input_slice<'a, T>(p: *const T, len: usize, name: &str) -> Result<&'a [T]> {
     if len == 0 {

@@ -162,13 +162,7 @@ pub(crate) fn default_fiedler_params() -> gcfseg_fiedler_params {
 pub unsafe extern "C" fn gcfseg_fiedler_params_default(
     params: *mut gcfseg_fiedler_params,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        unsafe { params.write(default_fiedler_params()) };
-        Ok(())
-    })
+    boundary(|| unsafe { write_defaults(params, default_fiedler_params()) })
 }
 
 /// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
@@ -322,10 +316,8 @@ pub unsafe extern "C" fn gcfseg_fiedler_component_count(
     out: *mut usize,
 ) -> gcfseg_status {
     on_handle(mesh, |state| {
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        unsafe { *out = state.session.fiedler_segmentation()?.components.len() };
+        let out = unsafe { out_ref(out, "out") }?;
+        *out = state.session.fiedler_segmentation()?.components.len();
         Ok(())
     })
 }

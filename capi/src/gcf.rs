@@ -125,13 +125,7 @@ pub(crate) fn default_gcf_params() -> gcfseg_gcf_params {
 pub unsafe extern "C" fn gcfseg_gcf_params_default(
     params: *mut gcfseg_gcf_params,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        unsafe { params.write(default_gcf_params()) };
-        Ok(())
-    })
+    boundary(|| unsafe { write_defaults(params, default_gcf_params()) })
 }
 
 /// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets
@@ -364,11 +358,8 @@ pub unsafe extern "C" fn gcfseg_gcf_component_count(
     out: *mut usize,
 ) -> gcfseg_status {
     on_handle(mesh, |state| {
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        let n = state.session.gcf_segmentation()?.gcf_components.len();
-        unsafe { *out = n };
+        let out = unsafe { out_ref(out, "out") }?;
+        *out = state.session.gcf_segmentation()?.gcf_components.len();
         Ok(())
     })
 }

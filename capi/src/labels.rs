@@ -22,10 +22,8 @@ pub unsafe extern "C" fn gcfseg_segment_count(
     out: *mut usize,
 ) -> gcfseg_status {
     on_handle(mesh, |state| {
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        unsafe { *out = state.session.segmentation()?.0.count };
+        let out = unsafe { out_ref(out, "out") }?;
+        *out = state.session.segmentation()?.0.count;
         Ok(())
     })
 }

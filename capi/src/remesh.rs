@@ -43,13 +43,7 @@ pub(crate) fn default_remesh_params() -> gcfseg_remesh_params {
 pub unsafe extern "C" fn gcfseg_remesh_params_default(
     params: *mut gcfseg_remesh_params,
 ) -> gcfseg_status {
-    boundary(|| {
-        if params.is_null() {
-            return Err(null("params"));
-        }
-        unsafe { params.write(default_remesh_params()) };
-        Ok(())
-    })
+    boundary(|| unsafe { write_defaults(params, default_remesh_params()) })
 }
 
 /// Fills the first `size` bytes of `*params` (the caller's sizeof) with the defaults and sets

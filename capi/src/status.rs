@@ -1,7 +1,7 @@
 //! Status codes, the thread-local error message, the panic boundary every exported function
 //! runs in, and the warnings of a segmentation that did its best instead of failing.
 
-use crate::call::null;
+use crate::call::out_ref;
 use crate::handle::{gcfseg_mesh, lock, on_handle};
 use gcfseg_core::error::{Error, ErrorKind, Result};
 use std::cell::RefCell;
@@ -157,10 +157,8 @@ pub unsafe extern "C" fn gcfseg_warning_count(
     out: *mut usize,
 ) -> gcfseg_status {
     on_handle(mesh, |state| {
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        unsafe { *out = state.warnings.len() };
+        let out = unsafe { out_ref(out, "out") }?;
+        *out = state.warnings.len();
         Ok(())
     })
 }

@@ -1431,7 +1431,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
                 };
                 let mut progress = Progress::new(&mut callback);
                 refine_segment(
-                    &mesh,
+                    mesh,
                     &first,
                     target,
                     &refine_params,
@@ -1507,7 +1507,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
     timings.push(("write_labels".into(), t.elapsed().as_secs_f64()));
     if let Some(export_dir) = &a.export_segments {
         let t = Instant::now();
-        export_segments(export_dir, &mesh, seg, a.export_format)?;
+        export_segments(export_dir, mesh, seg, a.export_format)?;
         timings.push(("export_segments".into(), t.elapsed().as_secs_f64()));
     }
 
@@ -1614,7 +1614,7 @@ pub fn segment_mesh(a: &SegmentArgs, warn: bool) -> Result<Outcome, Failure> {
     }
     timings.push(("plot".into(), t.elapsed().as_secs_f64()));
 
-    let info = info_json(&input, &mesh);
+    let info = info_json(&input, mesh);
     let face_sizes = sizes(&seg.face_labels, seg.count);
     let vertex_sizes = sizes(&seg.vertex_labels, seg.count);
     let mut files = vec![

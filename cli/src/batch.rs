@@ -264,10 +264,7 @@ fn run_jobs(
     std::thread::scope(|scope| {
         for _ in 0..budget.jobs.min(order.len()) {
             scope.spawn(|| {
-                loop {
-                    let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) else {
-                        break;
-                    };
+                while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let row = run_one(&jobs[i], &a.options, budget.threads, a.force);
                     bar.suspend(|| print_problems(&row));
                     bar.set_message(row.mesh.clone());

@@ -275,7 +275,7 @@ fn labels_do_not_depend_on_jobs_or_threads_and_equal_segment() {
     args.extend(gcf);
     ok(&gcfseg(&args, &dir));
     assert_eq!(read_labels(&dir.join("single/labels.seg")), one[0]);
-    assert!(one[0].iter().any(|&l| l == 2));
+    assert!(one[0].contains(&2));
 }
 
 #[test]

@@ -201,12 +201,15 @@ fn gcf_automatic_k_and_its_evidence_in_the_summary() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Command-line options and the change they make to the core's parameters.
+type OptionCase<'a> = (Vec<&'a str>, Box<dyn Fn(&mut GcfParams)>);
+
 #[test]
 fn gcf_options_reach_the_core() {
     let dir = scratch("options");
     let k = knight();
     let base = |p: &mut GcfParams| p.metric.flow.iterations = 6;
-    let cases: Vec<(Vec<&str>, Box<dyn Fn(&mut GcfParams)>)> = vec![
+    let cases: Vec<OptionCase> = vec![
         (
             vec!["--metric", "dijkstra", "--sigma", "0.05"],
             Box::new(|p: &mut GcfParams| {

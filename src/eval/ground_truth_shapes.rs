@@ -33,6 +33,7 @@ use crate::geometry::isotropic_remeshing::{RemeshParams, isotropic_remesh};
 use crate::geometry::mesh::Mesh;
 use glam::DVec3;
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 /// A mesh with a ground-truth part per face.
 #[derive(Clone, Debug)]
@@ -364,10 +365,10 @@ fn refine_red_green(
                 changed = true;
                 for e in 0..3 {
                     let (a, b) = (t[e], t[(e + 1) % 3]);
-                    if !split.contains_key(&key(a, b)) {
+                    if let Entry::Vacant(slot) = split.entry(key(a, b)) {
                         let m = place(0.5 * (positions[a as usize] + positions[b as usize]));
                         positions.push(m);
-                        split.insert(key(a, b), (positions.len() - 1) as u32);
+                        slot.insert((positions.len() - 1) as u32);
                     }
                 }
             }

@@ -11,6 +11,9 @@
 //! component allows, and says so in `Segmentation::warnings` (best effort, never a refusal).
 //! Labels are numbered by component (in order of their smallest vertex index), then by
 //! increasing Fiedler value. Unreferenced vertices get `NO_LABEL`.
+//!
+//! Why one file: the bands, their automatic count, the refinement and the divide-and-conquer
+//! step share the per-component run and its labelling.
 
 use crate::error::{Error, Result};
 use crate::fiedler::profile::{self, ProfileFilter, band};

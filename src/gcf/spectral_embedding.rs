@@ -449,7 +449,7 @@ fn lanczos_top_eigenpairs(
         let m = basis.len();
         let mut b = dot(&wv, &wv).sqrt();
         progress.report(m as f32 / max_basis as f32, "embedding")?;
-        let check = m >= count && (m % 8 == 0 || m == max_basis || b < 1e-12);
+        let check = m >= count && (m.is_multiple_of(8) || m == max_basis || b < 1e-12);
         if check {
             let (values, s) = tridiagonal_eigen(&alpha, &beta)?;
             let converged = (0..count).all(|j| {

@@ -31,6 +31,8 @@ pub enum InitialMetric {
 pub const GPS_EIGENFUNCTIONS: usize = 10;
 
 /// What a component needs to evaluate φ0 from any source, built once and shared by threads.
+// Built once per component and shared by reference, so the Heat variant's size costs nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum DistanceSolver<'p> {
     Heat(HeatMethod<'p>),
     Dijkstra(EdgeGraph),
@@ -95,12 +97,17 @@ impl EdgeGraph {
     }
 }
 
-#[derive(Clone, Copy, PartialEq, PartialOrd)]
+#[derive(Clone, Copy, PartialEq)]
 struct OrdF64(f64);
 impl Eq for OrdF64 {}
 impl Ord for OrdF64 {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
         self.0.total_cmp(&other.0)
+    }
+}
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
     }
 }
 

@@ -128,10 +128,10 @@ fn finish(lap: &LocalLaplacian, pairs: &mut Eigenpairs) {
             v.iter_mut().for_each(|x| *x /= norm);
         }
         let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if let Some(first) = v.iter().find(|x| x.abs() > 1e-3 * max) {
-            if *first > 0.0 {
-                v.iter_mut().for_each(|x| *x = -*x);
-            }
+        if let Some(first) = v.iter().find(|x| x.abs() > 1e-3 * max)
+            && *first > 0.0
+        {
+            v.iter_mut().for_each(|x| *x = -*x);
         }
     }
 }

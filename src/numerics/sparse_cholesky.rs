@@ -717,7 +717,7 @@ impl CholeskyPattern {
     ) {
         #[cfg(target_arch = "x86_64")]
         {
-            if B % 8 == 0 && std::arch::is_x86_feature_detected!("avx512f") {
+            if B.is_multiple_of(8) && std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the CPU has AVX-512F (checked just above).
                 unsafe { self.apply_block_avx512::<B>(rows, values, x, y) };
                 return;

@@ -15,6 +15,9 @@
 //! on the cuts the last left, bound how far a boundary can travel. Pairs are refined in order
 //! of their label pair, each on the labels the previous ones left, so the result depends on
 //! the mesh and the labels alone.
+//!
+//! Why one file: the band, the dual graph and its minimum cut serve only this step; the tests
+//! at its end build the folded meshes they cut (the code itself is under 600 lines).
 
 use crate::error::{Result, try_vec};
 use crate::geometry::mesh::{Mesh, NO_LABEL, edge_incidences, power_of_two_below};
@@ -621,7 +624,7 @@ mod tests {
         let zigzag: Vec<u32> = (0..mesh.triangles.len())
             .map(|t| {
                 let y = mesh.corners(t).iter().map(|p| p.y).sum::<f64>() / 3.0;
-                let shift = if (y * 10.0) as usize % 2 == 0 {
+                let shift = if ((y * 10.0) as usize).is_multiple_of(2) {
                     0.05
                 } else {
                     -0.05

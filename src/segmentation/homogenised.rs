@@ -104,7 +104,7 @@ fn segment_homogenised(
     let mut done = 0usize;
     let mut tick = |progress: &mut Progress| -> Result<()> {
         done += 1;
-        if done % TRANSFER_REPORT_EVERY == 0 {
+        if done.is_multiple_of(TRANSFER_REPORT_EVERY) {
             let f = 0.95 + 0.05 * done as f32 / queries as f32;
             progress.report(f.min(1.0), STAGE)?;
         }

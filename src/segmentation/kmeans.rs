@@ -6,6 +6,9 @@
 //! restart is sequential with a fixed summation order (point index order) and an in-house
 //! splitmix64 generator on its own seed, and restarts may run on several threads, so the result
 //! is bit-for-bit a function of (points, k, restarts, seed), whatever the thread count.
+//!
+//! Why one file: the bounds are checked bit for bit against plain Lloyd iterations, which the
+//! tests at its end keep beside them (the code itself is under 600 lines).
 
 use crate::error::{Error, Result, try_vec};
 use crate::progress::Progress;

@@ -50,7 +50,7 @@ pub fn split_connected(
         .map(|f| (face_labels[f as usize], f))
         .collect();
     roots.sort_unstable();
-    debug_assert!(roots.last().map_or(true, |r| (r.0 as usize) < n_segments));
+    debug_assert!(roots.last().is_none_or(|r| (r.0 as usize) < n_segments));
     let mut piece_of_root = vec![NO_LABEL; face_labels.len()];
     for (p, &(_, r)) in roots.iter().enumerate() {
         piece_of_root[r as usize] = p as u32;

@@ -1086,9 +1086,7 @@ static void test_not_ready(void) {
     size_t n = 12345;
     uint32_t *labels = xmalloc(m.nt * sizeof(uint32_t));
     double *fv = xmalloc(m.nv * sizeof(double));
-    gcfseg_fiedler_profile prof;
-    memset(&prof, 0, sizeof prof);
-    prof.struct_size = sizeof prof;
+    gcfseg_fiedler_profile prof = {.struct_size = sizeof(gcfseg_fiedler_profile)};
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_segment_count(h, &n));
     CHECK(n == 12345);
     CHECK(strstr(errmsg(), "gcfseg_fiedler_segment") != NULL);
@@ -1368,9 +1366,7 @@ static void test_dumbbell(int big, gcfseg_mesh **keep, mesh_t *keep_mesh) {
     profile_t pr;
     {
         /* First call with NULL arrays: the sizes. */
-        gcfseg_fiedler_profile q;
-        memset(&q, 0, sizeof q);
-        q.struct_size = sizeof q;
+        gcfseg_fiedler_profile q = {.struct_size = sizeof(gcfseg_fiedler_profile)};
         CHECK_STATUS(GCFSEG_OK, gcfseg_get_fiedler_profile(h, 0, &q));
         CHECK(q.n_vertices == m.nv);
         CHECK(q.n_cuts == 2); /* k - 1 */
@@ -1791,9 +1787,7 @@ static void test_components(void) {
             CHECK(pr.p.n_vertices == 3);
             profile_free(&pr);
         }
-        gcfseg_fiedler_profile q;
-        memset(&q, 0, sizeof q);
-        q.struct_size = sizeof q;
+        gcfseg_fiedler_profile q = {.struct_size = sizeof(gcfseg_fiedler_profile)};
         CHECK_STATUS(GCFSEG_INVALID_ARGUMENT, gcfseg_get_fiedler_profile(h, 3, &q));
         free(member);
         free(fv);
@@ -2287,12 +2281,8 @@ static void test_segment_export(void) {
     mesh_t m = {0};
     make_small_dumbbell(&m);
     gcfseg_mesh *h = new_handle(&m);
-    gcfseg_segment_mesh sm;
-    memset(&sm, 0, sizeof sm);
-    sm.struct_size = sizeof sm;
-    gcfseg_boundaries bd;
-    memset(&bd, 0, sizeof bd);
-    bd.struct_size = sizeof bd;
+    gcfseg_segment_mesh sm = {.struct_size = sizeof(gcfseg_segment_mesh)};
+    gcfseg_boundaries bd = {.struct_size = sizeof(gcfseg_boundaries)};
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_segment_mesh(h, 0, &sm));
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_boundaries(h, &bd));
 
@@ -2465,9 +2455,7 @@ static void test_remeshing(void) {
     CHECK_STATUS(GCFSEG_OK, gcfseg_isotropic_remesh(h, &rp, &r));
     CHECK(r != NULL);
     if (r) {
-        gcfseg_mesh_stats st;
-        memset(&st, 0, sizeof st);
-        st.struct_size = sizeof st;
+        gcfseg_mesh_stats st = {.struct_size = sizeof(gcfseg_mesh_stats)};
         CHECK_STATUS(GCFSEG_OK, gcfseg_mesh_info(r, &st));
         CHECK(st.n_components == 1 && st.n_boundary_edges == 0 && st.n_faces > 0);
         double *pos = xmalloc(3 * st.n_vertices * sizeof(double));
@@ -2572,9 +2560,7 @@ static void test_homogenised_gcf_and_remesh_progress(void) {
     size_t nc = 0;
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_vector(h, fv, 1));
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_fiedler_component_count(h, &nc));
-    gcfseg_segment_mesh sm;
-    memset(&sm, 0, sizeof sm);
-    sm.struct_size = sizeof sm;
+    gcfseg_segment_mesh sm = {.struct_size = sizeof(gcfseg_segment_mesh)};
     CHECK_STATUS(GCFSEG_OK, gcfseg_get_segment_mesh(h, 1, &sm));
     CHECK(sm.n_faces > 0 && sm.n_faces < m.nt);
     gcfseg_fiedler_params gw = params_k(2, GCFSEG_WEIGHTS_GCF, 0);
@@ -2597,9 +2583,7 @@ static void test_homogenised_gcf_and_remesh_progress(void) {
     {
         /* The evidence: the remeshed mesh's one component and its count, at least the
          * segments carried back (a part that reaches no face of this mesh is dropped). */
-        gcfseg_gcf_spectrum sp;
-        memset(&sp, 0, sizeof sp);
-        sp.struct_size = sizeof sp;
+        gcfseg_gcf_spectrum sp = {.struct_size = sizeof(gcfseg_gcf_spectrum)};
         size_t ncomp = 0;
         CHECK_STATUS(GCFSEG_OK, gcfseg_gcf_component_count(h, &ncomp));
         CHECK(ncomp == 1);
@@ -2766,9 +2750,7 @@ static void test_automatic_k(void) {
     mesh_t m = {0};
     make_small_dumbbell(&m);
     gcfseg_mesh *h = new_handle(&m);
-    gcfseg_fiedler_peaks pk;
-    memset(&pk, 0, sizeof pk);
-    pk.struct_size = sizeof pk;
+    gcfseg_fiedler_peaks pk = {.struct_size = sizeof(gcfseg_fiedler_peaks)};
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_get_fiedler_peaks(h, 0, &pk));
 
     gcfseg_fiedler_params p = params_k(0, GCFSEG_WEIGHTS_UNIT, 0);
@@ -2833,9 +2815,7 @@ static void test_gcf_automatic_k(void) {
     mesh_t m = {0};
     make_small_dumbbell(&m);
     gcfseg_mesh *h = new_handle(&m);
-    gcfseg_gcf_spectrum sp;
-    memset(&sp, 0, sizeof sp);
-    sp.struct_size = sizeof sp;
+    gcfseg_gcf_spectrum sp = {.struct_size = sizeof(gcfseg_gcf_spectrum)};
     size_t nc = 12345;
     CHECK_STATUS(GCFSEG_NOT_READY, gcfseg_gcf_component_count(h, &nc));
     CHECK(nc == 12345);

@@ -327,164 +327,112 @@ static size_t needed_from_message(const char *key) {
 static const double k_tet_pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
 static const uint32_t k_tet_tri[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
 
-static int null_positions_with_count(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_NULL_POINTER, "positions is NULL but its length is 12",
-           gcfseg_mesh_new(NULL, 4, k_tet_tri, 4, &h));
-    REQUIRE(h == NULL);
-    return 1;
-}
+/* gcfseg_mesh_new refusals, one row each: the tetrahedron above with one change (a NULL array,
+ * a count, a patched coordinate or index), the status and message fragment expected, and *out
+ * NULL afterwards (it starts non-NULL). Counts that overflow come with the 15-entry buffers: the
+ * library must refuse them before reading. */
+enum { TET, NONE }; /* an array: the (patched) tetrahedron's, or NULL */
+enum { NO_PATCH = -1 };
 
-static int null_triangles_with_count(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_NULL_POINTER, "triangles is NULL", gcfseg_mesh_new(k_tet_pos, 4, NULL, 4, &h));
-    REQUIRE(h == NULL);
-    return 1;
-}
+typedef struct {
+    const char *name;
+    const char *expected;  /* what the case shows, for the report */
+    int float_coords;      /* gcfseg_mesh_new_float instead of gcfseg_mesh_new */
+    int positions;         /* TET or NONE */
+    size_t n_vertices;
+    int triangles;         /* TET or NONE */
+    size_t n_triangles;
+    int null_out;          /* out = NULL */
+    int patch_coordinate;  /* index into 15 coordinates (the last three: an unreferenced vertex, 0) */
+    double coordinate;
+    int patch_index;       /* index into the 12 corner indices */
+    uint32_t index;
+    int status;
+    const char *needle;
+} mesh_new_row;
 
-static int null_float_positions(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_NULL_POINTER, "positions", gcfseg_mesh_new_float(NULL, 4, k_tet_tri, 4, &h));
-    return 1;
-}
+static const mesh_new_row k_mesh_new_rows[] = {
+    {"null_positions_with_count", "NULL_POINTER naming positions and its length", 0, NONE, 4, TET,
+     4, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_NULL_POINTER, "positions is NULL but its length is 12"},
+    {"null_triangles_with_count", "NULL_POINTER naming triangles", 0, TET, 4, NONE, 4, 0,
+     NO_PATCH, 0, NO_PATCH, 0, GCFSEG_NULL_POINTER, "triangles is NULL"},
+    {"null_float_positions", "NULL_POINTER (float entry point)", 1, NONE, 4, TET, 4, 0, NO_PATCH,
+     0, NO_PATCH, 0, GCFSEG_NULL_POINTER, "positions"},
+    {"null_out", "NULL_POINTER naming out", 0, TET, 4, TET, 4, 1, NO_PATCH, 0, NO_PATCH, 0,
+     GCFSEG_NULL_POINTER, "out is NULL"},
+    {"zero_vertices", "INVALID_MESH: no vertices", 0, TET, 0, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0,
+     GCFSEG_INVALID_MESH, "no vertices"},
+    {"zero_triangles", "INVALID_MESH: no triangles", 0, TET, 4, TET, 0, 0, NO_PATCH, 0, NO_PATCH,
+     0, GCFSEG_INVALID_MESH, "no triangles"},
+    {"zero_counts_null_arrays", "INVALID_MESH: no vertices", 0, NONE, 0, NONE, 0, 0, NO_PATCH, 0,
+     NO_PATCH, 0, GCFSEG_INVALID_MESH, "no vertices"},
+    {"n_vertices_times_3_overflows", "INVALID_ARGUMENT before reading, *out = NULL", 0, TET,
+     SIZE_MAX / 3 + 1, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_INVALID_ARGUMENT,
+     "3 * n_vertices overflows"},
+    {"n_triangles_times_3_overflows", "INVALID_ARGUMENT before reading", 0, TET, 4, TET,
+     SIZE_MAX / 3 + 2, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_INVALID_ARGUMENT,
+     "3 * n_triangles overflows"},
+    /* 3 n fits in size_t, 3 n * sizeof(double) does not: a count overflow too (checked before
+     * the 32-bit limit below, which it also exceeds). */
+    {"coordinate_bytes_overflow", "INVALID_ARGUMENT before reading: byte size overflows", 0, TET,
+     SIZE_MAX / 3, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_INVALID_ARGUMENT,
+     "positions: length 18446744073709551615 overflows the address space"},
+    {"float_coordinate_bytes_overflow", "INVALID_ARGUMENT before reading (float entry point)", 1,
+     TET, SIZE_MAX / 8, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_INVALID_ARGUMENT,
+     "positions: length"},
+    {"index_bytes_overflow", "INVALID_ARGUMENT before reading: byte size overflows", 0, TET, 4,
+     TET, SIZE_MAX / 6, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_INVALID_ARGUMENT,
+     "triangles: length"},
+    /* Regression: the vertex count was checked only after copying the coordinates (2^32
+     * vertices are 100 GB of them). */
+    {"vertex_count_beyond_32_bits", "TOO_LARGE before reading (regression)", 0, TET,
+     (size_t)1 << 32, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_TOO_LARGE,
+     "indices are 32-bit"},
+    {"vertex_count_uint32_max", "TOO_LARGE before reading", 0, TET, UINT32_MAX, TET, 4, 0,
+     NO_PATCH, 0, NO_PATCH, 0, GCFSEG_TOO_LARGE, "indices are 32-bit"},
+    {"triangle_count_beyond_32_bit_corners", "TOO_LARGE before reading", 0, TET, 4, TET,
+     (size_t)UINT32_MAX / 3 + 1, 0, NO_PATCH, 0, NO_PATCH, 0, GCFSEG_TOO_LARGE,
+     "corner ids are 32-bit"},
+    {"index_out_of_range", "INVALID_MESH naming triangle, vertex and count", 0, TET, 4, TET, 4, 0,
+     NO_PATCH, 0, 7, 4, GCFSEG_INVALID_MESH,
+     "triangle 2 references vertex 4 but there are 4 vertices"},
+    {"index_uint32_max", "INVALID_MESH", 0, TET, 4, TET, 4, 0, NO_PATCH, 0, 11, UINT32_MAX,
+     GCFSEG_INVALID_MESH, "references vertex 4294967295"},
+    /* n_vertices smaller than the indices used: the last vertex is "out of range". */
+    {"vertex_count_too_small", "INVALID_MESH", 0, TET, 3, TET, 4, 0, NO_PATCH, 0, NO_PATCH, 0,
+     GCFSEG_INVALID_MESH, "but there are 3 vertices"},
+    {"nan_coordinate", "INVALID_MESH naming the vertex", 0, TET, 4, TET, 4, 0, 7, NAN, NO_PATCH,
+     0, GCFSEG_INVALID_MESH, "vertex 2 has a non-finite coordinate"},
+    {"infinite_coordinate", "INVALID_MESH naming the vertex", 0, TET, 4, TET, 4, 0, 0, -INFINITY,
+     NO_PATCH, 0, GCFSEG_INVALID_MESH, "vertex 0 has a non-finite coordinate"},
+    {"infinite_float_coordinate", "INVALID_MESH (float entry point)", 1, TET, 4, TET, 4, 0, 11,
+     INFINITY, NO_PATCH, 0, GCFSEG_INVALID_MESH, "vertex 3 has a non-finite coordinate"},
+    /* Unreferenced vertices are validated too: a NaN anywhere in the array is refused. */
+    {"nan_in_unreferenced_vertex", "INVALID_MESH: every vertex is validated", 0, TET, 5, TET, 4,
+     0, 13, NAN, NO_PATCH, 0, GCFSEG_INVALID_MESH, "vertex 4 has a non-finite"},
+};
 
-static int null_out(void) {
-    EXPECT(GCFSEG_NULL_POINTER, "out is NULL", gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, 4, NULL));
-    return 1;
-}
-
-static int zero_vertices(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "no vertices", gcfseg_mesh_new(k_tet_pos, 0, k_tet_tri, 4, &h));
-    return 1;
-}
-
-static int zero_triangles(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "no triangles", gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, 0, &h));
-    return 1;
-}
-
-static int zero_counts_null_arrays(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "no vertices", gcfseg_mesh_new(NULL, 0, NULL, 0, &h));
-    return 1;
-}
-
-static int n_vertices_times_3_overflows(void) {
+static int mesh_new_refused(const mesh_new_row *r) {
+    double pos[15] = {0};
+    float posf[15];
+    uint32_t tri[12];
+    memcpy(pos, k_tet_pos, sizeof k_tet_pos);
+    memcpy(tri, k_tet_tri, sizeof tri);
+    if (r->patch_coordinate != NO_PATCH) pos[r->patch_coordinate] = r->coordinate;
+    if (r->patch_index != NO_PATCH) tri[r->patch_index] = r->index;
+    for (int i = 0; i < 15; i++) posf[i] = (float)pos[i];
+    const uint32_t *t = r->triangles == TET ? tri : NULL;
     gcfseg_mesh *h = (gcfseg_mesh *)(uintptr_t)1;
-    EXPECT(GCFSEG_INVALID_ARGUMENT, "3 * n_vertices overflows",
-           gcfseg_mesh_new(k_tet_pos, SIZE_MAX / 3 + 1, k_tet_tri, 4, &h));
-    REQUIRE(h == NULL);
-    return 1;
-}
-
-static int n_triangles_times_3_overflows(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_ARGUMENT, "3 * n_triangles overflows",
-           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, SIZE_MAX / 3 + 2, &h));
-    return 1;
-}
-
-/* 3 n fits in size_t, 3 n * sizeof(double) does not: a count overflow too (checked before the
- * 32-bit limit below, which it also exceeds). */
-static int coordinate_bytes_overflow(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_ARGUMENT, "positions: length 18446744073709551615 overflows the address space",
-           gcfseg_mesh_new(k_tet_pos, SIZE_MAX / 3, k_tet_tri, 4, &h));
-    EXPECT(GCFSEG_INVALID_ARGUMENT, "positions: length",
-           gcfseg_mesh_new_float((const float *)k_tet_pos, SIZE_MAX / 8, k_tet_tri, 4, &h));
-    EXPECT(GCFSEG_INVALID_ARGUMENT, "triangles: length",
-           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, SIZE_MAX / 6, &h));
-    return 1;
-}
-
-/* 2^32 vertices (no overflow anywhere, 100 GB of coordinates): refused before reading the
- * 12-double buffer. Regression: the count was checked only after copying the coordinates. */
-static int vertex_count_beyond_32_bits(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_TOO_LARGE, "indices are 32-bit",
-           gcfseg_mesh_new(k_tet_pos, (size_t)1 << 32, k_tet_tri, 4, &h));
-    EXPECT(GCFSEG_TOO_LARGE, "indices are 32-bit",
-           gcfseg_mesh_new(k_tet_pos, UINT32_MAX, k_tet_tri, 4, &h));
-    return 1;
-}
-
-static int triangle_count_beyond_32_bit_corners(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_TOO_LARGE, "corner ids are 32-bit",
-           gcfseg_mesh_new(k_tet_pos, 4, k_tet_tri, (size_t)UINT32_MAX / 3 + 1, &h));
-    return 1;
-}
-
-static int index_out_of_range(void) {
-    uint32_t t[12];
-    memcpy(t, k_tet_tri, sizeof t);
-    t[7] = 4;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "triangle 2 references vertex 4 but there are 4 vertices",
-           gcfseg_mesh_new(k_tet_pos, 4, t, 4, &h));
-    REQUIRE(h == NULL);
-    return 1;
-}
-
-static int index_uint32_max(void) {
-    uint32_t t[12];
-    memcpy(t, k_tet_tri, sizeof t);
-    t[11] = UINT32_MAX;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "references vertex 4294967295",
-           gcfseg_mesh_new(k_tet_pos, 4, t, 4, &h));
-    return 1;
-}
-
-/* n_vertices smaller than the indices used: the last vertex is "out of range". */
-static int vertex_count_too_small(void) {
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "but there are 3 vertices",
-           gcfseg_mesh_new(k_tet_pos, 3, k_tet_tri, 4, &h));
-    return 1;
-}
-
-static int nan_coordinate(void) {
-    double p[12];
-    memcpy(p, k_tet_pos, sizeof p);
-    p[7] = NAN;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "vertex 2 has a non-finite coordinate",
-           gcfseg_mesh_new(p, 4, k_tet_tri, 4, &h));
-    return 1;
-}
-
-static int infinite_coordinate(void) {
-    double p[12];
-    memcpy(p, k_tet_pos, sizeof p);
-    p[0] = -INFINITY;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "vertex 0 has a non-finite coordinate",
-           gcfseg_mesh_new(p, 4, k_tet_tri, 4, &h));
-    return 1;
-}
-
-static int infinite_float_coordinate(void) {
-    float p[12];
-    for (int i = 0; i < 12; i++) p[i] = (float)k_tet_pos[i];
-    p[11] = INFINITY;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "vertex 3 has a non-finite coordinate",
-           gcfseg_mesh_new_float(p, 4, k_tet_tri, 4, &h));
-    return 1;
-}
-
-/* Unreferenced vertices are validated too: a NaN anywhere in the array is refused. */
-static int nan_in_unreferenced_vertex(void) {
-    double p[15];
-    memcpy(p, k_tet_pos, sizeof k_tet_pos);
-    p[12] = 0;
-    p[13] = NAN;
-    p[14] = 0;
-    gcfseg_mesh *h = NULL;
-    EXPECT(GCFSEG_INVALID_MESH, "vertex 4 has a non-finite", gcfseg_mesh_new(p, 5, k_tet_tri, 4, &h));
+    gcfseg_mesh **out = r->null_out ? NULL : &h;
+    int got = r->float_coords
+                  ? gcfseg_mesh_new_float(r->positions == TET ? posf : NULL, r->n_vertices, t,
+                                          r->n_triangles, out)
+                  : gcfseg_mesh_new(r->positions == TET ? pos : NULL, r->n_vertices, t,
+                                    r->n_triangles, out);
+    if (!expect_impl(__LINE__, r->float_coords ? "gcfseg_mesh_new_float" : "gcfseg_mesh_new", got,
+                     r->status, r->needle))
+        return 0;
+    REQUIRE(r->null_out || h == NULL);
     return 1;
 }
 
@@ -1392,9 +1340,7 @@ static int null_handle_everywhere(void) {
     double f[1];
     gcfseg_mesh_stats st;
     st.struct_size = sizeof st;
-    gcfseg_fiedler_profile pr;
-    memset(&pr, 0, sizeof pr);
-    pr.struct_size = sizeof pr;
+    gcfseg_fiedler_profile pr = {.struct_size = sizeof(gcfseg_fiedler_profile)};
     EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_segment(NULL, NULL));
     EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_fiedler_refine(NULL, 0, NULL));
     EXPECT(GCFSEG_NULL_POINTER, "mesh is NULL", gcfseg_segment_count(NULL, &n));
@@ -1722,9 +1668,7 @@ static void *busy_b(void *arg) {
     gcfseg_fiedler_params p = params_k(2);
     size_t n = 0;
     uint32_t l[1];
-    gcfseg_mesh_stats st;
-    memset(&st, 0, sizeof st);
-    st.struct_size = sizeof st;
+    gcfseg_mesh_stats st = {.struct_size = sizeof(gcfseg_mesh_stats)};
     bp->b_status[0] = (int)gcfseg_fiedler_segment(bp->h, &p);
     gcfseg_last_error_message(bp->b_message, sizeof bp->b_message);
     bp->b_status[1] = (int)gcfseg_fiedler_refine(bp->h, 0, &p);
@@ -2077,9 +2021,7 @@ static int gcf_spectrum_misuse(void) {
     mesh_t m = {0};
     gcfseg_mesh *h = fresh_capsule(&m);
     int ok = h != NULL;
-    gcfseg_gcf_spectrum sp;
-    memset(&sp, 0, sizeof sp);
-    sp.struct_size = sizeof sp;
+    gcfseg_gcf_spectrum sp = {.struct_size = sizeof(gcfseg_gcf_spectrum)};
     size_t nc = 0;
     T(GCFSEG_NOT_READY, "gcfseg_gcf_segment", gcfseg_get_gcf_spectrum(h, 0, &sp));
     T(GCFSEG_NOT_READY, "gcfseg_gcf_segment", gcfseg_gcf_component_count(h, &nc));
@@ -2140,9 +2082,7 @@ static int gcf_automatic_k_odd_mesh(void) {
     }
     size_t sizes[2] = {0, 0}, ks = 0;
     for (size_t c = 0; ok && c < nc; c++) {
-        gcfseg_gcf_spectrum sp;
-        memset(&sp, 0, sizeof sp);
-        sp.struct_size = sizeof sp;
+        gcfseg_gcf_spectrum sp = {.struct_size = sizeof(gcfseg_gcf_spectrum)};
         T(GCFSEG_OK, NULL, gcfseg_get_gcf_spectrum(h, c, &sp));
         sizes[c] = sp.n_vertices;
         ks += sp.k;
@@ -2185,9 +2125,7 @@ static gcfseg_remesh_params rp_fast(void) {
 }
 
 static gcfseg_quality quality_struct(void) {
-    gcfseg_quality q;
-    memset(&q, 0, sizeof q);
-    q.struct_size = sizeof q;
+    gcfseg_quality q = {.struct_size = sizeof(gcfseg_quality)};
     return q;
 }
 
@@ -2311,9 +2249,7 @@ static int compare_odd_meshes(void) {
 }
 
 static gcfseg_fiedler_peaks peaks_struct(void) {
-    gcfseg_fiedler_peaks pk;
-    memset(&pk, 0, sizeof pk);
-    pk.struct_size = sizeof pk;
+    gcfseg_fiedler_peaks pk = {.struct_size = sizeof(gcfseg_fiedler_peaks)};
     return pk;
 }
 
@@ -2355,16 +2291,12 @@ static int peaks_capacity_too_small(void) {
 }
 
 static gcfseg_segment_mesh segment_mesh_struct(void) {
-    gcfseg_segment_mesh sm;
-    memset(&sm, 0, sizeof sm);
-    sm.struct_size = sizeof sm;
+    gcfseg_segment_mesh sm = {.struct_size = sizeof(gcfseg_segment_mesh)};
     return sm;
 }
 
 static gcfseg_boundaries boundaries_struct(void) {
-    gcfseg_boundaries bd;
-    memset(&bd, 0, sizeof bd);
-    bd.struct_size = sizeof bd;
+    gcfseg_boundaries bd = {.struct_size = sizeof(gcfseg_boundaries)};
     return bd;
 }
 
@@ -2610,9 +2542,7 @@ static int remesh_odd_mesh(void) {
     int ok = h != NULL;
     gcfseg_remesh_params rp = rp_fast();
     T(GCFSEG_OK, NULL, gcfseg_isotropic_remesh(h, &rp, &r));
-    gcfseg_mesh_stats st;
-    memset(&st, 0, sizeof st);
-    st.struct_size = sizeof st;
+    gcfseg_mesh_stats st = {.struct_size = sizeof(gcfseg_mesh_stats)};
     T(GCFSEG_OK, NULL, gcfseg_mesh_info(r, &st));
     ok = ok && st.n_components == 2 && st.n_unreferenced_vertices == 0;
     double *pos = malloc(3 * st.n_vertices * sizeof *pos);
@@ -2776,26 +2706,6 @@ typedef struct {
 #define HEAVY(fn, expected) {#fn, expected, fn, 1}
 
 static const hostile_case k_cases[] = {
-    /* gcfseg_mesh_new */
-    CASE(null_positions_with_count, "NULL_POINTER naming positions and its length"),
-    CASE(null_triangles_with_count, "NULL_POINTER naming triangles"),
-    CASE(null_float_positions, "NULL_POINTER (float entry point)"),
-    CASE(null_out, "NULL_POINTER naming out"),
-    CASE(zero_vertices, "INVALID_MESH: no vertices"),
-    CASE(zero_triangles, "INVALID_MESH: no triangles"),
-    CASE(zero_counts_null_arrays, "INVALID_MESH: no vertices"),
-    CASE(n_vertices_times_3_overflows, "INVALID_ARGUMENT before reading, *out = NULL"),
-    CASE(n_triangles_times_3_overflows, "INVALID_ARGUMENT before reading"),
-    CASE(coordinate_bytes_overflow, "INVALID_ARGUMENT before reading: byte size overflows"),
-    CASE(vertex_count_beyond_32_bits, "TOO_LARGE before reading (regression)"),
-    CASE(triangle_count_beyond_32_bit_corners, "TOO_LARGE before reading"),
-    CASE(index_out_of_range, "INVALID_MESH naming triangle, vertex and count"),
-    CASE(index_uint32_max, "INVALID_MESH"),
-    CASE(vertex_count_too_small, "INVALID_MESH"),
-    CASE(nan_coordinate, "INVALID_MESH naming the vertex"),
-    CASE(infinite_coordinate, "INVALID_MESH naming the vertex"),
-    CASE(infinite_float_coordinate, "INVALID_MESH (float entry point)"),
-    CASE(nan_in_unreferenced_vertex, "INVALID_MESH: every vertex is validated"),
     /* geometry and topology */
     HEAVY(huge_coordinates_unit_weights, "OK, the unscaled mesh's labels"),
     CASE(huge_coordinates_cotangent, "NUMERICAL_FAILURE: weights overflowed"),
@@ -2931,33 +2841,50 @@ static const hostile_case k_cases[] = {
     HEAVY(gcf_automatic_k_odd_mesh, "OK: k chosen per component, at most its vertex count"),
 };
 
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
+}
+
+static int report(const char *name, const char *expected, int ok, double ms) {
+    if (ok) {
+        printf("ok   %-40s %7.1f ms  %s\n", name, ms, expected);
+    } else {
+        printf("FAIL %-40s %7.1f ms  expected: %s\n     %s\n", name, ms, expected,
+               g_detail[0] ? g_detail : "(no detail)");
+    }
+    return ok;
+}
+
 int main(int argc, char **argv) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     /* test_hostile [--light] [SUBSTRING]: --light skips the heavy cases (for valgrind, where a
      * dense eigen solve takes a second; they run natively and under ASan). */
     int light = argc > 1 && strcmp(argv[1], "--light") == 0;
     const char *only = argc > 1 + light ? argv[1 + light] : NULL;
-    size_t n = sizeof k_cases / sizeof k_cases[0], ran = 0, passed = 0, skipped = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (only && !strstr(k_cases[i].name, only)) continue;
-        if (light && k_cases[i].heavy) {
+    size_t ran = 0, passed = 0, skipped = 0;
+    for (size_t i = 0; i < sizeof k_mesh_new_rows / sizeof k_mesh_new_rows[0]; i++) {
+        const mesh_new_row *r = &k_mesh_new_rows[i];
+        if (only && !strstr(r->name, only)) continue;
+        g_detail[0] = '\0';
+        double t0 = now_ms();
+        int ok = mesh_new_refused(r);
+        ran++;
+        passed += report(r->name, r->expected, ok, now_ms() - t0) != 0;
+    }
+    for (size_t i = 0; i < sizeof k_cases / sizeof k_cases[0]; i++) {
+        const hostile_case *c = &k_cases[i];
+        if (only && !strstr(c->name, only)) continue;
+        if (light && c->heavy) {
             skipped++;
             continue;
         }
         g_detail[0] = '\0';
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
-        int ok = k_cases[i].run();
-        clock_gettime(CLOCK_MONOTONIC, &t1);
-        double ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
+        double t0 = now_ms();
+        int ok = c->run();
         ran++;
-        if (ok) {
-            passed++;
-            printf("ok   %-40s %7.1f ms  %s\n", k_cases[i].name, ms, k_cases[i].expected);
-        } else {
-            printf("FAIL %-40s %7.1f ms  expected: %s\n     %s\n", k_cases[i].name, ms,
-                   k_cases[i].expected, g_detail[0] ? g_detail : "(no detail)");
-        }
+        passed += report(c->name, c->expected, ok, now_ms() - t0) != 0;
     }
     if (skipped) printf("(%zu heavy cases skipped: --light)\n", skipped);
     printf("%zu cases ran, %zu ended as expected\n", ran, passed);

@@ -23,6 +23,8 @@
 //! vertices), getters never writing past the needed length, profile scalars consistent, the
 //! same labels on a second handle (determinism), results kept after a failed or cancelled call.
 #![allow(dead_code)]
+// The oracles' `!(a <= b)` deliberately count NaN as out of order.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use gcfseg_capi::*;
 use std::ffi::{CStr, c_char, c_void};
@@ -318,22 +320,12 @@ fn referenced(tri: &[u32], nv: usize) -> Vec<bool> {
     r
 }
 
+#[derive(Default)]
 pub struct Stats {
     pub iterations: u64,
     pub by_status: [u64; 11],
     pub segmented: u64,
     pub findings: Vec<String>,
-}
-
-impl Default for Stats {
-    fn default() -> Self {
-        Stats {
-            iterations: 0,
-            by_status: [0; 11],
-            segmented: 0,
-            findings: Vec::new(),
-        }
-    }
 }
 
 fn last_message() -> String {
@@ -490,7 +482,7 @@ pub fn run_one(seed: u64, iteration: u64, stats: &mut Stats) {
     let null_tri = rng.chance(0.02);
     let use_float = rng.chance(0.15);
     let pos32: Vec<f32> = m.pos.iter().map(|&x| x as f32).collect();
-    let mut handle: *mut gcfseg_mesh = 0x1 as *mut gcfseg_mesh; // must be overwritten
+    let mut handle: *mut gcfseg_mesh = std::ptr::without_provenance_mut(0x1); // must be overwritten
     let tri_ptr = if null_tri {
         std::ptr::null()
     } else {
@@ -1116,7 +1108,7 @@ fn evaluation_and_export_calls(
     }
     match rng.below(3) {
         0 => {
-            let mut out: *mut gcfseg_mesh = 0x1 as *mut gcfseg_mesh;
+            let mut out: *mut gcfseg_mesh = std::ptr::without_provenance_mut(0x1);
             let s = ctx.status("gcfseg_isotropic_remesh", unsafe {
                 gcfseg_isotropic_remesh(handle, &rp, &mut out)
             });

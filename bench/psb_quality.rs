@@ -24,7 +24,9 @@
 //! every mesh (`5`, or a range `2-12`: the k curve a rule for k is judged against) or a k whose
 //! segments are then merged across boundaries of mean concavity below a bound in radians
 //! (`m12@0.3`: `segmentation::concave_merge`; `s12@0.06` on smoothed normals, `c12@3` in
-//! multiples of the mesh's mean crease, a suffix `p0.05` adds a least protrusion; Fiedler's
+//! multiples of the mesh's mean crease, a suffix `p0.05` adds a least protrusion, `q0.07` a
+//! slice protrusion (neighbours both below it merge first), and `h15@…` instead of `s15@…`
+//! merges on down to the humans' most common k (weakest boundary first); Fiedler's
 //! bands merge with their neighbours in Fiedler order only); plus the
 //! "humans" row, each human scored against the mesh's other humans (leave-one-out), the check against the benchmark's
 //! published human-vs-human Rand Index error (0.103 over its 380 meshes): over the 323 meshes
@@ -71,6 +73,12 @@ enum KSetting {
         smoothed: bool,
         /// Thousandths of the least protrusion (`MergeParams::min_protrusion`; `s12@0.06p0.05`).
         protrusion: u32,
+        /// Thousandths of the slice protrusion (`MergeParams::slice_protrusion`;
+        /// `s15@0.06p0.04q0.07`).
+        slices: u32,
+        /// Merged down to the humans' most common k (`h15@0.06p0.04q0.07`): the rule's merges
+        /// stop there, and the weakest boundaries go on merging until it is reached.
+        to_human: bool,
     },
 }
 
@@ -86,6 +94,8 @@ impl KSetting {
                 relative,
                 smoothed,
                 protrusion,
+                slices,
+                to_human,
             } => {
                 let unit = if relative {
                     "× mean crease"
@@ -99,8 +109,18 @@ impl KSetting {
                 } else {
                     String::new()
                 };
+                let q = if slices > 0 {
+                    format!(", slices {:.3}", slices as f64 / 1000.0)
+                } else {
+                    String::new()
+                };
+                let h = if to_human {
+                    ", down to the humans' k"
+                } else {
+                    ""
+                };
                 format!(
-                    "k = {from} merged below {:.2} {unit}{p}",
+                    "k = {from} merged below {:.2} {unit}{p}{q}{h}",
                     mrad as f64 / 1000.0
                 )
             }
@@ -120,22 +140,25 @@ fn parse_k_settings(list: &str) -> Vec<KSetting> {
         .flat_map(|s| match s {
             "auto" => vec![KSetting::Auto],
             "human" => vec![KSetting::Human],
-            _ if s.starts_with('m') || s.starts_with('c') || s.starts_with('s') => {
+            _ if s.starts_with(['m', 'c', 's', 'h']) => {
                 let (from, rad) = s[1..]
                     .split_once('@')
                     .unwrap_or_else(|| usage(&format!("{s}: mK@RADIANS")));
+                let (rad, slices) = rad.split_once('q').unwrap_or((rad, "0"));
                 let (rad, protrusion) = rad.split_once('p').unwrap_or((rad, "0"));
                 let num = |x: &str| -> f64 {
                     x.parse()
                         .unwrap_or_else(|_| usage(&format!("{s}: mK@RADIANS[pPROTRUSION]")))
                 };
-                let (rad, protrusion) = (num(rad), num(protrusion));
+                let (rad, protrusion, slices) = (num(rad), num(protrusion), num(slices));
                 vec![KSetting::Merged {
                     from: k(from),
                     mrad: (rad * 1000.0).round() as u32,
                     relative: s.starts_with('c'),
-                    smoothed: s.starts_with('s'),
+                    smoothed: s.starts_with(['s', 'h']),
                     protrusion: (protrusion * 1000.0).round() as u32,
+                    slices: (slices * 1000.0).round() as u32,
+                    to_human: s.starts_with('h'),
                 }]
             }
             _ => match s.split_once('-') {
@@ -551,6 +574,11 @@ fn run_method(
     let k_of = |k: KSetting| match k {
         KSetting::Auto => 0,
         KSetting::Human => mode(&item.human_counts()),
+        KSetting::Merged {
+            from,
+            to_human: true,
+            ..
+        } => from.max(mode(&item.human_counts())),
         KSetting::Fixed(k) | KSetting::Merged { from: k, .. } => k,
     };
     // A merged setting's labels: the run's labels merged across weak boundaries.
@@ -565,15 +593,19 @@ fn run_method(
             relative,
             smoothed,
             protrusion,
+            slices,
+            to_human,
             ..
         } = k
         else {
             return Ok(labels);
         };
+        let human = mode(&item.human_counts()).max(2);
         let params = MergeParams {
             min_strength: mrad as f64 / 1000.0,
-            min_segments: 2,
+            min_segments: if to_human { human } else { 2 },
             min_protrusion: protrusion as f64 / 1000.0,
+            slice_protrusion: slices as f64 / 1000.0,
             // Fiedler's bands merge with their neighbours in Fiedler order only, so that the
             // cuts kept are still thresholds.
             neighbours_only: method == Method::Fiedler,
@@ -585,7 +617,17 @@ fn run_method(
                 Strength::VertexConcavity
             },
         };
-        merge_weak_boundaries(&item.mesh, &labels, count, &params).map(|(l, _)| l)
+        let (labels, count) = merge_weak_boundaries(&item.mesh, &labels, count, &params)?;
+        if !to_human || count <= human {
+            return Ok(labels);
+        }
+        let down = MergeParams {
+            min_strength: f64::INFINITY,
+            min_protrusion: 0.0,
+            slice_protrusion: 0.0,
+            ..params
+        };
+        merge_weak_boundaries(&item.mesh, &labels, count, &down).map(|(l, _)| l)
     };
     match method {
         Method::Fiedler => ks

@@ -116,7 +116,8 @@ fn a_given_k_keeps_the_same_evidence() {
         .unwrap()
     };
     let (auto, three) = (run(0), run(3));
-    assert_eq!(auto.face_labels, three.face_labels);
+    // The automatic count (the beads, the necks as parts) and k = 3 see the same peaks.
+    assert!((3..=5).contains(&auto.count), "{}", auto.count);
     assert_eq!(auto.components[0].peaks, three.components[0].peaks);
     // The ranked peaks are the automatic cuts' order: the first two are the cuts of k = 3.
     let mut first: Vec<usize> = three.components[0].peaks[..2]
@@ -197,15 +198,28 @@ fn gcf_automatic_k_counts_the_beads() {
         let truth = support::beads_ground_truth(&raw, radii, 0.6);
         let seg = gcf_run(&raw, 0, mode, 0);
         let spectrum = &seg.gcf_components[0];
-        assert_eq!(seg.count, radii.len(), "{radii:?} {mode:?}: {spectrum:?}");
-        assert_eq!(spectrum.automatic_k, radii.len());
-        assert_eq!(spectrum.eigengap_k, radii.len());
+        // The minima rule: every bead a part, and a neck between two concave creases may be
+        // one too (a tube of length 3 radii protrudes); nothing else.
+        let n = radii.len();
+        let case = format!("{radii:?} {mode:?}: {spectrum:?}");
+        assert!((n..2 * n).contains(&seg.count), "{case}: {}", seg.count);
+        // The n largest segments are the beads: every other one (a neck) is a small fraction
+        // of the smallest of them.
+        let mut faces = vec![0usize; seg.count];
+        seg.face_labels.iter().for_each(|&l| faces[l as usize] += 1);
+        faces.sort_unstable_by(|a, b| b.cmp(a));
+        assert!(
+            faces[n - 1] > 4 * faces.get(n).unwrap_or(&0),
+            "{case}: {faces:?}"
+        );
+        assert_eq!(spectrum.automatic_k, seg.count);
+        assert_eq!(spectrum.eigengap_k, n);
         assert_eq!(spectrum.k, AUTO_OVERSEGMENT);
         // The evidence of the merge: every boundary of the over-segmentation, the merged ones
         // first, each kept one at least the bound.
         let b = &seg.merged_boundaries;
         let merged = b.iter().filter(|x| x.merged).count();
-        assert_eq!(merged, AUTO_OVERSEGMENT - radii.len(), "{b:?}");
+        assert_eq!(merged, AUTO_OVERSEGMENT - seg.count, "{b:?}");
         assert!(b[..merged].iter().all(|x| x.merged));
         assert!(
             b[merged..]
@@ -222,9 +236,10 @@ fn gcf_automatic_k_counts_the_beads() {
         let g = eigengaps(ev);
         let chosen = g[radii.len() - 1];
         assert!(g[1..AUTO_K_MAX].iter().all(|&x| x <= chosen), "{g:?}");
+        // Against the beads (necks split between their beads): only the neck faces differ.
         let q = compare(&raw.to_mesh(), &seg.face_labels, &truth).unwrap();
         assert!(
-            q.hamming_distance < 0.05 && q.rand_index_error < 0.05,
+            q.hamming_distance < 0.05 && q.rand_index_error < 0.08,
             "{radii:?} {mode:?}: {q:?}"
         );
     }
@@ -243,9 +258,14 @@ fn gcf_given_k_keeps_the_spectrum_and_automatic_k_is_thread_independent() {
     let (a, b) = (&auto.gcf_components[0], &five.gcf_components[0]);
     assert_eq!(a.eigenvalues, b.eigenvalues);
     assert_eq!(a.eigengap_k, b.eigengap_k);
+    assert!(
+        (3..=5).contains(&auto.count),
+        "beads and necks: {}",
+        auto.count
+    );
     assert_eq!(
         (a.automatic_k, a.k, b.automatic_k, b.k),
-        (3, AUTO_OVERSEGMENT, 0, 5)
+        (auto.count, AUTO_OVERSEGMENT, 0, 5)
     );
     assert!(five.merged_boundaries.is_empty() && !auto.merged_boundaries.is_empty());
     // A Fiedler segmentation carries no GCF evidence.

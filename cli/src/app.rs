@@ -912,8 +912,8 @@ fn components_json(seg: &Segmentation) -> Value {
         "count": seg.components.len(),
         "listed": list.len(),
         "automatic_k_rule": format!(
-            "k = 0: the profile cut into {AUTO_BANDS} bands per component, cuts moved onto concave creases, then neighbouring bands merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then bands whose area over their boundary length squared is below {}, at least {} per component; automatic_k: the bands left (0 when k or thresholds were given)",
-            M.min_strength, M.min_protrusion, M.min_segments
+            "k = 0: the profile cut into {AUTO_BANDS} bands per component, cuts moved onto concave creases, then neighbouring bands merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then neighbouring bands whose protrusion (area over boundary length squared) is below {} both, then bands whose protrusion is below {}, at least {} per component; automatic_k: the bands left (0 when k or thresholds were given)",
+            M.min_strength, M.slice_protrusion, M.min_protrusion, M.min_segments
         ),
         "peak_rule_k_rule": format!(
             "1 + the ranked peaks of prominence >= {} x peak_level before the largest ratio of one prominence to the next, when that ratio is >= {} (else 1)",
@@ -963,8 +963,9 @@ fn gcf_components_json(seg: &Segmentation) -> Value {
         "count": seg.gcf_components.len(),
         "listed": list.len(),
         "automatic_k_rule": format!(
-            "k = 0: k-means into {AUTO_OVERSEGMENT} clusters per component, cuts moved onto concave creases, then merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then segments whose area over their boundary length squared is below {}, at least {} per component; automatic_k: the segments left (0 when k was given)",
+            "k = 0: k-means into {AUTO_OVERSEGMENT} clusters per component, cuts moved onto concave creases, then merged (weakest first) across boundaries whose mean vertex concavity (the largest concave dihedral angle at a vertex, normals smoothed over the faces' corners) is below {} rad, then neighbouring segments whose protrusion (area over boundary length squared) is below {} both, then segments whose protrusion is below {}, at least {} per component; automatic_k: the segments left (0 when k was given)",
             AUTOMATIC_MERGE.min_strength,
+            AUTOMATIC_MERGE.slice_protrusion,
             AUTOMATIC_MERGE.min_protrusion,
             AUTOMATIC_MERGE.min_segments
         ),

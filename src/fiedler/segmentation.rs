@@ -37,10 +37,7 @@ pub const EIGENPAIRS: usize = 3;
 /// clusters (`gcf::automatic_k::AUTO_OVERSEGMENT`); a profile with fewer maxima gives fewer.
 pub const AUTO_BANDS: usize = 15;
 /// The automatic count's merge: GCF's (`AUTOMATIC_MERGE`) between neighbouring bands only, so
-/// that every cut kept is still a threshold on the Fiedler value. A lower least protrusion
-/// scores better on PSB (0.03: RI error 0.176 against 0.198 on the 323 development meshes) but
-/// leaves slices of a coarse bead chain's necks as parts (6 segments on 3 beads), as it does
-/// for GCF.
+/// that every cut kept is still a threshold on the Fiedler value.
 pub const FIEDLER_AUTOMATIC_MERGE: MergeParams = MergeParams {
     neighbours_only: true,
     ..AUTOMATIC_MERGE

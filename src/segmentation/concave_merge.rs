@@ -13,8 +13,10 @@
 //! mean over its cut edges of their end vertices' concavities, in radians. Convex and flat
 //! edges count as 0, so a boundary across a smooth or bulging region is weak whatever its
 //! length. A segment walled in by cuts that are all concave (a slice of a neck, which is
-//! concave along its whole length) is no part either: after the weak boundaries, segments of
-//! small protrusion (area over boundary length squared) merge across their weakest boundary.
+//! concave along its whole length) is no part either: after the weak boundaries, neighbouring
+//! segments that both protrude little (area over boundary length squared) merge, the slices of
+//! one neck becoming the neck, and then segments that protrude less still merge across their
+//! weakest boundary.
 
 use crate::error::{Result, try_vec};
 use crate::geometry::mesh::{Mesh, NO_LABEL, edge_incidences};
@@ -32,6 +34,9 @@ pub struct MergeParams {
     /// After the weak boundaries, segments that protrude less than this are merged too
     /// (protrusion: area over the square of the boundary's length; 0: none).
     pub min_protrusion: f64,
+    /// Before that, two neighbouring segments that both protrude less than this merge, weakest
+    /// boundary first (0: none): a tube cut into slices is one part cut more than once.
+    pub slice_protrusion: f64,
     /// How a boundary's strength is measured.
     pub measure: Strength,
     /// Only segments next to each other in label order merge (a group's labels being
@@ -185,15 +190,19 @@ impl Boundaries {
 }
 
 /// The automatic count's merge (k = 0): boundaries of mean vertex concavity on smoothed
-/// normals below 0.06 rad (3.4°) go, then segments that protrude less than 0.07 (a slice of a
-/// neck, its width over 8π times its radius; a square patch walled in by cuts, 1/16; a disc is
-/// 1/4π, a cap 1/2π, a limb more); at least two segments stay per component. Chosen on PSB's development meshes from an
-/// over-segmentation into 15 (docs/quality.md, the merge's sweep); the protrusion bound is the
-/// least that keeps the generated bead chains' neck slices from staying parts.
+/// normals below 0.06 rad (3.4°) go; then neighbouring segments that both protrude less than
+/// 0.07 merge (a tube cut into slices is one part cut more than once: a slice of a neck
+/// protrudes its width over 8π times its radius, a square patch walled in by cuts 1/16); then
+/// segments that protrude less than 0.04 (a slice narrower than its radius; a disc is 1/4π, a
+/// cap 1/2π, a limb more); at least two segments stay per component. Chosen on PSB's
+/// development meshes from an over-segmentation into 15 (docs/quality.md, the merge's sweep):
+/// a single bound of 0.07 merged the short limb segments people keep (an armadillo's upper
+/// arm), one of 0.04 alone left a neck cut into slices as several parts.
 pub const AUTOMATIC_MERGE: MergeParams = MergeParams {
     min_strength: 0.06,
     min_segments: 2,
-    min_protrusion: 0.07,
+    min_protrusion: 0.04,
+    slice_protrusion: 0.07,
     measure: Strength::SmoothedVertexConcavity,
     neighbours_only: false,
 };
@@ -366,16 +375,26 @@ impl State {
                 _ => break,
             }
         }
-        while params.min_protrusion > 0.0 && self.alive[g] > least {
-            let mut perimeter: BTreeMap<u32, f64> = BTreeMap::new();
-            for (&(a, b), &(l, _)) in &bounds.pairs {
-                *perimeter.entry(a).or_default() += l;
-                *perimeter.entry(b).or_default() += l;
+        while params.slice_protrusion > 0.0 && self.alive[g] > least {
+            let protrusion = self.protrusions(&bounds);
+            let flat = |a: u32| {
+                protrusion
+                    .get(&a)
+                    .is_some_and(|&p| p < params.slice_protrusion)
+            };
+            let slices = bounds
+                .strengths()
+                .filter(|&((a, b), _)| flat(a) && flat(b) && (!chain || self.next_to(a, b)));
+            match weakest(slices) {
+                Some(((a, b), s)) => self.merge(&mut bounds, g, a, b, s),
+                None => break,
             }
-            let flattest = perimeter
-                .iter()
-                .filter(|(_, p)| **p > 0.0)
-                .map(|(&a, &p)| (self.area[a as usize] / (p * p), a))
+        }
+        while params.min_protrusion > 0.0 && self.alive[g] > least {
+            let flattest = self
+                .protrusions(&bounds)
+                .into_iter()
+                .map(|(a, p)| (p, a))
                 .filter(|&(p, _)| p < params.min_protrusion)
                 .fold(None, |f: Option<(f64, u32)>, x| {
                     if f.is_none_or(|f| x.0 < f.0) {
@@ -401,6 +420,21 @@ impl State {
                 merged: false,
             });
         }
+    }
+
+    /// Each live segment's protrusion: its area over the square of its boundary's length
+    /// (segments without a boundary are left out).
+    fn protrusions(&self, bounds: &Boundaries) -> BTreeMap<u32, f64> {
+        let mut perimeter: BTreeMap<u32, f64> = BTreeMap::new();
+        for (&(a, b), &(l, _)) in &bounds.pairs {
+            *perimeter.entry(a).or_default() += l;
+            *perimeter.entry(b).or_default() += l;
+        }
+        perimeter
+            .into_iter()
+            .filter(|&(_, p)| p > 0.0)
+            .map(|(a, p)| (a, self.area[a as usize] / (p * p)))
+            .collect()
     }
 
     /// Whether roots a < b are next to each other: every label between them merged.
@@ -515,6 +549,7 @@ mod tests {
             min_strength: 0.3,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -541,6 +576,7 @@ mod tests {
             min_strength: 0.3,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -615,6 +651,7 @@ mod tests {
             min_strength: 0.1,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -630,6 +667,67 @@ mod tests {
         big.positions.iter_mut().for_each(|q| *q *= 1e150);
         let far = merge_plan(&big, &labels, 3, &[0, 0, 0], &params).unwrap();
         assert_eq!(far.target, plan.target);
+    }
+
+    #[test]
+    fn neighbouring_slices_merge_into_one_part_before_protrusion() {
+        // Valleys at x = 0, 1 and 2 of 0.2, 0.6 and 0.25 rad: two strips one square wide and
+        // eight long (protrusion 1/32 each) between the flat sides x < 0 and x > 2.
+        let n = 8;
+        let slope = [0.0, 0.2f64.tan(), 0.8f64.tan(), 1.05f64.tan()];
+        let mut p = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let x = i as f64 - 4.0;
+                let mut z = 0.0;
+                for (s, w) in slope.windows(2).enumerate() {
+                    // Each kink adds the slope change from it onwards.
+                    z += (w[1] - w[0]) * (x - s as f64).max(0.0);
+                }
+                p.push(DVec3::new(x, j as f64, z));
+            }
+        }
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut t = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        let mesh = Mesh::new(p, t).unwrap();
+        let labels: Vec<u32> = (0..mesh.triangles.len())
+            .map(|f| {
+                let c = mesh.corners(f);
+                let x = (c[0].x + c[1].x + c[2].x) / 3.0;
+                (x.floor() + 1.0).clamp(0.0, 3.0) as u32
+            })
+            .collect();
+        let mut params = MergeParams {
+            min_strength: 0.1,
+            min_segments: 1,
+            min_protrusion: 0.05,
+            slice_protrusion: 0.0,
+            measure: Strength::VertexConcavity,
+            neighbours_only: false,
+        };
+        // Protrusion alone: each strip goes to its side across its weaker valley.
+        let plan = merge_plan(&mesh, &labels, 4, &[0; 4], &params).unwrap();
+        assert_eq!((plan.target, plan.count), (vec![0, 0, 1, 1], 2));
+        // Slices first: the two strips are one part cut twice (protrusion 1/16 once joined,
+        // above the bound), so they merge with each other and the part stays.
+        params.slice_protrusion = 0.05;
+        let plan = merge_plan(&mesh, &labels, 4, &[0; 4], &params).unwrap();
+        assert_eq!((plan.target, plan.count), (vec![0, 1, 1, 2], 3));
+        assert!(
+            plan.boundaries
+                .iter()
+                .any(|b| b.merged && (b.a, b.b) == (1, 2))
+        );
+        // Neighbours only (the Fiedler bands) changes nothing here: 1 and 2 are neighbours.
+        params.neighbours_only = true;
+        let chained = merge_plan(&mesh, &labels, 4, &[0; 4], &params).unwrap();
+        assert_eq!(chained.target, vec![0, 1, 1, 2]);
     }
 
     #[test]
@@ -658,6 +756,7 @@ mod tests {
             min_strength: 0.1,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -700,6 +799,7 @@ mod tests {
             min_strength: 0.3,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -733,6 +833,7 @@ mod tests {
             min_strength: 1.0,
             min_segments: 2,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };
@@ -761,6 +862,7 @@ mod tests {
             min_strength: 0.3,
             min_segments: 1,
             min_protrusion: 0.0,
+            slice_protrusion: 0.0,
             measure: Strength::VertexConcavity,
             neighbours_only: false,
         };

@@ -90,8 +90,13 @@ pub fn vertex_concavity(mesh: &Mesh) -> Result<Vec<f64>> {
 
 /// Each vertex's concavity with smoothed normals ([`Strength::SmoothedVertexConcavity`]).
 pub fn smoothed_vertex_concavity(mesh: &Mesh) -> Result<Vec<f64>> {
+    smoothed_concavity_on_own_scale(&on_own_scale(mesh)?)
+}
+
+/// [`smoothed_vertex_concavity`] of a mesh already on its own scale (`on_own_scale`).
+fn smoothed_concavity_on_own_scale(mesh: &Mesh) -> Result<Vec<f64>> {
     let mut kappa = try_vec(mesh.n_vertices(), 0.0f64, "vertex concavities")?;
-    for c in crossings(&on_own_scale(mesh)?, 0.0)?.edges {
+    for c in crossings(mesh, 0.0)?.edges {
         // Convex crossings have angular distance 0 (convex weight 0).
         let angle = (1.0 - c.angular).clamp(-1.0, 1.0).acos();
         for v in [c.u, c.v] {
@@ -277,7 +282,7 @@ pub fn merge_plan(
             Boundaries::measure(mesh, face_labels, &kappa)?
         }
         Strength::SmoothedVertexConcavity => {
-            let kappa = smoothed_vertex_concavity(mesh)?;
+            let kappa = smoothed_concavity_on_own_scale(mesh)?;
             Boundaries::measure(mesh, face_labels, &kappa)?
         }
         Strength::RelativeCrease => Boundaries::of_creases(mesh, face_labels)?,
@@ -493,15 +498,14 @@ fn renumber(face_labels: &[u32], target: &[usize]) -> (Vec<u32>, usize) {
 mod tests {
     use super::*;
 
-    /// A flat grid of n × n squares in the plane z = 0 (normals +z), optionally folded along
-    /// x = n/2 into a valley (the right half rises) or a ridge (the right half falls).
-    fn folded_grid(n: usize, fold: f64) -> Mesh {
+    /// A grid of n × n unit squares, x from -n/2 to n/2, at height z = height(x) (normals up
+    /// where it is flat).
+    fn grid(n: usize, height: impl Fn(f64) -> f64) -> Mesh {
         let mut p = Vec::new();
         for j in 0..=n {
             for i in 0..=n {
                 let x = i as f64 - n as f64 / 2.0;
-                let z = if x > 0.0 { fold * x } else { 0.0 };
-                p.push(DVec3::new(x, j as f64, z));
+                p.push(DVec3::new(x, j as f64, height(x)));
             }
         }
         let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
@@ -515,14 +519,25 @@ mod tests {
         Mesh::new(p, t).unwrap()
     }
 
-    /// Left half of the grid label 0, right half label 1.
-    fn halves(mesh: &Mesh) -> Vec<u32> {
+    /// A flat grid in the plane z = 0, optionally folded along x = 0 into a valley (the right
+    /// half rises) or a ridge (the right half falls).
+    fn folded_grid(n: usize, fold: f64) -> Mesh {
+        grid(n, |x| if x > 0.0 { fold * x } else { 0.0 })
+    }
+
+    /// Each face's label from the x of its centroid.
+    fn labels_by_x(mesh: &Mesh, label: impl Fn(f64) -> u32) -> Vec<u32> {
         (0..mesh.triangles.len())
             .map(|f| {
                 let c = mesh.corners(f);
-                ((c[0].x + c[1].x + c[2].x) > 0.0) as u32
+                label((c[0].x + c[1].x + c[2].x) / 3.0)
             })
             .collect()
+    }
+
+    /// Left half of the grid label 0, right half label 1.
+    fn halves(mesh: &Mesh) -> Vec<u32> {
+        labels_by_x(mesh, |x| (x > 0.0) as u32)
     }
 
     #[test]
@@ -610,43 +625,16 @@ mod tests {
     fn a_thin_strip_between_two_valleys_is_merged_by_its_protrusion() {
         // Valleys at x = 0 and at x = 1 (two folds); the strip 0 < x < 1 between them is one
         // square wide and eight long: area 8, boundary 16, protrusion 1/32.
-        let n = 8;
-        let mut p = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let x = i as f64 - 4.0;
-                let z = if x > 1.0 {
-                    2.0 * (x - 1.0) + 0.5
-                } else if x > 0.0 {
-                    0.5 * x
-                } else {
-                    0.0
-                };
-                p.push(DVec3::new(x, j as f64, z));
+        let mesh = grid(8, |x| {
+            if x > 1.0 {
+                2.0 * (x - 1.0) + 0.5
+            } else if x > 0.0 {
+                0.5 * x
+            } else {
+                0.0
             }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut t = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        let mesh = Mesh::new(p, t).unwrap();
-        let labels: Vec<u32> = (0..mesh.triangles.len())
-            .map(|f| {
-                let c = mesh.corners(f);
-                let x = (c[0].x + c[1].x + c[2].x) / 3.0;
-                if x < 0.0 {
-                    0
-                } else if x < 1.0 {
-                    1
-                } else {
-                    2
-                }
-            })
-            .collect();
+        });
+        let labels = labels_by_x(&mesh, |x| (x.floor() + 1.0).clamp(0.0, 2.0) as u32);
         let mut params = MergeParams {
             min_strength: 0.1,
             min_segments: 1,
@@ -673,36 +661,16 @@ mod tests {
     fn neighbouring_slices_merge_into_one_part_before_protrusion() {
         // Valleys at x = 0, 1 and 2 of 0.2, 0.6 and 0.25 rad: two strips one square wide and
         // eight long (protrusion 1/32 each) between the flat sides x < 0 and x > 2.
-        let n = 8;
         let slope = [0.0, 0.2f64.tan(), 0.8f64.tan(), 1.05f64.tan()];
-        let mut p = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let x = i as f64 - 4.0;
-                let mut z = 0.0;
-                for (s, w) in slope.windows(2).enumerate() {
-                    // Each kink adds the slope change from it onwards.
-                    z += (w[1] - w[0]) * (x - s as f64).max(0.0);
-                }
-                p.push(DVec3::new(x, j as f64, z));
-            }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut t = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        let mesh = Mesh::new(p, t).unwrap();
-        let labels: Vec<u32> = (0..mesh.triangles.len())
-            .map(|f| {
-                let c = mesh.corners(f);
-                let x = (c[0].x + c[1].x + c[2].x) / 3.0;
-                (x.floor() + 1.0).clamp(0.0, 3.0) as u32
-            })
-            .collect();
+        // Each kink adds the slope change from it onwards.
+        let mesh = grid(8, |x| {
+            slope
+                .windows(2)
+                .enumerate()
+                .map(|(s, w)| (w[1] - w[0]) * (x - s as f64).max(0.0))
+                .sum()
+        });
+        let labels = labels_by_x(&mesh, |x| (x.floor() + 1.0).clamp(0.0, 3.0) as u32);
         let mut params = MergeParams {
             min_strength: 0.1,
             min_segments: 1,

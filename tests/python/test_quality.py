@@ -100,10 +100,12 @@ def test_gcf_automatic_k_and_its_evidence(bunny):
     # The automatic count: the segments the merge of 15 clusters left.
     assert sp.k == 15
     assert 2 <= sp.automatic_k == mesh.segment_count == len(np.unique(labels)) <= sp.k
-    # A given k keeps the spectrum, reports its own k and no automatic count.
+    # A given k keeps the spectrum (k above max_k + 1 reports k eigenvalues, the first
+    # max_k + 1 the same), reports its own k and no automatic count.
     mesh.gcf_segment(k=sp.automatic_k + 1, **fast)
     again = mesh.gcf_spectrum()
-    np.testing.assert_array_equal(again.eigenvalues, sp.eigenvalues)
+    assert len(again.eigenvalues) == max(len(sp.eigenvalues), sp.automatic_k + 1)
+    np.testing.assert_array_equal(again.eigenvalues[:len(sp.eigenvalues)], sp.eigenvalues)
     assert (again.automatic_k, again.k, again.eigengap_k) == (0, sp.automatic_k + 1,
                                                                sp.eigengap_k)
     with pytest.raises(gcfseg.InvalidArgumentError, match="component 1 does not exist"):
